@@ -1,0 +1,32 @@
+cmake_minimum_required(VERSION 3.25)
+project(omnidp VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra -Wshadow)
+
+# Build against the serial HDF5: libpcl-dev pulls the OpenMPI variant, which pkg-config may then prefer.
+set(HDF5_PREFER_PARALLEL FALSE)
+set(HDF5_ROOT /usr/lib/x86_64-linux-gnu/hdf5/serial)
+find_package(HDF5 REQUIRED COMPONENTS C)
+if(HDF5_IS_PARALLEL)
+  message(FATAL_ERROR "omnidp needs the serial HDF5 (found a parallel one: ${HDF5_C_LIBRARIES})")
+endif()
+find_package(zstd REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+
+set(OMNIDP_VERSION ${PROJECT_VERSION})
+
+enable_testing()
+add_subdirectory(dataset)
+add_subdirectory(apps/omnidp)
+add_subdirectory(bench)
+add_subdirectory(tests)

@@ -1,0 +1,29 @@
+# omnidp — top-level entry points. Every target installs missing Debian packages first.
+BUILD_DIR ?= build
+BUILD_TYPE ?= Release
+JOBS ?= $(shell nproc)
+DEMO_DIR ?= $(BUILD_DIR)/demo-episodes
+
+.PHONY: deps configure build test demo bench clean
+
+deps:
+	@bash scripts/install-deps.sh
+
+configure: deps
+	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) >/dev/null
+
+build: configure
+	@cmake --build $(BUILD_DIR) -j $(JOBS)
+
+test: build
+	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+demo: build
+	@$(BUILD_DIR)/apps/omnidp/omnidp demo --out $(DEMO_DIR)
+
+bench: build
+	@$(BUILD_DIR)/bench/bench_dataset
+	@/usr/bin/python3 bench/bench_h5py_write.py
+
+clean:
+	rm -rf $(BUILD_DIR)

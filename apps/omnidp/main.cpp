@@ -1,0 +1,41 @@
+// omnidp: one binary, one subcommand per verb. It only wires the libraries together.
+#include <unistd.h>
+
+#include <exception>
+#include <iostream>
+#include <map>
+
+#include "commands.hpp"
+#include "omnidp/version.hpp"
+
+namespace omnidp::app {
+bool stderr_is_tty() { return ::isatty(STDERR_FILENO) == 1; }
+}  // namespace omnidp::app
+
+int main(int argc, char** argv) {
+  CLI::App app{"omnidp: record, check, convert and replay G1 + MID-360 teleoperation episodes"};
+  app.set_version_flag("--version", std::string("omnidp ") + omnidp::kVersion);
+  app.require_subcommand(1);
+  std::map<CLI::App*, omnidp::app::Run> runs;
+  auto add = [&](omnidp::app::Run (*f)(CLI::App&)) {
+    const size_t before = app.get_subcommands({}).size();
+    omnidp::app::Run run = f(app);
+    runs[app.get_subcommands({}).at(before)] = std::move(run);
+  };
+  add(omnidp::app::add_info);
+  add(omnidp::app::add_recover);
+  add(omnidp::app::add_demo);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    for (auto& [sub, run] : runs)
+      if (sub->parsed()) return run();
+  } catch (const std::exception& e) {
+    std::cerr << "omnidp: error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

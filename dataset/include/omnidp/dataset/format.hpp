@@ -1,0 +1,64 @@
+#pragma once
+// Constants of the episode format, version 1 (docs/format.md).
+
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace omnidp::dataset {
+
+inline constexpr std::string_view kFormatName = "omnidp.episode";
+inline constexpr int kFormatVersion = 1;
+inline constexpr std::string_view kRobotName = "unitree_g1_29dof_dex3";
+inline constexpr std::string_view kLidarModel = "livox_mid360";
+
+inline constexpr int kNumJoints = 43;          // 29 body + 7 left hand + 7 right hand
+inline constexpr int kNumActions = 28;         // targets of joints 15..42
+inline constexpr int kFirstActionJoint = 15;   // action[i] is the target of qpos[15 + i]
+inline constexpr int kLocoDim = 4;             // vx [m/s], vy [m/s], dyaw [rad/s], height [m]
+inline constexpr int kPoseDim = 7;             // x, y, z [m], qw, qx, qy, qz
+inline constexpr int kIkDim = 14;              // left arm 15..21, right arm 22..28
+inline constexpr int kDefaultPointsPerFrame = 4096;
+inline constexpr double kDefaultCropRadiusM = 1.3;
+
+/// Episode joint order: unitree_sdk2 body motor order, then the left and right Dex3-1 hands in
+/// Dex3 motor order.
+const std::array<std::string_view, kNumJoints>& joint_names();
+
+/// Dataset and group paths inside an episode file.
+namespace path {
+inline constexpr const char* kObservations = "/observations";
+inline constexpr const char* kFrameTime = "/observations/t_ns";
+inline constexpr const char* kPointCloud = "/observations/point_cloud";
+inline constexpr const char* kQpos = "/observations/qpos";
+inline constexpr const char* kAction = "/action";
+inline constexpr const char* kLocoCommand = "/loco_command";
+inline constexpr const char* kMeta = "/meta";
+inline constexpr const char* kJointNames = "/meta/joint_names";
+inline constexpr const char* kActionNames = "/meta/action_names";
+inline constexpr const char* kRaw = "/raw";
+inline constexpr const char* kProprio = "/raw/proprio";
+inline constexpr const char* kCommand = "/raw/command";
+inline constexpr const char* kTeleop = "/raw/teleop";
+inline constexpr const char* kLidar = "/raw/lidar";
+}  // namespace path
+
+/// "episode_000003.h5" for index 3.
+std::string episode_file_name(int index);
+
+/// Index N of "episode_NNNNNN.h5" or "episode_NNNNNN.h5.partial"; nullopt for any other name.
+std::optional<int> parse_episode_index(std::string_view file_name);
+
+/// True for "episode_NNNNNN.h5.partial".
+bool is_partial_file_name(std::string_view file_name);
+
+/// Smallest index larger than every episode index present in `dir` (finished, partial or being
+/// recovered), so nothing is ever overwritten. 0 for an empty or missing directory.
+int next_free_episode_index(const std::filesystem::path& dir);
+
+/// "omnidp <version>".
+std::string created_by();
+
+}  // namespace omnidp::dataset

@@ -1,0 +1,53 @@
+#pragma once
+// One record of each stream an episode stores. Time is host CLOCK_REALTIME in UNIX nanoseconds.
+
+#include <array>
+#include <cstdint>
+#include <span>
+
+#include "omnidp/dataset/format.hpp"
+
+namespace omnidp::dataset {
+
+using JointVector = std::array<double, kNumJoints>;   // episode joint order [rad, rad/s, N·m]
+using ActionVector = std::array<double, kNumActions>; // targets of joints 15..42 [rad]
+using LocoCommand = std::array<double, kLocoDim>;     // vx [m/s], vy [m/s], dyaw [rad/s], height [m]
+using Pose7 = std::array<double, kPoseDim>;           // x, y, z [m], qw, qx, qy, qz
+
+/// Robot state as received (rt/lowstate + both hand states), one row of /raw/proprio.
+struct ProprioSample {
+  int64_t t_ns = 0;                               // receipt time [ns]
+  JointVector q{};                                // joint positions [rad]
+  JointVector dq{};                               // joint velocities [rad/s]
+  JointVector tau{};                              // estimated joint torques [N·m]
+  std::array<double, 4> imu_quat{1, 0, 0, 0};     // w, x, y, z
+  std::array<double, 3> imu_gyro{};               // [rad/s]
+  std::array<double, 3> imu_acc{};                // [m/s²]
+};
+
+/// Upper-body targets and locomotion command sent to the robot, one row of /raw/command.
+struct CommandSample {
+  int64_t t_ns = 0;        // send time [ns]
+  ActionVector q_target{}; // [rad]
+  LocoCommand loco{};      // [vx, vy, dyaw, height]
+};
+
+/// One teleop control step, one row of /raw/teleop. Poses in torso_link coordinates.
+struct TeleopSample {
+  int64_t t_ns = 0;
+  Pose7 head_pose{0, 0, 0, 1, 0, 0, 0};
+  Pose7 left_wrist_target{0, 0, 0, 1, 0, 0, 0};
+  Pose7 right_wrist_target{0, 0, 0, 1, 0, 0, 0};
+  std::array<double, kIkDim> ik_solution{};  // left arm 15..21 then right arm 22..28 [rad]
+  bool ik_ok = false;                        // solve converged within tolerance
+};
+
+/// One prepared LiDAR frame: exactly points_per_frame points, LiDAR frame, within the crop radius.
+struct LidarFrame {
+  int64_t t_ns = 0;               // frame time [ns], strictly increasing within an episode
+  std::span<const float> xyz;     // points_per_frame × 3, row-major x, y, z [m]
+  int32_t num_raw_points = 0;     // points the sensor delivered for this frame
+  int32_t num_cropped_points = 0; // points left after the crop, before resampling to the count
+};
+
+}  // namespace omnidp::dataset

@@ -1,0 +1,452 @@
+#include "omnidp/dataset/episode_reader.hpp"
+
+#include <algorithm>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "h5.hpp"
+#include "omnidp/dataset/errors.hpp"
+#include "omnidp/dataset/format.hpp"
+#include "omnidp/dataset/zstd_filter.hpp"
+
+namespace omnidp::dataset {
+namespace {
+
+enum class Kind { kInt64, kInt32, kInt8, kFloat32, kFloat64, kString };
+
+const char* kind_name(Kind k) {
+  switch (k) {
+    case Kind::kInt64: return "int64";
+    case Kind::kInt32: return "int32";
+    case Kind::kInt8: return "int8";
+    case Kind::kFloat32: return "float32";
+    case Kind::kFloat64: return "float64";
+    case Kind::kString: return "string";
+  }
+  return "?";
+}
+
+std::string describe_type(hid_t type) {
+  const auto cls = H5Tget_class(type);
+  const size_t size = H5Tget_size(type);
+  if (cls == H5T_STRING) return "string";
+  if (cls == H5T_FLOAT) return "float" + std::to_string(size * 8);
+  if (cls == H5T_INTEGER)
+    return std::string(H5Tget_sign(type) == H5T_SGN_NONE ? "uint" : "int") +
+           std::to_string(size * 8);
+  return "class " + std::to_string(static_cast<int>(cls));
+}
+
+bool type_matches(hid_t type, Kind k) {
+  const auto cls = H5Tget_class(type);
+  const size_t size = H5Tget_size(type);
+  const bool is_signed = cls == H5T_INTEGER && H5Tget_sign(type) != H5T_SGN_NONE;
+  switch (k) {
+    case Kind::kInt64: return is_signed && size == 8;
+    case Kind::kInt32: return is_signed && size == 4;
+    case Kind::kInt8: return is_signed && size == 1;
+    case Kind::kFloat32: return cls == H5T_FLOAT && size == 4;
+    case Kind::kFloat64: return cls == H5T_FLOAT && size == 8;
+    case Kind::kString: return cls == H5T_STRING;
+  }
+  return false;
+}
+
+// A dimension is a fixed size (>= 0) or a named length shared by a group of datasets.
+constexpr int64_t kM = -1, kN = -2, kK = -3, kJ = -4;
+std::string dim_name(int64_t d) {
+  switch (d) {
+    case kM: return "M";
+    case kN: return "N";
+    case kK: return "K";
+    case kJ: return "J";
+  }
+  return std::to_string(d);
+}
+
+template <typename T>
+std::string shape_text(const std::vector<T>& dims, bool symbolic) {
+  std::string s = "[";
+  for (size_t i = 0; i < dims.size(); ++i) {
+    if (i) s += ",";
+    s += symbolic ? dim_name(static_cast<int64_t>(dims[i])) : std::to_string(dims[i]);
+  }
+  return s + "]";
+}
+
+struct Spec {
+  std::string path;
+  Kind kind;
+  std::vector<int64_t> dims;
+};
+
+std::vector<Spec> contract(int64_t points_per_frame) {
+  const auto f64 = Kind::kFloat64, i64 = Kind::kInt64;
+  return {
+      {path::kFrameTime, i64, {kM}},
+      {path::kPointCloud, Kind::kFloat32, {kM, points_per_frame, 3}},
+      {path::kQpos, f64, {kM, kNumJoints}},
+      {path::kAction, f64, {kM, kNumActions}},
+      {path::kLocoCommand, f64, {kM, kLocoDim}},
+      {path::kJointNames, Kind::kString, {kNumJoints}},
+      {path::kActionNames, Kind::kString, {kNumActions}},
+      {"/raw/proprio/t_ns", i64, {kN}},
+      {"/raw/proprio/q", f64, {kN, kNumJoints}},
+      {"/raw/proprio/dq", f64, {kN, kNumJoints}},
+      {"/raw/proprio/tau", f64, {kN, kNumJoints}},
+      {"/raw/proprio/imu_quat", f64, {kN, 4}},
+      {"/raw/proprio/imu_gyro", f64, {kN, 3}},
+      {"/raw/proprio/imu_acc", f64, {kN, 3}},
+      {"/raw/command/t_ns", i64, {kK}},
+      {"/raw/command/q_target", f64, {kK, kNumActions}},
+      {"/raw/command/loco", f64, {kK, kLocoDim}},
+      {"/raw/teleop/t_ns", i64, {kJ}},
+      {"/raw/teleop/head_pose", f64, {kJ, kPoseDim}},
+      {"/raw/teleop/left_wrist_target", f64, {kJ, kPoseDim}},
+      {"/raw/teleop/right_wrist_target", f64, {kJ, kPoseDim}},
+      {"/raw/teleop/ik_solution", f64, {kJ, kIkDim}},
+      {"/raw/teleop/ik_ok", Kind::kInt8, {kJ}},
+      {"/raw/lidar/num_raw_points", Kind::kInt32, {kM}},
+      {"/raw/lidar/num_cropped_points", Kind::kInt32, {kM}},
+  };
+}
+
+const char* stream_group(Stream s) {
+  switch (s) {
+    case Stream::kProprio: return path::kProprio;
+    case Stream::kCommand: return path::kCommand;
+    case Stream::kTeleop: return path::kTeleop;
+  }
+  return "";
+}
+
+herr_t collect_dataset(hid_t, const char* name, const H5O_info_t* info, void* data) {
+  if (info->type == H5O_TYPE_DATASET)
+    static_cast<std::vector<std::string>*>(data)->push_back(std::string("/") + name);
+  return 0;
+}
+
+}  // namespace
+
+struct EpisodeReader::Impl {
+  std::filesystem::path file_path;
+  std::string label;
+  h5::Handle file;
+  EpisodeAttributes attrs;
+  std::vector<std::string> joint_names, action_names;
+  std::vector<int64_t> frame_t;
+  mutable std::map<std::string, h5::Handle> open_sets;
+
+  [[noreturn]] void format_error(const std::string& what) const {
+    throw FormatError(label + ": " + what);
+  }
+
+  hid_t dataset(const std::string& p) const {
+    auto it = open_sets.find(p);
+    if (it != open_sets.end()) return it->second;
+    if (!h5::exists(file, p)) format_error(p + " is missing");
+    h5::Handle d(H5Dopen2(file, p.c_str(), H5P_DEFAULT));
+    if (!d.valid()) h5::fail(label + ": open " + p);
+    const hid_t id = d;
+    open_sets.emplace(p, std::move(d));
+    return id;
+  }
+
+  void read_attributes();
+  void check_datasets();
+  void read_block(const std::string& p, hid_t mem_type, int64_t first, int64_t count,
+                  void* out) const {
+    try {
+      h5::read_rows(dataset(p), mem_type, static_cast<hsize_t>(first), static_cast<hsize_t>(count),
+                    out);
+    } catch (const FormatError&) {
+      throw;
+    } catch (const EpisodeError& e) {
+      throw EpisodeError(label + ": " + p + " rows " + std::to_string(first) + ".." +
+                         std::to_string(first + count) + ": " + e.what());
+    }
+  }
+};
+
+void EpisodeReader::Impl::read_attributes() {
+  const hid_t root = file;
+  auto need_string = [&](const char* name) {
+    auto v = h5::read_attr_string(root, name);
+    if (!v) format_error(std::string("root attribute '") + name + "' is missing or not a string");
+    return *v;
+  };
+  auto need_int = [&](const char* name) {
+    auto v = h5::read_attr_int(root, name);
+    if (!v) format_error(std::string("root attribute '") + name + "' is missing or not an integer");
+    return *v;
+  };
+  attrs.format = need_string("format");
+  if (attrs.format != kFormatName)
+    format_error("root attribute 'format' is \"" + attrs.format + "\", expected \"" +
+                 std::string(kFormatName) + "\" (not an omnidp episode)");
+  attrs.format_version = need_int("format_version");
+  if (attrs.format_version != kFormatVersion)
+    format_error("format_version " + std::to_string(attrs.format_version) +
+                 " is not supported; this reader knows version " + std::to_string(kFormatVersion));
+  attrs.robot = need_string("robot");
+  attrs.status = need_string("status");
+  if (attrs.status != "complete" && attrs.status != "recovered")
+    format_error("root attribute 'status' is \"" + attrs.status +
+                 "\", expected \"complete\" or \"recovered\" (run 'omnidp recover' on partial files)");
+  attrs.success = static_cast<int>(need_int("success"));
+  if (attrs.success < -1 || attrs.success > 1)
+    format_error("root attribute 'success' is " + std::to_string(attrs.success) +
+                 ", expected -1, 0 or 1");
+  attrs.sim = need_int("sim") != 0;
+  attrs.task = need_string("task");
+  attrs.operator_name = need_string("operator");
+  attrs.episode_index = static_cast<int>(need_int("episode_index"));
+  attrs.start_time_ns = need_int("start_time_ns");
+  attrs.end_time_ns = need_int("end_time_ns");
+  attrs.lidar_model = need_string("lidar_model");
+  auto radius = h5::read_attr_double(root, "crop_radius_m");
+  if (!radius) format_error("root attribute 'crop_radius_m' is missing or not a number");
+  attrs.crop_radius_m = *radius;
+  attrs.points_per_frame = static_cast<int>(need_int("points_per_frame"));
+  if (attrs.points_per_frame <= 0)
+    format_error("root attribute 'points_per_frame' is " + std::to_string(attrs.points_per_frame));
+  attrs.created_by = need_string("created_by");
+  attrs.lidar_precision = h5::read_attr_string(root, "lidar_precision").value_or("");
+}
+
+void EpisodeReader::Impl::check_datasets() {
+  std::map<int64_t, std::pair<uint64_t, std::string>> lengths;  // symbol -> (value, first path)
+  for (const Spec& spec : contract(attrs.points_per_frame)) {
+    const hid_t d = dataset(spec.path);
+    h5::Handle type(H5Dget_type(d));
+    if (!type_matches(type, spec.kind))
+      format_error(spec.path + " has dtype " + describe_type(type) + ", expected " +
+                   kind_name(spec.kind));
+    const auto dims = h5::dims(d);
+    bool ok = dims.size() == spec.dims.size();
+    for (size_t i = 0; ok && i < dims.size(); ++i)
+      if (spec.dims[i] >= 0 && dims[i] != static_cast<hsize_t>(spec.dims[i])) ok = false;
+    if (!ok)
+      format_error(spec.path + " has shape " + shape_text(dims, false) + ", expected " +
+                   shape_text(spec.dims, true));
+    for (size_t i = 0; i < dims.size(); ++i) {
+      if (spec.dims[i] >= 0) continue;
+      auto [it, inserted] = lengths.emplace(spec.dims[i], std::make_pair(dims[i], spec.path));
+      if (!inserted && it->second.first != dims[i])
+        format_error(spec.path + " has " + std::to_string(dims[i]) + " rows but " +
+                     it->second.second + " has " + std::to_string(it->second.first) +
+                     " (both are " + dim_name(spec.dims[i]) + ")");
+    }
+  }
+  joint_names = h5::read_strings(dataset(path::kJointNames));
+  action_names = h5::read_strings(dataset(path::kActionNames));
+  for (int i = 0; i < kNumActions; ++i)
+    if (action_names[i] != joint_names[kFirstActionJoint + i])
+      format_error(std::string(path::kActionNames) + "[" + std::to_string(i) + "] is \"" +
+                   action_names[i] + "\", expected joint_names[" +
+                   std::to_string(kFirstActionJoint + i) + "] \"" +
+                   joint_names[kFirstActionJoint + i] + "\"");
+  frame_t.resize(h5::dims(dataset(path::kFrameTime))[0]);
+  read_block(path::kFrameTime, H5T_NATIVE_INT64, 0, static_cast<int64_t>(frame_t.size()),
+             frame_t.data());
+  for (size_t k = 1; k < frame_t.size(); ++k)
+    if (frame_t[k] <= frame_t[k - 1])
+      format_error(std::string(path::kFrameTime) + " is not strictly increasing at frame " +
+                   std::to_string(k));
+}
+
+EpisodeReader::EpisodeReader(const std::filesystem::path& file) : impl_(std::make_unique<Impl>()) {
+  h5::quiet_errors();
+  register_zstd_filter();
+  Impl& m = *impl_;
+  m.file_path = file;
+  m.label = file.filename().string();
+  if (!std::filesystem::exists(file)) throw EpisodeError(file.string() + ": no such file");
+  if (H5Fis_hdf5(file.c_str()) <= 0) {
+    h5::take_error_text();
+    throw EpisodeError(m.label + ": not an HDF5 file");
+  }
+  m.file = h5::Handle(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
+  if (!m.file.valid()) {
+    const std::string why = h5::take_error_text();
+    std::string hint;
+    if (file.string().ends_with(".partial") || why.find("already open for write") != std::string::npos)
+      hint = " (an unfinished episode: run 'omnidp recover' on it)";
+    throw EpisodeError(m.label + ": cannot open: " + why + hint);
+  }
+  m.read_attributes();
+  m.check_datasets();
+}
+
+EpisodeReader::~EpisodeReader() = default;
+EpisodeReader::EpisodeReader(EpisodeReader&&) noexcept = default;
+EpisodeReader& EpisodeReader::operator=(EpisodeReader&&) noexcept = default;
+
+const std::filesystem::path& EpisodeReader::path() const { return impl_->file_path; }
+const EpisodeAttributes& EpisodeReader::attributes() const { return impl_->attrs; }
+const std::vector<std::string>& EpisodeReader::joint_names() const { return impl_->joint_names; }
+const std::vector<std::string>& EpisodeReader::action_names() const { return impl_->action_names; }
+int64_t EpisodeReader::num_frames() const { return static_cast<int64_t>(impl_->frame_t.size()); }
+const std::vector<int64_t>& EpisodeReader::frame_times() const { return impl_->frame_t; }
+
+void EpisodeReader::read_points(int64_t k, std::span<float> xyz) const {
+  if (k < 0 || k >= num_frames())
+    throw std::out_of_range(impl_->label + ": frame " + std::to_string(k) + " of " +
+                            std::to_string(num_frames()));
+  if (xyz.size() != static_cast<size_t>(impl_->attrs.points_per_frame) * 3)
+    throw std::invalid_argument("read_points: buffer must hold points_per_frame * 3 floats");
+  impl_->read_block(path::kPointCloud, H5T_NATIVE_FLOAT, k, 1, xyz.data());
+}
+
+Frame EpisodeReader::frame(int64_t k) const {
+  Frame f;
+  f.xyz.resize(static_cast<size_t>(impl_->attrs.points_per_frame) * 3);
+  read_points(k, f.xyz);
+  f.t_ns = impl_->frame_t[k];
+  impl_->read_block(path::kQpos, H5T_NATIVE_DOUBLE, k, 1, f.qpos.data());
+  impl_->read_block(path::kAction, H5T_NATIVE_DOUBLE, k, 1, f.action.data());
+  impl_->read_block(path::kLocoCommand, H5T_NATIVE_DOUBLE, k, 1, f.loco.data());
+  impl_->read_block("/raw/lidar/num_raw_points", H5T_NATIVE_INT32, k, 1, &f.num_raw_points);
+  impl_->read_block("/raw/lidar/num_cropped_points", H5T_NATIVE_INT32, k, 1,
+                    &f.num_cropped_points);
+  return f;
+}
+
+namespace {
+std::pair<int64_t, int64_t> range_of(const std::vector<int64_t>& t, int64_t t0, int64_t t1) {
+  const auto a = std::lower_bound(t.begin(), t.end(), t0) - t.begin();
+  const auto b = std::lower_bound(t.begin(), t.end(), std::max(t0, t1)) - t.begin();
+  return {a, b};
+}
+}  // namespace
+
+std::pair<int64_t, int64_t> EpisodeReader::frames_in(int64_t t0_ns, int64_t t1_ns) const {
+  return range_of(impl_->frame_t, t0_ns, t1_ns);
+}
+
+int64_t EpisodeReader::num_rows(Stream stream) const {
+  return static_cast<int64_t>(
+      h5::dims(impl_->dataset(std::string(stream_group(stream)) + "/t_ns"))[0]);
+}
+
+std::vector<int64_t> EpisodeReader::stream_times(Stream stream) const {
+  std::vector<int64_t> t(num_rows(stream));
+  impl_->read_block(std::string(stream_group(stream)) + "/t_ns", H5T_NATIVE_INT64, 0,
+                    static_cast<int64_t>(t.size()), t.data());
+  return t;
+}
+
+std::pair<int64_t, int64_t> EpisodeReader::rows_in(Stream stream, int64_t t0_ns,
+                                                   int64_t t1_ns) const {
+  return range_of(stream_times(stream), t0_ns, t1_ns);
+}
+
+namespace {
+void check_rows(const std::string& label, const char* what, int64_t first, int64_t count,
+                int64_t n) {
+  if (first < 0 || count < 0 || first + count > n)
+    throw std::out_of_range(label + ": " + what + " rows " + std::to_string(first) + ".." +
+                            std::to_string(first + count) + " outside [0, " + std::to_string(n) +
+                            ")");
+}
+}  // namespace
+
+std::vector<ProprioSample> EpisodeReader::read_proprio(int64_t first, int64_t count) const {
+  check_rows(impl_->label, path::kProprio, first, count, num_rows(Stream::kProprio));
+  std::vector<ProprioSample> out(count);
+  if (count == 0) return out;
+  std::vector<int64_t> t(count);
+  impl_->read_block("/raw/proprio/t_ns", H5T_NATIVE_INT64, first, count, t.data());
+  auto fill = [&](const char* name, size_t width, auto member) {
+    const auto v = read_doubles(std::string("/raw/proprio/") + name, first, count);
+    for (int64_t i = 0; i < count; ++i)
+      std::copy_n(v.begin() + i * width, width, (out[i].*member).begin());
+  };
+  fill("q", kNumJoints, &ProprioSample::q);
+  fill("dq", kNumJoints, &ProprioSample::dq);
+  fill("tau", kNumJoints, &ProprioSample::tau);
+  fill("imu_quat", 4, &ProprioSample::imu_quat);
+  fill("imu_gyro", 3, &ProprioSample::imu_gyro);
+  fill("imu_acc", 3, &ProprioSample::imu_acc);
+  for (int64_t i = 0; i < count; ++i) out[i].t_ns = t[i];
+  return out;
+}
+
+std::vector<CommandSample> EpisodeReader::read_commands(int64_t first, int64_t count) const {
+  check_rows(impl_->label, path::kCommand, first, count, num_rows(Stream::kCommand));
+  std::vector<CommandSample> out(count);
+  if (count == 0) return out;
+  std::vector<int64_t> t(count);
+  impl_->read_block("/raw/command/t_ns", H5T_NATIVE_INT64, first, count, t.data());
+  const auto q = read_doubles("/raw/command/q_target", first, count);
+  const auto l = read_doubles("/raw/command/loco", first, count);
+  for (int64_t i = 0; i < count; ++i) {
+    out[i].t_ns = t[i];
+    std::copy_n(q.begin() + i * kNumActions, kNumActions, out[i].q_target.begin());
+    std::copy_n(l.begin() + i * kLocoDim, kLocoDim, out[i].loco.begin());
+  }
+  return out;
+}
+
+std::vector<TeleopSample> EpisodeReader::read_teleop(int64_t first, int64_t count) const {
+  check_rows(impl_->label, path::kTeleop, first, count, num_rows(Stream::kTeleop));
+  std::vector<TeleopSample> out(count);
+  if (count == 0) return out;
+  std::vector<int64_t> t(count);
+  std::vector<int8_t> ok(count);
+  impl_->read_block("/raw/teleop/t_ns", H5T_NATIVE_INT64, first, count, t.data());
+  impl_->read_block("/raw/teleop/ik_ok", H5T_NATIVE_INT8, first, count, ok.data());
+  auto fill = [&](const char* name, size_t width, auto member) {
+    const auto v = read_doubles(std::string("/raw/teleop/") + name, first, count);
+    for (int64_t i = 0; i < count; ++i)
+      std::copy_n(v.begin() + i * width, width, (out[i].*member).begin());
+  };
+  fill("head_pose", kPoseDim, &TeleopSample::head_pose);
+  fill("left_wrist_target", kPoseDim, &TeleopSample::left_wrist_target);
+  fill("right_wrist_target", kPoseDim, &TeleopSample::right_wrist_target);
+  fill("ik_solution", kIkDim, &TeleopSample::ik_solution);
+  for (int64_t i = 0; i < count; ++i) {
+    out[i].t_ns = t[i];
+    out[i].ik_ok = ok[i] == 1;
+  }
+  return out;
+}
+
+std::vector<double> EpisodeReader::read_doubles(const std::string& p, int64_t first,
+                                                int64_t count) const {
+  const auto dims = h5::dims(impl_->dataset(p));
+  if (dims.empty()) throw EpisodeError(impl_->label + ": " + p + " is a scalar");
+  check_rows(impl_->label, p.c_str(), first, count, static_cast<int64_t>(dims[0]));
+  size_t width = 1;
+  for (size_t i = 1; i < dims.size(); ++i) width *= dims[i];
+  std::vector<double> out(static_cast<size_t>(count) * width);
+  impl_->read_block(p, H5T_NATIVE_DOUBLE, first, count, out.data());
+  return out;
+}
+
+std::vector<uint64_t> EpisodeReader::shape(const std::string& p) const {
+  const auto d = h5::dims(impl_->dataset(p));
+  return {d.begin(), d.end()};
+}
+
+std::vector<DatasetStorage> EpisodeReader::storage() const {
+  std::vector<std::string> paths;
+  H5Ovisit(impl_->file, H5_INDEX_NAME, H5_ITER_NATIVE, collect_dataset, &paths);
+  std::vector<DatasetStorage> out;
+  for (const auto& p : paths) {
+    const hid_t d = impl_->dataset(p);
+    h5::Handle type(H5Dget_type(d));
+    h5::Handle space(H5Dget_space(d));
+    DatasetStorage s;
+    s.path = p;
+    const hssize_t n = H5Sget_simple_extent_npoints(space);
+    // Variable-length strings: count the pointer-sized handles, close enough for a ratio.
+    s.logical_bytes = static_cast<uint64_t>(n > 0 ? n : 0) * H5Tget_size(type);
+    s.stored_bytes = H5Dget_storage_size(d);
+    out.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace omnidp::dataset

@@ -1,0 +1,533 @@
+#include "omnidp/dataset/episode_writer.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+#include "file_lock.hpp"
+#include "h5.hpp"
+#include "omnidp/dataset/errors.hpp"
+#include "omnidp/dataset/frame_alignment.hpp"
+#include "omnidp/dataset/zstd_filter.hpp"
+
+namespace omnidp::dataset {
+namespace {
+
+int64_t realtime_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+int64_t steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+// Fill values mark rows that never reached the disk (recovery trims them).
+constexpr int64_t kFillTime = std::numeric_limits<int64_t>::min();
+constexpr int32_t kFillCount = std::numeric_limits<int32_t>::min();
+constexpr int8_t kFillFlag = -1;
+const double kFillDouble = std::numeric_limits<double>::quiet_NaN();
+const float kFillFloat = std::numeric_limits<float>::quiet_NaN();
+
+// One extendible dataset plus the rows appended but not yet handed to HDF5.
+class Column {
+ public:
+  Column() = default;
+  Column(hid_t loc, const char* name, hid_t type, std::vector<hsize_t> row_dims, hsize_t chunk_rows,
+         h5::Filter filter, int level, const void* fill)
+      : name_(name), type_(type), chunk_rows_(chunk_rows) {
+    row_bytes_ = H5Tget_size(type);
+    for (hsize_t d : row_dims) row_bytes_ *= d;
+    dset_ = h5::Handle(h5::create_rows(loc, name, type, row_dims, chunk_rows, filter, level, fill));
+  }
+  void push(const void* row) {
+    const auto* p = static_cast<const unsigned char*>(row);
+    tail_.insert(tail_.end(), p, p + row_bytes_);
+    if (tail_rows() >= chunk_rows_) write();
+  }
+  void write() {
+    const hsize_t n = tail_rows();
+    if (n == 0) return;
+    try {
+      h5::append_rows(dset_, type_, on_file_, n, tail_.data());
+    } catch (const EpisodeError& e) {
+      throw EpisodeError(name_ + ": " + e.what());
+    }
+    on_file_ += n;
+    tail_.clear();
+  }
+  hsize_t rows() const { return on_file_ + tail_rows(); }
+  hid_t id() const { return dset_; }
+  void close() { dset_.reset(); }
+
+ private:
+  hsize_t tail_rows() const { return row_bytes_ ? tail_.size() / row_bytes_ : 0; }
+  std::string name_;
+  h5::Handle dset_;
+  hid_t type_ = H5I_INVALID_HID;
+  hsize_t chunk_rows_ = 1;
+  size_t row_bytes_ = 0;
+  hsize_t on_file_ = 0;
+  std::vector<unsigned char> tail_;
+};
+
+constexpr hsize_t kProprioChunk = 500;  // 1 s at 500 Hz
+constexpr hsize_t kStreamChunk = 256;
+constexpr hsize_t kFrameChunk = 1024;
+
+std::string path_string(const std::filesystem::path& p) { return p.string(); }
+
+}  // namespace
+
+void EpisodeWriterOptions::validate() const {
+  auto bad = [](const std::string& what) { throw std::invalid_argument(what); };
+  if (points_per_frame <= 0) bad("points_per_frame must be positive");
+  if (!(crop_radius_m > 0) || !std::isfinite(crop_radius_m)) bad("crop_radius_m must be > 0");
+  if (zstd_level < 1 || zstd_level > 19) bad("zstd_level must be in 1..19");
+  if (flush_interval_ns <= 0 || flush_interval_ns >= 1'000'000'000)
+    bad("flush_interval_ns must be in (0, 1 s) so a crash loses less than 1 s");
+  if (episode_index && (*episode_index < 0 || *episode_index > 999999))
+    bad("episode_index must be in 0..999999");
+  for (double v : ee_offset_m)
+    if (!std::isfinite(v)) bad("ee_offset_m must be finite");
+}
+
+struct EpisodeWriter::Impl {
+  EpisodeWriterOptions options;
+  std::filesystem::path file_path;
+  int index = 0;
+  h5::Handle file;
+  detail::WriterLock lock;
+  bool finalized = false;
+  int success = -1;
+  int64_t start_time_ns = 0;
+  int64_t last_sample_ns = std::numeric_limits<int64_t>::min();
+  int64_t last_flush_steady_ns = 0;
+
+  // /observations and /raw/lidar, one row per frame
+  Column frame_t, point_cloud, num_raw, num_cropped;
+  // finalize() fills these
+  Column qpos, action, loco;
+  int64_t last_frame_t = std::numeric_limits<int64_t>::min();
+  // /raw/proprio
+  Column p_t, p_q, p_dq, p_tau, p_quat, p_gyro, p_acc;
+  int64_t last_proprio_t = std::numeric_limits<int64_t>::min();
+  // /raw/command
+  Column c_t, c_q, c_loco;
+  int64_t last_command_t = std::numeric_limits<int64_t>::min();
+  // /raw/teleop
+  Column t_t, t_head, t_left, t_right, t_ik, t_ok;
+  int64_t last_teleop_t = std::numeric_limits<int64_t>::min();
+
+  std::string label() const { return file_path.filename().string(); }
+
+  void create(const std::filesystem::path& path);
+  void write_all_tails();
+  void flush_now();
+  void fill_frame_aligned();
+  std::vector<Column*> all_columns();
+  void check_open(const char* what) const {
+    if (finalized) throw EpisodeError(label() + ": " + what + " after finalize()");
+  }
+  void note_time(int64_t t) { last_sample_ns = std::max(last_sample_ns, t); }
+};
+
+std::vector<Column*> EpisodeWriter::Impl::all_columns() {
+  return {&frame_t, &point_cloud, &num_raw, &num_cropped, &qpos,   &action, &loco,
+          &p_t,     &p_q,         &p_dq,    &p_tau,       &p_quat, &p_gyro, &p_acc,
+          &c_t,     &c_q,         &c_loco,  &t_t,         &t_head, &t_left, &t_right,
+          &t_ik,    &t_ok};
+}
+
+void EpisodeWriter::Impl::create(const std::filesystem::path& path) {
+  h5::quiet_errors();
+  register_zstd_filter();
+  file_path = path;
+  const std::string where = path_string(path);
+
+  h5::Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
+  // SWMR needs the 1.10 file format.
+  H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST);
+  file = h5::Handle(H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl));
+  if (!file.valid()) h5::fail(where + ": cannot create episode file");
+
+  try {
+    const int level = options.zstd_level;
+    const hid_t root = file;
+    h5::write_attr(root, "format", std::string(kFormatName));
+    h5::write_attr(root, "format_version", static_cast<int64_t>(kFormatVersion));
+    h5::write_attr(root, "robot", std::string(kRobotName));
+    h5::write_attr(root, "status", std::string("writing"));
+    h5::write_attr(root, "success", static_cast<int64_t>(-1));
+    h5::write_attr(root, "sim", static_cast<int64_t>(options.sim ? 1 : 0));
+    h5::write_attr(root, "task", options.task);
+    h5::write_attr(root, "operator", options.operator_name);
+    h5::write_attr(root, "episode_index", static_cast<int64_t>(index));
+    h5::write_attr(root, "start_time_ns", start_time_ns);
+    h5::write_attr(root, "end_time_ns", start_time_ns);
+    h5::write_attr(root, "lidar_model", std::string(kLidarModel));
+    h5::write_attr(root, "crop_radius_m", options.crop_radius_m);
+    h5::write_attr(root, "points_per_frame", static_cast<int64_t>(options.points_per_frame));
+    h5::write_attr(root, "created_by", created_by());
+    h5::write_attr(root, "lidar_precision",
+                   std::string(options.lidar_precision == LidarPrecision::kMillimetre ? "mm"
+                                                                                      : "float32"));
+
+    auto group = [&](const char* name) {
+      return h5::Handle(h5::check(H5Gcreate2(file, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                                  where + ": create group " + name));
+    };
+    auto obs = group(path::kObservations);
+    auto meta = group(path::kMeta);
+    auto raw = group(path::kRaw);
+    auto proprio = group(path::kProprio);
+    auto command = group(path::kCommand);
+    auto teleop = group(path::kTeleop);
+    auto lidar = group(path::kLidar);
+
+    std::vector<std::string> names(joint_names().begin(), joint_names().end());
+    h5::write_strings(file, path::kJointNames, names);
+    h5::write_strings(file, path::kActionNames,
+                      std::vector<std::string>(names.begin() + kFirstActionJoint, names.end()));
+
+    using h5::Filter;
+    const hid_t i64 = H5T_NATIVE_INT64, f64 = H5T_NATIVE_DOUBLE;
+    const hsize_t ppf = static_cast<hsize_t>(options.points_per_frame);
+    const Filter cloud_filter = options.lidar_precision == LidarPrecision::kMillimetre
+                                    ? Filter::kScaleOffsetMm
+                                    : Filter::kShuffleZstd;
+    frame_t = Column(file, path::kFrameTime, i64, {}, kFrameChunk, Filter::kNone, 0, &kFillTime);
+    point_cloud = Column(file, path::kPointCloud, H5T_NATIVE_FLOAT, {ppf, 3}, 1, cloud_filter,
+                         level, &kFillFloat);
+    // Frame-aligned low-dimensional data use the built-in deflate: readable without any plugin.
+    qpos = Column(file, path::kQpos, f64, {kNumJoints}, kFrameChunk, Filter::kShuffleDeflate, 4,
+                  &kFillDouble);
+    action = Column(file, path::kAction, f64, {kNumActions}, kFrameChunk, Filter::kShuffleDeflate,
+                    4, &kFillDouble);
+    loco = Column(file, path::kLocoCommand, f64, {kLocoDim}, kFrameChunk, Filter::kShuffleDeflate,
+                  4, &kFillDouble);
+    num_raw = Column(lidar, "num_raw_points", H5T_NATIVE_INT32, {}, kFrameChunk, Filter::kNone, 0,
+                     &kFillCount);
+    num_cropped = Column(lidar, "num_cropped_points", H5T_NATIVE_INT32, {}, kFrameChunk,
+                         Filter::kNone, 0, &kFillCount);
+
+    const Filter z = Filter::kShuffleZstd;
+    p_t = Column(proprio, "t_ns", i64, {}, kProprioChunk, z, level, &kFillTime);
+    p_q = Column(proprio, "q", f64, {kNumJoints}, kProprioChunk, z, level, &kFillDouble);
+    p_dq = Column(proprio, "dq", f64, {kNumJoints}, kProprioChunk, z, level, &kFillDouble);
+    p_tau = Column(proprio, "tau", f64, {kNumJoints}, kProprioChunk, z, level, &kFillDouble);
+    p_quat = Column(proprio, "imu_quat", f64, {4}, kProprioChunk, z, level, &kFillDouble);
+    p_gyro = Column(proprio, "imu_gyro", f64, {3}, kProprioChunk, z, level, &kFillDouble);
+    p_acc = Column(proprio, "imu_acc", f64, {3}, kProprioChunk, z, level, &kFillDouble);
+
+    c_t = Column(command, "t_ns", i64, {}, kStreamChunk, z, level, &kFillTime);
+    c_q = Column(command, "q_target", f64, {kNumActions}, kStreamChunk, z, level, &kFillDouble);
+    c_loco = Column(command, "loco", f64, {kLocoDim}, kStreamChunk, z, level, &kFillDouble);
+
+    t_t = Column(teleop, "t_ns", i64, {}, kStreamChunk, z, level, &kFillTime);
+    t_head = Column(teleop, "head_pose", f64, {kPoseDim}, kStreamChunk, z, level, &kFillDouble);
+    t_left = Column(teleop, "left_wrist_target", f64, {kPoseDim}, kStreamChunk, z, level,
+                    &kFillDouble);
+    t_right = Column(teleop, "right_wrist_target", f64, {kPoseDim}, kStreamChunk, z, level,
+                     &kFillDouble);
+    t_ik = Column(teleop, "ik_solution", f64, {kIkDim}, kStreamChunk, z, level, &kFillDouble);
+    t_ok = Column(teleop, "ik_ok", H5T_NATIVE_INT8, {}, kStreamChunk, z, level, &kFillFlag);
+    h5::write_attr(teleop, "frame", std::string("torso_link"));
+    h5::write_attr(teleop, "ee_offset_m", std::vector<double>(options.ee_offset_m.begin(),
+                                                              options.ee_offset_m.end()));
+
+    h5::check_status(H5Fstart_swmr_write(file), where + ": start SWMR write");
+    lock = detail::WriterLock(path);
+  } catch (...) {
+    for (Column* c : all_columns()) c->close();
+    file.reset();
+    std::error_code ec;
+    std::filesystem::remove(path, ec);
+    throw;
+  }
+  last_flush_steady_ns = steady_ns();
+}
+
+void EpisodeWriter::Impl::write_all_tails() {
+  for (Column* c : all_columns()) c->write();
+}
+
+void EpisodeWriter::Impl::flush_now() {
+  write_all_tails();
+  h5::check_status(H5Fflush(file, H5F_SCOPE_GLOBAL), label() + ": flush");
+  if (options.sync_to_disk && lock.fd() >= 0) ::fdatasync(lock.fd());
+  last_flush_steady_ns = steady_ns();
+}
+
+namespace {
+// Reads rows of one dataset in order, one block at a time (streaming, bounded memory).
+class RowCursor {
+ public:
+  RowCursor(hid_t dset, size_t width, hsize_t block) : dset_(dset), width_(width), block_(block) {
+    rows_ = h5::dims(dset).at(0);
+  }
+  const double* row(hsize_t i) {
+    if (i < first_ || i >= first_ + loaded_) {
+      first_ = i;
+      loaded_ = std::min<hsize_t>(block_, rows_ - i);
+      buf_.resize(loaded_ * width_);
+      h5::read_rows(dset_, H5T_NATIVE_DOUBLE, first_, loaded_, buf_.data());
+    }
+    return buf_.data() + (i - first_) * width_;
+  }
+
+ private:
+  hid_t dset_;
+  size_t width_;
+  hsize_t block_;
+  hsize_t rows_ = 0, first_ = 0, loaded_ = 0;
+  std::vector<double> buf_;
+};
+
+std::vector<int64_t> read_times(hid_t dset) {
+  std::vector<int64_t> t(h5::dims(dset).at(0));
+  h5::read_rows(dset, H5T_NATIVE_INT64, 0, t.size(), t.data());
+  return t;
+}
+}  // namespace
+
+void EpisodeWriter::Impl::fill_frame_aligned() {
+  const std::vector<int64_t> frames = read_times(frame_t.id());
+  const std::vector<int64_t> proprio_t = read_times(p_t.id());
+  const std::vector<int64_t> command_t = read_times(c_t.id());
+  const auto brackets = interpolation_brackets(proprio_t, frames);
+  const auto commands = latest_at_or_before(command_t, frames);
+
+  RowCursor q_rows(p_q.id(), kNumJoints, kProprioChunk);
+  RowCursor target_rows(c_q.id(), kNumActions, kStreamChunk);
+  RowCursor loco_rows(c_loco.id(), kLocoDim, kStreamChunk);
+  JointVector q_frame;
+  ActionVector a_frame;
+  LocoCommand l_frame;
+  for (size_t k = 0; k < frames.size(); ++k) {
+    const auto& b = brackets[k];
+    if (b.i0 < 0) {
+      q_frame.fill(std::numeric_limits<double>::quiet_NaN());  // no proprio in this episode
+    } else {
+      const double* q0 = q_rows.row(b.i0);
+      const double* q1 = q_rows.row(b.i1);
+      for (int j = 0; j < kNumJoints; ++j) q_frame[j] = (1.0 - b.w) * q0[j] + b.w * q1[j];
+    }
+    if (commands[k] < 0) {
+      // Before the first command: the measured positions, and no locomotion.
+      std::copy(q_frame.begin() + kFirstActionJoint, q_frame.end(), a_frame.begin());
+      l_frame.fill(0.0);
+    } else {
+      const double* a = target_rows.row(commands[k]);
+      const double* l = loco_rows.row(commands[k]);
+      std::copy(a, a + kNumActions, a_frame.begin());
+      std::copy(l, l + kLocoDim, l_frame.begin());
+    }
+    qpos.push(q_frame.data());
+    action.push(a_frame.data());
+    loco.push(l_frame.data());
+  }
+  qpos.write();
+  action.write();
+  loco.write();
+}
+
+EpisodeWriter::EpisodeWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+EpisodeWriter::EpisodeWriter(const std::filesystem::path& dir, const EpisodeWriterOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  options.validate();
+  impl_->options = options;
+  impl_->start_time_ns = options.start_time_ns.value_or(realtime_ns());
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (!std::filesystem::is_directory(dir))
+    throw EpisodeError(dir.string() + ": not a directory and cannot be created");
+  // Another writer may take the same index between the scan and the create: try the next one.
+  for (int attempt = 0;; ++attempt) {
+    impl_->index = options.episode_index.value_or(next_free_episode_index(dir));
+    const auto file = dir / (episode_file_name(impl_->index) + ".partial");
+    const auto final_file = dir / episode_file_name(impl_->index);
+    if (std::filesystem::exists(final_file))
+      throw EpisodeError(final_file.string() + ": already exists; episodes are never overwritten");
+    try {
+      impl_->create(file);
+      return;
+    } catch (const EpisodeError&) {
+      if (options.episode_index || attempt >= 5 || !std::filesystem::exists(file)) throw;
+    }
+  }
+}
+
+std::unique_ptr<EpisodeWriter> EpisodeWriter::create_at(const std::filesystem::path& file,
+                                                        const EpisodeWriterOptions& options) {
+  options.validate();
+  if (!options.episode_index) throw std::invalid_argument("create_at needs options.episode_index");
+  auto impl = std::make_unique<Impl>();
+  impl->options = options;
+  impl->index = *options.episode_index;
+  impl->start_time_ns = options.start_time_ns.value_or(realtime_ns());
+  impl->create(file);
+  return std::unique_ptr<EpisodeWriter>(new EpisodeWriter(std::move(impl)));
+}
+
+EpisodeWriter::~EpisodeWriter() {
+  if (!impl_ || impl_->finalized || !impl_->file.valid()) return;
+  try {
+    impl_->flush_now();
+  } catch (...) {  // destructor: the data flushed earlier stays recoverable
+  }
+  for (Column* c : impl_->all_columns()) c->close();
+  impl_->file.close();
+}
+
+void EpisodeWriter::append(const LidarFrame& frame) {
+  Impl& m = *impl_;
+  m.check_open("append(frame)");
+  const size_t expected = static_cast<size_t>(m.options.points_per_frame) * 3;
+  const int64_t k = static_cast<int64_t>(m.frame_t.rows());
+  auto reject = [&](const std::string& why) {
+    throw EpisodeError(m.label() + ": " + path::kPointCloud + " frame " + std::to_string(k) + ": " +
+                       why);
+  };
+  if (frame.xyz.size() != expected)
+    reject("has " + std::to_string(frame.xyz.size() / 3) + " points, expected " +
+           std::to_string(m.options.points_per_frame));
+  if (frame.t_ns <= m.last_frame_t)
+    reject("time " + std::to_string(frame.t_ns) + " ns is not after the previous frame's " +
+           std::to_string(m.last_frame_t) + " ns");
+  // Millimetre storage rounds each coordinate by up to 0.5 mm, which may push a point just past r.
+  const double r = m.options.crop_radius_m +
+                   (m.options.lidar_precision == LidarPrecision::kMillimetre ? 1e-3 : 1e-9);
+  const double r2 = r * r;
+  for (size_t i = 0; i < expected; i += 3) {
+    const float x = frame.xyz[i], y = frame.xyz[i + 1], z = frame.xyz[i + 2];
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
+      reject("point " + std::to_string(i / 3) + " is not finite");
+    if (double(x) * x + double(y) * y + double(z) * z > r2)
+      reject("point " + std::to_string(i / 3) + " lies beyond crop_radius_m");
+  }
+  if (frame.num_raw_points < 0 || frame.num_cropped_points < 0)
+    reject("negative point counts");
+  m.point_cloud.push(frame.xyz.data());
+  m.frame_t.push(&frame.t_ns);
+  m.num_raw.push(&frame.num_raw_points);
+  m.num_cropped.push(&frame.num_cropped_points);
+  m.last_frame_t = frame.t_ns;
+  m.note_time(frame.t_ns);
+  poll();
+}
+
+namespace {
+void check_time(const std::string& label, const char* stream, int64_t t, int64_t& last) {
+  if (t < last)
+    throw EpisodeError(label + ": " + stream + " time " + std::to_string(t) +
+                       " ns goes back before " + std::to_string(last) + " ns");
+  last = t;
+}
+}  // namespace
+
+void EpisodeWriter::append(const ProprioSample& s) {
+  Impl& m = *impl_;
+  m.check_open("append(proprio)");
+  check_time(m.label(), "/raw/proprio/t_ns", s.t_ns, m.last_proprio_t);
+  m.p_t.push(&s.t_ns);
+  m.p_q.push(s.q.data());
+  m.p_dq.push(s.dq.data());
+  m.p_tau.push(s.tau.data());
+  m.p_quat.push(s.imu_quat.data());
+  m.p_gyro.push(s.imu_gyro.data());
+  m.p_acc.push(s.imu_acc.data());
+  m.note_time(s.t_ns);
+  poll();
+}
+
+void EpisodeWriter::append(const CommandSample& s) {
+  Impl& m = *impl_;
+  m.check_open("append(command)");
+  check_time(m.label(), "/raw/command/t_ns", s.t_ns, m.last_command_t);
+  m.c_t.push(&s.t_ns);
+  m.c_q.push(s.q_target.data());
+  m.c_loco.push(s.loco.data());
+  m.note_time(s.t_ns);
+  poll();
+}
+
+void EpisodeWriter::append(const TeleopSample& s) {
+  Impl& m = *impl_;
+  m.check_open("append(teleop)");
+  check_time(m.label(), "/raw/teleop/t_ns", s.t_ns, m.last_teleop_t);
+  const int8_t ok = s.ik_ok ? 1 : 0;
+  m.t_t.push(&s.t_ns);
+  m.t_head.push(s.head_pose.data());
+  m.t_left.push(s.left_wrist_target.data());
+  m.t_right.push(s.right_wrist_target.data());
+  m.t_ik.push(s.ik_solution.data());
+  m.t_ok.push(&ok);
+  m.note_time(s.t_ns);
+  poll();
+}
+
+void EpisodeWriter::set_success(int success) {
+  if (success < -1 || success > 1) throw std::invalid_argument("success must be -1, 0 or 1");
+  impl_->success = success;
+}
+
+void EpisodeWriter::poll() {
+  Impl& m = *impl_;
+  if (m.finalized) return;
+  if (steady_ns() - m.last_flush_steady_ns >= m.options.flush_interval_ns) m.flush_now();
+}
+
+void EpisodeWriter::flush() {
+  impl_->check_open("flush()");
+  impl_->flush_now();
+}
+
+std::filesystem::path EpisodeWriter::finalize(const std::string& status) {
+  Impl& m = *impl_;
+  m.check_open("finalize()");
+  if (status != "complete" && status != "recovered")
+    throw std::invalid_argument("status must be \"complete\" or \"recovered\"");
+  const std::string where = m.label();
+  // Everything stays in SWMR mode until the close, so a kill during finalize is recoverable too.
+  m.write_all_tails();
+  m.fill_frame_aligned();
+  const int64_t end_ns = std::max(m.start_time_ns, m.last_sample_ns);
+  h5::write_attr(m.file, "end_time_ns", end_ns);
+  h5::write_attr(m.file, "success", static_cast<int64_t>(m.success));
+  h5::write_attr(m.file, "status", status);
+  m.flush_now();
+  for (Column* c : m.all_columns()) c->close();
+  if (!m.file.close()) h5::fail(where + ": close");
+  m.finalized = true;
+  if (m.options.sync_to_disk && m.lock.fd() >= 0) ::fsync(m.lock.fd());
+  m.lock = detail::WriterLock();
+
+  const auto final_path = m.file_path.parent_path() / episode_file_name(m.index);
+  if (::renameat2(AT_FDCWD, m.file_path.c_str(), AT_FDCWD, final_path.c_str(), RENAME_NOREPLACE) !=
+      0)
+    throw EpisodeError(where + ": cannot rename to " + final_path.filename().string() + ": " +
+                       std::strerror(errno));
+  m.file_path = final_path;
+  return final_path;
+}
+
+const std::filesystem::path& EpisodeWriter::path() const { return impl_->file_path; }
+int EpisodeWriter::episode_index() const { return impl_->index; }
+int64_t EpisodeWriter::num_frames() const { return static_cast<int64_t>(impl_->frame_t.rows()); }
+int64_t EpisodeWriter::num_proprio() const { return static_cast<int64_t>(impl_->p_t.rows()); }
+int64_t EpisodeWriter::num_commands() const { return static_cast<int64_t>(impl_->c_t.rows()); }
+int64_t EpisodeWriter::num_teleop() const { return static_cast<int64_t>(impl_->t_t.rows()); }
+
+}  // namespace omnidp::dataset

@@ -1,0 +1,73 @@
+#include "omnidp/dataset/format.hpp"
+
+#include <charconv>
+#include <cstdio>
+#include <system_error>
+
+#include "omnidp/version.hpp"
+
+namespace omnidp::dataset {
+
+const std::array<std::string_view, kNumJoints>& joint_names() {
+  static constexpr std::array<std::string_view, kNumJoints> kNames = {
+      "left_hip_pitch_joint",       "left_hip_roll_joint",       "left_hip_yaw_joint",
+      "left_knee_joint",            "left_ankle_pitch_joint",    "left_ankle_roll_joint",
+      "right_hip_pitch_joint",      "right_hip_roll_joint",      "right_hip_yaw_joint",
+      "right_knee_joint",           "right_ankle_pitch_joint",   "right_ankle_roll_joint",
+      "waist_yaw_joint",            "waist_roll_joint",          "waist_pitch_joint",
+      "left_shoulder_pitch_joint",  "left_shoulder_roll_joint",  "left_shoulder_yaw_joint",
+      "left_elbow_joint",           "left_wrist_roll_joint",     "left_wrist_pitch_joint",
+      "left_wrist_yaw_joint",       "right_shoulder_pitch_joint", "right_shoulder_roll_joint",
+      "right_shoulder_yaw_joint",   "right_elbow_joint",         "right_wrist_roll_joint",
+      "right_wrist_pitch_joint",    "right_wrist_yaw_joint",
+      // Dex3-1 motor order; the left hand's slots 3..6 are middle then index (mirror of right).
+      "left_hand_thumb_0_joint",    "left_hand_thumb_1_joint",   "left_hand_thumb_2_joint",
+      "left_hand_middle_0_joint",   "left_hand_middle_1_joint",  "left_hand_index_0_joint",
+      "left_hand_index_1_joint",
+      "right_hand_thumb_0_joint",   "right_hand_thumb_1_joint",  "right_hand_thumb_2_joint",
+      "right_hand_index_0_joint",   "right_hand_index_1_joint",  "right_hand_middle_0_joint",
+      "right_hand_middle_1_joint",
+  };
+  return kNames;
+}
+
+std::string episode_file_name(int index) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "episode_%06d.h5", index);
+  return buf;
+}
+
+std::optional<int> parse_episode_index(std::string_view name) {
+  constexpr std::string_view kPrefix = "episode_";
+  if (!name.starts_with(kPrefix)) return std::nullopt;
+  name.remove_prefix(kPrefix.size());
+  if (name.size() < 6) return std::nullopt;
+  const std::string_view digits = name.substr(0, 6);
+  const std::string_view rest = name.substr(6);
+  if (rest != ".h5" && rest != ".h5.partial") return std::nullopt;
+  int index = 0;
+  const auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), index);
+  if (ec != std::errc() || ptr != digits.data() + digits.size() || index < 0) return std::nullopt;
+  return index;
+}
+
+bool is_partial_file_name(std::string_view name) {
+  return name.ends_with(".h5.partial") && parse_episode_index(name).has_value();
+}
+
+int next_free_episode_index(const std::filesystem::path& dir) {
+  int next = 0;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    std::string name = entry.path().filename().string();
+    // A recovery in progress holds its index too.
+    constexpr std::string_view kRecovering = ".recovering";
+    if (name.ends_with(kRecovering)) name.resize(name.size() - kRecovering.size());
+    if (const auto index = parse_episode_index(name)) next = std::max(next, *index + 1);
+  }
+  return next;
+}
+
+std::string created_by() { return std::string("omnidp ") + kVersion; }
+
+}  // namespace omnidp::dataset

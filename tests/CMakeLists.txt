@@ -1,0 +1,2 @@
+add_subdirectory(dataset)
+add_subdirectory(apps)
