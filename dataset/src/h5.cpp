@@ -82,7 +82,14 @@ bool exists(hid_t loc, const std::string& path) {
 
 namespace {
 void write_attr_raw(hid_t obj, const char* name, hid_t type, hid_t space, const void* data) {
-  if (H5Aexists(obj, name) > 0) H5Adelete(obj, name);
+  // Overwrite in place when it exists: creating or deleting attributes is not allowed under SWMR.
+  if (H5Aexists(obj, name) > 0) {
+    Handle existing(H5Aopen(obj, name, H5P_DEFAULT));
+    if (existing.valid() && H5Awrite(existing, type, data) >= 0) return;
+    H5Eclear2(H5E_DEFAULT);
+    existing.reset();
+    H5Adelete(obj, name);
+  }
   Handle attr(check(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT),
                     std::string("create attribute ") + name));
   check_status(H5Awrite(attr, type, data), std::string("write attribute ") + name);
@@ -103,12 +110,13 @@ hssize_t attr_elements(hid_t attr) {
 }  // namespace
 
 void write_attr(hid_t obj, const char* name, const std::string& value) {
+  // Variable-length UTF-8, so that h5py and others read a str, not bytes.
   Handle type(H5Tcopy(H5T_C_S1));
-  H5Tset_size(type, value.empty() ? 1 : value.size());
+  H5Tset_size(type, H5T_VARIABLE);
   H5Tset_cset(type, H5T_CSET_UTF8);
-  H5Tset_strpad(type, H5T_STR_NULLPAD);
   Handle space(H5Screate(H5S_SCALAR));
-  write_attr_raw(obj, name, type, space, value.empty() ? "" : value.data());
+  const char* ptr = value.c_str();
+  write_attr_raw(obj, name, type, space, &ptr);
 }
 
 void write_attr(hid_t obj, const char* name, int64_t value) {

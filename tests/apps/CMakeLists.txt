@@ -1,1 +1,3 @@
-
+add_test(NAME apps.cli
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:omnidp>
+          $<TARGET_FILE:episode_fixture>)

@@ -1,0 +1,222 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "fixture_values.hpp"
+#include "omnidp/dataset/episode_reader.hpp"
+#include "omnidp/dataset/episode_writer.hpp"
+#include "omnidp/dataset/errors.hpp"
+#include "omnidp/dataset/format.hpp"
+#include "omnidp/dataset/synthetic_episode.hpp"
+#include "test_util.hpp"
+
+using namespace omnidp::dataset;
+using namespace omnidp::test;
+
+namespace {
+
+EpisodeWriterOptions small_options() {
+  EpisodeWriterOptions o;
+  o.points_per_frame = 8;
+  o.sync_to_disk = false;
+  o.start_time_ns = 0;
+  return o;
+}
+
+std::vector<float> cloud(int n, float v) { return std::vector<float>(n * 3, v); }
+
+void append_frame(EpisodeWriter& w, int64_t t, const std::vector<float>& xyz) {
+  LidarFrame f;
+  f.t_ns = t;
+  f.xyz = xyz;
+  f.num_raw_points = 100;
+  f.num_cropped_points = 50;
+  w.append(f);
+}
+
+}  // namespace
+
+TEST(EpisodeWriter, FixtureEpisodeReadsBackExactly) {
+  TempDir dir;
+  const auto file = write_fixture(dir.path(), 30);
+  EXPECT_EQ(file.filename(), "episode_000000.h5");
+  EpisodeReader r(file);
+  const auto& a = r.attributes();
+  EXPECT_EQ(a.status, "complete");
+  EXPECT_EQ(a.success, 1);
+  EXPECT_EQ(a.task, "fixture");
+  EXPECT_EQ(a.points_per_frame, 4096);
+  EXPECT_EQ(a.start_time_ns, kFixtureStartNs);
+  ASSERT_EQ(r.num_frames(), 30);
+  EXPECT_EQ(r.num_rows(Stream::kProprio), 30 * kFixtureFrameDtNs / kFixtureProprioDtNs);
+  for (int64_t k : {0, 17, 29}) {
+    const Frame f = r.frame(k);
+    EXPECT_EQ(f.t_ns, kFixtureStartNs + kFixtureFrameDtNs / 2 + k * kFixtureFrameDtNs);
+    for (int i = 0; i < 4096; ++i)
+      for (int c = 0; c < 3; ++c)
+        ASSERT_EQ(f.xyz[i * 3 + c], point_value(k, i, c)) << "frame " << k << " point " << i;
+    EXPECT_EQ(f.num_raw_points, 20000 + k);
+    EXPECT_EQ(f.num_cropped_points, 5000 + k);
+  }
+  const auto p = r.read_proprio(0, r.num_rows(Stream::kProprio));
+  for (size_t i = 0; i < p.size(); ++i) {
+    ASSERT_EQ(p[i].t_ns, kFixtureStartNs + static_cast<int64_t>(i) * kFixtureProprioDtNs);
+    for (int j = 0; j < kNumJoints; ++j) {
+      ASSERT_EQ(p[i].q[j], q_value(i, j));
+      ASSERT_EQ(p[i].tau[j], 3.0 * q_value(i, j));
+    }
+  }
+  const auto c = r.read_commands(0, r.num_rows(Stream::kCommand));
+  const auto t = r.read_teleop(0, r.num_rows(Stream::kTeleop));
+  ASSERT_EQ(c.size(), t.size());
+  ASSERT_FALSE(c.empty());
+  for (size_t i = 0; i < c.size(); ++i) {
+    for (int k = 0; k < kNumActions; ++k) ASSERT_EQ(c[i].q_target[k], target_value(i, k));
+    for (int k = 0; k < kPoseDim; ++k) ASSERT_EQ(t[i].right_wrist_target[k], pose_value(i, 2, k));
+    ASSERT_EQ(t[i].ik_ok, i % 3 != 0);
+  }
+}
+
+TEST(EpisodeWriter, FrameAlignedRowsFollowTheContract) {
+  TempDir dir;
+  EpisodeWriter w(dir.path(), small_options());
+  ProprioSample s;
+  s.t_ns = 0;
+  s.q.fill(0.0);
+  w.append(s);
+  s.t_ns = 10;
+  s.q.fill(10.0);
+  w.append(s);
+  CommandSample c;
+  c.t_ns = 5;
+  c.q_target.fill(-1.0);
+  c.loco = {0.1, 0.2, 0.3, 0.7};
+  w.append(c);
+  append_frame(w, 3, cloud(8, 0.1f));   // before the command: action = measured q
+  append_frame(w, 7, cloud(8, 0.2f));   // after it: the command
+  append_frame(w, 20, cloud(8, 0.3f));  // after the last state: held
+  const auto file = w.finalize();
+  EpisodeReader r(file);
+  const Frame f0 = r.frame(0), f1 = r.frame(1), f2 = r.frame(2);
+  EXPECT_DOUBLE_EQ(f0.qpos[0], 3.0);
+  EXPECT_DOUBLE_EQ(f0.action[0], 3.0);
+  EXPECT_EQ(f0.loco, (LocoCommand{0, 0, 0, 0}));
+  EXPECT_DOUBLE_EQ(f1.qpos[42], 7.0);
+  EXPECT_DOUBLE_EQ(f1.action[27], -1.0);
+  EXPECT_EQ(f1.loco, (LocoCommand{0.1, 0.2, 0.3, 0.7}));
+  EXPECT_DOUBLE_EQ(f2.qpos[20], 10.0);
+  EXPECT_EQ(r.attributes().end_time_ns, 20);
+}
+
+TEST(EpisodeWriter, TakesTheNextFreeIndexAndNeverOverwrites) {
+  TempDir dir;
+  auto o = small_options();
+  EpisodeWriter a(dir.path(), o);
+  EpisodeWriter b(dir.path(), o);
+  EXPECT_EQ(a.episode_index(), 0);
+  EXPECT_EQ(b.episode_index(), 1);
+  EXPECT_EQ(a.path().filename(), "episode_000000.h5.partial");
+  append_frame(a, 1, cloud(8, 0.0f));
+  EXPECT_EQ(a.finalize().filename(), "episode_000000.h5");
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "episode_000000.h5.partial"));
+  o.episode_index = 0;
+  EXPECT_THROW(EpisodeWriter(dir.path(), o), EpisodeError);
+  o.episode_index.reset();
+  EpisodeWriter c(dir.path(), o);
+  EXPECT_EQ(c.episode_index(), 2);
+}
+
+TEST(EpisodeWriter, RejectsBadFramesWithContext) {
+  TempDir dir;
+  EpisodeWriter w(dir.path(), small_options());
+  auto message = [&](int64_t t, const std::vector<float>& xyz) {
+    try {
+      append_frame(w, t, xyz);
+    } catch (const EpisodeError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message(1, cloud(7, 0.1f)).find("has 7 points, expected 8"), std::string::npos);
+  auto nan = cloud(8, 0.1f);
+  nan[5] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_NE(message(1, nan).find("point 1 is not finite"), std::string::npos);
+  EXPECT_NE(message(1, cloud(8, 1.0f)).find("beyond crop_radius_m"), std::string::npos);
+  EXPECT_EQ(message(5, cloud(8, 0.1f)), "");
+  const std::string late = message(5, cloud(8, 0.1f));
+  EXPECT_NE(late.find("episode_000000.h5.partial: /observations/point_cloud frame 1"),
+            std::string::npos)
+      << late;
+  EXPECT_NE(late.find("not after"), std::string::npos);
+  EXPECT_EQ(w.num_frames(), 1);
+  ProprioSample s;
+  s.t_ns = 10;
+  w.append(s);
+  s.t_ns = 9;
+  EXPECT_THROW(w.append(s), EpisodeError);
+}
+
+TEST(EpisodeWriter, AppendAfterFinalizeThrows) {
+  TempDir dir;
+  EpisodeWriter w(dir.path(), small_options());
+  w.finalize();
+  EXPECT_THROW(append_frame(w, 1, cloud(8, 0.0f)), EpisodeError);
+  EXPECT_THROW(w.finalize(), EpisodeError);
+}
+
+TEST(EpisodeWriter, EmptyEpisodeIsValid) {
+  TempDir dir;
+  EpisodeWriter w(dir.path(), small_options());
+  EpisodeReader r(w.finalize());
+  EXPECT_EQ(r.num_frames(), 0);
+  EXPECT_EQ(r.num_rows(Stream::kProprio), 0);
+}
+
+TEST(EpisodeWriter, MillimetrePrecisionIsSmallerAndWithinHalfAMillimetre) {
+  // The realistic scene (2 cm range noise): float32 noise compresses poorly, millimetres do.
+  TempDir dir;
+  SyntheticEpisodeOptions so;
+  so.duration_s = 2.0;
+  auto write = [&](LidarPrecision precision) {
+    EpisodeWriterOptions o;
+    o.sync_to_disk = false;
+    o.lidar_precision = precision;
+    EpisodeWriter w(dir.path(), o);
+    write_synthetic_episode(w, so);
+    return w.finalize();
+  };
+  EpisodeReader exact(write(LidarPrecision::kFloat32));
+  EpisodeReader mm(write(LidarPrecision::kMillimetre));
+  EXPECT_EQ(mm.attributes().lidar_precision, "mm");
+  ASSERT_EQ(mm.num_frames(), exact.num_frames());
+  double worst = 0;
+  for (int64_t k = 0; k < exact.num_frames(); ++k) {
+    const auto f0 = exact.frame(k), f1 = mm.frame(k);
+    for (size_t i = 0; i < f0.xyz.size(); ++i)
+      worst = std::max(worst, std::abs(double(f0.xyz[i]) - double(f1.xyz[i])));
+  }
+  EXPECT_LE(worst, 0.0005 + 1e-6);
+  EXPECT_GT(worst, 0.0);
+  auto cloud_bytes = [](const EpisodeReader& r) {
+    for (const auto& s : r.storage())
+      if (s.path == path::kPointCloud) return s.stored_bytes;
+    return uint64_t{0};
+  };
+  EXPECT_LT(cloud_bytes(mm), cloud_bytes(exact) / 2);
+}
+
+TEST(EpisodeWriterOptions, ValidateNamesTheBadField) {
+  EpisodeWriterOptions o;
+  o.flush_interval_ns = 2'000'000'000;
+  try {
+    o.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("flush_interval_ns"), std::string::npos);
+  }
+  o = {};
+  o.zstd_level = 0;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+}

@@ -1,0 +1,202 @@
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include "fixture_values.hpp"
+#include "omnidp/dataset/episode_reader.hpp"
+#include "omnidp/dataset/episode_writer.hpp"
+#include "omnidp/dataset/errors.hpp"
+#include "omnidp/dataset/recovery.hpp"
+#include "test_util.hpp"
+
+using namespace omnidp::dataset;
+using namespace omnidp::test;
+
+namespace {
+
+int64_t now_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return ts.tv_sec * 1'000'000'000LL + ts.tv_nsec;
+}
+
+std::vector<int64_t> read_log(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::vector<int64_t> t;
+  int64_t v;
+  while (in.read(reinterpret_cast<char*>(&v), sizeof v)) t.push_back(v);
+  return t;
+}
+
+// A writer child process running `episode_fixture crash DIR`.
+struct CrashWriter {
+  pid_t pid = -1;
+  std::filesystem::path partial;
+
+  explicit CrashWriter(const std::filesystem::path& dir) {
+    int fds[2];
+    EXPECT_EQ(::pipe(fds), 0);
+    pid = ::fork();
+    if (pid == 0) {
+      ::dup2(fds[1], STDOUT_FILENO);
+      ::close(fds[0]);
+      ::execl(OMNIDP_FIXTURE_BIN, OMNIDP_FIXTURE_BIN, "crash", dir.c_str(), nullptr);
+      ::_exit(127);
+    }
+    ::close(fds[1]);
+    FILE* out = ::fdopen(fds[0], "r");
+    char line[4096] = {};
+    EXPECT_NE(std::fgets(line, sizeof line, out), nullptr);
+    std::fclose(out);
+    std::string s(line);
+    EXPECT_EQ(s.rfind("ready ", 0), 0u) << s;
+    while (!s.empty() && s.back() == '\n') s.pop_back();
+    partial = s.substr(6);
+  }
+  void kill9() {
+    ::kill(pid, SIGKILL);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    EXPECT_TRUE(WIFSIGNALED(status));
+  }
+};
+
+// Every sample logged more than 1 s before the kill must be in the recovered stream, in order.
+void expect_recovered_up_to(const char* stream, const std::vector<int64_t>& logged,
+                            const std::vector<int64_t>& recovered, int64_t kill_ns) {
+  const int64_t horizon = kill_ns - 1'000'000'000;
+  size_t required = 0;
+  while (required < logged.size() && logged[required] < horizon) ++required;
+  ASSERT_GE(recovered.size(), required)
+      << stream << ": lost samples older than 1 s before the kill";
+  for (size_t i = 0; i < recovered.size(); ++i)
+    ASSERT_EQ(recovered[i], logged[i]) << stream << " row " << i;
+}
+
+}  // namespace
+
+TEST(Recovery, SigkillAtRandomMomentsLosesAtMostTheLastSecond) {
+  std::random_device rd;
+  const unsigned seed = rd();
+  std::mt19937 rng(seed);
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  // One kill before the first flush can have happened, the others anywhere in 0.3..3 s.
+  std::vector<double> delays_s{0.01};
+  std::uniform_real_distribution<double> when(0.3, 3.0);
+  for (int i = 0; i < 5; ++i) delays_s.push_back(when(rng));
+  for (double delay : delays_s) {
+    SCOPED_TRACE("kill after " + std::to_string(delay) + " s");
+    TempDir dir;
+    CrashWriter child(dir.path());
+    std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+    const int64_t kill_ns = now_ns();
+    child.kill9();
+    ASSERT_TRUE(std::filesystem::exists(child.partial));
+    const auto frames_log = read_log(dir.path() / "frames.times");
+    const auto proprio_log = read_log(dir.path() / "proprio.times");
+    const auto command_log = read_log(dir.path() / "command.times");
+
+    RecoveryResult result;
+    try {
+      result = recover_episode(child.partial);
+    } catch (const EpisodeError& e) {
+      // Only acceptable when nothing was owed: no sample is older than 1 s before the kill.
+      ASSERT_TRUE(proprio_log.empty() || proprio_log.front() >= kill_ns - 1'000'000'000)
+          << e.what();
+      continue;
+    }
+    EXPECT_FALSE(std::filesystem::exists(child.partial));
+    EpisodeReader r(result.episode);
+    EXPECT_EQ(r.attributes().status, "recovered");
+    EXPECT_EQ(r.attributes().task, "crash");
+    expect_recovered_up_to("frames", frames_log, r.frame_times(), kill_ns);
+    expect_recovered_up_to("proprio", proprio_log, r.stream_times(Stream::kProprio), kill_ns);
+    expect_recovered_up_to("command", command_log, r.stream_times(Stream::kCommand), kill_ns);
+    EXPECT_EQ(r.num_rows(Stream::kTeleop), r.num_rows(Stream::kCommand));
+    // Contents intact, not only the time stamps.
+    for (int64_t k = 0; k < r.num_frames(); k += std::max<int64_t>(1, r.num_frames() / 7)) {
+      const Frame f = r.frame(k);
+      for (int i = 0; i < 4096; i += 97) ASSERT_EQ(f.xyz[i * 3 + 1], point_value(k, i, 1));
+    }
+    const auto p = r.read_proprio(0, r.num_rows(Stream::kProprio));
+    for (size_t i = 0; i < p.size(); ++i)
+      for (int j = 0; j < kNumJoints; j += 6) ASSERT_EQ(p[i].q[j], q_value(i, j)) << i;
+    const auto c = r.read_commands(0, r.num_rows(Stream::kCommand));
+    for (size_t i = 0; i < c.size(); ++i) ASSERT_EQ(c[i].q_target[3], target_value(i, 3)) << i;
+  }
+}
+
+TEST(Recovery, RefusesAFileALiveWriterStillOwns) {
+  TempDir dir;
+  CrashWriter child(dir.path());
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  try {
+    recover_episode(child.partial);
+    ADD_FAILURE() << "recovered a live episode";
+  } catch (const EpisodeError& e) {
+    EXPECT_NE(std::string(e.what()).find("still being written by process " +
+                                         std::to_string(child.pid)),
+              std::string::npos)
+        << e.what();
+  }
+  child.kill9();
+  EXPECT_NO_THROW(recover_episode(child.partial));
+}
+
+TEST(Recovery, WriterDestroyedWithoutFinalizeKeepsEverything) {
+  TempDir dir;
+  std::filesystem::path partial;
+  {
+    EpisodeWriterOptions o;
+    o.points_per_frame = 4;
+    o.sync_to_disk = false;
+    o.task = "abandoned";
+    EpisodeWriter w(dir.path(), o);
+    partial = w.path();
+    std::vector<float> xyz(12, 0.25f);
+    for (int k = 0; k < 25; ++k) {
+      LidarFrame f;
+      f.t_ns = 1000 + k;
+      f.xyz = xyz;
+      w.append(f);
+      ProprioSample s;
+      s.t_ns = 1000 + k;
+      s.q.fill(k);
+      w.append(s);
+    }
+    w.set_success(0);
+  }
+  ASSERT_TRUE(std::filesystem::exists(partial));
+  const auto found = find_partial_episodes(dir.path());
+  ASSERT_EQ(found.size(), 1u);
+  const auto result = recover_episode(found[0]);
+  EXPECT_EQ(result.frames, 25);
+  EXPECT_EQ(result.proprio_rows, 25);
+  EXPECT_EQ(result.note, "");
+  EpisodeReader r(result.episode);
+  EXPECT_EQ(r.attributes().status, "recovered");
+  EXPECT_EQ(r.attributes().task, "abandoned");
+  EXPECT_DOUBLE_EQ(r.frame(24).qpos[3], 24.0);
+  EXPECT_EQ(result.episode.filename(), "episode_000000.h5");
+}
+
+TEST(Recovery, RejectsNamesThatAreNotPartialEpisodes) {
+  TempDir dir;
+  std::ofstream(dir.path() / "episode_000000.h5.partial") << "garbage";
+  EXPECT_THROW(recover_episode(dir.path() / "episode_000000.h5"), EpisodeError);
+  try {
+    recover_episode(dir.path() / "episode_000000.h5.partial");
+    FAIL();
+  } catch (const EpisodeError& e) {
+    EXPECT_NE(std::string(e.what()).find("unreadable, nothing to recover"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "episode_000000.h5.partial"));
+}

@@ -1,0 +1,53 @@
+#pragma once
+// Shared helpers of the dataset tests: temporary directories and running helper processes.
+
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+namespace omnidp::test {
+
+/// A fresh directory under the system temp dir, removed with its contents at scope exit.
+class TempDir {
+ public:
+  TempDir() {
+    std::random_device rd;
+    path_ = std::filesystem::temp_directory_path() /
+            ("omnidp-test-" + std::to_string(rd()) + std::to_string(rd()));
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+/// Runs a shell command and returns its stdout; throws if it exits non-zero.
+inline std::string run_command(const std::string& cmd) {
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) throw std::runtime_error("popen failed: " + cmd);
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  const int rc = ::pclose(p);
+  if (rc != 0) throw std::runtime_error("command failed (" + std::to_string(rc) + "): " + cmd);
+  return out;
+}
+
+/// Writes a finalized fixture episode of `frames` frames into `dir`; returns its path.
+inline std::filesystem::path write_fixture(const std::filesystem::path& dir, int frames,
+                                           bool mm = false) {
+  std::string out = run_command(std::string(OMNIDP_FIXTURE_BIN) + " write " + dir.string() + " " +
+                                std::to_string(frames) + (mm ? " mm" : ""));
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out;
+}
+
+}  // namespace omnidp::test
