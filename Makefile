@@ -22,8 +22,8 @@ demo: build
 	@$(BUILD_DIR)/apps/omnidp/omnidp demo --out $(DEMO_DIR)
 
 bench: build
-	@$(BUILD_DIR)/bench/bench_dataset
-	@/usr/bin/python3 bench/bench_h5py_write.py
+	@$(BUILD_DIR)/bench/bench_dataset --frames-out $(BUILD_DIR)/bench-frames.f32
+	@/usr/bin/python3 bench/bench_h5py_write.py $(BUILD_DIR)/bench-frames.f32 $(BUILD_DIR)/hdf5-plugins
 
 clean:
 	rm -rf $(BUILD_DIR)
