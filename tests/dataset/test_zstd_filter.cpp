@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "omnidp/dataset/zstd_filter.hpp"
+#include "fixture_values.hpp"
 #include "test_util.hpp"
 
 using omnidp::dataset::kZstdFilterId;
@@ -154,4 +155,44 @@ TEST(ZstdPlugin, ExportsTheHdf5PluginEntryPoints) {
   EXPECT_EQ(cls->id, kZstdFilterId);
   EXPECT_NE(cls->filter, nullptr);
   dlclose(lib);
+}
+
+TEST(ZstdInterop, EpisodeChunksArePlainZstdFramesWithTheirSizeStated) {
+  // hdf5plugin's decoder sizes its buffer from the frame header and decodes one frame: our
+  // chunks must be exactly that, whatever block layout the encoder chose.
+  omnidp::test::TempDir dir;
+  const auto file = omnidp::test::write_fixture(dir.path(), 3);
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  hid_t d = H5Dopen2(f, "/observations/point_cloud", H5P_DEFAULT);
+  const hsize_t offset[3] = {2, 0, 0};
+  hsize_t size = 0;
+  ASSERT_GE(H5Dget_chunk_storage_size(d, offset, &size), 0);
+  std::vector<unsigned char> chunk(size);
+  uint32_t mask = 0;
+  ASSERT_GE(H5Dread_chunk(d, H5P_DEFAULT, offset, &mask, chunk.data()), 0);
+  EXPECT_EQ(mask, 0u);
+  const size_t n = 4096 * 3;
+  ASSERT_EQ(ZSTD_getFrameContentSize(chunk.data(), chunk.size()), n * 4);
+  EXPECT_EQ(ZSTD_findFrameCompressedSize(chunk.data(), chunk.size()), chunk.size());
+  std::vector<unsigned char> shuffled(n * 4);
+  ASSERT_EQ(ZSTD_decompress(shuffled.data(), shuffled.size(), chunk.data(), chunk.size()), n * 4);
+  std::vector<float> back(n);
+  auto* out = reinterpret_cast<unsigned char*>(back.data());
+  for (size_t i = 0; i < n; ++i)
+    for (int b = 0; b < 4; ++b) out[i * 4 + b] = shuffled[b * n + i];
+  for (size_t i = 0; i < 4096; ++i)
+    for (int c = 0; c < 3; ++c) ASSERT_EQ(back[i * 3 + c], omnidp::test::point_value(2, i, c));
+  unsigned flags = 0;
+  size_t nvalues = 4;
+  unsigned values[4] = {};
+  hid_t dcpl = H5Dget_create_plist(d);
+  ASSERT_GE(H5Pget_filter_by_id2(dcpl, kZstdFilterId, &flags, &nvalues, values, 0, nullptr,
+                                 nullptr),
+            0);
+  EXPECT_EQ(values[0], 3u);  // cd_values[0] = level
+  H5Pclose(dcpl);
+  H5Dclose(d);
+  H5Fclose(f);
 }
