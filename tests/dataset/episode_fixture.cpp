@@ -15,17 +15,12 @@
 
 #include "fixture_values.hpp"
 #include "omnidp/dataset/episode_writer.hpp"
+#include "test_util.hpp"
 
 using namespace omnidp::dataset;
 using namespace omnidp::test;
 
 namespace {
-
-int64_t now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return ts.tv_sec * 1'000'000'000LL + ts.tv_nsec;
-}
 
 struct Fixture {
   EpisodeWriter& w;

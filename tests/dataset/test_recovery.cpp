@@ -21,12 +21,6 @@ using namespace omnidp::test;
 
 namespace {
 
-int64_t now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return ts.tv_sec * 1'000'000'000LL + ts.tv_nsec;
-}
-
 std::vector<int64_t> read_log(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::vector<int64_t> t;

@@ -1,13 +1,22 @@
 #pragma once
 // Shared helpers of the dataset tests: temporary directories and running helper processes.
 
+#include <cstdint>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <random>
 #include <stdexcept>
 #include <string>
 
 namespace omnidp::test {
+
+/// Host CLOCK_REALTIME [UNIX ns], the clock episode time stamps use.
+inline int64_t now_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return ts.tv_sec * 1'000'000'000LL + ts.tv_nsec;
+}
 
 /// A fresh directory under the system temp dir, removed with its contents at scope exit.
 class TempDir {
@@ -41,6 +50,7 @@ inline std::string run_command(const std::string& cmd) {
   return out;
 }
 
+#ifdef OMNIDP_FIXTURE_BIN
 /// Writes a finalized fixture episode of `frames` frames into `dir`; returns its path.
 inline std::filesystem::path write_fixture(const std::filesystem::path& dir, int frames,
                                            bool mm = false) {
@@ -49,5 +59,6 @@ inline std::filesystem::path write_fixture(const std::filesystem::path& dir, int
   while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
   return out;
 }
+#endif
 
 }  // namespace omnidp::test
