@@ -22,11 +22,17 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(fastcdr REQUIRED)
+find_program(FASTDDSGEN fastddsgen REQUIRED)
+find_package(CycloneDDS REQUIRED)  # tests only: the independent DDS peer
+find_program(IDLC idlc REQUIRED)
 
 set(OMNIDP_VERSION ${PROJECT_VERSION})
 
 enable_testing()
 add_subdirectory(dataset)
+add_subdirectory(robot)
 add_subdirectory(apps/omnidp)
 add_subdirectory(bench)
 add_subdirectory(tests)

@@ -9,6 +9,8 @@ packages=(
   libzstd-dev                   # Zstandard filter 32015
   libcli11-dev                  # omnidp command line
   nlohmann-json3-dev            # --json output
+  fastddsgen libfastrtps-dev     # G1 DDS link (types generated at build time)
+  cyclonedds-dev cyclonedds-tools  # independent DDS peer for the interop tests
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-h5py python3-numpy    # independent readers used by the tests (/usr/bin/python3)
 )

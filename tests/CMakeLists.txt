@@ -1,2 +1,3 @@
 add_subdirectory(dataset)
 add_subdirectory(apps)
+add_subdirectory(robot)

@@ -1,0 +1,36 @@
+# robot: the G1 on DDS (unitree_hg types, CRC, RobotLink). Fast DDS stays inside this folder.
+
+# Types generated from our IDL at build time; never edited by hand.
+set(OMNIDP_IDL_FILES
+  ${CMAKE_CURRENT_SOURCE_DIR}/idl/unitree_hg.idl
+  ${CMAKE_CURRENT_SOURCE_DIR}/idl/sensor_msgs.idl
+  ${CMAKE_CURRENT_SOURCE_DIR}/idl/omnidp_msgs.idl)
+set(OMNIDP_IDL_GEN ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set(gen_sources "")
+set(gen_outputs "")
+foreach(idl unitree_hg sensor_msgs omnidp_msgs)
+  list(APPEND gen_sources ${OMNIDP_IDL_GEN}/${idl}.cxx ${OMNIDP_IDL_GEN}/${idl}PubSubTypes.cxx)
+  list(APPEND gen_outputs ${OMNIDP_IDL_GEN}/${idl}.cxx ${OMNIDP_IDL_GEN}/${idl}PubSubTypes.cxx
+                          ${OMNIDP_IDL_GEN}/${idl}.h ${OMNIDP_IDL_GEN}/${idl}PubSubTypes.h)
+endforeach()
+add_custom_command(
+  OUTPUT ${gen_outputs}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${OMNIDP_IDL_GEN}
+  COMMAND ${FASTDDSGEN} -replace -d ${OMNIDP_IDL_GEN} ${OMNIDP_IDL_FILES} > /dev/null
+  DEPENDS ${OMNIDP_IDL_FILES}
+  COMMENT "fastddsgen: generating unitree_hg, sensor_msgs and omnidp DDS types")
+add_library(omnidp_robot_msgs STATIC ${gen_sources})
+target_include_directories(omnidp_robot_msgs PUBLIC ${OMNIDP_IDL_GEN})
+target_link_libraries(omnidp_robot_msgs PUBLIC fastrtps fastcdr)
+target_compile_options(omnidp_robot_msgs PRIVATE -w)
+
+add_library(omnidp_robot
+  src/crc.cpp
+  src/dds_convert.cpp
+  src/dds_wire.cpp
+  src/net_interfaces.cpp
+  src/robot_link.cpp
+  src/robot_state.cpp)
+add_library(omnidp::robot ALIAS omnidp_robot)
+target_include_directories(omnidp_robot PUBLIC include)
+target_link_libraries(omnidp_robot PRIVATE omnidp_robot_msgs)

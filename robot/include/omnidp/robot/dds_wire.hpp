@@ -1,0 +1,103 @@
+#pragma once
+// One DDS participant speaking the G1's topics with plain C++ messages (Fast DDS inside).
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "omnidp/robot/unitree_types.hpp"
+
+namespace omnidp::robot {
+
+/// Topic names of the G1 and its Dex3-1 hands, as unitree_sdk2 uses them.
+namespace topic {
+inline constexpr const char* kLowState = "rt/lowstate";
+inline constexpr const char* kLowCmd = "rt/lowcmd";
+inline constexpr const char* kArmSdk = "rt/arm_sdk";
+inline constexpr const char* kLeftHandState = "rt/dex3/left/state";
+inline constexpr const char* kRightHandState = "rt/dex3/right/state";
+inline constexpr const char* kLeftHandCmd = "rt/dex3/left/cmd";
+inline constexpr const char* kRightHandCmd = "rt/dex3/right/cmd";
+inline constexpr const char* kLivoxLidar = "rt/livox/lidar";
+inline constexpr const char* kLocoCmd = "rt/omnidp/loco_cmd";
+}  // namespace topic
+
+/// A DDS set-up failure (participant, interface, topic); what() names the part.
+class DdsError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct DdsOptions {
+  int domain_id = 1;          // 1: simulators (unitree_mujoco convention); 0: the real G1
+  std::string iface = "lo";   // interface name ("lo", "eth0") or IPv4 address; "" = all interfaces
+  std::vector<std::string> peers;  // extra unicast discovery peers (IPv4); lo adds 127.0.0.1
+  std::string participant_name = "omnidp";
+  /// Throws std::invalid_argument naming the bad field.
+  void validate() const;
+};
+
+/// Counters of one topic. Everything dropped is counted, never silently passed on.
+struct TopicStats {
+  uint64_t received = 0;         // samples delivered to the callback
+  uint64_t dropped_crc = 0;      // LowCmd_/LowState_ whose CRC did not match
+  uint64_t dropped_invalid = 0;  // non-finite values, wrong motor counts
+  uint64_t published = 0;
+  uint64_t rejected = 0;         // publish() refused (non-finite, negative gains, counts)
+  int matched_writers = 0;       // remote writers currently matched (incl. other programs)
+  int matched_readers = 0;
+  std::string last_problem;      // the latest drop or rejection reason
+};
+
+/// Owns one participant; readers and writers are created on first use of a topic.
+/// Callbacks run on DDS threads: keep them short (timestamp, copy, enqueue).
+class DdsWire {
+ public:
+  template <typename T>
+  using Handler = std::function<void(const T& msg, int64_t receive_t_ns)>;
+
+  /// Creates the participant on `options.domain_id`, restricted to `options.iface`.
+  explicit DdsWire(const DdsOptions& options);
+  ~DdsWire();
+  DdsWire(const DdsWire&) = delete;
+  DdsWire& operator=(const DdsWire&) = delete;
+
+  /// Subscribes; samples failing their CRC or checks are counted and dropped, not delivered.
+  void on_low_state(const std::string& topic, Handler<LowState> handler);
+  void on_low_command(const std::string& topic, Handler<LowCommand> handler);
+  void on_hand_state(const std::string& topic, Handler<HandState> handler);
+  void on_hand_command(const std::string& topic, Handler<HandCommand> handler);
+  void on_point_cloud(const std::string& topic, Handler<PointCloud2> handler);
+  void on_loco_command(const std::string& topic, Handler<LocoCommandMessage> handler);
+
+  /// Publishes; LowCommand/LowState get their CRC computed here. Returns false (and counts a
+  /// rejection) when the message fails its check; it is then not sent.
+  bool publish(const std::string& topic, const LowCommand& msg);
+  bool publish(const std::string& topic, const LowState& msg);
+  bool publish(const std::string& topic, const HandCommand& msg);
+  bool publish(const std::string& topic, const HandState& msg);
+  bool publish(const std::string& topic, const PointCloud2& msg);
+  bool publish(const std::string& topic, const LocoCommandMessage& msg);
+  /// Sends a LowState exactly as given, CRC included (tests of the receiving side).
+  bool publish_unchecked(const std::string& topic, const LowState& msg);
+
+  /// Creates a reader only to watch who publishes `topic` (matched_writers in stats).
+  void watch_low_command_writers(const std::string& topic);
+
+  TopicStats stats(const std::string& topic) const;
+  const DdsOptions& options() const;
+  /// The IPv4 address traffic is restricted to ("" when all interfaces are used).
+  const std::string& interface_address() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Host CLOCK_REALTIME [UNIX ns], the clock of every receive time stamp.
+int64_t realtime_ns();
+
+}  // namespace omnidp::robot

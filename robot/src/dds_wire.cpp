@@ -1,0 +1,401 @@
+#include "omnidp/robot/dds_wire.hpp"
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <arpa/inet.h>
+
+#include <cmath>
+#include <ctime>
+#include <map>
+#include <mutex>
+
+#include "dds_convert.hpp"
+#include "omnidp/robot/crc.hpp"
+#include "omnidp/robot/net_interfaces.hpp"
+#include "omnidp/robot/robot_state.hpp"
+#include "omnidp_msgsPubSubTypes.h"
+#include "sensor_msgsPubSubTypes.h"
+#include "unitree_hgPubSubTypes.h"
+
+namespace omnidp::robot {
+
+namespace dds = eprosima::fastdds::dds;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+int64_t realtime_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+void DdsOptions::validate() const {
+  if (domain_id < 0 || domain_id > 232) throw std::invalid_argument("domain_id must be in 0..232");
+  for (const auto& p : peers) {
+    in_addr a{};
+    if (inet_pton(AF_INET, p.c_str(), &a) != 1)
+      throw std::invalid_argument("peers: '" + p + "' is not an IPv4 address");
+  }
+}
+
+namespace {
+
+using hg_low_state = unitree_hg::msg::dds_::LowState_;
+using hg_low_cmd = unitree_hg::msg::dds_::LowCmd_;
+using hg_hand_state = unitree_hg::msg::dds_::HandState_;
+using hg_hand_cmd = unitree_hg::msg::dds_::HandCmd_;
+using ros_cloud = sensor_msgs::msg::dds_::PointCloud2_;
+using our_loco = omnidp::msg::dds_::LocoCommand_;
+
+// Which generated type and PubSubType belong to each plain message.
+template <typename Plain>
+struct Wire;
+template <>
+struct Wire<LowState> {
+  using Dds = hg_low_state;
+  using Type = unitree_hg::msg::dds_::LowState_PubSubType;
+};
+template <>
+struct Wire<LowCommand> {
+  using Dds = hg_low_cmd;
+  using Type = unitree_hg::msg::dds_::LowCmd_PubSubType;
+};
+template <>
+struct Wire<HandState> {
+  using Dds = hg_hand_state;
+  using Type = unitree_hg::msg::dds_::HandState_PubSubType;
+};
+template <>
+struct Wire<HandCommand> {
+  using Dds = hg_hand_cmd;
+  using Type = unitree_hg::msg::dds_::HandCmd_PubSubType;
+};
+template <>
+struct Wire<PointCloud2> {
+  using Dds = ros_cloud;
+  using Type = sensor_msgs::msg::dds_::PointCloud2_PubSubType;
+};
+template <>
+struct Wire<LocoCommandMessage> {
+  using Dds = our_loco;
+  using Type = omnidp::msg::dds_::LocoCommand_PubSubType;
+};
+
+// Receive-side checks: nullopt = deliver.
+std::optional<std::string> receive_check(const LowState& m, bool& crc_bad) {
+  if (m.crc != compute_crc(m)) {
+    crc_bad = true;
+    return "CRC mismatch";
+  }
+  return check_low_state(m);
+}
+std::optional<std::string> receive_check(const LowCommand& m, bool& crc_bad) {
+  if (m.crc != compute_crc(m)) {
+    crc_bad = true;
+    return "CRC mismatch";
+  }
+  return check_low_command(m);
+}
+std::optional<std::string> receive_check(const HandState& m, bool&) { return check_hand_state(m); }
+std::optional<std::string> receive_check(const HandCommand& m, bool&) {
+  return check_hand_command(m);
+}
+std::optional<std::string> receive_check(const PointCloud2&, bool&) { return std::nullopt; }
+std::optional<std::string> receive_check(const LocoCommandMessage& m, bool&) {
+  if (!std::isfinite(m.vx) || !std::isfinite(m.vy) || !std::isfinite(m.dyaw) ||
+      !std::isfinite(m.height))
+    return "non-finite locomotion command";
+  return std::nullopt;
+}
+
+// Send-side checks.
+std::optional<std::string> send_check(const LowState& m) { return check_low_state(m); }
+std::optional<std::string> send_check(const LowCommand& m) { return check_low_command(m); }
+std::optional<std::string> send_check(const HandState& m) { return check_hand_state(m); }
+std::optional<std::string> send_check(const HandCommand& m) { return check_hand_command(m); }
+std::optional<std::string> send_check(const PointCloud2& m) {
+  if (m.data.size() < static_cast<size_t>(m.row_step) * m.height) return "data shorter than row_step * height";
+  return std::nullopt;
+}
+std::optional<std::string> send_check(const LocoCommandMessage& m) {
+  bool unused = false;
+  return receive_check(m, unused);
+}
+
+class ReaderBase : public dds::DataReaderListener {
+ public:
+  ~ReaderBase() override = default;
+  dds::DataReader* reader = nullptr;
+};
+
+}  // namespace
+
+struct DdsWire::Impl {
+  DdsOptions options;
+  std::string address;
+  dds::DomainParticipant* participant = nullptr;
+  dds::Publisher* publisher = nullptr;
+  dds::Subscriber* subscriber = nullptr;
+  std::map<std::string, dds::TypeSupport> types;
+  std::map<std::string, dds::Topic*> topics;
+  std::map<std::string, dds::DataWriter*> writers;
+  std::vector<std::unique_ptr<ReaderBase>> readers;
+  // Two locks: `entities` while creating or looking up readers/writers (held across DDS calls),
+  // `mutex` for the counters only (taken by DDS listener threads, never held across DDS calls).
+  std::mutex entities;
+  mutable std::mutex mutex;
+  std::map<std::string, TopicStats> stats;
+
+  // Publication-matched counts for writers.
+  struct WriterListener : dds::DataWriterListener {
+    Impl* impl;
+    std::string topic;
+    void on_publication_matched(dds::DataWriter*, const dds::PublicationMatchedStatus& s) override {
+      std::lock_guard lock(impl->mutex);
+      impl->stats[topic].matched_readers = s.current_count;
+    }
+  };
+  std::vector<std::unique_ptr<WriterListener>> writer_listeners;
+
+  template <typename Plain>
+  dds::Topic* topic_for(const std::string& name) {
+    using W = Wire<Plain>;
+    dds::TypeSupport type(new typename W::Type());
+    const std::string type_name = type.get_type_name();
+    if (!types.count(type_name)) {
+      if (type.register_type(participant) != ReturnCode_t::RETCODE_OK)
+        throw DdsError("DDS: cannot register type " + type_name);
+      types.emplace(type_name, type);
+    }
+    auto it = topics.find(name);
+    if (it != topics.end()) {
+      if (it->second->get_type_name() != type_name)
+        throw DdsError("DDS topic " + name + " is already used with type " +
+                       it->second->get_type_name());
+      return it->second;
+    }
+    dds::Topic* t = participant->create_topic(name, type_name, dds::TOPIC_QOS_DEFAULT);
+    if (!t) throw DdsError("DDS: cannot create topic " + name + " (" + type_name + ")");
+    topics.emplace(name, t);
+    return t;
+  }
+
+  template <typename Plain>
+  void subscribe(const std::string& name, Handler<Plain> handler) {
+    struct Reader : ReaderBase {
+      Impl* impl;
+      std::string topic;
+      Handler<Plain> handler;
+      void on_data_available(dds::DataReader* r) override {
+        typename Wire<Plain>::Dds sample;
+        dds::SampleInfo info;
+        while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+          if (!info.valid_data) continue;
+          const int64_t t = realtime_ns();
+          Plain msg;
+          detail::to_plain(sample, msg);
+          bool crc_bad = false;
+          const auto problem = receive_check(msg, crc_bad);
+          {
+            std::lock_guard lock(impl->mutex);
+            TopicStats& s = impl->stats[topic];
+            if (problem) {
+              (crc_bad ? s.dropped_crc : s.dropped_invalid)++;
+              s.last_problem = *problem;
+              continue;
+            }
+            s.received++;
+          }
+          if (handler) handler(msg, t);
+        }
+      }
+      void on_subscription_matched(dds::DataReader*,
+                                   const dds::SubscriptionMatchedStatus& s) override {
+        std::lock_guard lock(impl->mutex);
+        impl->stats[topic].matched_writers = s.current_count;
+      }
+    };
+    std::lock_guard lock(entities);
+    {
+      std::lock_guard stats_lock(mutex);
+      stats[name];
+    }
+    dds::Topic* t = topic_for<Plain>(name);
+    auto r = std::make_unique<Reader>();
+    r->impl = this;
+    r->topic = name;
+    r->handler = std::move(handler);
+    dds::DataReaderQos qos = dds::DATAREADER_QOS_DEFAULT;
+    // Best effort matches both reliable and best-effort writers (unitree_sdk2's default reader).
+    qos.reliability().kind = dds::BEST_EFFORT_RELIABILITY_QOS;
+    qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+    qos.history().depth = 16;
+    r->reader = subscriber->create_datareader(t, qos, r.get(), dds::StatusMask::all());
+    if (!r->reader) throw DdsError("DDS: cannot create reader for " + name);
+    readers.push_back(std::move(r));
+  }
+
+  template <typename Plain>
+  bool send(const std::string& name, const Plain& msg, bool checked) {
+    if (checked) {
+      if (auto problem = send_check(msg)) {
+        std::lock_guard lock(mutex);
+        TopicStats& s = stats[name];
+        s.rejected++;
+        s.last_problem = *problem;
+        return false;
+      }
+    }
+    dds::DataWriter* w = nullptr;
+    {
+      std::lock_guard lock(entities);
+      auto it = writers.find(name);
+      if (it == writers.end()) {
+        dds::Topic* t = topic_for<Plain>(name);
+        auto l = std::make_unique<WriterListener>();
+        l->impl = this;
+        l->topic = name;
+        dds::DataWriterQos qos = dds::DATAWRITER_QOS_DEFAULT;  // reliable, keep last 1
+        qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+        qos.history().depth = 1;
+        w = publisher->create_datawriter(t, qos, l.get(), dds::StatusMask::all());
+        if (!w) throw DdsError("DDS: cannot create writer for " + name);
+        writer_listeners.push_back(std::move(l));
+        it = writers.emplace(name, w).first;
+      }
+      w = it->second;
+    }
+    typename Wire<Plain>::Dds sample;
+    detail::to_dds(msg, sample);
+    const bool ok = w->write(&sample);
+    std::lock_guard lock(mutex);
+    TopicStats& s = stats[name];
+    if (ok) {
+      s.published++;
+    } else {
+      s.rejected++;
+      s.last_problem = "DataWriter::write failed";
+    }
+    return ok;
+  }
+};
+
+DdsWire::DdsWire(const DdsOptions& options) : impl_(std::make_unique<Impl>()) {
+  options.validate();
+  Impl& m = *impl_;
+  m.options = options;
+  dds::DomainParticipantQos qos;
+  qos.name(options.participant_name);
+  if (!options.iface.empty()) {
+    try {
+      m.address = resolve_interface(options.iface);
+    } catch (const std::invalid_argument& e) {
+      throw DdsError(std::string("DDS: ") + e.what());
+    }
+    // One UDPv4 transport bound to that interface only; no shared memory, no other NICs.
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    udp->interfaceWhiteList.push_back(m.address);
+    udp->maxInitialPeersRange = 20;  // reach participant ids 0..19 of each peer (CycloneDDS too)
+    qos.transport().user_transports.push_back(udp);
+    qos.transport().use_builtin_transports = false;
+  }
+  std::vector<std::string> peers = options.peers;
+  // Loopback has no multicast: discovery needs a unicast peer.
+  if (m.address.rfind("127.", 0) == 0) peers.push_back(m.address);
+  for (const auto& p : peers) {
+    eprosima::fastrtps::rtps::Locator_t loc;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, p);
+    qos.wire_protocol().builtin.initialPeersList.push_back(loc);
+  }
+  m.participant =
+      dds::DomainParticipantFactory::get_instance()->create_participant(options.domain_id, qos);
+  if (!m.participant)
+    throw DdsError("DDS: cannot create a participant on domain " +
+                   std::to_string(options.domain_id) + " (interface " + options.iface + ")");
+  m.publisher = m.participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  m.subscriber = m.participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (!m.publisher || !m.subscriber) throw DdsError("DDS: cannot create publisher/subscriber");
+}
+
+DdsWire::~DdsWire() {
+  Impl& m = *impl_;
+  if (!m.participant) return;
+  // Readers first, so no callback runs while the rest goes away.
+  for (auto& r : m.readers) {
+    r->reader->set_listener(nullptr);
+    m.subscriber->delete_datareader(r->reader);
+  }
+  for (auto& [name, w] : m.writers) m.publisher->delete_datawriter(w);
+  m.participant->delete_contained_entities();
+  dds::DomainParticipantFactory::get_instance()->delete_participant(m.participant);
+}
+
+void DdsWire::on_low_state(const std::string& t, Handler<LowState> h) {
+  impl_->subscribe<LowState>(t, std::move(h));
+}
+void DdsWire::on_low_command(const std::string& t, Handler<LowCommand> h) {
+  impl_->subscribe<LowCommand>(t, std::move(h));
+}
+void DdsWire::on_hand_state(const std::string& t, Handler<HandState> h) {
+  impl_->subscribe<HandState>(t, std::move(h));
+}
+void DdsWire::on_hand_command(const std::string& t, Handler<HandCommand> h) {
+  impl_->subscribe<HandCommand>(t, std::move(h));
+}
+void DdsWire::on_point_cloud(const std::string& t, Handler<PointCloud2> h) {
+  impl_->subscribe<PointCloud2>(t, std::move(h));
+}
+void DdsWire::on_loco_command(const std::string& t, Handler<LocoCommandMessage> h) {
+  impl_->subscribe<LocoCommandMessage>(t, std::move(h));
+}
+void DdsWire::watch_low_command_writers(const std::string& t) {
+  impl_->subscribe<LowCommand>(t, nullptr);
+}
+
+bool DdsWire::publish(const std::string& t, const LowCommand& msg) {
+  LowCommand m = msg;
+  m.crc = compute_crc(m);
+  return impl_->send(t, m, true);
+}
+bool DdsWire::publish(const std::string& t, const LowState& msg) {
+  LowState m = msg;
+  m.crc = compute_crc(m);
+  return impl_->send(t, m, true);
+}
+bool DdsWire::publish(const std::string& t, const HandCommand& msg) {
+  return impl_->send(t, msg, true);
+}
+bool DdsWire::publish(const std::string& t, const HandState& msg) {
+  return impl_->send(t, msg, true);
+}
+bool DdsWire::publish(const std::string& t, const PointCloud2& msg) {
+  return impl_->send(t, msg, true);
+}
+bool DdsWire::publish(const std::string& t, const LocoCommandMessage& msg) {
+  return impl_->send(t, msg, true);
+}
+bool DdsWire::publish_unchecked(const std::string& t, const LowState& msg) {
+  return impl_->send(t, msg, false);
+}
+
+TopicStats DdsWire::stats(const std::string& t) const {
+  std::lock_guard lock(impl_->mutex);
+  auto it = impl_->stats.find(t);
+  return it == impl_->stats.end() ? TopicStats{} : it->second;
+}
+
+const DdsOptions& DdsWire::options() const { return impl_->options; }
+const std::string& DdsWire::interface_address() const { return impl_->address; }
+
+}  // namespace omnidp::robot

@@ -1,0 +1,221 @@
+// RobotLink against a robot played by a second participant (Fast DDS on loopback).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <thread>
+
+#include "omnidp/robot/crc.hpp"
+#include "omnidp/robot/robot_link.hpp"
+#include "robot_test_util.hpp"
+
+using namespace omnidp::robot;
+using namespace omnidp::test;
+using namespace std::chrono_literals;
+
+namespace {
+
+// Publishes rt/lowstate at 500 Hz and both hand states at 100 Hz until stopped.
+class FakeRobot {
+ public:
+  explicit FakeRobot(int domain) : wire_(loopback_options(domain)) {
+    thread_ = std::thread([this] {
+      uint32_t tick = 0;
+      while (!stop_) {
+        LowState s;
+        s.tick = tick;
+        s.mode_machine = 5;
+        for (int i = 0; i < kBodyJoints; ++i) s.motor_state[i].q = 0.01f * i;
+        s.imu_state.quaternion = {1, 0, 0, 0};
+        wire_.publish(topic::kLowState, s);
+        if (tick % 5 == 0) {
+          for (int h = 0; h < 2; ++h) {
+            HandState hs;
+            hs.motor_state.resize(7);
+            for (int i = 0; i < 7; ++i) hs.motor_state[i].q = (h ? -0.1f : 0.1f) * (i + 1);
+            wire_.publish(h ? topic::kRightHandState : topic::kLeftHandState, hs);
+          }
+        }
+        ++tick;
+        std::this_thread::sleep_for(2ms);
+      }
+    });
+  }
+  ~FakeRobot() { stop(); }
+  void stop() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  DdsWire& wire() { return wire_; }
+
+ private:
+  DdsWire wire_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+template <typename F>
+bool wait_for(F&& done, std::chrono::milliseconds limit = 5000ms) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  while (std::chrono::steady_clock::now() < end) {
+    if (done()) return true;
+    std::this_thread::sleep_for(10ms);
+  }
+  return done();
+}
+
+}  // namespace
+
+TEST(RobotLink, AssemblesThe43JointStateAndTracksStaleness) {
+  const int domain = test_domain(21);
+  FakeRobot robot(domain);
+  RobotLinkOptions o;
+  o.dds = loopback_options(domain);
+  RobotLink link(o);
+  std::atomic<int> callbacks{0};
+  link.on_state([&](const RobotState&) { ++callbacks; });
+  ASSERT_TRUE(wait_for([&] {
+    auto s = link.state();
+    return s && s->left_hand_t_ns && s->right_hand_t_ns && !link.staleness(realtime_ns()).any();
+  }));
+  const RobotState s = *link.state();
+  EXPECT_FLOAT_EQ(s.q[28], 0.28f);
+  EXPECT_FLOAT_EQ(s.q[29], 0.1f);
+  EXPECT_FLOAT_EQ(s.q[35], 0.7f);
+  EXPECT_FLOAT_EQ(s.q[42], -0.7f);
+  EXPECT_EQ(s.mode_machine, 5);
+  EXPECT_GT(callbacks.load(), 0);
+  robot.stop();
+  std::this_thread::sleep_for(150ms);
+  const Staleness st = link.staleness(realtime_ns());
+  EXPECT_TRUE(st.body);
+  EXPECT_TRUE(st.left_hand);
+}
+
+TEST(RobotLink, SendsArmSdkAndHandTargetsWithCrcAndBlendWeight) {
+  const int domain = test_domain(22);
+  FakeRobot robot(domain);
+  std::mutex mu;
+  std::vector<LowCommand> arm;
+  std::vector<HandCommand> left;
+  robot.wire().on_low_command(topic::kArmSdk, [&](const LowCommand& c, int64_t) {
+    std::lock_guard lock(mu);
+    arm.push_back(c);
+  });
+  robot.wire().on_hand_command(topic::kLeftHandCmd, [&](const HandCommand& c, int64_t) {
+    std::lock_guard lock(mu);
+    left.push_back(c);
+  });
+  RobotLinkOptions o;
+  o.dds = loopback_options(domain);
+  RobotLink link(o);
+  ASSERT_TRUE(wait_for([&] { return link.state().has_value(); }));
+  UpperBodyCommand c;
+  for (int i = 0; i < kNumUpperBody; ++i) {
+    c.q[i] = 0.01 * i;
+    c.kp[i] = 40;
+    c.kd[i] = 1;
+  }
+  c.arm_sdk_weight = 0.5;
+  ASSERT_TRUE(wait_for([&] {
+    link.send(c);
+    std::lock_guard lock(mu);
+    return !arm.empty() && !left.empty();
+  }));
+  std::lock_guard lock(mu);
+  const LowCommand& got = arm.back();
+  EXPECT_EQ(got.crc, compute_crc(got));
+  EXPECT_EQ(got.mode_machine, 5);  // copied from the robot's state
+  EXPECT_FLOAT_EQ(got.motor_cmd[15].q, 0.0f);
+  EXPECT_FLOAT_EQ(got.motor_cmd[28].q, 0.13f);
+  EXPECT_EQ(got.motor_cmd[28].mode, 1);
+  EXPECT_EQ(got.motor_cmd[3].mode, 0);  // legs untouched
+  EXPECT_FLOAT_EQ(got.motor_cmd[kArmSdkWeightSlot].q, 0.5f);
+  ASSERT_EQ(left.back().motor_cmd.size(), 7u);
+  EXPECT_FLOAT_EQ(left.back().motor_cmd[0].q, 0.14f);
+  EXPECT_EQ(left.back().motor_cmd[6].mode, 0x16);  // motor id 6, status enabled
+}
+
+TEST(RobotLink, NeverSendsNonFiniteTargetsOrBadGains) {
+  const int domain = test_domain(23);
+  RobotLinkOptions o;
+  o.dds = loopback_options(domain);
+  RobotLink link(o);
+  UpperBodyCommand c;
+  c.q[3] = NAN;
+  EXPECT_FALSE(link.send(c));
+  c.q[3] = 0;
+  c.kd[20] = -1;
+  EXPECT_FALSE(link.send(c));
+  c.kd[20] = 0;
+  c.arm_sdk_weight = 1.5;
+  EXPECT_FALSE(link.send(c));
+  EXPECT_EQ(link.stats(topic::kArmSdk).published, 0u);
+  EXPECT_FALSE(link.send(LocoCommand{NAN, 0, 0, 0.7}));
+  EXPECT_EQ(link.stats(topic::kLocoCmd).published, 0u);
+  EXPECT_EQ(link.stats(topic::kLocoCmd).rejected, 1u);
+}
+
+TEST(RobotLink, ObservesCommandsOfAnySender) {
+  const int domain = test_domain(24);
+  FakeRobot robot(domain);
+  RobotLinkOptions o;
+  o.dds = loopback_options(domain);
+  o.observe_commands = true;
+  RobotLink link(o);
+  std::mutex mu;
+  std::vector<ObservedCommand> seen;
+  link.on_command([&](const ObservedCommand& c) {
+    std::lock_guard lock(mu);
+    seen.push_back(c);
+  });
+  // Another program (here: a second participant) drives the arms and the legs.
+  DdsWire other(loopback_options(domain));
+  LowCommand arm;
+  arm.motor_cmd[15].q = 0.25f;
+  arm.motor_cmd[28].q = -0.5f;
+  LocoCommandMessage loco{realtime_ns(), 0.3, 0.0, 0.1, 0.7};
+  ASSERT_TRUE(wait_for([&] {
+    other.publish(topic::kArmSdk, arm);
+    other.publish(topic::kLocoCmd, loco);
+    std::lock_guard lock(mu);
+    return !seen.empty() && seen.back().q_target[0] == 0.25 && seen.back().loco[0] == 0.3;
+  }));
+  std::lock_guard lock(mu);
+  EXPECT_EQ(seen.back().q_target[13], -0.5);
+  EXPECT_GE(link.stats(topic::kArmSdk).matched_writers, 1);
+}
+
+TEST(DdsWire, DropsAndCountsStatesWithAWrongCrc) {
+  const int domain = test_domain(25);
+  DdsWire a(loopback_options(domain)), b(loopback_options(domain));
+  std::atomic<int> delivered{0};
+  b.on_low_state(topic::kLowState, [&](const LowState&, int64_t) { ++delivered; });
+  LowState bad;
+  bad.crc = 12345;
+  ASSERT_TRUE(wait_for([&] {
+    a.publish_unchecked(topic::kLowState, bad);
+    return b.stats(topic::kLowState).dropped_crc >= 3;
+  }));
+  EXPECT_EQ(delivered.load(), 0);
+  EXPECT_EQ(b.stats(topic::kLowState).last_problem, "CRC mismatch");
+  ASSERT_TRUE(wait_for([&] {
+    a.publish(topic::kLowState, LowState{});  // CRC computed by publish
+    return delivered.load() > 0;
+  }));
+}
+
+TEST(DdsWire, UnknownInterfaceIsAClearError) {
+  DdsOptions o = loopback_options(test_domain(26));
+  o.iface = "nosuchif0";
+  try {
+    DdsWire w(o);
+    FAIL();
+  } catch (const DdsError& e) {
+    EXPECT_NE(std::string(e.what()).find("network interface 'nosuchif0' not found"),
+              std::string::npos)
+        << e.what();
+  }
+}
