@@ -24,6 +24,7 @@ demo: build
 bench: build
 	@$(BUILD_DIR)/bench/bench_dataset --frames-out $(BUILD_DIR)/bench-frames.f32
 	@/usr/bin/python3 bench/bench_h5py_write.py $(BUILD_DIR)/bench-frames.f32 $(BUILD_DIR)/hdf5-plugins
+	@$(BUILD_DIR)/bench/bench_robot
 
 clean:
 	rm -rf $(BUILD_DIR)

@@ -1,3 +1,8 @@
 add_executable(bench_dataset bench_dataset.cpp)
 target_include_directories(bench_dataset PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(bench_dataset PRIVATE omnidp::dataset ${HDF5_C_LIBRARIES} benchmark::benchmark)
+
+add_executable(bench_robot bench_robot.cpp)
+target_link_libraries(bench_robot PRIVATE omnidp::robot)
+target_compile_definitions(bench_robot PRIVATE OMNIDP_CYCLONE_PEER="$<TARGET_FILE:cyclone_peer>")
+add_dependencies(bench_robot cyclone_peer)

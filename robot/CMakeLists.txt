@@ -28,6 +28,7 @@ add_library(omnidp_robot
   src/crc.cpp
   src/dds_convert.cpp
   src/dds_wire.cpp
+  src/link_check.cpp
   src/net_interfaces.cpp
   src/robot_link.cpp
   src/robot_state.cpp)

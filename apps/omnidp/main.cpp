@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   add(omnidp::app::add_info);
   add(omnidp::app::add_recover);
   add(omnidp::app::add_demo);
+  add(omnidp::app::add_doctor);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -6,7 +6,8 @@
  *  - receives rt/arm_sdk and rt/dex3/{left,right}/cmd, checks each LowCmd_ CRC itself and
  *    echoes every command verbatim on rt/echo/arm_sdk and rt/echo/dex3/{left,right}/cmd;
  *  - prints one JSON line of counters at the end.
- * usage: cyclone_peer DOMAIN DURATION_S   (configure with CYCLONEDDS_URI) */
+ * usage: cyclone_peer DOMAIN DURATION_S [--stamp]   (configure with CYCLONEDDS_URI)
+ * --stamp (benchmarks): reserve[2..3] of each state carry its CLOCK_REALTIME send time [ns]. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -80,10 +81,11 @@ static dds_entity_t must(dds_entity_t e, const char* what) {
 }
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    fprintf(stderr, "usage: cyclone_peer DOMAIN DURATION_S\n");
+  if (argc < 3) {
+    fprintf(stderr, "usage: cyclone_peer DOMAIN DURATION_S [--stamp]\n");
     return 2;
   }
+  const int stamp = argc > 3 && strcmp(argv[3], "--stamp") == 0;
   const dds_domainid_t domain = (dds_domainid_t)atoi(argv[1]);
   const double duration = atof(argv[2]);
   dds_entity_t pp = must(dds_create_participant(domain, NULL, NULL), "participant");
@@ -138,6 +140,13 @@ int main(int argc, char** argv) {
     if (pattern_nan(seq)) {
       st->motor_state[3].q = NAN;
       nan_sent++;
+    }
+    if (stamp) {
+      struct timespec rt;
+      clock_gettime(CLOCK_REALTIME, &rt);
+      const uint64_t t_ns = (uint64_t)rt.tv_sec * 1000000000ull + (uint64_t)rt.tv_nsec;
+      st->reserve[2] = (uint32_t)t_ns;
+      st->reserve[3] = (uint32_t)(t_ns >> 32);
     }
     st->crc = crc32_core((const uint32_t*)st, (uint32_t)(sizeof(LowState) >> 2) - 1);
     if (pattern_bad_crc(seq)) {

@@ -1,0 +1,96 @@
+#include "omnidp/robot/link_check.hpp"
+
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <thread>
+
+namespace omnidp::robot {
+namespace {
+
+struct Arrivals {
+  std::mutex mutex;
+  uint64_t count = 0;
+  int64_t first_ns = 0, last_ns = 0;
+  void add(int64_t t) {
+    std::lock_guard lock(mutex);
+    if (count++ == 0) first_ns = t;
+    last_ns = t;
+  }
+};
+
+}  // namespace
+
+LinkReport check_link(const DdsOptions& options, double listen_s) {
+  LinkReport report;
+  report.domain_id = options.domain_id;
+  DdsWire wire(options);
+  report.interface_address = wire.interface_address();
+  const char* topics[] = {topic::kLowState, topic::kLeftHandState, topic::kRightHandState};
+  Arrivals arrivals[3];
+  std::atomic<int> mode_machine{-1};
+  const int64_t start_ns = realtime_ns();
+  wire.on_low_state(topic::kLowState, [&](const LowState& s, int64_t t) {
+    arrivals[0].add(t);
+    mode_machine = s.mode_machine;
+  });
+  wire.on_hand_state(topic::kLeftHandState, [&](const HandState&, int64_t t) { arrivals[1].add(t); });
+  wire.on_hand_state(topic::kRightHandState,
+                     [&](const HandState&, int64_t t) { arrivals[2].add(t); });
+  wire.watch_low_command_writers(topic::kLowCmd);
+  wire.watch_low_command_writers(topic::kArmSdk);
+  std::this_thread::sleep_for(std::chrono::duration<double>(listen_s));
+  report.listened_s = listen_s;
+
+  for (int i = 0; i < 3; ++i) {
+    TopicArrival a;
+    a.topic = topics[i];
+    std::lock_guard lock(arrivals[i].mutex);
+    a.samples = arrivals[i].count;
+    if (a.samples > 0) a.first_after_s = (arrivals[i].first_ns - start_ns) * 1e-9;
+    if (a.samples > 1)
+      a.rate_hz = (a.samples - 1) / ((arrivals[i].last_ns - arrivals[i].first_ns) * 1e-9);
+    a.stats = wire.stats(topics[i]);
+    report.states.push_back(a);
+  }
+  report.mode_machine = mode_machine;
+  report.lowcmd_writers = wire.stats(topic::kLowCmd).matched_writers;
+  report.arm_sdk_writers = wire.stats(topic::kArmSdk).matched_writers;
+
+  const std::string where = "domain " + std::to_string(options.domain_id) + " on " +
+                            (options.iface.empty() ? std::string("all interfaces") : options.iface);
+  const TopicArrival& body = report.states[0];
+  if (body.samples == 0) {
+    report.problems.push_back(
+        "no rt/lowstate on " + where + " within " + std::to_string(listen_s).substr(0, 4) +
+        " s: is the robot or `omnidp sim` running, and are --domain (robot 0, simulator 1) and "
+        "--iface right?");
+    if (body.stats.dropped_crc > 0)
+      report.problems.push_back("rt/lowstate samples arrived but all failed their CRC (" +
+                                std::to_string(body.stats.dropped_crc) +
+                                "): a sender with a different message layout?");
+  } else if (body.rate_hz < 250) {
+    report.warnings.push_back("rt/lowstate arrives at only " + std::to_string(body.rate_hz) +
+                              " Hz (the G1 sends about 500 Hz)");
+  }
+  for (int i = 1; i < 3; ++i)
+    if (report.states[i].samples == 0)
+      report.problems.push_back(std::string("no ") + topics[i] + " on " + where +
+                                ": Dex3-1 hand not running or not connected?");
+  for (const auto& a : report.states)
+    if (a.stats.dropped_crc + a.stats.dropped_invalid > 0)
+      report.warnings.push_back(a.topic + ": " +
+                                std::to_string(a.stats.dropped_crc + a.stats.dropped_invalid) +
+                                " samples dropped (" + a.stats.last_problem + ")");
+  if (report.lowcmd_writers > 0)
+    report.warnings.push_back(std::to_string(report.lowcmd_writers) +
+                              " other program(s) already publish rt/lowcmd: two writers fight "
+                              "over the motors; stop them before teleoperating");
+  if (report.arm_sdk_writers > 0)
+    report.warnings.push_back(std::to_string(report.arm_sdk_writers) +
+                              " other program(s) already publish rt/arm_sdk: two writers fight "
+                              "over the arms; stop them before teleoperating");
+  return report;
+}
+
+}  // namespace omnidp::robot
