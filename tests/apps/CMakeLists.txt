@@ -1,3 +1,6 @@
 add_test(NAME apps.cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:omnidp>
           $<TARGET_FILE:episode_fixture>)
+add_test(NAME apps.doctor
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_doctor.sh $<TARGET_FILE:omnidp>
+          $<TARGET_FILE:cyclone_peer>)

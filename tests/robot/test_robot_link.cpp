@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "omnidp/robot/crc.hpp"
+#include "omnidp/robot/link_check.hpp"
 #include "omnidp/robot/robot_link.hpp"
 #include "robot_test_util.hpp"
 
@@ -218,4 +219,31 @@ TEST(DdsWire, UnknownInterfaceIsAClearError) {
               std::string::npos)
         << e.what();
   }
+}
+
+TEST(LinkCheck, ReportsRatesModeMachineAndCompetingWriters) {
+  const int domain = test_domain(27);
+  FakeRobot robot(domain);
+  DdsWire other_teleop(loopback_options(domain));
+  other_teleop.publish(topic::kArmSdk, LowCommand{});  // creates a writer on rt/arm_sdk
+  const LinkReport r = check_link(loopback_options(domain), 1.5);
+  EXPECT_TRUE(r.ok()) << (r.problems.empty() ? "" : r.problems[0]);
+  ASSERT_EQ(r.states.size(), 3u);
+  EXPECT_GT(r.states[0].samples, 300u);
+  EXPECT_NEAR(r.states[0].rate_hz, 500, 60);
+  EXPECT_NEAR(r.states[1].rate_hz, 100, 20);
+  EXPECT_EQ(r.mode_machine, 5);
+  EXPECT_EQ(r.arm_sdk_writers, 1);
+  EXPECT_EQ(r.lowcmd_writers, 0);
+  bool warned = false;
+  for (const auto& w : r.warnings) warned |= w.find("rt/arm_sdk: two writers fight") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
+TEST(LinkCheck, SaysWhatToCheckWhenNothingArrives) {
+  const LinkReport r = check_link(loopback_options(test_domain(28)), 0.3);
+  EXPECT_FALSE(r.ok());
+  ASSERT_FALSE(r.problems.empty());
+  EXPECT_NE(r.problems[0].find("no rt/lowstate on domain 128 on lo"), std::string::npos)
+      << r.problems[0];
 }

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# omnidp doctor against an independent robot stand-in (the CycloneDDS peer) and against nothing.
+set -uo pipefail
+omnidp=$1
+peer=$2
+tmp=$(mktemp -d)
+trap 'kill $peer_pid 2>/dev/null; rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+cat >"$tmp/cyclone.xml" <<'XML'
+<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces>
+<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>
+<MaxAutoParticipantIndex>20</MaxAutoParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers>
+</Discovery></Domain></CycloneDDS>
+XML
+domain=131
+CYCLONEDDS_URI="file://$tmp/cyclone.xml" "$peer" $domain 6 >/dev/null &
+peer_pid=$!
+sleep 0.5
+$omnidp doctor --domain $domain --iface lo --wait 2 >"$tmp/ok.txt" 2>&1
+rc=$?
+cat "$tmp/ok.txt"
+[ $rc -eq 0 ] || fail "doctor should pass with a robot on the wire (rc $rc)"
+grep -q "^  lo .*127.0.0.1" "$tmp/ok.txt" || fail "interfaces not listed"
+grep -q "DDS: domain $domain on lo" "$tmp/ok.txt" || fail "domain/interface not shown"
+grep -Eq "rt/lowstate +[0-9]+ samples +4[0-9]{2}\.[0-9] Hz" "$tmp/ok.txt" || fail "lowstate rate"
+grep -q "mode_machine 5" "$tmp/ok.txt" || fail "mode_machine"
+grep -q "samples dropped (CRC mismatch)" "$tmp/ok.txt" || fail "CRC drops not reported"
+$omnidp doctor --domain $domain --iface lo --wait 1 --json >"$tmp/ok.json" || fail "doctor --json"
+/usr/bin/python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert j['ok'] and j['mode_machine']==5, j" "$tmp/ok.json" || fail "json"
+
+$omnidp doctor --domain 132 --iface lo --wait 0.5 >"$tmp/none.txt" 2>&1 && fail "doctor passed with nothing on the wire"
+grep -q "problem: no rt/lowstate on domain 132 on lo" "$tmp/none.txt" || fail "missing-robot message"
+$omnidp doctor --iface nosuchif0 --wait 0.5 >"$tmp/bad.txt" 2>&1 && fail "bad interface accepted"
+grep -q "network interface 'nosuchif0' not found" "$tmp/bad.txt" || { cat "$tmp/bad.txt"; fail "bad interface message"; }
+echo "doctor: all checks passed"
