@@ -4,5 +4,6 @@ target_link_libraries(bench_dataset PRIVATE omnidp::dataset ${HDF5_C_LIBRARIES} 
 
 add_executable(bench_robot bench_robot.cpp)
 target_link_libraries(bench_robot PRIVATE omnidp::robot)
-target_compile_definitions(bench_robot PRIVATE OMNIDP_CYCLONE_PEER="$<TARGET_FILE:cyclone_peer>")
+target_compile_definitions(bench_robot PRIVATE OMNIDP_CYCLONE_PEER="$<TARGET_FILE:cyclone_peer>"
+  OMNIDP_CYCLONE_CONFIG="${PROJECT_SOURCE_DIR}/robot/config/cyclonedds-loopback.xml")
 add_dependencies(bench_robot cyclone_peer)

@@ -12,7 +12,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -147,14 +146,8 @@ int main(int argc, char** argv) {
     return send_clouds(std::atoi(argv[2]), std::atof(argv[3]));
   const double seconds = argc > 1 ? std::atof(argv[1]) : 6.0;
   const std::string self = argv[0];
-  // CycloneDDS restricted to loopback, as in docs/dds.md.
-  const std::string xml = "/tmp/omnidp-bench-cyclone.xml";
-  std::ofstream(xml) << "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface "
-                        "address=\"127.0.0.1\"/></Interfaces><AllowMulticast>false</AllowMulticast>"
-                        "</General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
-                        "<MaxAutoParticipantIndex>20</MaxAutoParticipantIndex><Peers><Peer "
-                        "address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>";
-  static std::string env = "CYCLONEDDS_URI=file://" + xml;
+  // CycloneDDS restricted to loopback with the configuration we ship.
+  static std::string env = std::string("CYCLONEDDS_URI=file://") + OMNIDP_CYCLONE_CONFIG;
   latency("rt/lowstate 500 Hz Fast->Fast", 140,
           {self, "--send-states", "140", std::to_string(seconds)}, nullptr);
   latency("rt/lowstate 500 Hz Cyclone->Fast", 141,

@@ -3,4 +3,4 @@ add_test(NAME apps.cli
           $<TARGET_FILE:episode_fixture>)
 add_test(NAME apps.doctor
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_doctor.sh $<TARGET_FILE:omnidp>
-          $<TARGET_FILE:cyclone_peer>)
+          $<TARGET_FILE:cyclone_peer> ${PROJECT_SOURCE_DIR}/robot/config/cyclonedds-loopback.xml)

@@ -3,17 +3,12 @@
 set -uo pipefail
 omnidp=$1
 peer=$2
+cyclone_config=$3
 tmp=$(mktemp -d)
 trap 'kill $peer_pid 2>/dev/null; rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
-cat >"$tmp/cyclone.xml" <<'XML'
-<CycloneDDS><Domain Id="any"><General><Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces>
-<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>
-<MaxAutoParticipantIndex>20</MaxAutoParticipantIndex><Peers><Peer address="127.0.0.1"/></Peers>
-</Discovery></Domain></CycloneDDS>
-XML
 domain=131
-CYCLONEDDS_URI="file://$tmp/cyclone.xml" "$peer" $domain 6 >/dev/null &
+CYCLONEDDS_URI="file://$cyclone_config" "$peer" $domain 6 >/dev/null &
 peer_pid=$!
 sleep 0.5
 $omnidp doctor --domain $domain --iface lo --wait 2 >"$tmp/ok.txt" 2>&1

@@ -18,6 +18,7 @@ add_executable(test_robot test_crc.cpp test_robot_state.cpp test_robot_link.cpp
 target_link_libraries(test_robot PRIVATE omnidp::robot GTest::gtest_main
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(test_robot PRIVATE
-  OMNIDP_CYCLONE_PEER="$<TARGET_FILE:cyclone_peer>")
+  OMNIDP_CYCLONE_PEER="$<TARGET_FILE:cyclone_peer>"
+  OMNIDP_CYCLONE_CONFIG="${PROJECT_SOURCE_DIR}/robot/config/cyclonedds-loopback.xml")
 add_dependencies(test_robot cyclone_peer)
 gtest_discover_tests(test_robot DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

@@ -47,25 +47,9 @@ inline robot::DdsOptions loopback_options(int domain) {
   return o;
 }
 
-/// CYCLONEDDS_URI for a loopback-only CycloneDDS (docs/dds.md): returns "NAME=VALUE".
-inline std::string cyclone_environment(const std::filesystem::path& dir) {
-  const auto file = dir / "cyclone_lo.xml";
-  std::ofstream(file) << R"(<?xml version="1.0" encoding="UTF-8"?>
-<CycloneDDS xmlns="https://cdds.io/config">
-  <Domain Id="any">
-    <General>
-      <Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces>
-      <AllowMulticast>false</AllowMulticast>
-    </General>
-    <Discovery>
-      <ParticipantIndex>auto</ParticipantIndex>
-      <MaxAutoParticipantIndex>20</MaxAutoParticipantIndex>
-      <Peers><Peer address="127.0.0.1"/></Peers>
-    </Discovery>
-  </Domain>
-</CycloneDDS>
-)";
-  return "CYCLONEDDS_URI=file://" + file.string();
+/// CYCLONEDDS_URI=... for the loopback-only CycloneDDS configuration we ship.
+inline std::string cyclone_environment() {
+  return std::string("CYCLONEDDS_URI=file://") + OMNIDP_CYCLONE_CONFIG;
 }
 
 /// Runs a program with one extra environment variable, capturing its stdout.

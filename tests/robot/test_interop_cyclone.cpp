@@ -8,7 +8,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -117,8 +116,7 @@ HandCommand hand_command(uint32_t seq, int h) {
 
 TEST(CycloneInterop, ExchangesStatesAndCommandsBothWaysWithMatchingCrc) {
   const int domain = test_domain(11);
-  TempDir dir;
-  const auto env = cyclone_environment(dir.path());
+  const auto env = cyclone_environment();
   DdsWire wire(loopback_options(domain));
 
   std::mutex mu;
