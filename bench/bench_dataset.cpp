@@ -14,11 +14,12 @@
 #include <vector>
 
 #include "omnidp/dataset/episode_writer.hpp"
-#include "omnidp/dataset/synthetic_episode.hpp"
+#include "omnidp/sim/synthetic_episode.hpp"
 #include "omnidp/dataset/zstd_filter.hpp"
 
 namespace fs = std::filesystem;
 using namespace omnidp::dataset;
+using namespace omnidp::sim;
 
 namespace {
 

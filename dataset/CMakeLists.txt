@@ -15,7 +15,6 @@ add_library(omnidp_dataset
   src/frame_alignment.cpp
   src/h5.cpp
   src/recovery.cpp
-  src/synthetic_episode.cpp
   src/zstd_filter.cpp
   $<TARGET_OBJECTS:omnidp_zstd_codec>)
 add_library(omnidp::dataset ALIAS omnidp_dataset)

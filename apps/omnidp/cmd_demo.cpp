@@ -4,7 +4,7 @@
 #include "commands.hpp"
 #include "omnidp/dataset/episode_reader.hpp"
 #include "omnidp/dataset/episode_writer.hpp"
-#include "omnidp/dataset/synthetic_episode.hpp"
+#include "omnidp/sim/synthetic_episode.hpp"
 
 namespace omnidp::app {
 
@@ -42,14 +42,14 @@ Run add_demo(CLI::App& app) {
     wo.sim = true;
     wo.lidar_precision = cfg->lidar_precision == "mm" ? dataset::LidarPrecision::kMillimetre
                                                       : dataset::LidarPrecision::kFloat32;
-    dataset::SyntheticEpisodeOptions so;
+    sim::SyntheticEpisodeOptions so;
     so.duration_s = cfg->duration_s;
     so.seed = cfg->seed;
     wo.start_time_ns = so.start_time_ns;
     dataset::EpisodeWriter writer(cfg->out, wo);
     std::cerr << "omnidp demo: writing " << writer.path().string() << "\n";
     const bool tty = stderr_is_tty();
-    dataset::write_synthetic_episode(writer, so, [tty](int64_t done, int64_t total) {
+    sim::write_synthetic_episode(writer, so, [tty](int64_t done, int64_t total) {
       if (tty && (done % 10 == 0 || done == total))
         std::cerr << "\r  frame " << done << "/" << total << std::flush;
     });

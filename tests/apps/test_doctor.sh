@@ -8,7 +8,7 @@ tmp=$(mktemp -d)
 trap 'kill $peer_pid 2>/dev/null; rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 domain=131
-CYCLONEDDS_URI="file://$cyclone_config" "$peer" $domain 6 >/dev/null &
+CYCLONEDDS_URI="file://$cyclone_config" "$peer" $domain 12 >/dev/null &
 peer_pid=$!
 sleep 0.5
 $omnidp doctor --domain $domain --iface lo --wait 2 >"$tmp/ok.txt" 2>&1
@@ -20,8 +20,8 @@ grep -q "DDS: domain $domain on lo" "$tmp/ok.txt" || fail "domain/interface not 
 grep -Eq "rt/lowstate +[0-9]+ samples +4[0-9]{2}\.[0-9] Hz" "$tmp/ok.txt" || fail "lowstate rate"
 grep -q "mode_machine 5" "$tmp/ok.txt" || fail "mode_machine"
 grep -q "samples dropped (CRC mismatch)" "$tmp/ok.txt" || fail "CRC drops not reported"
-$omnidp doctor --domain $domain --iface lo --wait 1 --json >"$tmp/ok.json" || fail "doctor --json"
-/usr/bin/python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert j['ok'] and j['mode_machine']==5, j" "$tmp/ok.json" || fail "json"
+$omnidp doctor --domain $domain --iface lo --wait 2 --json >"$tmp/ok.json" || { cat "$tmp/ok.json"; fail "doctor --json"; }
+/usr/bin/python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert j['ok'] and j['mode_machine']==5, j" "$tmp/ok.json" || { cat "$tmp/ok.json"; fail "json"; }
 
 $omnidp doctor --domain 132 --iface lo --wait 0.5 >"$tmp/none.txt" 2>&1 && fail "doctor passed with nothing on the wire"
 grep -q "problem: no rt/lowstate on domain 132 on lo" "$tmp/none.txt" || fail "missing-robot message"

@@ -9,11 +9,13 @@
 #include "omnidp/dataset/episode_writer.hpp"
 #include "omnidp/dataset/errors.hpp"
 #include "omnidp/dataset/format.hpp"
-#include "omnidp/dataset/synthetic_episode.hpp"
+#include "omnidp/sim/synthetic_episode.hpp"
 #include "test_util.hpp"
 
 using namespace omnidp::dataset;
 using namespace omnidp::test;
+using omnidp::sim::SyntheticEpisodeOptions;
+using omnidp::sim::write_synthetic_episode;
 
 namespace {
 

@@ -1,10 +1,14 @@
-#include "omnidp/dataset/synthetic_episode.hpp"
+#include "omnidp/sim/synthetic_episode.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 
-namespace omnidp::dataset {
+#include "omnidp/lidar/prepare_frame.hpp"
+
+namespace omnidp::sim {
+
+using namespace omnidp::dataset;
 namespace {
 
 struct Box {
@@ -54,15 +58,13 @@ double hit_sphere(const double o[3], const double d[3], const Sphere& s) {
 
 }  // namespace
 
-SyntheticFrame synthetic_frame(int64_t frame_index, const SyntheticEpisodeOptions& options,
-                               std::mt19937_64& rng) {
+std::vector<float> synthetic_scan(int64_t frame_index, const SyntheticEpisodeOptions& options,
+                                  std::mt19937_64& rng) {
   constexpr double kPi = std::numbers::pi;
   std::normal_distribution<double> noise(0.0, options.range_noise_m);
   const double origin[3] = {0, 0, 0};
-  std::vector<float> cropped;
-  cropped.reserve(static_cast<size_t>(options.rays_per_frame) * 3);
-  const double r_max = options.crop_radius_m;
   const int n = options.rays_per_frame;
+  std::vector<float> xyz(static_cast<size_t>(n) * 3, 0.0f);
   // Rosette-like pattern: the phase advances every frame, so frames sample new directions.
   const double phase = 0.6180339887 * static_cast<double>(frame_index);
   for (int i = 0; i < n; ++i) {
@@ -77,37 +79,25 @@ SyntheticFrame synthetic_frame(int64_t frame_index, const SyntheticEpisodeOption
     t = std::min(t, hit_box(origin, d, kTable));
     for (const Box& b : kBoxes) t = std::min(t, hit_box(origin, d, b));
     for (const Sphere& c : kCups) t = std::min(t, hit_sphere(origin, d, c));
-    if (!std::isfinite(t)) continue;
+    if (!std::isfinite(t) || t > 40.0) continue;  // no return: a zero point
     const double range = t + noise(rng);
-    if (range <= 0 || range > r_max) continue;
-    for (int k = 0; k < 3; ++k) cropped.push_back(static_cast<float>(range * d[k]));
+    if (range <= 0) continue;
+    for (int k = 0; k < 3; ++k) xyz[3 * static_cast<size_t>(i) + k] = static_cast<float>(range * d[k]);
   }
+  return xyz;
+}
+
+SyntheticFrame synthetic_frame(int64_t frame_index, const SyntheticEpisodeOptions& options,
+                               std::mt19937_64& rng) {
+  const std::vector<float> scan = synthetic_scan(frame_index, options, rng);
+  lidar::PrepareOptions po;
+  po.crop_radius_m = options.crop_radius_m;
+  po.points_per_frame = options.points_per_frame;
+  lidar::PreparedFrame prepared = lidar::prepare_frame(scan, po, rng);
   SyntheticFrame out;
-  out.num_raw_points = n;
-  const size_t available = cropped.size() / 3;
-  out.num_cropped_points = static_cast<int32_t>(available);
-  const size_t ppf = static_cast<size_t>(options.points_per_frame);
-  std::vector<size_t> pick;
-  if (available >= ppf) {
-    // Uniform subset without replacement (selection sampling keeps the scan order).
-    size_t needed = ppf;
-    for (size_t i = 0; i < available && needed > 0; ++i) {
-      if (std::uniform_int_distribution<size_t>(0, available - i - 1)(rng) < needed) {
-        pick.push_back(i);
-        --needed;
-      }
-    }
-  } else if (available > 0) {
-    std::uniform_int_distribution<size_t> any(0, available - 1);
-    for (size_t i = 0; i < ppf; ++i) pick.push_back(any(rng));
-    std::sort(pick.begin(), pick.end());
-  } else {
-    pick.assign(ppf, SIZE_MAX);  // nothing in range: all points at the origin
-  }
-  out.xyz.resize(ppf * 3, 0.0f);
-  for (size_t i = 0; i < ppf; ++i)
-    if (pick[i] != SIZE_MAX)
-      std::copy_n(cropped.begin() + pick[i] * 3, 3, out.xyz.begin() + i * 3);
+  out.xyz = std::move(prepared.xyz);
+  out.num_raw_points = prepared.num_raw_points;
+  out.num_cropped_points = prepared.num_cropped_points;
   return out;
 }
 
@@ -184,4 +174,4 @@ void write_synthetic_episode(EpisodeWriter& writer, const SyntheticEpisodeOption
   }
 }
 
-}  // namespace omnidp::dataset
+}  // namespace omnidp::sim
