@@ -7,3 +7,6 @@ target_link_libraries(bench_robot PRIVATE omnidp::robot)
 target_compile_definitions(bench_robot PRIVATE OMNIDP_CYCLONE_PEER="$<TARGET_FILE:cyclone_peer>"
   OMNIDP_CYCLONE_CONFIG="${PROJECT_SOURCE_DIR}/robot/config/cyclonedds-loopback.xml")
 add_dependencies(bench_robot cyclone_peer)
+
+add_executable(bench_lidar bench_lidar.cpp)
+target_link_libraries(bench_lidar PRIVATE omnidp::lidar omnidp::sim benchmark::benchmark)

@@ -139,12 +139,15 @@ TEST(PrepareFrame, UniformOverTheInput) {
     prepare_frame(in, o, rng, f);
     for (int i = 0; i < 64; ++i) hits[static_cast<size_t>(std::lround(f.xyz[3 * i] / 0.001f)) - 1]++;
   }
-  const double expected = trials * 64.0 / m;
+  // Each count is binomial(trials, p = 64/256): variance trials·p·(1 − p).
+  const double p = 64.0 / m;
+  const double expected = trials * p;
+  const double variance = expected * (1 - p);
   double chi2 = 0;
-  for (int h : hits) chi2 += (h - expected) * (h - expected) / expected;
-  // 255 degrees of freedom: mean 255, p = 0.999 quantile about 334.
+  for (int h : hits) chi2 += (h - expected) * (h - expected) / variance;
+  // About 255 degrees of freedom: mean 255; the 0.001 and 0.999 quantiles are near 190 and 334.
   EXPECT_LT(chi2, 334.0) << "selection frequencies are not uniform";
-  EXPECT_GT(chi2, 180.0) << "suspiciously regular";
+  EXPECT_GT(chi2, 190.0) << "suspiciously regular";
 }
 
 TEST(PrepareOptions, ValidateNamesTheField) {
