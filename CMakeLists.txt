@@ -25,6 +25,10 @@ find_package(benchmark REQUIRED)
 find_package(fastrtps REQUIRED)
 find_package(fastcdr REQUIRED)
 find_program(FASTDDSGEN fastddsgen REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(urdfdom REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 find_package(CycloneDDS REQUIRED)  # tests only: the independent DDS peer
 find_program(IDLC idlc REQUIRED)
 

@@ -24,14 +24,23 @@ target_include_directories(omnidp_robot_msgs PUBLIC ${OMNIDP_IDL_GEN})
 target_link_libraries(omnidp_robot_msgs PUBLIC fastrtps fastcdr)
 target_compile_options(omnidp_robot_msgs PRIVATE -w)
 
+# The G1 URDF compiled into the library (robot/urdf/g1_29dof_dex3.urdf stays the source).
+set(g1_urdf ${CMAKE_CURRENT_SOURCE_DIR}/urdf/g1_29dof_dex3.urdf)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${g1_urdf})
+file(READ ${g1_urdf} OMNIDP_G1_URDF)
+configure_file(urdf/embed.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/g1_urdf_embed.cpp @ONLY)
+
 add_library(omnidp_robot
+  ${CMAKE_CURRENT_BINARY_DIR}/g1_urdf_embed.cpp
+  src/arm_kinematics.cpp
   src/crc.cpp
   src/dds_convert.cpp
   src/dds_wire.cpp
   src/link_check.cpp
   src/net_interfaces.cpp
   src/robot_link.cpp
+  src/robot_model.cpp
   src/robot_state.cpp)
 add_library(omnidp::robot ALIAS omnidp_robot)
 target_include_directories(omnidp_robot PUBLIC include)
-target_link_libraries(omnidp_robot PRIVATE omnidp_robot_msgs)
+target_link_libraries(omnidp_robot PUBLIC Eigen3::Eigen PRIVATE omnidp_robot_msgs urdfdom::urdfdom_model)
