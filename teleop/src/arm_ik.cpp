@@ -1,0 +1,362 @@
+#include "omnidp/teleop/arm_ik.hpp"
+
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
+
+#include <chrono>
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+namespace omnidp::teleop {
+
+using Ipopt::Index;
+using Ipopt::Number;
+using robot::ArmChain;
+using robot::ArmJacobian;
+
+const char* to_string(IkStatus s) {
+  switch (s) {
+    case IkStatus::kConverged: return "converged";
+    case IkStatus::kNotConverged: return "not converged";
+    case IkStatus::kInvalidTarget: return "invalid target";
+    case IkStatus::kSolverError: return "solver error";
+  }
+  return "?";
+}
+
+void ArmIkOptions::validate() const {
+  auto bad = [](const char* what) { throw std::invalid_argument(what); };
+  if (!(w_position > 0)) bad("w_position must be > 0");
+  if (!(w_rotation >= 0)) bad("w_rotation must be >= 0");
+  if (!(w_regularization >= 0)) bad("w_regularization must be >= 0");
+  if (!(w_smoothness >= 0)) bad("w_smoothness must be >= 0");
+  if (max_iterations < 1) bad("max_iterations must be >= 1");
+  if (!(max_cpu_time_s > 0)) bad("max_cpu_time_s must be > 0");
+  if (!(tolerance > 0)) bad("tolerance must be > 0");
+  if (!q_rest.allFinite()) bad("q_rest must be finite");
+}
+
+namespace {
+
+// Rotation error vector log(R*ᵀR) (axis · angle, in the target frame).
+Eigen::Vector3d rotation_error(const Eigen::Matrix3d& target, const Eigen::Matrix3d& r) {
+  const Eigen::AngleAxisd aa(target.transpose() * r);
+  return aa.axis() * aa.angle();
+}
+
+struct Terms {
+  double f = 0;
+  ArmVector grad;
+  ArmJacobian jac;
+};
+
+Terms evaluate(const ArmChain& c, const ArmIkOptions& o, const Eigen::Isometry3d& target,
+               const ArmVector& q_prev, const ArmVector& q) {
+  Terms t;
+  Eigen::Isometry3d pose;
+  arm_forward(c, q, pose, &t.jac);
+  const Eigen::Vector3d ep = pose.translation() - target.translation();
+  const Eigen::Vector3d theta = rotation_error(target.linear(), pose.linear());
+  const ArmVector dr = q - o.q_rest, ds = q - q_prev;
+  t.f = o.w_position * ep.squaredNorm() + o.w_rotation * theta.squaredNorm() +
+        o.w_regularization * dr.squaredNorm() + o.w_smoothness * ds.squaredNorm();
+  // d‖θ‖²/dq = 2 (R* θ)ᵀ Jw: θ is an eigenvector of the SO(3) Jacobians, so they drop out.
+  t.grad = 2 * o.w_position * t.jac.topRows<3>().transpose() * ep +
+           2 * o.w_rotation * t.jac.bottomRows<3>().transpose() * (target.linear() * theta) +
+           2 * o.w_regularization * dr + 2 * o.w_smoothness * ds;
+  return t;
+}
+
+class IkProblem : public Ipopt::TNLP {
+ public:
+  const ArmChain* chain = nullptr;
+  const ArmIkOptions* options = nullptr;
+  Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
+  ArmVector q_prev = ArmVector::Zero();
+  ArmVector q_start = ArmVector::Zero();
+  ArmVector q_best = ArmVector::Zero();
+  ArmVector z_lower = ArmVector::Constant(1e-3), z_upper = ArmVector::Constant(1e-3);
+  Ipopt::SolverReturn status = Ipopt::INTERNAL_ERROR;
+  bool finalized = false;
+
+  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
+                    IndexStyleEnum& index_style) override {
+    n = 7;
+    m = 0;
+    nnz_jac_g = 0;
+    nnz_h_lag = 28;  // lower triangle of 7 × 7
+    index_style = C_STYLE;
+    return true;
+  }
+  bool get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number*, Number*) override {
+    for (int i = 0; i < 7; ++i) {
+      x_l[i] = chain->lower[i];
+      x_u[i] = chain->upper[i];
+    }
+    return true;
+  }
+  bool get_starting_point(Index, bool, Number* x, bool init_z, Number* z_l, Number* z_u, Index,
+                          bool, Number*) override {
+    for (int i = 0; i < 7; ++i) x[i] = q_start[i];
+    if (init_z)
+      for (int i = 0; i < 7; ++i) {
+        z_l[i] = z_lower[i];
+        z_u[i] = z_upper[i];
+      }
+    return true;
+  }
+  bool eval_f(Index, const Number* x, bool, Number& f) override {
+    f = evaluate(*chain, *options, target, q_prev, Eigen::Map<const ArmVector>(x)).f;
+    return std::isfinite(f);
+  }
+  bool eval_grad_f(Index, const Number* x, bool, Number* g) override {
+    const Terms t = evaluate(*chain, *options, target, q_prev, Eigen::Map<const ArmVector>(x));
+    Eigen::Map<ArmVector> out(g);
+    out = t.grad;
+    return t.grad.allFinite();
+  }
+  bool eval_g(Index, const Number*, bool, Index, Number*) override { return true; }
+  bool eval_jac_g(Index, const Number*, bool, Index, Index, Index*, Index*, Number*) override {
+    return true;
+  }
+  bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number*, bool, Index,
+              Index* rows, Index* cols, Number* values) override {
+    if (!values) {
+      int k = 0;
+      for (int i = 0; i < 7; ++i)
+        for (int j = 0; j <= i; ++j, ++k) {
+          rows[k] = i;
+          cols[k] = j;
+        }
+      return true;
+    }
+    const ArmVector q = Eigen::Map<const ArmVector>(x);
+    Eigen::Matrix<double, 7, 7> h;
+    if (options->hessian == IkHessian::kFiniteDifference) {
+      const double step = 1e-6;
+      for (int i = 0; i < 7; ++i) {
+        ArmVector qp = q, qm = q;
+        qp[i] += step;
+        qm[i] -= step;
+        h.col(i) = (evaluate(*chain, *options, target, q_prev, qp).grad -
+                    evaluate(*chain, *options, target, q_prev, qm).grad) /
+                   (2 * step);
+      }
+      h = 0.5 * (h + h.transpose()).eval();
+    } else {
+      const Terms t = evaluate(*chain, *options, target, q_prev, q);
+      h = 2 * options->w_position * t.jac.topRows<3>().transpose() * t.jac.topRows<3>() +
+          2 * options->w_rotation * t.jac.bottomRows<3>().transpose() * t.jac.bottomRows<3>();
+      h.diagonal().array() += 2 * (options->w_regularization + options->w_smoothness);
+    }
+    int k = 0;
+    for (int i = 0; i < 7; ++i)
+      for (int j = 0; j <= i; ++j, ++k) values[k] = obj_factor * h(i, j);
+    return h.allFinite();
+  }
+  void finalize_solution(Ipopt::SolverReturn s, Index, const Number* x, const Number* z_l,
+                         const Number* z_u, Index, const Number*, const Number*, Number,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    status = s;
+    q_best = Eigen::Map<const ArmVector>(x);
+    // Bound multipliers seed the next (warm) solve.
+    z_lower = Eigen::Map<const ArmVector>(z_l).cwiseMax(1e-9);
+    z_upper = Eigen::Map<const ArmVector>(z_u).cwiseMax(1e-9);
+    finalized = true;
+  }
+};
+
+// A few damped least-squares steps on the pose error, clamped to the limits: a cheap seed that
+// puts Ipopt's cold solves next to the optimum (Ipopt still decides the result).
+ArmVector seed_towards(const ArmChain& c, const Eigen::Isometry3d& target, ArmVector q) {
+  double lambda = 1e-2;
+  Eigen::Isometry3d pose;
+  ArmJacobian j;
+  for (int it = 0; it < 30; ++it) {
+    arm_forward(c, q, pose, &j);
+    Eigen::Matrix<double, 6, 1> e;
+    e.head<3>() = pose.translation() - target.translation();
+    e.tail<3>() = target.linear() * rotation_error(target.linear(), pose.linear());
+    e.tail<3>() *= 0.2;  // metres vs radians: about the arm's reach
+    if (e.norm() < 1e-6) break;
+    ArmJacobian jw = j;
+    jw.bottomRows<3>() *= 0.2;
+    const Eigen::Matrix<double, 7, 7> a =
+        jw.transpose() * jw + lambda * Eigen::Matrix<double, 7, 7>::Identity();
+    const ArmVector step = -a.ldlt().solve(jw.transpose() * e);
+    const ArmVector next = (q + step).cwiseMax(c.lower).cwiseMin(c.upper);
+    Eigen::Isometry3d next_pose;
+    arm_forward(c, next, next_pose);
+    Eigen::Matrix<double, 6, 1> en;
+    en.head<3>() = next_pose.translation() - target.translation();
+    en.tail<3>() = 0.2 * rotation_error(target.linear(), next_pose.linear());
+    if (en.norm() < e.norm()) {
+      q = next;
+      lambda = std::max(lambda * 0.5, 1e-6);
+    } else {
+      lambda *= 4;
+    }
+  }
+  return q;
+}
+
+}  // namespace
+
+double ik_objective(const ArmChain& chain, const ArmIkOptions& options,
+                    const Eigen::Isometry3d& target, const ArmVector& q_prev, const ArmVector& q,
+                    ArmVector* gradient) {
+  const Terms t = evaluate(chain, options, target, q_prev, q);
+  if (gradient) *gradient = t.grad;
+  return t.f;
+}
+
+struct ArmIk::Impl {
+  ArmChain chain;
+  ArmIkOptions options;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+  Ipopt::SmartPtr<IkProblem> problem;
+  ArmVector last_good = ArmVector::Zero();
+  bool have_multipliers = false;  // a previous solve left multipliers for a warm start
+
+  ArmVector clamp(const ArmVector& q) const {
+    return q.cwiseMax(chain.lower).cwiseMin(chain.upper);
+  }
+};
+
+ArmIk::ArmIk(const ArmChain& chain, const ArmIkOptions& options) : impl_(std::make_unique<Impl>()) {
+  options.validate();
+  Impl& m = *impl_;
+  m.chain = chain;
+  m.options = options;
+  m.app = IpoptApplicationFactory();
+  auto opts = m.app->Options();
+  opts->SetIntegerValue("print_level", 0);
+  opts->SetStringValue("sb", "yes");
+  opts->SetIntegerValue("max_iter", options.max_iterations);
+  opts->SetNumericValue("max_cpu_time", options.max_cpu_time_s);
+  opts->SetNumericValue("tol", options.tolerance);
+  opts->SetNumericValue("acceptable_tol", options.tolerance * 100);
+  // Warm starts reuse the previous primal point and bound multipliers with a tiny barrier, so a
+  // tracking solve takes 2-3 iterations; these values only apply when warm (see solve()).
+  opts->SetNumericValue("warm_start_bound_push", 1e-9);
+  opts->SetNumericValue("warm_start_bound_frac", 1e-9);
+  opts->SetNumericValue("warm_start_slack_bound_push", 1e-9);
+  opts->SetNumericValue("warm_start_mult_bound_push", 1e-9);
+  if (options.hessian == IkHessian::kLimitedMemory)
+    opts->SetStringValue("hessian_approximation", "limited-memory");
+  if (m.app->Initialize() != Ipopt::Solve_Succeeded)
+    throw std::runtime_error("Ipopt: could not initialize the IK solver");
+  m.problem = new IkProblem();
+  m.problem->chain = &m.chain;
+  m.problem->options = &m.options;
+  m.last_good = m.clamp(options.q_rest);
+}
+
+ArmIk::~ArmIk() = default;
+
+IkResult ArmIk::solve(const Eigen::Isometry3d& target, const ArmVector* q_start) {
+  Impl& m = *impl_;
+  IkResult r;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto finish = [&]() {
+    r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  };
+  if (!target.matrix().allFinite()) {
+    r.q = m.last_good;
+    r.held = true;
+    r.status = IkStatus::kInvalidTarget;
+    r.message = "target pose is not finite";
+    return finish();
+  }
+  IkProblem& p = *m.problem;
+  p.target = target;
+  // Orthonormalise: a slightly non-orthogonal target rotation must not bias the log map.
+  p.target.linear() = Eigen::Quaterniond(target.linear()).normalized().toRotationMatrix();
+  p.q_prev = m.last_good;
+  p.q_start = m.clamp(q_start && q_start->allFinite() ? *q_start : m.last_good);
+  p.finalized = false;
+  // Warm: continue from the last good solution with its multipliers. Cold: seed with a few
+  // damped least-squares steps, then Ipopt from its default barrier, with a larger budget.
+  const bool warm = m.have_multipliers && q_start == nullptr;
+  if (!warm) p.q_start = seed_towards(m.chain, p.target, p.q_start);
+  auto opts = m.app->Options();
+  opts->SetStringValue("warm_start_init_point", warm ? "yes" : "no");
+  opts->SetNumericValue("mu_init", warm ? 1e-8 : 0.1);
+  opts->SetIntegerValue("max_iter", warm ? m.options.max_iterations : 4 * m.options.max_iterations);
+  opts->SetNumericValue("max_cpu_time", warm ? m.options.max_cpu_time_s : 10 * m.options.max_cpu_time_s);
+  const Ipopt::ApplicationReturnStatus st = m.app->OptimizeTNLP(m.problem);
+  const auto stats = m.app->Statistics();
+  r.iterations = Ipopt::IsValid(stats) ? stats->IterationCount() : 0;
+  const bool converged = st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level;
+  const bool capped = st == Ipopt::Maximum_Iterations_Exceeded ||
+                      st == Ipopt::Maximum_CpuTime_Exceeded;
+  if (!p.finalized || !p.q_best.allFinite() || (!converged && !capped)) {
+    r.q = m.last_good;
+    r.held = true;
+    r.status = IkStatus::kSolverError;
+    r.message = "Ipopt returned status " + std::to_string(static_cast<int>(st));
+    return finish();
+  }
+  // Ipopt may relax bounds by ~1e-8: the result we hand out is within the limits exactly.
+  r.q = m.clamp(p.q_best);
+  r.status = converged ? IkStatus::kConverged : IkStatus::kNotConverged;
+  Eigen::Isometry3d pose;
+  arm_forward(m.chain, r.q, pose);
+  r.position_error_m = (pose.translation() - p.target.translation()).norm();
+  r.rotation_error_rad = rotation_error(p.target.linear(), pose.linear()).norm();
+  r.reached = r.position_error_m <= m.options.reached_position_m &&
+              r.rotation_error_rad <= m.options.reached_rotation_rad;
+  if (!converged) r.message = st == Ipopt::Maximum_CpuTime_Exceeded ? "time cap" : "iteration cap";
+  else if (!r.reached) r.message = "target out of reach: closest pose returned";
+  m.last_good = r.q;
+  m.have_multipliers = true;
+  return finish();
+}
+
+IkResult ArmIk::solve_from_anywhere(const Eigen::Isometry3d& target, int attempts, uint64_t seed) {
+  Impl& m = *impl_;
+  const ArmVector keep = m.last_good;
+  std::mt19937_64 rng(seed);
+  IkResult best;
+  double best_cost = INFINITY, total_time = 0;
+  for (int a = 0; a < std::max(1, attempts); ++a) {
+    ArmVector start = m.options.q_rest;
+    if (a > 0)
+      for (int i = 0; i < 7; ++i)
+        start[i] = std::uniform_real_distribution<double>(m.chain.lower[i], m.chain.upper[i])(rng);
+    m.last_good = keep;  // the same smoothness reference for every attempt
+    IkResult r = solve(target, &start);
+    total_time += r.solve_time_s;
+    if (r.status == IkStatus::kInvalidTarget) return r;
+    const double cost = r.position_error_m * m.options.w_position + r.rotation_error_rad;
+    if (!r.held && (cost < best_cost || (r.ok() && !best.ok()))) {
+      best = r;
+      best_cost = cost;
+    }
+    if (best.ok()) break;
+  }
+  if (best_cost == INFINITY) {
+    best.q = keep;
+    best.held = true;
+    best.status = IkStatus::kSolverError;
+    best.message = "no attempt produced a usable solution";
+  }
+  best.solve_time_s = total_time;
+  m.last_good = best.q;
+  return best;
+}
+
+void ArmIk::reset(const ArmVector& q) {
+  if (!q.allFinite()) return;
+  impl_->last_good = impl_->clamp(q);
+  impl_->have_multipliers = false;  // the next solve starts cold from q
+}
+const ArmVector& ArmIk::last_good() const { return impl_->last_good; }
+const ArmChain& ArmIk::chain() const { return impl_->chain; }
+const ArmIkOptions& ArmIk::options() const { return impl_->options; }
+
+}  // namespace omnidp::teleop

@@ -1,0 +1,155 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "omnidp/teleop/arm_ik.hpp"
+
+using namespace omnidp;
+using namespace omnidp::teleop;
+using robot::ArmChain;
+using robot::ArmVector;
+
+namespace {
+
+ArmVector random_in_limits(const ArmChain& c, std::mt19937& rng) {
+  ArmVector q;
+  for (int i = 0; i < 7; ++i) q[i] = std::uniform_real_distribution<>(c.lower[i], c.upper[i])(rng);
+  return q;
+}
+
+bool within_limits(const ArmChain& c, const ArmVector& q) {
+  return q.allFinite() && (q.array() >= c.lower.array()).all() && (q.array() <= c.upper.array()).all();
+}
+
+// Tracking weights: reach the pose; barely any pull to q_rest, no smoothing.
+ArmIkOptions tracking() {
+  ArmIkOptions o;
+  o.w_regularization = 1e-6;
+  o.w_smoothness = 0;
+  return o;
+}
+
+}  // namespace
+
+TEST(IkObjective, GradientMatchesFiniteDifferences) {
+  const ArmChain c = ArmChain::make(robot::RobotModel::g1(), robot::Arm::kRight);
+  std::mt19937 rng(2);
+  ArmIkOptions o;
+  for (int trial = 0; trial < 30; ++trial) {
+    Eigen::Isometry3d target;
+    robot::arm_forward(c, random_in_limits(c, rng), target);
+    const ArmVector q = random_in_limits(c, rng), q_prev = random_in_limits(c, rng);
+    ArmVector g;
+    ik_objective(c, o, target, q_prev, q, &g);
+    for (int i = 0; i < 7; ++i) {
+      ArmVector qp = q, qm = q;
+      qp[i] += 1e-6;
+      qm[i] -= 1e-6;
+      const double fd = (ik_objective(c, o, target, q_prev, qp, nullptr) -
+                         ik_objective(c, o, target, q_prev, qm, nullptr)) / 2e-6;
+      ASSERT_NEAR(g[i], fd, 1e-5 * std::max(1.0, std::abs(fd))) << "joint " << i;
+    }
+  }
+}
+
+TEST(ArmIk, ReachesAtLeast99PercentOfRandomReachableTargets) {
+  // 1000 targets for the left arm; the mirror-image right arm gets 300.
+  for (robot::Arm arm : {robot::Arm::kLeft, robot::Arm::kRight}) {
+    const ArmChain c = ArmChain::make(robot::RobotModel::g1(), arm);
+    ArmIk ik(c, tracking());
+    std::mt19937 rng(arm == robot::Arm::kLeft ? 10 : 11);
+    int reached = 0;
+    const int n = arm == robot::Arm::kLeft ? 1000 : 300;
+    for (int t = 0; t < n; ++t) {
+      Eigen::Isometry3d target;
+      robot::arm_forward(c, random_in_limits(c, rng), target);
+      const IkResult r = ik.solve_from_anywhere(target, 16, static_cast<uint64_t>(t));
+      ASSERT_TRUE(within_limits(c, r.q));
+      if (r.position_error_m <= 1e-3 && r.rotation_error_rad <= M_PI / 180) ++reached;
+    }
+    EXPECT_GE(reached, n * 99 / 100) << "of " << n << " reachable targets";
+  }
+}
+
+TEST(ArmIk, TracksASmoothTrajectoryWarmStarted) {
+  const ArmChain c = ArmChain::make(robot::RobotModel::g1(), robot::Arm::kLeft);
+  ArmIkOptions o = tracking();
+  o.w_smoothness = 0.1;  // the default: also what keeps the redundant direction well posed
+  ArmIk ik(c, o);
+  ArmVector q0;
+  q0 << 0.2, 0.3, 0.0, 0.8, 0.0, 0.0, 0.0;
+  ik.reset(q0);
+  for (int k = 0; k < 120; ++k) {
+    ArmVector q = q0;
+    q[0] += 0.3 * std::sin(k / 60.0);
+    q[3] += 0.3 * std::sin(0.7 * k / 60.0);
+    Eigen::Isometry3d target;
+    robot::arm_forward(c, q, target);
+    const IkResult r = ik.solve(target);
+    ASSERT_TRUE(r.ok()) << k << ": " << to_string(r.status) << " " << r.message << " "
+                        << r.position_error_m << " m";
+    if (k > 0) {
+      ASSERT_LE(r.iterations, 10);  // warm
+    }
+  }
+}
+
+TEST(ArmIk, UnreachableTargetGivesTheClosestPoseWithinLimits) {
+  const ArmChain c = ArmChain::make(robot::RobotModel::g1(), robot::Arm::kLeft);
+  ArmIk ik(c);
+  Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
+  far.translation() << 1.5, 0.8, 0.0;  // the arm is about 0.5 m long
+  const IkResult r = ik.solve(far);
+  EXPECT_FALSE(r.reached);
+  EXPECT_FALSE(r.ok());
+  EXPECT_FALSE(r.held);
+  EXPECT_TRUE(within_limits(c, r.q));
+  EXPECT_GT(r.position_error_m, 0.5);
+  EXPECT_EQ(r.message, "target out of reach: closest pose returned");
+}
+
+TEST(ArmIk, NonFiniteTargetsHoldTheLastGoodSolution) {
+  const ArmChain c = ArmChain::make(robot::RobotModel::g1(), robot::Arm::kRight);
+  ArmIk ik(c, tracking());
+  ArmVector q;
+  q << 0.1, -0.2, 0.1, 0.9, 0.1, 0.1, 0.1;
+  Eigen::Isometry3d target;
+  robot::arm_forward(c, q, target);
+  const IkResult good = ik.solve_from_anywhere(target);
+  ASSERT_TRUE(good.ok()) << good.message << " " << good.position_error_m;
+  Eigen::Isometry3d bad = target;
+  bad.translation().x() = std::numeric_limits<double>::quiet_NaN();
+  const IkResult r = ik.solve(bad);
+  EXPECT_EQ(r.status, IkStatus::kInvalidTarget);
+  EXPECT_TRUE(r.held);
+  EXPECT_EQ(r.q, good.q);
+  EXPECT_EQ(ik.last_good(), good.q);
+}
+
+TEST(ArmIk, LimitsAreNeverViolatedEvenWhenTheTargetPullsPastThem) {
+  const ArmChain c = ArmChain::make(robot::RobotModel::g1(), robot::Arm::kLeft);
+  ArmIk ik(c, tracking());
+  std::mt19937 rng(5);
+  for (int t = 0; t < 100; ++t) {
+    // Targets made with joints beyond their limits: reachable only by leaving them.
+    ArmVector q = random_in_limits(c, rng);
+    q[3] = c.upper[3] + 0.4;
+    Eigen::Isometry3d target;
+    robot::arm_forward(c, q, target);
+    const IkResult r = ik.solve(target);
+    ASSERT_TRUE(within_limits(c, r.q)) << t;
+  }
+}
+
+TEST(ArmIkOptions, ValidateNamesTheField) {
+  ArmIkOptions o;
+  o.w_position = 0;
+  try {
+    o.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("w_position"), std::string::npos);
+  }
+}
