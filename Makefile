@@ -26,6 +26,7 @@ bench: build
 	@/usr/bin/python3 bench/bench_h5py_write.py $(BUILD_DIR)/bench-frames.f32 $(BUILD_DIR)/hdf5-plugins
 	@$(BUILD_DIR)/bench/bench_robot
 	@/usr/bin/python3 bench/bench_lidar.py $(BUILD_DIR)
+	@$(BUILD_DIR)/bench/bench_teleop
 
 clean:
 	rm -rf $(BUILD_DIR)

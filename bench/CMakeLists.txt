@@ -10,3 +10,6 @@ add_dependencies(bench_robot cyclone_peer)
 
 add_executable(bench_lidar bench_lidar.cpp)
 target_link_libraries(bench_lidar PRIVATE omnidp::lidar omnidp::sim benchmark::benchmark)
+
+add_executable(bench_teleop bench_teleop.cpp)
+target_link_libraries(bench_teleop PRIVATE omnidp::teleop)
