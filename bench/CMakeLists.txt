@@ -1,6 +1,6 @@
 add_executable(bench_dataset bench_dataset.cpp)
 target_include_directories(bench_dataset PRIVATE ${HDF5_C_INCLUDE_DIRS})
-target_link_libraries(bench_dataset PRIVATE omnidp::dataset omnidp::sim ${HDF5_C_LIBRARIES} benchmark::benchmark)
+target_link_libraries(bench_dataset PRIVATE omnidp::dataset omnidp::sim omnidp::robot ${HDF5_C_LIBRARIES} benchmark::benchmark)
 
 add_executable(bench_robot bench_robot.cpp)
 target_link_libraries(bench_robot PRIVATE omnidp::robot)

@@ -16,6 +16,7 @@
 #include "omnidp/dataset/episode_writer.hpp"
 #include "omnidp/sim/synthetic_episode.hpp"
 #include "omnidp/dataset/zstd_filter.hpp"
+#include "omnidp/robot/robot_model.hpp"
 
 namespace fs = std::filesystem;
 using namespace omnidp::dataset;
@@ -120,6 +121,7 @@ void BM_EpisodeWriter(benchmark::State& state) {
   for (auto _ : state) {
     fs::remove_all(dir);
     EpisodeWriterOptions o;
+    o.joint_names = omnidp::robot::RobotModel::g1().joint_names();
     o.zstd_level = level;
     o.lidar_precision = mm ? LidarPrecision::kMillimetre : LidarPrecision::kFloat32;
     o.start_time_ns = 0;

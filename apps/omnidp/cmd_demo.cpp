@@ -4,6 +4,7 @@
 #include "commands.hpp"
 #include "omnidp/dataset/episode_reader.hpp"
 #include "omnidp/dataset/episode_writer.hpp"
+#include "omnidp/robot/robot_model.hpp"
 #include "omnidp/sim/synthetic_episode.hpp"
 
 namespace omnidp::app {
@@ -37,6 +38,7 @@ Run add_demo(CLI::App& app) {
   cmd->add_option("--task", cfg->task, "Task text stored in the episode")->capture_default_str();
   return [cfg]() {
     dataset::EpisodeWriterOptions wo;
+    wo.joint_names = robot::RobotModel::g1().joint_names();
     wo.task = cfg->task;
     wo.operator_name = "omnidp demo";
     wo.sim = true;

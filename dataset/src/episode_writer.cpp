@@ -91,6 +91,14 @@ std::string path_string(const std::filesystem::path& p) { return p.string(); }
 
 void EpisodeWriterOptions::validate() const {
   auto bad = [](const std::string& what) { throw std::invalid_argument(what); };
+  if (joint_names.size() != kNumJoints)
+    bad("joint_names must hold the " + std::to_string(kNumJoints) + " joint names, has " +
+        std::to_string(joint_names.size()));
+  for (size_t i = 0; i < joint_names.size(); ++i) {
+    if (joint_names[i].empty()) bad("joint_names[" + std::to_string(i) + "] is empty");
+    for (size_t j = 0; j < i; ++j)
+      if (joint_names[i] == joint_names[j]) bad("joint_names has " + joint_names[i] + " twice");
+  }
   if (points_per_frame <= 0) bad("points_per_frame must be positive");
   if (!(crop_radius_m > 0) || !std::isfinite(crop_radius_m)) bad("crop_radius_m must be > 0");
   if (zstd_level < 1 || zstd_level > 19) bad("zstd_level must be in 1..19");
@@ -195,7 +203,7 @@ void EpisodeWriter::Impl::create(const std::filesystem::path& path) {
     auto teleop = group(path::kTeleop);
     auto lidar = group(path::kLidar);
 
-    std::vector<std::string> names(joint_names().begin(), joint_names().end());
+    const std::vector<std::string>& names = options.joint_names;
     h5::write_strings(file, path::kJointNames, names);
     h5::write_strings(file, path::kActionNames,
                       std::vector<std::string>(names.begin() + kFirstActionJoint, names.end()));

@@ -8,29 +8,6 @@
 
 namespace omnidp::dataset {
 
-const std::array<std::string_view, kNumJoints>& joint_names() {
-  static constexpr std::array<std::string_view, kNumJoints> kNames = {
-      "left_hip_pitch_joint",       "left_hip_roll_joint",       "left_hip_yaw_joint",
-      "left_knee_joint",            "left_ankle_pitch_joint",    "left_ankle_roll_joint",
-      "right_hip_pitch_joint",      "right_hip_roll_joint",      "right_hip_yaw_joint",
-      "right_knee_joint",           "right_ankle_pitch_joint",   "right_ankle_roll_joint",
-      "waist_yaw_joint",            "waist_roll_joint",          "waist_pitch_joint",
-      "left_shoulder_pitch_joint",  "left_shoulder_roll_joint",  "left_shoulder_yaw_joint",
-      "left_elbow_joint",           "left_wrist_roll_joint",     "left_wrist_pitch_joint",
-      "left_wrist_yaw_joint",       "right_shoulder_pitch_joint", "right_shoulder_roll_joint",
-      "right_shoulder_yaw_joint",   "right_elbow_joint",         "right_wrist_roll_joint",
-      "right_wrist_pitch_joint",    "right_wrist_yaw_joint",
-      // Dex3-1 motor order; the left hand's slots 3..6 are middle then index (mirror of right).
-      "left_hand_thumb_0_joint",    "left_hand_thumb_1_joint",   "left_hand_thumb_2_joint",
-      "left_hand_middle_0_joint",   "left_hand_middle_1_joint",  "left_hand_index_0_joint",
-      "left_hand_index_1_joint",
-      "right_hand_thumb_0_joint",   "right_hand_thumb_1_joint",  "right_hand_thumb_2_joint",
-      "right_hand_index_0_joint",   "right_hand_index_1_joint",  "right_hand_middle_0_joint",
-      "right_hand_middle_1_joint",
-  };
-  return kNames;
-}
-
 std::string episode_file_name(int index) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "episode_%06d.h5", index);

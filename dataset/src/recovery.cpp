@@ -90,6 +90,10 @@ void copy_row(const std::vector<double>& v, hsize_t r, std::array<double, W>& ou
 EpisodeWriterOptions options_from(hid_t file, int index) {
   EpisodeWriterOptions o;
   o.episode_index = index;
+  if (h5::exists(file, path::kJointNames)) {
+    h5::Handle names(H5Dopen2(file, path::kJointNames, H5P_DEFAULT));
+    if (names.valid()) o.joint_names = h5::read_strings(names);
+  }
   o.task = h5::read_attr_string(file, "task").value_or("");
   o.operator_name = h5::read_attr_string(file, "operator").value_or("");
   o.sim = h5::read_attr_int(file, "sim").value_or(0) != 0;

@@ -103,6 +103,12 @@ const RobotModel& RobotModel::g1() {
   return model;
 }
 
+std::vector<std::string> RobotModel::joint_names() const {
+  std::vector<std::string> names;
+  for (const auto& j : joints_) names.push_back(j.name);
+  return names;
+}
+
 int RobotModel::joint_index(std::string_view n) const {
   for (size_t i = 0; i < joints_.size(); ++i)
     if (joints_[i].name == n) return static_cast<int>(i);

@@ -1,7 +1,7 @@
 include(GoogleTest)
 
 add_executable(episode_fixture episode_fixture.cpp)
-target_link_libraries(episode_fixture PRIVATE omnidp::dataset)
+target_link_libraries(episode_fixture PRIVATE omnidp::dataset omnidp::robot)
 
 add_executable(test_dataset
   test_episode_reader.cpp
@@ -11,7 +11,7 @@ add_executable(test_dataset
   test_recovery.cpp
   test_zstd_filter.cpp)
 target_include_directories(test_dataset PRIVATE ${HDF5_C_INCLUDE_DIRS})
-target_link_libraries(test_dataset PRIVATE omnidp::dataset omnidp::sim ${HDF5_C_LIBRARIES}
+target_link_libraries(test_dataset PRIVATE omnidp::dataset omnidp::sim omnidp::robot ${HDF5_C_LIBRARIES}
   zstd::libzstd_shared GTest::gtest_main ${CMAKE_DL_LIBS})
 target_compile_definitions(test_dataset PRIVATE
   OMNIDP_FIXTURE_BIN="$<TARGET_FILE:episode_fixture>"

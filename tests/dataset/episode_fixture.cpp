@@ -76,6 +76,7 @@ struct Fixture {
 
 int write_mode(const std::string& dir, int64_t nframes, bool mm) {
   EpisodeWriterOptions o;
+  o.joint_names = g1_joint_names();
   o.task = "fixture";
   o.operator_name = "tests";
   o.start_time_ns = kFixtureStartNs;
@@ -108,6 +109,7 @@ int write_mode(const std::string& dir, int64_t nframes, bool mm) {
 
 int crash_mode(const std::string& dir) {
   EpisodeWriterOptions o;
+  o.joint_names = g1_joint_names();
   o.task = "crash";
   EpisodeWriter w(dir, o);
   Fixture fx{w, o.points_per_frame, 0, 0, 0, {}};

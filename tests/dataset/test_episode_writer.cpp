@@ -21,6 +21,7 @@ namespace {
 
 EpisodeWriterOptions small_options() {
   EpisodeWriterOptions o;
+  o.joint_names = g1_joint_names();
   o.points_per_frame = 8;
   o.sync_to_disk = false;
   o.start_time_ns = 0;
@@ -183,6 +184,7 @@ TEST(EpisodeWriter, MillimetrePrecisionIsSmallerAndWithinHalfAMillimetre) {
   so.duration_s = 2.0;
   auto write = [&](LidarPrecision precision) {
     EpisodeWriterOptions o;
+    o.joint_names = g1_joint_names();
     o.sync_to_disk = false;
     o.lidar_precision = precision;
     EpisodeWriter w(dir.path(), o);
@@ -211,6 +213,17 @@ TEST(EpisodeWriter, MillimetrePrecisionIsSmallerAndWithinHalfAMillimetre) {
 
 TEST(EpisodeWriterOptions, ValidateNamesTheBadField) {
   EpisodeWriterOptions o;
+  EXPECT_THROW(o.validate(), std::invalid_argument);  // no joint names
+  o.joint_names = g1_joint_names();
+  o.validate();
+  o.joint_names[5] = o.joint_names[4];
+  try {
+    o.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("twice"), std::string::npos);
+  }
+  o.joint_names = g1_joint_names();
   o.flush_interval_ns = 2'000'000'000;
   try {
     o.validate();
@@ -219,6 +232,7 @@ TEST(EpisodeWriterOptions, ValidateNamesTheBadField) {
     EXPECT_NE(std::string(e.what()).find("flush_interval_ns"), std::string::npos);
   }
   o = {};
+  o.joint_names = g1_joint_names();
   o.zstd_level = 0;
   EXPECT_THROW(o.validate(), std::invalid_argument);
 }

@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-#include <set>
 
 #include "omnidp/dataset/format.hpp"
 #include "test_util.hpp"
@@ -34,17 +33,4 @@ TEST(Format, NextFreeIndexSkipsEveryTakenIndex) {
   EXPECT_EQ(next_free_episode_index(dir.path()), 5);
   std::ofstream(dir.path() / "episode_000007.h5.recovering");
   EXPECT_EQ(next_free_episode_index(dir.path()), 8);
-}
-
-TEST(Format, JointNamesAreUniqueAndInContractOrder) {
-  const auto& names = joint_names();
-  std::set<std::string_view> unique(names.begin(), names.end());
-  EXPECT_EQ(unique.size(), static_cast<size_t>(kNumJoints));
-  EXPECT_EQ(names[0], "left_hip_pitch_joint");
-  EXPECT_EQ(names[12], "waist_yaw_joint");
-  EXPECT_EQ(names[15], "left_shoulder_pitch_joint");
-  EXPECT_EQ(names[22], "right_shoulder_pitch_joint");
-  EXPECT_EQ(names[28], "right_wrist_yaw_joint");
-  EXPECT_EQ(names[29], "left_hand_thumb_0_joint");
-  EXPECT_EQ(names[36], "right_hand_thumb_0_joint");
 }

@@ -149,6 +149,7 @@ TEST(Recovery, WriterDestroyedWithoutFinalizeKeepsEverything) {
   std::filesystem::path partial;
   {
     EpisodeWriterOptions o;
+    o.joint_names = g1_joint_names();
     o.points_per_frame = 4;
     o.sync_to_disk = false;
     o.task = "abandoned";

@@ -8,8 +8,14 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <vector>
+
+#include "omnidp/robot/robot_model.hpp"
 
 namespace omnidp::test {
+
+/// The episode joint names, from the G1 URDF.
+inline std::vector<std::string> g1_joint_names() { return robot::RobotModel::g1().joint_names(); }
 
 /// Host CLOCK_REALTIME [UNIX ns], the clock episode time stamps use.
 inline int64_t now_ns() {

@@ -4,7 +4,7 @@
 #include <numbers>
 #include <random>
 
-#include "omnidp/dataset/format.hpp"
+#include <set>
 #include "omnidp/robot/arm_kinematics.hpp"
 #include "omnidp/robot/robot_model.hpp"
 
@@ -24,8 +24,19 @@ std::vector<double> random_q(const RobotModel& m, std::mt19937& rng) {
 TEST(RobotModel, JointTableComesFromTheUrdfInEpisodeOrder) {
   const RobotModel& m = RobotModel::g1();
   ASSERT_EQ(m.joints().size(), 43u);
-  const auto& names = omnidp::dataset::joint_names();
-  for (size_t i = 0; i < 43; ++i) EXPECT_EQ(m.joints()[i].name, names[i]) << i;
+  // The contract's order (docs/format.md): legs, waist, left arm, right arm, left hand, right hand.
+  const std::pair<int, const char*> spots[] = {
+      {0, "left_hip_pitch_joint"},      {5, "left_ankle_roll_joint"},
+      {6, "right_hip_pitch_joint"},     {12, "waist_yaw_joint"},
+      {14, "waist_pitch_joint"},        {15, "left_shoulder_pitch_joint"},
+      {21, "left_wrist_yaw_joint"},     {22, "right_shoulder_pitch_joint"},
+      {28, "right_wrist_yaw_joint"},    {29, "left_hand_thumb_0_joint"},
+      {32, "left_hand_middle_0_joint"}, {34, "left_hand_index_0_joint"},
+      {36, "right_hand_thumb_0_joint"}, {39, "right_hand_index_0_joint"},
+      {41, "right_hand_middle_0_joint"}, {42, "right_hand_middle_1_joint"}};
+  for (auto [i, name] : spots) EXPECT_EQ(m.joints()[i].name, name) << i;
+  const auto names = m.joint_names();
+  EXPECT_EQ(std::set<std::string>(names.begin(), names.end()).size(), 43u);
   const JointInfo& knee = m.joints()[3];
   EXPECT_DOUBLE_EQ(knee.lower, -0.087267);
   EXPECT_DOUBLE_EQ(knee.upper, 2.8798);

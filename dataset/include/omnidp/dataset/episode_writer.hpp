@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "omnidp/dataset/format.hpp"
 #include "omnidp/dataset/samples.hpp"
@@ -20,6 +21,9 @@ enum class LidarPrecision {
 };
 
 struct EpisodeWriterOptions {
+  /// The 43 joint names in episode order, as the robot model gives them
+  /// (robot::RobotModel::joints(), read from the URDF). Required.
+  std::vector<std::string> joint_names;
   std::string task;                          // free text, may be empty
   std::string operator_name;                 // free text, may be empty
   bool sim = false;                          // recorded from the simulator

@@ -23,10 +23,6 @@ inline constexpr int kIkDim = 14;              // left arm 15..21, right arm 22.
 inline constexpr int kDefaultPointsPerFrame = 4096;
 inline constexpr double kDefaultCropRadiusM = 1.3;
 
-/// Episode joint order: unitree_sdk2 body motor order, then the left and right Dex3-1 hands in
-/// Dex3 motor order.
-const std::array<std::string_view, kNumJoints>& joint_names();
-
 /// Dataset and group paths inside an episode file.
 namespace path {
 inline constexpr const char* kObservations = "/observations";

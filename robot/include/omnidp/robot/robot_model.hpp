@@ -41,6 +41,8 @@ class RobotModel {
 
   const std::string& name() const { return name_; }
   const std::vector<JointInfo>& joints() const { return joints_; }
+  /// Names of joints(), in episode order.
+  std::vector<std::string> joint_names() const;
   const std::vector<LinkInfo>& links() const { return links_; }
   /// Index of a movable joint in episode order, or -1.
   int joint_index(std::string_view joint_name) const;
