@@ -29,6 +29,10 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+# Debian's mujoco CMake package names include paths of packages it does not depend on: link the
+# library directly.
+find_library(MUJOCO_LIBRARY mujoco REQUIRED)
+find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
 find_package(CycloneDDS REQUIRED)  # tests only: the independent DDS peer
 find_program(IDLC idlc REQUIRED)
 

@@ -12,6 +12,7 @@ packages=(
   fastddsgen libfastrtps-dev     # G1 DDS link (types generated at build time)
   cyclonedds-dev cyclonedds-tools  # independent DDS peer for the interop tests
   libeigen3-dev liburdfdom-dev coinor-libipopt-dev  # robot model, kinematics, arm IK
+  libmujoco-dev                 # simulator
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-h5py python3-numpy    # independent readers used by the tests (/usr/bin/python3)
 )

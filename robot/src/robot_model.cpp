@@ -109,6 +109,8 @@ std::vector<std::string> RobotModel::joint_names() const {
   return names;
 }
 
+const char* RobotModel::g1_urdf_text() { return detail::kG1Urdf; }
+
 int RobotModel::joint_index(std::string_view n) const {
   for (size_t i = 0; i < joints_.size(); ++i)
     if (joints_[i].name == n) return static_cast<int>(i);

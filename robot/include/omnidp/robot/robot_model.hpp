@@ -34,6 +34,8 @@ class RobotModel {
  public:
   /// The G1 model shipped inside omnidp (robot/urdf/g1_29dof_dex3.urdf).
   static const RobotModel& g1();
+  /// The text of that URDF (the simulator compiles it).
+  static const char* g1_urdf_text();
   /// Parses a URDF file. Throws std::runtime_error naming the file and the problem.
   static RobotModel load(const std::filesystem::path& urdf);
   /// Parses URDF text; `source` names it in errors.

@@ -1,0 +1,88 @@
+#pragma once
+// The simulated G1 in its scene (MuJoCo inside): joint PD motors, kinematic base motion, and
+// ray casting for the head MID-360.
+
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "omnidp/robot/robot_model.hpp"
+
+namespace omnidp::sim {
+
+inline constexpr int kNumJoints = 43;
+
+struct WorldOptions {
+  std::filesystem::path scene_file;  // MJCF <scene> fragment; empty: the built-in table scene
+  double timestep_s = 0.002;         // physics step [s] (500 Hz, the rt/lowstate rate)
+  double pelvis_height_m = 0.793;    // standing pelvis height [m]
+  double hold_kp = 60.0;             // PD holding joints nobody commands [N·m/rad]
+  double hold_kd = 2.0;              // [N·m·s/rad]
+  void validate() const;
+};
+
+/// One joint's motor command, with the robot's semantics:
+/// tau = tau_ff + kp·(q − q_measured) + kd·(dq − dq_measured), clipped to the joint's effort limit.
+struct MotorTarget {
+  double q = 0, dq = 0, tau = 0, kp = 0, kd = 0;
+  bool active = false;  // false: the joint is held where it was when it became inactive
+};
+
+/// The MID-360 pattern: 360° × (−7°..52°), non-repetitive (each frame samples new directions).
+struct LidarModel {
+  double elevation_min_deg = -7.0;
+  double elevation_max_deg = 52.0;
+  double max_range_m = 40.0;
+  double range_noise_m = 0.02;       // 1 sigma
+  int points_per_second = 200000;
+  bool upside_down = true;           // mounted inverted on the G1 head (docs/lidar.md)
+};
+
+class World {
+ public:
+  /// Compiles the G1 URDF plus the scene. Throws std::runtime_error with MuJoCo's message.
+  explicit World(const WorldOptions& options = {});
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  /// One physics step: motors, then mj_step; the base moves by `base_velocity` (vx, vy, dyaw in
+  /// the base frame) kinematically.
+  void step(const std::array<double, 3>& base_velocity = {0, 0, 0});
+  double time_s() const;
+
+  void set_target(int joint, const MotorTarget& target);
+  const MotorTarget& target(int joint) const;
+
+  std::array<double, kNumJoints> q() const;     // [rad], episode order
+  std::array<double, kNumJoints> dq() const;    // [rad/s]
+  std::array<double, kNumJoints> tau() const;   // applied motor torque [N·m]
+  /// Torso IMU: orientation (w, x, y, z) in the world, angular velocity and specific force in
+  /// the torso frame.
+  void imu(std::array<double, 4>& quat, std::array<double, 3>& gyro, std::array<double, 3>& acc) const;
+
+  /// Pose of the LiDAR's own frame in the world (mid360_link, turned π about x when upside down).
+  Eigen::Isometry3d lidar_pose(const LidarModel& lidar) const;
+  /// Casts `n` rays of the pattern, starting at pattern index `first_ray`; returns points in the
+  /// LiDAR frame (zero for no return within range) and per-ray time offsets.
+  void cast_rays(const LidarModel& lidar, uint64_t first_ray, int n, std::mt19937_64& rng,
+                 std::vector<float>& xyz) const;
+
+  /// World height of a geom's top face (tests: where the table top is).
+  double geom_top_z(const std::string& geom) const;
+  const robot::RobotModel& model() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Direction of ray `index` of the pattern in the sensor frame (unit vector).
+Eigen::Vector3d lidar_direction(const LidarModel& lidar, uint64_t index);
+
+}  // namespace omnidp::sim

@@ -1,0 +1,260 @@
+#include "omnidp/sim/mujoco_world.hpp"
+
+#include <mujoco/mujoco.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+namespace omnidp::sim {
+
+namespace {
+
+// The default scene, compiled in so `omnidp sim` runs from any directory.
+const char* const kDefaultScene =
+#include "table_scene.inc"
+    ;
+
+std::string read_file(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  if (!in) throw std::runtime_error(p.string() + ": cannot open scene file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Inner content of the scene's <scene> element.
+std::string scene_body(const std::string& xml, const std::string& source) {
+  const size_t open = xml.find("<scene");
+  const size_t start = open == std::string::npos ? std::string::npos : xml.find('>', open);
+  const size_t end = xml.rfind("</scene>");
+  if (start == std::string::npos || end == std::string::npos || end < start)
+    throw std::runtime_error(source + ": expected a <scene> ... </scene> element");
+  return xml.substr(start + 1, end - start - 1);
+}
+
+mjModel* load_from_memory(const std::string& name, const std::string& text) {
+  mjVFS vfs;
+  mj_defaultVFS(&vfs);
+  if (mj_makeEmptyFileVFS(&vfs, name.c_str(), static_cast<int>(text.size())) != 0) {
+    mj_deleteVFS(&vfs);
+    throw std::runtime_error("MuJoCo: cannot create an in-memory file");
+  }
+  const int i = mj_findFileVFS(&vfs, name.c_str());
+  std::memcpy(vfs.filedata[i], text.data(), text.size());
+  char error[1024] = "";
+  mjModel* m = mj_loadXML(name.c_str(), &vfs, error, sizeof error);
+  mj_deleteVFS(&vfs);
+  if (!m) throw std::runtime_error("MuJoCo: cannot compile " + name + ": " + error);
+  return m;
+}
+
+}  // namespace
+
+void WorldOptions::validate() const {
+  if (!(timestep_s > 0 && timestep_s <= 0.01)) throw std::invalid_argument("timestep_s must be in (0, 0.01]");
+  if (!(hold_kp >= 0 && hold_kd >= 0)) throw std::invalid_argument("hold gains must be >= 0");
+}
+
+struct World::Impl {
+  const robot::RobotModel* model = nullptr;
+  mjModel* m = nullptr;
+  mjData* d = nullptr;
+  std::array<int, kNumJoints> qadr{}, dadr{};
+  std::array<double, kNumJoints> effort{};
+  std::array<MotorTarget, kNumJoints> targets{};
+  std::array<double, kNumJoints> hold_q{}, applied{};
+  int torso_body = -1;
+  Eigen::Isometry3d torso_T_lidar = Eigen::Isometry3d::Identity();
+  double base_x = 0, base_y = 0, base_yaw = 0, base_z = 0.793;
+  WorldOptions options;
+
+  ~Impl() {
+    if (d) mj_deleteData(d);
+    if (m) mj_deleteModel(m);
+  }
+};
+
+World::World(const WorldOptions& options) : impl_(std::make_unique<Impl>()) {
+  options.validate();
+  Impl& s = *impl_;
+  s.options = options;
+  s.model = &robot::RobotModel::g1();
+  s.base_z = options.pelvis_height_m;
+  // 1. MuJoCo compiles the URDF (pelvis becomes the world); 2. we wrap the robot into a mocap
+  // "pelvis" body (kinematic base), add defaults and the scene, and compile the MJCF.
+  mjModel* urdf = load_from_memory("g1.urdf", robot::RobotModel::g1_urdf_text());
+  char tmpl[] = "/tmp/omnidp-sim-XXXXXX.xml";
+  const int fd = mkstemps(tmpl, 4);
+  if (fd < 0) {
+    mj_deleteModel(urdf);
+    throw std::runtime_error("cannot create a temporary file for the robot MJCF");
+  }
+  ::close(fd);
+  char error[1024] = "";
+  const int saved = mj_saveLastXML(tmpl, urdf, error, sizeof error);
+  mj_deleteModel(urdf);
+  std::string mjcf = read_file(tmpl);
+  std::filesystem::remove(tmpl);
+  if (!saved) throw std::runtime_error(std::string("MuJoCo: cannot save the robot MJCF: ") + error);
+  const std::string scene = options.scene_file.empty()
+                                ? scene_body(kDefaultScene, "built-in table scene")
+                                : scene_body(read_file(options.scene_file), options.scene_file.string());
+  const size_t wb = mjcf.find("<worldbody>");
+  const size_t we = mjcf.rfind("</worldbody>");
+  if (wb == std::string::npos || we == std::string::npos)
+    throw std::runtime_error("MuJoCo: unexpected robot MJCF (no worldbody)");
+  std::ostringstream pelvis;
+  pelvis << "<worldbody>\n<body name=\"pelvis\" mocap=\"true\" pos=\"0 0 " << s.base_z << "\">";
+  mjcf = mjcf.substr(0, wb) + pelvis.str() + mjcf.substr(wb + 11, we - wb - 11) + "</body>\n" +
+         scene + "\n" + mjcf.substr(we);
+  const size_t def = mjcf.find("<default/>");
+  std::ostringstream head;
+  head << "<option timestep=\"" << options.timestep_s << "\"/>\n"
+       << "<default><joint damping=\"0.3\" armature=\"0.01\"/></default>";
+  if (def != std::string::npos) mjcf.replace(def, 10, head.str());
+  s.m = load_from_memory("world.xml", mjcf);
+  s.d = mj_makeData(s.m);
+
+  const auto& joints = s.model->joints();
+  for (int j = 0; j < kNumJoints; ++j) {
+    const int id = mj_name2id(s.m, mjOBJ_JOINT, joints[j].name.c_str());
+    if (id < 0) throw std::runtime_error("MuJoCo model lacks joint " + joints[j].name);
+    s.qadr[j] = s.m->jnt_qposadr[id];
+    s.dadr[j] = s.m->jnt_dofadr[id];
+    s.effort[j] = joints[j].effort > 0 ? joints[j].effort : 100.0;
+  }
+  s.torso_body = mj_name2id(s.m, mjOBJ_BODY, "torso_link");
+  if (s.torso_body < 0) throw std::runtime_error("MuJoCo model lacks torso_link");
+  // mid360_link is fused into torso_link by the URDF import: take its offset from our model.
+  const int mid = s.model->require_link("mid360_link");
+  s.torso_T_lidar = s.model->links()[mid].parent_T_joint;
+  mj_forward(s.m, s.d);
+}
+
+World::~World() = default;
+
+void World::step(const std::array<double, 3>& v) {
+  Impl& s = *impl_;
+  const double dt = s.m->opt.timestep;
+  s.base_yaw += v[2] * dt;
+  s.base_x += (std::cos(s.base_yaw) * v[0] - std::sin(s.base_yaw) * v[1]) * dt;
+  s.base_y += (std::sin(s.base_yaw) * v[0] + std::cos(s.base_yaw) * v[1]) * dt;
+  s.d->mocap_pos[0] = s.base_x;
+  s.d->mocap_pos[1] = s.base_y;
+  s.d->mocap_pos[2] = s.base_z;
+  s.d->mocap_quat[0] = std::cos(s.base_yaw / 2);
+  s.d->mocap_quat[1] = 0;
+  s.d->mocap_quat[2] = 0;
+  s.d->mocap_quat[3] = std::sin(s.base_yaw / 2);
+  for (int j = 0; j < kNumJoints; ++j) {
+    const double q = s.d->qpos[s.qadr[j]], dq = s.d->qvel[s.dadr[j]];
+    const MotorTarget& t = s.targets[j];
+    double tau;
+    if (t.active) {
+      tau = t.tau + t.kp * (t.q - q) + t.kd * (t.dq - dq);
+    } else {
+      // Nobody commands it: hold it where it is, compensating gravity (qfrc_bias).
+      tau = s.options.hold_kp * (s.hold_q[j] - q) - s.options.hold_kd * dq + s.d->qfrc_bias[s.dadr[j]];
+    }
+    tau = std::clamp(tau, -s.effort[j], s.effort[j]);
+    s.applied[j] = tau;
+    s.d->qfrc_applied[s.dadr[j]] = tau;
+  }
+  mj_step(s.m, s.d);
+}
+
+double World::time_s() const { return impl_->d->time; }
+
+void World::set_target(int j, const MotorTarget& t) {
+  Impl& s = *impl_;
+  if (j < 0 || j >= kNumJoints) throw std::out_of_range("joint index");
+  if (s.targets[j].active && !t.active) s.hold_q[j] = s.d->qpos[s.qadr[j]];
+  s.targets[j] = t;
+}
+
+const MotorTarget& World::target(int j) const { return impl_->targets.at(j); }
+
+std::array<double, kNumJoints> World::q() const {
+  std::array<double, kNumJoints> out{};
+  for (int j = 0; j < kNumJoints; ++j) out[j] = impl_->d->qpos[impl_->qadr[j]];
+  return out;
+}
+std::array<double, kNumJoints> World::dq() const {
+  std::array<double, kNumJoints> out{};
+  for (int j = 0; j < kNumJoints; ++j) out[j] = impl_->d->qvel[impl_->dadr[j]];
+  return out;
+}
+std::array<double, kNumJoints> World::tau() const { return impl_->applied; }
+
+void World::imu(std::array<double, 4>& quat, std::array<double, 3>& gyro,
+                std::array<double, 3>& acc) const {
+  const Impl& s = *impl_;
+  for (int i = 0; i < 4; ++i) quat[i] = s.d->xquat[4 * s.torso_body + i];
+  mjtNum vel[6];
+  mj_objectVelocity(s.m, s.d, mjOBJ_BODY, s.torso_body, vel, 1);
+  for (int i = 0; i < 3; ++i) gyro[i] = vel[i];
+  // Specific force of a body at rest: gravity's reaction in the torso frame.
+  const mjtNum* r = s.d->xmat + 9 * s.torso_body;
+  for (int i = 0; i < 3; ++i) acc[i] = -(r[0 + i] * s.m->opt.gravity[0] + r[3 + i] * s.m->opt.gravity[1] + r[6 + i] * s.m->opt.gravity[2]);
+}
+
+Eigen::Isometry3d World::lidar_pose(const LidarModel& lidar) const {
+  const Impl& s = *impl_;
+  Eigen::Isometry3d torso = Eigen::Isometry3d::Identity();
+  const mjtNum* r = s.d->xmat + 9 * s.torso_body;
+  torso.linear() << r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8];
+  torso.translation() << s.d->xpos[3 * s.torso_body], s.d->xpos[3 * s.torso_body + 1],
+      s.d->xpos[3 * s.torso_body + 2];
+  Eigen::Isometry3d pose = torso * s.torso_T_lidar;
+  if (lidar.upside_down) pose.rotate(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()));
+  return pose;
+}
+
+Eigen::Vector3d lidar_direction(const LidarModel& lidar, uint64_t index) {
+  // R2 low-discrepancy sequence: never repeats, covers the band evenly, and successive frames
+  // sample new directions.
+  constexpr double a1 = 0.7548776662466927, a2 = 0.5698402909980532;
+  const double u = std::fmod(0.5 + a1 * static_cast<double>(index), 1.0);
+  const double v = std::fmod(0.5 + a2 * static_cast<double>(index), 1.0);
+  const double az = 2 * std::numbers::pi * u;
+  const double s0 = std::sin(lidar.elevation_min_deg * std::numbers::pi / 180);
+  const double s1 = std::sin(lidar.elevation_max_deg * std::numbers::pi / 180);
+  const double sin_el = s0 + (s1 - s0) * v;  // uniform over the sphere's band
+  const double cos_el = std::sqrt(1 - sin_el * sin_el);
+  return {cos_el * std::cos(az), cos_el * std::sin(az), sin_el};
+}
+
+void World::cast_rays(const LidarModel& lidar, uint64_t first, int n, std::mt19937_64& rng,
+                      std::vector<float>& xyz) const {
+  const Impl& s = *impl_;
+  const Eigen::Isometry3d pose = lidar_pose(lidar);
+  std::normal_distribution<double> noise(0.0, lidar.range_noise_m);
+  xyz.assign(static_cast<size_t>(n) * 3, 0.0f);
+  const mjtNum origin[3] = {pose.translation().x(), pose.translation().y(), pose.translation().z()};
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector3d dir = lidar_direction(lidar, first + static_cast<uint64_t>(k));
+    const Eigen::Vector3d w = pose.linear() * dir;
+    const mjtNum vec[3] = {w.x(), w.y(), w.z()};
+    int geom = -1;
+    const mjtNum dist = mj_ray(s.m, s.d, origin, vec, nullptr, 1, -1, &geom);
+    if (dist < 0 || dist > lidar.max_range_m) continue;  // no return: zero point
+    const double r = std::max(0.0, dist + noise(rng));
+    for (int i = 0; i < 3; ++i) xyz[3 * static_cast<size_t>(k) + i] = static_cast<float>(r * dir[i]);
+  }
+}
+
+double World::geom_top_z(const std::string& name) const {
+  const Impl& s = *impl_;
+  const int g = mj_name2id(s.m, mjOBJ_GEOM, name.c_str());
+  if (g < 0) throw std::out_of_range("no geom " + name);
+  return s.d->geom_xpos[3 * g + 2] + s.m->geom_size[3 * g + 2];
+}
+
+const robot::RobotModel& World::model() const { return *impl_->model; }
+
+}  // namespace omnidp::sim

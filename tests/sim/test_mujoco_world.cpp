@@ -1,0 +1,102 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <set>
+
+#include "omnidp/sim/mujoco_world.hpp"
+
+using namespace omnidp::sim;
+
+namespace {
+struct Hits {
+  int on_top = 0, inside = 0, total = 0;
+};
+// Casts one frame (20k rays) and classifies the points in world coordinates against the table
+// (top at 0.75 m, x 0.35..1.05, y −0.6..0.6).
+Hits table_hits(const World& w, uint64_t first, std::vector<float>* out = nullptr) {
+  LidarModel lidar;
+  std::mt19937_64 rng(first + 1);
+  std::vector<float> xyz;
+  w.cast_rays(lidar, first, 20000, rng, xyz);
+  const Eigen::Isometry3d pose = w.lidar_pose(lidar);
+  const double top = w.geom_top_z("table_top");
+  Hits h;
+  for (size_t i = 0; i < xyz.size() / 3; ++i) {
+    const Eigen::Vector3d p(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+    if (p.norm() == 0) continue;
+    ++h.total;
+    const Eigen::Vector3d wp = pose * p;
+    const bool over_interior = wp.x() > 0.40 && wp.x() < 1.00 && std::abs(wp.y()) < 0.55;
+    if (!over_interior) continue;
+    if (std::abs(wp.z() - top) < 0.08) ++h.on_top;
+    if (wp.z() < top - 0.10 && wp.z() > 0.05) ++h.inside;  // below the top, above the floor
+  }
+  if (out) *out = xyz;
+  return h;
+}
+}  // namespace
+
+TEST(MujocoWorld, LoadsTheG1AndHoldsUncommandedJoints) {
+  World w;
+  EXPECT_EQ(w.model().joints().size(), 43u);
+  for (int k = 0; k < 500; ++k) w.step();
+  EXPECT_NEAR(w.time_s(), 1.0, 1e-9);
+  for (double q : w.q()) ASSERT_LT(std::abs(q), 0.02);
+  std::array<double, 4> quat;
+  std::array<double, 3> gyro, acc;
+  w.imu(quat, gyro, acc);
+  EXPECT_NEAR(acc[2], 9.81, 0.05);  // upright torso at rest
+}
+
+TEST(MujocoWorld, ACommandedJointConverges) {
+  World w;
+  const int elbow = w.model().joint_index("left_elbow_joint");
+  w.set_target(elbow, {0.8, 0.0, 0.0, 80.0, 3.0, true});  // the arm gains of Unitree's teleop
+  for (int k = 0; k < 1000; ++k) w.step();
+  EXPECT_NEAR(w.q()[elbow], 0.8, 0.04);  // PD without gravity feed-forward sags a little
+  EXPECT_NEAR(w.dq()[elbow], 0.0, 0.05);
+  // Torque limits hold: a huge gain cannot exceed the effort limit.
+  w.set_target(elbow, {2.0, 0.0, 0.0, 1e6, 0.0, true});
+  w.step();
+  EXPECT_LE(std::abs(w.tau()[elbow]), w.model().joints()[elbow].effort + 1e-9);
+}
+
+TEST(MujocoWorld, LidarPointsLandOnTheTableTopWhereGeometrySays) {
+  World w;
+  const Hits h = table_hits(w, 0);
+  EXPECT_GT(h.total, 10000);
+  EXPECT_GT(h.on_top, 300);
+  EXPECT_EQ(h.inside, 0) << "points inside the table: the pose or the ray casting is wrong";
+}
+
+TEST(MujocoWorld, FramesSampleNewDirectionsOfTheSameScene) {
+  World w;
+  std::vector<float> a, b;
+  const Hits ha = table_hits(w, 0, &a);
+  const Hits hb = table_hits(w, 20000, &b);
+  std::set<std::tuple<float, float, float>> first;
+  for (size_t i = 0; i < a.size() / 3; ++i)
+    if (a[3 * i] != 0) first.insert({a[3 * i], a[3 * i + 1], a[3 * i + 2]});
+  int same = 0;
+  for (size_t i = 0; i < b.size() / 3; ++i)
+    same += first.count({b[3 * i], b[3 * i + 1], b[3 * i + 2]}) > 0;
+  EXPECT_EQ(same, 0);
+  EXPECT_NEAR(static_cast<double>(hb.on_top), ha.on_top, 0.25 * ha.on_top);
+  EXPECT_NEAR(static_cast<double>(hb.total), ha.total, 0.05 * ha.total);
+  // The pattern never repeats: directions of ray i and i + 20000 differ.
+  LidarModel lidar;
+  EXPECT_GT((lidar_direction(lidar, 5) - lidar_direction(lidar, 20005)).norm(), 1e-3);
+}
+
+TEST(MujocoWorld, BadSceneFilesAreClearErrors) {
+  WorldOptions o;
+  o.scene_file = "/nonexistent/scene.xml";
+  try {
+    World w(o);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/scene.xml: cannot open scene file"),
+              std::string::npos);
+  }
+}
