@@ -27,6 +27,8 @@ bench: build
 	@$(BUILD_DIR)/bench/bench_robot
 	@/usr/bin/python3 bench/bench_lidar.py $(BUILD_DIR)
 	@$(BUILD_DIR)/bench/bench_teleop
+	@$(BUILD_DIR)/bench/bench_sim
+	@$(BUILD_DIR)/apps/omnidp/omnidp sim --speed 0 --duration 10 --domain 199 --no-lidar-udp
 
 clean:
 	rm -rf $(BUILD_DIR)

@@ -13,3 +13,6 @@ target_link_libraries(bench_lidar PRIVATE omnidp::lidar omnidp::sim benchmark::b
 
 add_executable(bench_teleop bench_teleop.cpp)
 target_link_libraries(bench_teleop PRIVATE omnidp::teleop)
+
+add_executable(bench_sim bench_sim.cpp)
+target_link_libraries(bench_sim PRIVATE omnidp::sim)

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   add(omnidp::app::add_recover);
   add(omnidp::app::add_demo);
   add(omnidp::app::add_doctor);
+  add(omnidp::app::add_sim);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

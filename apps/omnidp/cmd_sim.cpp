@@ -1,0 +1,94 @@
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "commands.hpp"
+#include "omnidp/sim/sim_runner.hpp"
+
+namespace omnidp::app {
+
+void add_dds_options(CLI::App& cmd, robot::DdsOptions& dds);  // cmd_doctor.cpp
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+struct SimConfig {
+  sim::SimOptions options;
+  std::string lidar_udp = "127.0.0.1:56301";
+  bool no_lidar_udp = false;
+  std::string scene;
+};
+
+// "[HOST:]PORT"
+void parse_endpoint(const std::string& text, std::string& host, uint16_t& port) {
+  const size_t colon = text.rfind(':');
+  const std::string p = colon == std::string::npos ? text : text.substr(colon + 1);
+  if (colon != std::string::npos) host = text.substr(0, colon);
+  const long v = std::strtol(p.c_str(), nullptr, 10);
+  if (v <= 0 || v > 65535) throw std::invalid_argument("--lidar-udp: '" + text + "' has no valid port");
+  port = static_cast<uint16_t>(v);
+}
+}  // namespace
+
+Run add_sim(CLI::App& app) {
+  auto cfg = std::make_shared<SimConfig>();
+  auto* cmd = app.add_subcommand(
+      "sim", "Simulated G1 + MID-360 (MuJoCo) on the robot's own DDS topics and Livox UDP");
+  add_dds_options(*cmd, cfg->options.dds);
+  cmd->add_option("--lidar-udp", cfg->lidar_udp,
+                  "[HOST:]PORT for Livox point packets (IMU packets go to PORT+100)")
+      ->capture_default_str();
+  cmd->add_flag("--no-lidar-udp", cfg->no_lidar_udp, "Do not send Livox UDP packets");
+  cmd->add_flag("--pointcloud2", cfg->options.lidar_pointcloud2,
+                "Also publish 10 Hz PointCloud2 frames on rt/livox/lidar");
+  cmd->add_option("--speed", cfg->options.speed, "Real-time factor; 0 = as fast as possible")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  cmd->add_option("--duration", cfg->options.duration_s, "Simulated seconds; 0 = until Ctrl-C")
+      ->check(CLI::Range(0.0, 1e7))
+      ->capture_default_str();
+  cmd->add_option("--seed", cfg->options.seed, "Random seed (range noise)")->capture_default_str();
+  cmd->add_option("--scene", cfg->scene, "Scene file (MJCF <scene> fragment); default: table scene")
+      ->check(CLI::ExistingFile);
+  return [cfg]() {
+    sim::SimOptions o = cfg->options;
+    o.lidar_udp = !cfg->no_lidar_udp;
+    if (o.lidar_udp) {
+      parse_endpoint(cfg->lidar_udp, o.lidar_host, o.lidar_port);
+      o.imu_port = static_cast<uint16_t>(o.lidar_port + 100);
+    }
+    o.world.scene_file = cfg->scene;
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    sim::SimRunner runner(o);
+    std::cerr << "omnidp sim: G1 on DDS domain " << o.dds.domain_id << " (" << o.dds.iface << ")";
+    if (o.lidar_udp) std::cerr << ", MID-360 packets to " << o.lidar_host << ":" << o.lidar_port;
+    std::cerr << "; Ctrl-C stops\n";
+    const bool tty = stderr_is_tty();
+    const sim::SimStats st = runner.run(g_stop, [tty](const sim::SimStats& s) {
+      if (!tty) return;
+      char line[200];
+      std::snprintf(line, sizeof line,
+                    "\r  t %.0f s  x%.2f real time  lowstate %llu  lidar packets %llu  commands %llu ",
+                    s.sim_time_s, s.wall_time_s > 0 ? s.sim_time_s / s.wall_time_s : 0.0,
+                    static_cast<unsigned long long>(s.lowstates),
+                    static_cast<unsigned long long>(s.lidar_packets),
+                    static_cast<unsigned long long>(s.commands));
+      std::cerr << line << std::flush;
+    });
+    if (tty) std::cerr << "\n";
+    std::printf("simulated %.2f s in %.2f s (%.2fx real time): %llu steps, %llu lowstate, %llu hand "
+                "states, %llu LiDAR packets (%llu points), %llu commands\n",
+                st.sim_time_s, st.wall_time_s, st.wall_time_s > 0 ? st.sim_time_s / st.wall_time_s : 0.0,
+                static_cast<unsigned long long>(st.steps), static_cast<unsigned long long>(st.lowstates),
+                static_cast<unsigned long long>(st.hand_states),
+                static_cast<unsigned long long>(st.lidar_packets),
+                static_cast<unsigned long long>(st.lidar_points),
+                static_cast<unsigned long long>(st.commands));
+    return 0;
+  };
+}
+
+}  // namespace omnidp::app

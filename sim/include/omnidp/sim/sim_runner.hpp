@@ -1,0 +1,60 @@
+#pragma once
+// `omnidp sim`: the simulated G1 speaking the robot's wire — rt/lowstate and hand states out,
+// rt/lowcmd, rt/arm_sdk, rt/dex3/*/cmd and rt/omnidp/loco_cmd in (DDS), the MID-360 as Livox
+// UDP packets (and/or PointCloud2).
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "omnidp/robot/dds_wire.hpp"
+#include "omnidp/sim/mujoco_world.hpp"
+
+namespace omnidp::sim {
+
+struct SimOptions {
+  robot::DdsOptions dds;             // domain 1 on lo by default (unitree_mujoco's convention)
+  WorldOptions world;
+  LidarModel lidar;
+  bool lidar_udp = true;             // Livox SDK2 packets
+  std::string lidar_host = "127.0.0.1";
+  uint16_t lidar_port = 56301;       // point packets; IMU packets go to imu_port
+  uint16_t imu_port = 56401;
+  bool lidar_pointcloud2 = false;    // also publish 10 Hz PointCloud2 frames
+  std::string pointcloud2_topic = "rt/livox/lidar";
+  double speed = 1.0;                // real-time factor; 0: as fast as possible
+  double duration_s = 0;             // 0: until stopped
+  uint64_t seed = 1;                 // range noise
+  uint8_t mode_machine = 5;          // reported in rt/lowstate (G1 29-DoF)
+  double command_timeout_s = 0.5;    // commands older than this are dropped (joints hold)
+  void validate() const;
+};
+
+struct SimStats {
+  uint64_t steps = 0;
+  double sim_time_s = 0;
+  double wall_time_s = 0;
+  uint64_t lowstates = 0;
+  uint64_t hand_states = 0;
+  uint64_t lidar_packets = 0;
+  uint64_t lidar_points = 0;
+  uint64_t commands = 0;             // LowCmd/HandCmd/loco samples applied
+};
+
+class SimRunner {
+ public:
+  explicit SimRunner(const SimOptions& options);  // throws on DDS, socket or model errors
+  ~SimRunner();
+  /// Runs until duration_s or until `stop` becomes true. `progress` is called about once a second.
+  SimStats run(const std::atomic<bool>& stop,
+               const std::function<void(const SimStats&)>& progress = {});
+  World& world();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace omnidp::sim

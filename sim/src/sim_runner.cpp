@@ -1,0 +1,266 @@
+#include "omnidp/sim/sim_runner.hpp"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <cmath>
+#include <mutex>
+#include <optional>
+#include <random>
+#include <thread>
+
+#include "omnidp/lidar/livox_packet.hpp"
+#include "omnidp/robot/robot_state.hpp"
+
+namespace omnidp::sim {
+
+using Clock = std::chrono::steady_clock;
+
+void SimOptions::validate() const {
+  world.validate();
+  dds.validate();
+  if (!(speed >= 0)) throw std::invalid_argument("speed must be >= 0");
+  if (!(duration_s >= 0)) throw std::invalid_argument("duration_s must be >= 0");
+  if (!(command_timeout_s > 0)) throw std::invalid_argument("command_timeout_s must be > 0");
+}
+
+struct SimRunner::Impl {
+  SimOptions options;
+  std::unique_ptr<World> world;
+  std::unique_ptr<robot::DdsWire> wire;
+  int udp = -1;
+  sockaddr_in point_to{}, imu_to{};
+  std::mutex mutex;  // latest commands, written by DDS threads
+  std::optional<std::pair<robot::LowCommand, int64_t>> lowcmd, armsdk;
+  std::optional<std::pair<robot::HandCommand, int64_t>> hand[2];
+  std::optional<std::pair<robot::LocoCommandMessage, int64_t>> loco;
+  uint64_t commands = 0;
+
+  ~Impl() {
+    if (udp >= 0) ::close(udp);
+  }
+
+  template <typename T>
+  static bool fresh(const std::optional<std::pair<T, int64_t>>& c, int64_t now, double timeout) {
+    return c && static_cast<double>(now - c->second) * 1e-9 < timeout;
+  }
+
+  // Latest commands -> motor targets, as the robot would apply them.
+  std::array<double, 3> apply_commands() {
+    std::lock_guard lock(mutex);
+    const int64_t now = robot::realtime_ns();
+    const double to = options.command_timeout_s;
+    const bool have_low = fresh(lowcmd, now, to), have_arm = fresh(armsdk, now, to);
+    for (int j = 0; j < robot::kBodyJoints; ++j) {
+      MotorTarget t;
+      const robot::MotorCommand* c = nullptr;
+      double weight = 1.0;
+      if (have_arm && j >= 15) {
+        c = &armsdk->first.motor_cmd[j];
+        weight = std::clamp(static_cast<double>(armsdk->first.motor_cmd[robot::kArmSdkWeightSlot].q), 0.0, 1.0);
+      } else if (have_low) {
+        c = &lowcmd->first.motor_cmd[j];
+      }
+      if (c && c->mode == 1 && weight > 0) {
+        // rt/arm_sdk blends the user's targets with holding the current pose.
+        const double hold = world->q()[j];
+        t = {weight * c->q + (1 - weight) * hold, c->dq, c->tau, c->kp, c->kd, true};
+      }
+      if (t.active != world->target(j).active || t.active) world->set_target(j, t);
+    }
+    for (int h = 0; h < 2; ++h) {
+      const bool have = fresh(hand[h], now, to);
+      for (int i = 0; i < robot::kHandJoints; ++i) {
+        const int j = (h == 0 ? robot::kFirstLeftHand : robot::kFirstRightHand) + i;
+        MotorTarget t;
+        if (have) {
+          const robot::MotorCommand& c = hand[h]->first.motor_cmd[i];
+          if (((c.mode >> 4) & 0x7) == 1) t = {c.q, c.dq, c.tau, c.kp, c.kd, true};
+        }
+        if (t.active != world->target(j).active || t.active) world->set_target(j, t);
+      }
+    }
+    if (fresh(loco, now, to)) return {loco->first.vx, loco->first.vy, loco->first.dyaw};
+    return {0, 0, 0};
+  }
+};
+
+SimRunner::SimRunner(const SimOptions& options) : impl_(std::make_unique<Impl>()) {
+  options.validate();
+  Impl& s = *impl_;
+  s.options = options;
+  s.world = std::make_unique<World>(options.world);
+  s.wire = std::make_unique<robot::DdsWire>(options.dds);
+  auto remember_low = [&s](auto& slot) {
+    return [&s, &slot](const robot::LowCommand& c, int64_t t) {
+      std::lock_guard lock(s.mutex);
+      slot = std::make_pair(c, t);
+      ++s.commands;
+    };
+  };
+  s.wire->on_low_command(robot::topic::kLowCmd, remember_low(s.lowcmd));
+  s.wire->on_low_command(robot::topic::kArmSdk, remember_low(s.armsdk));
+  for (int h = 0; h < 2; ++h)
+    s.wire->on_hand_command(h ? robot::topic::kRightHandCmd : robot::topic::kLeftHandCmd,
+                            [&s, h](const robot::HandCommand& c, int64_t t) {
+                              std::lock_guard lock(s.mutex);
+                              s.hand[h] = std::make_pair(c, t);
+                              ++s.commands;
+                            });
+  s.wire->on_loco_command(robot::topic::kLocoCmd, [&s](const robot::LocoCommandMessage& c, int64_t t) {
+    std::lock_guard lock(s.mutex);
+    s.loco = std::make_pair(c, t);
+    ++s.commands;
+  });
+  if (options.lidar_udp) {
+    s.udp = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    for (auto [addr, port] : {std::pair{&s.point_to, options.lidar_port}, std::pair{&s.imu_to, options.imu_port}}) {
+      addr->sin_family = AF_INET;
+      addr->sin_port = htons(port);
+      if (inet_pton(AF_INET, options.lidar_host.c_str(), &addr->sin_addr) != 1)
+        throw std::invalid_argument("lidar host '" + options.lidar_host + "' is not an IPv4 address");
+    }
+  }
+}
+
+SimRunner::~SimRunner() = default;
+World& SimRunner::world() { return *impl_->world; }
+
+SimStats SimRunner::run(const std::atomic<bool>& stop, const std::function<void(const SimStats&)>& progress) {
+  Impl& s = *impl_;
+  const SimOptions& o = s.options;
+  SimStats st;
+  std::mt19937_64 rng(o.seed);
+  const double dt = o.world.timestep_s;
+  const auto wall0 = Clock::now();
+  const int64_t sensor0 = robot::realtime_ns();  // the LiDAR's clock starts at the host's
+  uint64_t next_ray = 0;
+  double ray_budget = 0;
+  lidar::PointBuffer pending;  // points not yet sent
+  std::vector<float> cloud;    // PointCloud2 frame being collected
+  uint16_t udp_cnt = 0;
+  double next_imu = 0, next_progress = 1.0, next_cloud = 0.1;
+  std::vector<float> rays;
+  while (!stop && (o.duration_s <= 0 || st.sim_time_s < o.duration_s)) {
+    const auto base = s.apply_commands();
+    s.world->step(base);
+    ++st.steps;
+    st.sim_time_s = s.world->time_s();
+    const uint64_t sensor_ns = static_cast<uint64_t>(sensor0) + static_cast<uint64_t>(st.sim_time_s * 1e9);
+
+    robot::LowState low;
+    low.mode_machine = o.mode_machine;
+    low.tick = static_cast<uint32_t>(st.steps);
+    const auto q = s.world->q(), dq = s.world->dq(), tau = s.world->tau();
+    for (int j = 0; j < robot::kBodyJoints; ++j) {
+      auto& m = low.motor_state[j];
+      m.mode = 1;
+      m.q = static_cast<float>(q[j]);
+      m.dq = static_cast<float>(dq[j]);
+      m.tau_est = static_cast<float>(tau[j]);
+    }
+    std::array<double, 4> quat;
+    std::array<double, 3> gyro, acc;
+    s.world->imu(quat, gyro, acc);
+    for (int i = 0; i < 4; ++i) low.imu_state.quaternion[i] = static_cast<float>(quat[i]);
+    for (int i = 0; i < 3; ++i) {
+      low.imu_state.gyroscope[i] = static_cast<float>(gyro[i]);
+      low.imu_state.accelerometer[i] = static_cast<float>(acc[i]);
+    }
+    if (s.wire->publish(robot::topic::kLowState, low)) ++st.lowstates;
+    if (st.steps % 5 == 0) {  // hands at 100 Hz
+      for (int h = 0; h < 2; ++h) {
+        robot::HandState hs;
+        hs.motor_state.resize(robot::kHandJoints);
+        for (int i = 0; i < robot::kHandJoints; ++i) {
+          const int j = (h == 0 ? robot::kFirstLeftHand : robot::kFirstRightHand) + i;
+          hs.motor_state[i].q = static_cast<float>(q[j]);
+          hs.motor_state[i].dq = static_cast<float>(dq[j]);
+          hs.motor_state[i].tau_est = static_cast<float>(tau[j]);
+        }
+        hs.imu_state.quaternion = {1, 0, 0, 0};
+        if (s.wire->publish(h ? robot::topic::kRightHandState : robot::topic::kLeftHandState, hs))
+          ++st.hand_states;
+      }
+    }
+
+    // LiDAR: this step's share of the 200k points/s, sent in packets of 96.
+    ray_budget += o.lidar.points_per_second * dt;
+    const int n = static_cast<int>(ray_budget);
+    ray_budget -= n;
+    s.world->cast_rays(o.lidar, next_ray, n, rng, rays);
+    next_ray += static_cast<uint64_t>(n);
+    const uint64_t span_ns = static_cast<uint64_t>(dt * 1e9);
+    for (int k = 0; k < n; ++k) {
+      pending.xyz.insert(pending.xyz.end(), rays.begin() + 3 * k, rays.begin() + 3 * k + 3);
+      pending.t_ns.push_back(sensor_ns - span_ns + span_ns * static_cast<uint64_t>(k) / std::max(n, 1));
+      pending.reflectivity.push_back(100);
+      if (o.lidar_pointcloud2) cloud.insert(cloud.end(), rays.begin() + 3 * k, rays.begin() + 3 * k + 3);
+    }
+    while (pending.size() >= 96) {
+      if (s.udp >= 0) {
+        lidar::LivoxHeader h;
+        h.data_type = static_cast<uint8_t>(lidar::LivoxDataType::kCartesianHigh);
+        h.udp_cnt = udp_cnt++;
+        h.timestamp_ns = pending.t_ns.front();
+        h.time_interval = static_cast<uint16_t>((pending.t_ns[95] - pending.t_ns[0]) / 100 + 1);
+        const auto bytes = lidar::encode_livox_points(h, std::span(pending.xyz).first(96 * 3),
+                                                      std::span(pending.reflectivity).first(96));
+        ::sendto(s.udp, bytes.data(), bytes.size(), 0, reinterpret_cast<sockaddr*>(&s.point_to),
+                 sizeof s.point_to);
+        ++st.lidar_packets;
+        st.lidar_points += 96;
+      }
+      pending.xyz.erase(pending.xyz.begin(), pending.xyz.begin() + 96 * 3);
+      pending.t_ns.erase(pending.t_ns.begin(), pending.t_ns.begin() + 96);
+      pending.reflectivity.erase(pending.reflectivity.begin(), pending.reflectivity.begin() + 96);
+    }
+    if (s.udp >= 0 && st.sim_time_s >= next_imu) {  // IMU packets at 200 Hz
+      next_imu += 0.005;
+      lidar::LivoxImuSample imu;
+      imu.t_ns = sensor_ns;
+      // The sensor is upside down: it sees gravity negated in its y and z.
+      for (int i = 0; i < 3; ++i) imu.gyro[i] = static_cast<float>(gyro[i] * (i == 0 ? 1 : -1));
+      for (int i = 0; i < 3; ++i) imu.acc[i] = static_cast<float>(acc[i] / 9.81 * (i == 0 ? 1 : -1));
+      const auto bytes = lidar::encode_livox_imu({}, imu);
+      ::sendto(s.udp, bytes.data(), bytes.size(), 0, reinterpret_cast<sockaddr*>(&s.imu_to), sizeof s.imu_to);
+    }
+    if (o.lidar_pointcloud2 && st.sim_time_s >= next_cloud) {  // 10 Hz PointCloud2 frames
+      next_cloud += 0.1;
+      robot::PointCloud2 pc;
+      pc.frame_id = "livox_frame";
+      pc.stamp_sec = static_cast<int32_t>(sensor_ns / 1'000'000'000);
+      pc.stamp_nanosec = static_cast<uint32_t>(sensor_ns % 1'000'000'000);
+      pc.width = static_cast<uint32_t>(cloud.size() / 3);
+      pc.point_step = 12;
+      pc.row_step = pc.width * 12;
+      pc.fields = {{"x", 0, 7, 1}, {"y", 4, 7, 1}, {"z", 8, 7, 1}};
+      pc.data.resize(cloud.size() * 4);
+      std::memcpy(pc.data.data(), cloud.data(), pc.data.size());
+      s.wire->publish(o.pointcloud2_topic, pc);
+      cloud.clear();
+    }
+
+    st.wall_time_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+    if (progress && st.sim_time_s >= next_progress) {
+      next_progress += 1.0;
+      {
+        std::lock_guard lock(s.mutex);
+        st.commands = s.commands;
+      }
+      progress(st);
+    }
+    if (o.speed > 0) std::this_thread::sleep_until(wall0 + std::chrono::duration<double>(st.sim_time_s / o.speed));
+  }
+  std::lock_guard lock(s.mutex);
+  st.commands = s.commands;
+  st.wall_time_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+  return st;
+}
+
+}  // namespace omnidp::sim

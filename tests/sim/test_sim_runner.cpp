@@ -1,0 +1,78 @@
+// The simulator end to end on loopback: a DDS client commands a joint and watches it converge;
+// the MID-360 arrives as real Livox UDP packets and assembles into frames of the scene.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <thread>
+
+#include "omnidp/lidar/livox_udp_source.hpp"
+#include "omnidp/lidar/prepare_frame.hpp"
+#include "omnidp/robot/robot_link.hpp"
+#include "omnidp/sim/sim_runner.hpp"
+
+using namespace omnidp;
+using namespace std::chrono_literals;
+
+TEST(SimRunner, ADdsClientCommandsAJointAndTheLidarStreams) {
+  std::mutex mu;
+  std::vector<lidar::HostFrame> frames;
+  lidar::LivoxUdpOptions lo;
+  lo.bind_address = "127.0.0.1";
+  lo.point_port = 0;
+  lo.imu_port = 0;
+  std::atomic<int> imu_packets{0};
+  lidar::LivoxUdpSource source(
+      lo,
+      [&](lidar::HostFrame&& f) {
+        std::lock_guard lock(mu);
+        frames.push_back(std::move(f));
+      },
+      [&](const lidar::LivoxImuSample&, int64_t) { ++imu_packets; });
+
+  sim::SimOptions so;
+  so.dds.domain_id = 161;
+  so.duration_s = 3.0;
+  so.lidar_port = source.point_port();
+  so.imu_port = source.imu_port();
+  sim::SimRunner runner(so);
+  std::atomic<bool> stop{false};
+  sim::SimStats stats;
+  std::thread sim_thread([&] { stats = runner.run(stop); });
+
+  robot::RobotLinkOptions ro;
+  ro.dds.domain_id = 161;
+  robot::RobotLink link(ro);
+  const int elbow = 18;  // left_elbow_joint
+  double final_q = 0;
+  for (int k = 0; k < 125; ++k) {  // 2.5 s at 50 Hz
+    if (auto s = link.state()) {
+      robot::UpperBodyCommand c;
+      for (int i = 0; i < robot::kNumUpperBody; ++i) {
+        c.q[i] = s->q[15 + i];  // hold everything else where it is
+        c.kp[i] = 80;
+        c.kd[i] = 3;
+      }
+      c.q[elbow - 15] = 0.8;
+      link.send(c);
+      final_q = s->q[elbow];
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  sim_thread.join();
+  source.stop();
+  EXPECT_NEAR(final_q, 0.8, 0.05);
+  EXPECT_EQ(link.state()->mode_machine, 5);
+  EXPECT_GT(stats.commands, 50u);
+  EXPECT_NEAR(static_cast<double>(stats.lowstates), 1500, 2);  // 500 Hz for 3 s
+  std::lock_guard lock(mu);
+  ASSERT_GE(frames.size(), 20u);
+  EXPECT_GT(imu_packets.load(), 400);
+  const auto& f = frames[10].frame;
+  EXPECT_NEAR(static_cast<double>(f.points.size()), 20000, 500);
+  std::mt19937_64 rng(1);
+  const auto prepared = lidar::prepare_frame(f.points.xyz, {}, rng);
+  EXPECT_GT(prepared.num_cropped_points, 1000);  // the table lies within 1.3 m of the head
+  EXPECT_EQ(prepared.xyz.size(), 4096u * 3);
+}
