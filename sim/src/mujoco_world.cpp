@@ -53,6 +53,68 @@ mjModel* load_from_memory(const std::string& name, const std::string& text) {
   return m;
 }
 
+// The URDF has no collision shapes: give each link a capsule from its origin to its child's
+// joint (or a sphere at the end of a chain), group 1. The LiDAR sees them (the real sensor sees
+// the robot's arms too). They do not collide yet (contype/conaffinity 0): with contacts on, the
+// commanded-arm tests showed an unexplained contact holding the forearm; see docs/sim.md.
+double link_radius(const std::string& name) {
+  if (name.find("palm") != std::string::npos) return 0.035;
+  if (name.find("hand") != std::string::npos) return 0.011;
+  if (name.find("wrist") != std::string::npos) return 0.032;
+  if (name.find("shoulder") != std::string::npos || name.find("elbow") != std::string::npos) return 0.038;
+  if (name.find("hip") != std::string::npos || name.find("knee") != std::string::npos) return 0.05;
+  if (name.find("ankle") != std::string::npos) return 0.035;
+  if (name.find("waist") != std::string::npos) return 0.06;
+  return 0.03;
+}
+
+std::string robot_geoms(const robot::RobotModel& model, const std::string& body) {
+  const int l = model.link_index(body);
+  if (l < 0) return "";
+  std::ostringstream out;
+  const double r = link_radius(body);
+  const char* attrs = " group=\"1\" contype=\"0\" conaffinity=\"0\" mass=\"0\" rgba=\"0.7 0.7 0.75 1\"";
+  if (body == "torso_link") {
+    // Chest up to just below the head, leaving the LiDAR outside every robot geom.
+    out << "<geom type=\"capsule\" fromto=\"0 0 0.06 0 0 0.28\" size=\"0.09\"" << attrs << "/>";
+    return out.str();
+  }
+  bool any = false;
+  for (size_t c = 0; c < model.links().size(); ++c) {
+    const auto& child = model.links()[c];
+    if (child.parent != l || child.joint < 0) continue;  // fused fixed children are handled below
+    const Eigen::Vector3d t = child.parent_T_joint.translation();
+    if (t.norm() < 0.02) continue;
+    out << "<geom type=\"capsule\" fromto=\"0 0 0 " << t.x() << " " << t.y() << " " << t.z()
+        << "\" size=\"" << r << "\"" << attrs << "/>";
+    any = true;
+  }
+  if (!any) {
+    // End of a chain (wrist yaw with the fused palm, finger tips): a sphere a little ahead.
+    const bool wrist = body.find("wrist_yaw") != std::string::npos;
+    out << "<geom type=\"sphere\" pos=\"" << (wrist ? 0.06 : 0.02) << " 0 0\" size=\""
+        << (wrist ? 0.04 : r) << "\"" << attrs << "/>";
+  }
+  return out.str();
+}
+
+// Inserts robot geoms right after each robot body's opening tag in the compiled MJCF.
+std::string add_robot_geoms(const robot::RobotModel& model, std::string mjcf) {
+  std::string out;
+  size_t pos = 0;
+  while (true) {
+    const size_t b = mjcf.find("<body name=\"", pos);
+    if (b == std::string::npos) break;
+    const size_t name_start = b + 12;
+    const size_t name_end = mjcf.find('"', name_start);
+    const size_t tag_end = mjcf.find('>', name_end);
+    out += mjcf.substr(pos, tag_end + 1 - pos);
+    out += robot_geoms(model, mjcf.substr(name_start, name_end - name_start));
+    pos = tag_end + 1;
+  }
+  return out + mjcf.substr(pos);
+}
+
 }  // namespace
 
 void WorldOptions::validate() const {
@@ -104,12 +166,15 @@ World::World(const WorldOptions& options) : impl_(std::make_unique<Impl>()) {
   const std::string scene = options.scene_file.empty()
                                 ? scene_body(kDefaultScene, "built-in table scene")
                                 : scene_body(read_file(options.scene_file), options.scene_file.string());
+  mjcf = add_robot_geoms(*s.model, mjcf);
   const size_t wb = mjcf.find("<worldbody>");
   const size_t we = mjcf.rfind("</worldbody>");
   if (wb == std::string::npos || we == std::string::npos)
     throw std::runtime_error("MuJoCo: unexpected robot MJCF (no worldbody)");
   std::ostringstream pelvis;
-  pelvis << "<worldbody>\n<body name=\"pelvis\" mocap=\"true\" pos=\"0 0 " << s.base_z << "\">";
+  pelvis << "<worldbody>\n<body name=\"pelvis\" mocap=\"true\" pos=\"0 0 " << s.base_z << "\">"
+         << "<geom type=\"capsule\" fromto=\"0 -0.07 -0.03 0 0.07 -0.03\" size=\"0.07\" group=\"1\" "
+            "contype=\"0\" conaffinity=\"0\" rgba=\"0.7 0.7 0.75 1\"/>";
   mjcf = mjcf.substr(0, wb) + pelvis.str() + mjcf.substr(wb + 11, we - wb - 11) + "</body>\n" +
          scene + "\n" + mjcf.substr(we);
   const size_t def = mjcf.find("<default/>");
@@ -241,7 +306,8 @@ void World::cast_rays(const LidarModel& lidar, uint64_t first, int n, std::mt199
     const Eigen::Vector3d w = pose.linear() * dir;
     const mjtNum vec[3] = {w.x(), w.y(), w.z()};
     int geom = -1;
-    const mjtNum dist = mj_ray(s.m, s.d, origin, vec, nullptr, 1, -1, &geom);
+    // The torso body is excluded: the sensor sits on top of it.
+    const mjtNum dist = mj_ray(s.m, s.d, origin, vec, nullptr, 1, s.torso_body, &geom);
     if (dist < 0 || dist > lidar.max_range_m) continue;  // no return: zero point
     const double r = std::max(0.0, dist + noise(rng));
     for (int i = 0; i < 3; ++i) xyz[3 * static_cast<size_t>(k) + i] = static_cast<float>(r * dir[i]);

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
@@ -99,4 +100,35 @@ TEST(MujocoWorld, BadSceneFilesAreClearErrors) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/scene.xml: cannot open scene file"),
               std::string::npos);
   }
+}
+
+TEST(MujocoWorld, TheLidarSeesTheRobotsOwnHandWhenTheArmIsRaised) {
+  // At q = 0 the hands sit about 55° below the head, just outside the inverted MID-360's band
+  // (−7..52°); raise the left arm forward and they come into view.
+  World w;
+  const auto& model = w.model();
+  const int shoulder = model.joint_index("left_shoulder_pitch_joint");
+  w.set_target(shoulder, {-0.9, 0, 0, 80, 3, true});
+  for (int k = 0; k < 1000; ++k) w.step();
+  ASSERT_NEAR(w.q()[shoulder], -0.9, 0.1);  // PD without gravity feed-forward sags
+  const auto q = w.q();
+  omnidp::robot::KinematicsData kin;
+  omnidp::robot::forward_kinematics(model, q, kin);
+  Eigen::Isometry3d world_T_pelvis = Eigen::Isometry3d::Identity();
+  world_T_pelvis.translation() << 0, 0, 0.793;
+  const Eigen::Vector3d hand =
+      world_T_pelvis * kin.root_T_link[model.require_link("left_wrist_yaw_link")] *
+      Eigen::Vector3d(0.06, 0, 0);
+  LidarModel lidar;
+  lidar.range_noise_m = 0;
+  std::mt19937_64 rng(1);
+  std::vector<float> xyz;
+  w.cast_rays(lidar, 0, 20000, rng, xyz);
+  const Eigen::Isometry3d pose = w.lidar_pose(lidar);
+  int near = 0;
+  for (size_t i = 0; i < xyz.size() / 3; ++i) {
+    const Eigen::Vector3d p(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+    if (p.norm() > 0 && ((pose * p) - hand).norm() < 0.045) ++near;
+  }
+  EXPECT_GT(near, 5) << "no LiDAR point on the raised hand at " << hand.transpose();
 }
