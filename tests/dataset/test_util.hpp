@@ -1,5 +1,5 @@
 #pragma once
-// Shared helpers of the dataset tests: temporary directories and running helper processes.
+// Helpers of the dataset tests: joint names, helper processes (TempDir: test_support.hpp).
 
 #include <cstdint>
 #include <cstdio>
@@ -11,37 +11,12 @@
 #include <vector>
 
 #include "omnidp/robot/robot_model.hpp"
+#include "test_support.hpp"
 
 namespace omnidp::test {
 
 /// The episode joint names, from the G1 URDF.
 inline std::vector<std::string> g1_joint_names() { return robot::RobotModel::g1().joint_names(); }
-
-/// Host CLOCK_REALTIME [UNIX ns], the clock episode time stamps use.
-inline int64_t now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return ts.tv_sec * 1'000'000'000LL + ts.tv_nsec;
-}
-
-/// A fresh directory under the system temp dir, removed with its contents at scope exit.
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = std::filesystem::temp_directory_path() /
-            ("omnidp-test-" + std::to_string(rd()) + std::to_string(rd()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 /// Runs a shell command and returns its stdout; throws if it exits non-zero.
 inline std::string run_command(const std::string& cmd) {

@@ -15,26 +15,9 @@
 #include <vector>
 
 #include "omnidp/robot/dds_wire.hpp"
+#include "test_support.hpp"
 
 namespace omnidp::test {
-
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = std::filesystem::temp_directory_path() /
-            ("omnidp-robot-" + std::to_string(rd()) + std::to_string(rd()));
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 /// A DDS domain for one test: tests run in parallel, each on its own domain.
 inline int test_domain(int offset) { return 100 + offset; }
