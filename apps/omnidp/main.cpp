@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   add(omnidp::app::add_demo);
   add(omnidp::app::add_doctor);
   add(omnidp::app::add_sim);
+  add(omnidp::app::add_record);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

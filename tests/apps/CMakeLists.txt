@@ -4,3 +4,4 @@ add_test(NAME apps.cli
 add_test(NAME apps.doctor
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_doctor.sh $<TARGET_FILE:omnidp>
           $<TARGET_FILE:cyclone_peer> ${PROJECT_SOURCE_DIR}/robot/config/cyclonedds-loopback.xml)
+add_test(NAME apps.record COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_record.sh $<TARGET_FILE:omnidp>)

@@ -1,0 +1,106 @@
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <thread>
+
+#include "commands.hpp"
+#include "omnidp/recorder/recorder.hpp"
+
+namespace omnidp::app {
+
+void add_dds_options(CLI::App& cmd, robot::DdsOptions& dds);  // cmd_doctor.cpp
+
+namespace {
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+struct RecordConfig {
+  recorder::RecorderOptions options;
+  double duration_s = 0;
+  std::string lidar_udp = "0.0.0.0:56301";
+  std::string lidar_topic;
+  std::string precision = "float32";
+  int success = -1;
+};
+}  // namespace
+
+Run add_record(CLI::App& app) {
+  auto cfg = std::make_shared<RecordConfig>();
+  auto* cmd = app.add_subcommand(
+      "record", "Record one episode from the G1 (or simulator) and MID-360 on the wire");
+  cmd->add_option("--out", cfg->options.out_dir, "Dataset directory")->capture_default_str();
+  cmd->add_option("--duration", cfg->duration_s, "Episode length [s]; 0 = until Ctrl-C / SIGTERM")
+      ->check(CLI::Range(0.0, 86400.0))
+      ->capture_default_str();
+  add_dds_options(*cmd, cfg->options.dds);
+  cmd->add_option("--lidar-udp", cfg->lidar_udp, "[HOST:]PORT to receive Livox packets on (IMU: PORT+100)")
+      ->capture_default_str();
+  cmd->add_option("--lidar-topic", cfg->lidar_topic,
+                  "Take LiDAR frames from this PointCloud2 topic (e.g. rt/livox/lidar) instead");
+  cmd->add_option("--task", cfg->options.writer.task, "Task description stored in the episode");
+  cmd->add_option("--operator", cfg->options.writer.operator_name, "Operator stored in the episode");
+  cmd->add_flag("--sim", cfg->options.writer.sim, "Mark the episode as recorded from the simulator");
+  cmd->add_option("--success", cfg->success, "Label: 1 success, 0 failure, -1 none")
+      ->check(CLI::Range(-1, 1))
+      ->capture_default_str();
+  cmd->add_option("--lidar-precision", cfg->precision, "float32 (lossless) or mm (scale-offset)")
+      ->check(CLI::IsMember({"float32", "mm"}))
+      ->capture_default_str();
+  return [cfg]() {
+    recorder::RecorderOptions o = cfg->options;
+    if (!cfg->lidar_topic.empty()) {
+      o.lidar_input = recorder::LidarInput::kPointCloud2;
+      o.pointcloud2_topic = cfg->lidar_topic;
+    } else {
+      const std::string& e = cfg->lidar_udp;
+      const size_t colon = e.rfind(':');
+      if (colon != std::string::npos) o.udp.bind_address = e.substr(0, colon);
+      const long port = std::strtol(e.substr(colon == std::string::npos ? 0 : colon + 1).c_str(), nullptr, 10);
+      if (port <= 0 || port > 65435) throw std::invalid_argument("--lidar-udp: '" + e + "' has no valid port");
+      o.udp.point_port = static_cast<uint16_t>(port);
+      o.udp.imu_port = static_cast<uint16_t>(port + 100);
+    }
+    if (cfg->precision == "mm") o.writer.lidar_precision = dataset::LidarPrecision::kMillimetre;
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    recorder::Recorder rec(o);
+    rec.start_episode();
+    const bool tty = stderr_is_tty();
+    const auto start = std::chrono::steady_clock::now();
+    while (!g_stop && !rec.failed()) {
+      const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      if (cfg->duration_s > 0 && t >= cfg->duration_s) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      if (tty) {
+        const auto s = rec.stats();
+        char line[220];
+        std::snprintf(line, sizeof line,
+                      "\r  %.1f s  proprio %.0f Hz  lidar %.1f Hz  commands %.0f Hz  dropped %llu  "
+                      "disk free %.1f GB ",
+                      s.episode_s, s.proprio_hz, s.frames_hz, s.commands_hz,
+                      static_cast<unsigned long long>(s.dropped), s.disk_free_bytes / 1e9);
+        std::cerr << line << std::flush;
+      }
+    }
+    if (tty) std::cerr << "\n";
+    const auto s = rec.stats();
+    const auto path = rec.stop_episode(cfg->success);
+    std::cerr << "omnidp record: " << s.proprio << " proprio, " << s.frames << " frames, "
+              << s.commands << " commands";
+    if (s.dropped) std::cerr << ", " << s.dropped << " DROPPED (queue full)";
+    if (s.proprio == 0) std::cerr << "; no rt/lowstate arrived: is the robot or `omnidp sim` running? (try omnidp doctor)";
+    if (s.frames == 0) std::cerr << "; no LiDAR frames arrived";
+    std::cerr << "\n";
+    if (!s.error.empty()) {
+      std::cerr << "omnidp record: error: " << s.error << " (what was written is kept)\n";
+      if (path) std::cout << path->string() << "\n";
+      return 1;
+    }
+    if (path) std::cout << path->string() << "\n";
+    return 0;
+  };
+}
+
+}  // namespace omnidp::app

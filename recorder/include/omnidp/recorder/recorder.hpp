@@ -1,0 +1,71 @@
+#pragma once
+// Records episodes from the wire: robot state and commands (DDS) and LiDAR frames (Livox UDP or
+// PointCloud2), synchronised on the host clock, written by one writer thread.
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "omnidp/dataset/episode_writer.hpp"
+#include "omnidp/lidar/livox_udp_source.hpp"
+#include "omnidp/lidar/prepare_frame.hpp"
+#include "omnidp/robot/robot_link.hpp"
+
+namespace omnidp::recorder {
+
+enum class LidarInput { kLivoxUdp, kPointCloud2 };
+
+struct RecorderOptions {
+  std::filesystem::path out_dir = "episodes";
+  dataset::EpisodeWriterOptions writer;   // task, operator, sim, precision; joint names are set
+  robot::DdsOptions dds;                  // domain 1 on lo by default (the simulator)
+  LidarInput lidar_input = LidarInput::kLivoxUdp;
+  lidar::LivoxUdpOptions udp;             // default 0.0.0.0:56301 / :56401
+  std::string pointcloud2_topic = "rt/livox/lidar";
+  lidar::PrepareOptions prepare;          // 1.3 m, 4096 points
+  uint64_t seed = 1;                      // downsampling
+  size_t queue_capacity = 8192;           // items per queue; beyond it samples are dropped, counted
+  void validate() const;
+};
+
+/// Counters since the recorder started (rates over the current episode).
+struct RecorderStats {
+  bool recording = false;
+  double episode_s = 0;
+  uint64_t proprio = 0, commands = 0, frames = 0;   // written in this episode
+  uint64_t dropped = 0;                              // queue overflow, all streams
+  uint64_t lidar_invalid = 0;                        // skipped packets or malformed clouds
+  double proprio_hz = 0, frames_hz = 0, commands_hz = 0;
+  uint64_t disk_free_bytes = 0;
+  std::string error;                                 // the writer failed: what happened
+};
+
+class Recorder {
+ public:
+  /// Joins DDS and opens the LiDAR input; starts no episode. Throws on set-up errors.
+  explicit Recorder(const RecorderOptions& options);
+  ~Recorder();  // an episode still open is finalized
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
+  /// Starts a new episode file (next free index). Throws if one is open.
+  void start_episode();
+  /// Finalizes the open episode and returns its path; nullopt if none was open.
+  std::optional<std::filesystem::path> stop_episode(int success = -1);
+  /// Closes and deletes the open episode.
+  void discard_episode();
+  RecorderStats stats() const;
+  /// The writer stopped on an error (disk full, ...); what was written stays recoverable.
+  bool failed() const;
+  /// UDP port the Livox input listens on (useful when options.udp.point_port was 0).
+  uint16_t lidar_port() const;
+  uint16_t imu_port() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace omnidp::recorder

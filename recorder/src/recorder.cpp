@@ -1,0 +1,261 @@
+#include "omnidp/recorder/recorder.hpp"
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <random>
+#include <thread>
+#include <variant>
+
+#include "omnidp/lidar/pointcloud2.hpp"
+#include "omnidp/robot/robot_model.hpp"
+
+namespace omnidp::recorder {
+
+void RecorderOptions::validate() const {
+  prepare.validate();
+  dds.validate();
+  if (queue_capacity < 16) throw std::invalid_argument("queue_capacity must be >= 16");
+}
+
+namespace {
+
+struct FrameItem {
+  int64_t t_ns;
+  std::vector<float> xyz;
+  int32_t raw, cropped;
+};
+using Item = std::variant<dataset::ProprioSample, dataset::CommandSample, FrameItem>;
+
+}  // namespace
+
+struct Recorder::Impl {
+  RecorderOptions options;
+  std::unique_ptr<robot::RobotLink> link;
+  std::unique_ptr<lidar::LivoxUdpSource> udp;
+
+  // One bounded queue; producers (DDS and LiDAR threads) never block, the writer thread drains.
+  std::mutex mutex;
+  std::condition_variable wake;   // the writer thread waits for items
+  std::condition_variable idle;   // stop/discard wait for the writer thread to finish a batch
+  std::deque<Item> queue;
+  bool recording = false, quit = false, busy = false;
+  uint64_t dropped = 0, lidar_invalid = 0;
+  std::mt19937_64 rng;
+  lidar::PreparedFrame scratch;
+
+  // Writer-thread state (guarded by mutex when read by stats()).
+  std::unique_ptr<dataset::EpisodeWriter> writer;
+  int64_t episode_start_ns = 0;
+  uint64_t n_proprio = 0, n_commands = 0, n_frames = 0;
+  std::string error;
+  std::thread thread;
+
+  void push(Item&& item) {
+    std::lock_guard lock(mutex);
+    if (!recording) return;
+    if (queue.size() >= options.queue_capacity) {
+      ++dropped;
+      return;
+    }
+    queue.push_back(std::move(item));
+    wake.notify_one();
+  }
+
+  void on_frame(int64_t t_ns, std::span<const float> xyz) {
+    {
+      std::lock_guard lock(mutex);
+      if (!recording) return;
+    }
+    lidar::prepare_frame(xyz, options.prepare, rng, scratch);
+    push(FrameItem{t_ns, scratch.xyz, scratch.num_raw_points, scratch.num_cropped_points});
+  }
+
+  void write_loop() {
+    std::unique_lock lock(mutex);
+    while (!quit) {
+      wake.wait_for(lock, std::chrono::milliseconds(50), [&] { return quit || !queue.empty(); });
+      std::deque<Item> batch;
+      batch.swap(queue);
+      dataset::EpisodeWriter* w = writer.get();
+      busy = true;
+      lock.unlock();
+      if (w) {
+        try {
+          for (Item& item : batch) {
+            if (auto* p = std::get_if<dataset::ProprioSample>(&item)) {
+              w->append(*p);
+              ++n_proprio;
+            } else if (auto* c = std::get_if<dataset::CommandSample>(&item)) {
+              w->append(*c);
+              ++n_commands;
+            } else {
+              auto& f = std::get<FrameItem>(item);
+              dataset::LidarFrame lf{f.t_ns, f.xyz, f.raw, f.cropped};
+              w->append(lf);
+              ++n_frames;
+            }
+          }
+          w->poll();
+        } catch (const std::exception& e) {
+          // Disk full or a write error: stop recording, keep what was written (recoverable).
+          std::lock_guard guard(mutex);
+          error = e.what();
+          recording = false;
+        }
+      }
+      lock.lock();
+      busy = false;
+      idle.notify_all();
+    }
+  }
+};
+
+Recorder::Recorder(const RecorderOptions& options) : impl_(std::make_unique<Impl>()) {
+  options.validate();
+  Impl& m = *impl_;
+  m.options = options;
+  m.options.writer.joint_names = robot::RobotModel::g1().joint_names();
+  m.options.writer.points_per_frame = options.prepare.points_per_frame;
+  m.options.writer.crop_radius_m = options.prepare.crop_radius_m;
+  m.options.writer.validate();
+  m.rng.seed(options.seed);
+  robot::RobotLinkOptions lo;
+  lo.dds = options.dds;
+  lo.observe_commands = true;
+  m.link = std::make_unique<robot::RobotLink>(lo);
+  m.link->on_state([this](const robot::RobotState& s) {
+    dataset::ProprioSample p;
+    p.t_ns = s.t_ns;
+    p.q = s.q;
+    p.dq = s.dq;
+    p.tau = s.tau;
+    p.imu_quat = s.imu_quat;
+    p.imu_gyro = s.imu_gyro;
+    p.imu_acc = s.imu_acc;
+    impl_->push(p);
+  });
+  m.link->on_command([this](const robot::ObservedCommand& c) {
+    dataset::CommandSample s;
+    s.t_ns = c.t_ns;
+    s.q_target = c.q_target;
+    s.loco = c.loco;
+    impl_->push(s);
+  });
+  if (options.lidar_input == LidarInput::kLivoxUdp) {
+    m.udp = std::make_unique<lidar::LivoxUdpSource>(options.udp, [this](lidar::HostFrame&& f) {
+      impl_->on_frame(f.t_ns, f.frame.points.xyz);
+    });
+  } else {
+    m.link->wire().on_point_cloud(options.pointcloud2_topic, [this](const robot::PointCloud2& c, int64_t t) {
+      std::vector<lidar::Pc2Field> fields;
+      for (const auto& f : c.fields) fields.push_back({f.name, f.offset, f.datatype, f.count});
+      lidar::Pc2View view{c.width, c.height, c.point_step, c.row_step, c.is_bigendian, fields, c.data};
+      std::vector<float> xyz;
+      try {
+        lidar::decode_pointcloud2(view, xyz);
+      } catch (const lidar::LidarError&) {
+        std::lock_guard lock(impl_->mutex);
+        ++impl_->lidar_invalid;
+        return;
+      }
+      impl_->on_frame(t, xyz);
+    });
+  }
+  m.thread = std::thread([this] { impl_->write_loop(); });
+}
+
+Recorder::~Recorder() {
+  try {
+    stop_episode();
+  } catch (...) {
+  }
+  Impl& m = *impl_;
+  {
+    std::lock_guard lock(m.mutex);
+    m.quit = true;
+  }
+  m.wake.notify_all();
+  if (m.thread.joinable()) m.thread.join();
+  m.udp.reset();
+  m.link.reset();
+}
+
+void Recorder::start_episode() {
+  Impl& m = *impl_;
+  std::lock_guard lock(m.mutex);
+  if (m.writer) throw std::logic_error("an episode is already open");
+  m.writer = std::make_unique<dataset::EpisodeWriter>(m.options.out_dir, m.options.writer);
+  m.episode_start_ns = robot::realtime_ns();
+  m.n_proprio = m.n_commands = m.n_frames = 0;
+  m.error.clear();
+  m.queue.clear();
+  m.recording = true;
+}
+
+std::optional<std::filesystem::path> Recorder::stop_episode(int success) {
+  Impl& m = *impl_;
+  std::unique_ptr<dataset::EpisodeWriter> w;
+  {
+    std::unique_lock lock(m.mutex);
+    if (!m.writer) return std::nullopt;
+    m.recording = false;
+    // Let the writer thread write everything queued before the stop, then take the writer.
+    m.wake.notify_one();
+    m.idle.wait(lock, [&] { return m.queue.empty() && !m.busy; });
+    w = std::move(m.writer);
+  }
+  w->set_success(success);
+  return w->finalize();
+}
+
+void Recorder::discard_episode() {
+  Impl& m = *impl_;
+  std::unique_ptr<dataset::EpisodeWriter> w;
+  {
+    std::unique_lock lock(m.mutex);
+    m.recording = false;
+    m.queue.clear();
+    m.idle.wait(lock, [&] { return !m.busy; });
+    w = std::move(m.writer);
+  }
+  if (!w) return;
+  const auto p = w->path();
+  w.reset();
+  std::error_code ec;
+  std::filesystem::remove(p, ec);
+}
+
+RecorderStats Recorder::stats() const {
+  const Impl& m = *impl_;
+  std::lock_guard lock(const_cast<std::mutex&>(m.mutex));
+  RecorderStats s;
+  s.recording = m.recording;
+  s.episode_s = m.writer ? (robot::realtime_ns() - m.episode_start_ns) * 1e-9 : 0;
+  s.proprio = m.n_proprio;
+  s.commands = m.n_commands;
+  s.frames = m.n_frames;
+  s.dropped = m.dropped;
+  s.lidar_invalid = m.lidar_invalid;
+  if (m.udp) s.lidar_invalid += m.udp->stats().decode.skipped_total();
+  if (s.episode_s > 0) {
+    s.proprio_hz = s.proprio / s.episode_s;
+    s.frames_hz = s.frames / s.episode_s;
+    s.commands_hz = s.commands / s.episode_s;
+  }
+  std::error_code ec;
+  s.disk_free_bytes = std::filesystem::space(m.options.out_dir, ec).available;
+  s.error = m.error;
+  return s;
+}
+
+uint16_t Recorder::lidar_port() const { return impl_->udp ? impl_->udp->point_port() : 0; }
+uint16_t Recorder::imu_port() const { return impl_->udp ? impl_->udp->imu_port() : 0; }
+
+bool Recorder::failed() const {
+  std::lock_guard lock(const_cast<std::mutex&>(impl_->mutex));
+  return !impl_->error.empty();
+}
+
+}  // namespace omnidp::recorder

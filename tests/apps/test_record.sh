@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# omnidp record against omnidp sim over the real wire, and against nothing.
+set -uo pipefail
+omnidp=$1
+tmp=$(mktemp -d)
+trap 'kill $sim_pid 2>/dev/null; rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+port=$((40000 + RANDOM % 20000))
+$omnidp sim --domain 135 --duration 8 --lidar-udp 127.0.0.1:$port >"$tmp/sim.txt" 2>&1 &
+sim_pid=$!
+sleep 0.5
+path=$($omnidp record --out "$tmp/ds" --duration 2 --domain 135 --lidar-udp 127.0.0.1:$port \
+       --sim --task "record test" 2>"$tmp/record.err") || { cat "$tmp/record.err"; fail "record"; }
+cat "$tmp/record.err"
+[ "$path" = "$tmp/ds/episode_000000.h5" ] || fail "record printed '$path'"
+$omnidp info "$path" >"$tmp/info.txt" || fail "info of the recorded episode"
+grep -Eq "frames +(1[89]|2[0-2]) +10.00 Hz" "$tmp/info.txt" || { cat "$tmp/info.txt"; fail "frames"; }
+grep -Eq "proprio +(9[0-9]{2}|10[0-9]{2}) +" "$tmp/info.txt" || { cat "$tmp/info.txt"; fail "proprio"; }
+grep -q 'task: "record test"' "$tmp/info.txt" || fail "task"
+# Nothing on the wire: still a valid (empty) episode, and a clear hint.
+path=$($omnidp record --out "$tmp/empty" --duration 0.5 --domain 136 --lidar-udp 127.0.0.1:$((port + 1)) 2>"$tmp/empty.err") || fail "record without robot"
+grep -q "no rt/lowstate arrived" "$tmp/empty.err" || { cat "$tmp/empty.err"; fail "missing-robot hint"; }
+$omnidp info "$path" >/dev/null || fail "empty episode unreadable"
+echo "record: all checks passed"

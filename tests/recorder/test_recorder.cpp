@@ -1,0 +1,103 @@
+// Recording from the simulator over the real wire (DDS on loopback, Livox UDP), with commands
+// from a second program, into a real episode file that the reader accepts.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "omnidp/dataset/episode_reader.hpp"
+#include "omnidp/recorder/recorder.hpp"
+#include "omnidp/robot/robot_link.hpp"
+#include "omnidp/sim/sim_runner.hpp"
+#include "test_support.hpp"
+
+using namespace omnidp;
+using namespace std::chrono_literals;
+
+TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
+  test::TempDir dir;
+  recorder::RecorderOptions ro;
+  ro.out_dir = dir.path();
+  ro.dds.domain_id = 171;
+  ro.udp.bind_address = "127.0.0.1";
+  ro.udp.point_port = 0;
+  ro.udp.imu_port = 0;
+  ro.writer.sim = true;
+  ro.writer.task = "pick the red box";
+  ro.writer.sync_to_disk = false;
+  recorder::Recorder rec(ro);
+
+  sim::SimOptions so;
+  so.dds.domain_id = 171;
+  so.duration_s = 4.5;
+  so.lidar_port = rec.lidar_port();
+  so.imu_port = rec.imu_port();
+  sim::SimRunner runner(so);
+  std::atomic<bool> stop{false};
+  std::thread sim_thread([&] { runner.run(stop); });
+
+  robot::RobotLinkOptions lo;
+  lo.dds.domain_id = 171;
+  robot::RobotLink teleop(lo);  // "another program" driving the arm
+  std::this_thread::sleep_for(500ms);
+  rec.start_episode();
+  for (int k = 0; k < 150; ++k) {  // 3 s at 50 Hz
+    if (auto s = teleop.state()) {
+      robot::UpperBodyCommand c;
+      for (int i = 0; i < robot::kNumUpperBody; ++i) {
+        c.q[i] = s->q[15 + i];
+        c.kp[i] = 80;
+        c.kd[i] = 3;
+      }
+      c.q[3] = 0.8;  // left elbow (joint 18)
+      teleop.send(c);
+      teleop.send(robot::LocoCommand{0.1, 0.0, 0.0, 0.74});
+    }
+    std::this_thread::sleep_for(20ms);
+  }
+  const recorder::RecorderStats st = rec.stats();
+  const auto path = rec.stop_episode(1);
+  sim_thread.join();
+  ASSERT_TRUE(path);
+  EXPECT_EQ(st.dropped, 0u);
+
+  dataset::EpisodeReader r(*path);
+  EXPECT_EQ(r.attributes().status, "complete");
+  EXPECT_EQ(r.attributes().success, 1);
+  EXPECT_TRUE(r.attributes().sim);
+  EXPECT_EQ(r.attributes().task, "pick the red box");
+  EXPECT_NEAR(static_cast<double>(r.num_frames()), 30, 3);  // 10 Hz for 3 s
+  EXPECT_NEAR(static_cast<double>(r.num_rows(dataset::Stream::kProprio)), 1500, 100);
+  EXPECT_GT(r.num_rows(dataset::Stream::kCommand), 100);
+  // The last frames carry the command in force and the arm that followed it.
+  const dataset::Frame last = r.frame(r.num_frames() - 1);
+  EXPECT_NEAR(last.action[3], 0.8, 1e-6);
+  EXPECT_NEAR(last.qpos[18], 0.8, 0.06);
+  EXPECT_NEAR(last.loco[0], 0.1, 1e-9);
+  EXPECT_NEAR(last.loco[3], 0.74, 1e-9);
+  double max_r = 0;
+  for (size_t i = 0; i < last.xyz.size() / 3; ++i)
+    max_r = std::max(max_r, std::sqrt(double(last.xyz[3 * i]) * last.xyz[3 * i] +
+                                      double(last.xyz[3 * i + 1]) * last.xyz[3 * i + 1] +
+                                      double(last.xyz[3 * i + 2]) * last.xyz[3 * i + 2]));
+  EXPECT_LE(max_r, 1.3);
+  EXPECT_GT(max_r, 0.5);  // real scene points, not zeros
+}
+
+TEST(Recorder, DiscardRemovesTheEpisode) {
+  test::TempDir dir;
+  recorder::RecorderOptions ro;
+  ro.out_dir = dir.path();
+  ro.dds.domain_id = 172;
+  ro.udp.bind_address = "127.0.0.1";
+  ro.udp.point_port = 0;
+  ro.udp.imu_port = 0;
+  recorder::Recorder rec(ro);
+  rec.start_episode();
+  EXPECT_THROW(rec.start_episode(), std::logic_error);
+  rec.discard_episode();
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+  EXPECT_FALSE(rec.stop_episode());
+}
