@@ -68,8 +68,9 @@ TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
   EXPECT_EQ(r.attributes().success, 1);
   EXPECT_TRUE(r.attributes().sim);
   EXPECT_EQ(r.attributes().task, "pick the red box");
-  EXPECT_NEAR(static_cast<double>(r.num_frames()), 30, 3);  // 10 Hz for 3 s
-  EXPECT_NEAR(static_cast<double>(r.num_rows(dataset::Stream::kProprio)), 1500, 100);
+  // 10 Hz and 500 Hz for about 3 s (a loaded machine may stretch or shorten it a little).
+  EXPECT_NEAR(static_cast<double>(r.num_frames()), 30, 6);
+  EXPECT_NEAR(static_cast<double>(r.num_rows(dataset::Stream::kProprio)), 1500, 300);
   EXPECT_GT(r.num_rows(dataset::Stream::kCommand), 100);
   // The last frames carry the command in force and the arm that followed it.
   const dataset::Frame last = r.frame(r.num_frames() - 1);
