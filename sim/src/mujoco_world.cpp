@@ -55,8 +55,8 @@ mjModel* load_from_memory(const std::string& name, const std::string& text) {
 
 // The URDF has no collision shapes: give each link a capsule from its origin to its child's
 // joint (or a sphere at the end of a chain), group 1. The LiDAR sees them (the real sensor sees
-// the robot's arms too). They do not collide yet (contype/conaffinity 0): with contacts on, the
-// commanded-arm tests showed an unexplained contact holding the forearm; see docs/sim.md.
+// the robot's arms too). They collide with the scene but not with each other (contype 1 /
+// conaffinity 2 against the scene's 1 / 1): the fingers rest on the table like the real hand.
 double link_radius(const std::string& name) {
   if (name.find("palm") != std::string::npos) return 0.035;
   if (name.find("hand") != std::string::npos) return 0.011;
@@ -73,7 +73,7 @@ std::string robot_geoms(const robot::RobotModel& model, const std::string& body)
   if (l < 0) return "";
   std::ostringstream out;
   const double r = link_radius(body);
-  const char* attrs = " group=\"1\" contype=\"0\" conaffinity=\"0\" mass=\"0\" rgba=\"0.7 0.7 0.75 1\"";
+  const char* attrs = " group=\"1\" contype=\"1\" conaffinity=\"2\" mass=\"0\" rgba=\"0.7 0.7 0.75 1\"";
   if (body == "torso_link") {
     // Chest up to just below the head, leaving the LiDAR outside every robot geom.
     out << "<geom type=\"capsule\" fromto=\"0 0 0.06 0 0 0.28\" size=\"0.09\"" << attrs << "/>";
@@ -174,7 +174,7 @@ World::World(const WorldOptions& options) : impl_(std::make_unique<Impl>()) {
   std::ostringstream pelvis;
   pelvis << "<worldbody>\n<body name=\"pelvis\" mocap=\"true\" pos=\"0 0 " << s.base_z << "\">"
          << "<geom type=\"capsule\" fromto=\"0 -0.07 -0.03 0 0.07 -0.03\" size=\"0.07\" group=\"1\" "
-            "contype=\"0\" conaffinity=\"0\" rgba=\"0.7 0.7 0.75 1\"/>";
+            "contype=\"1\" conaffinity=\"2\" rgba=\"0.7 0.7 0.75 1\"/>";
   mjcf = mjcf.substr(0, wb) + pelvis.str() + mjcf.substr(wb + 11, we - wb - 11) + "</body>\n" +
          scene + "\n" + mjcf.substr(we);
   const size_t def = mjcf.find("<default/>");

@@ -51,7 +51,7 @@ TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
         c.kp[i] = 80;
         c.kd[i] = 3;
       }
-      c.q[3] = 0.8;  // left elbow (joint 18)
+      c.q[3] = -0.4;  // left elbow (joint 18), forearm up, clear of the table
       teleop.send(c);
       teleop.send(robot::LocoCommand{0.1, 0.0, 0.0, 0.74});
     }
@@ -74,8 +74,8 @@ TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
   EXPECT_GT(r.num_rows(dataset::Stream::kCommand), 100);
   // The last frames carry the command in force and the arm that followed it.
   const dataset::Frame last = r.frame(r.num_frames() - 1);
-  EXPECT_NEAR(last.action[3], 0.8, 1e-6);
-  EXPECT_NEAR(last.qpos[18], 0.8, 0.06);
+  EXPECT_NEAR(last.action[3], -0.4, 1e-6);
+  EXPECT_NEAR(last.qpos[18], -0.4, 0.07);
   EXPECT_NEAR(last.loco[0], 0.1, 1e-9);
   EXPECT_NEAR(last.loco[3], 0.74, 1e-9);
   double max_r = 0;

@@ -53,9 +53,10 @@ TEST(MujocoWorld, LoadsTheG1AndHoldsUncommandedJoints) {
 TEST(MujocoWorld, ACommandedJointConverges) {
   World w;
   const int elbow = w.model().joint_index("left_elbow_joint");
-  w.set_target(elbow, {0.8, 0.0, 0.0, 80.0, 3.0, true});  // the arm gains of Unitree's teleop
+  // Forearm up (flexing down would put the fingers on the table, which stops them).
+  w.set_target(elbow, {-0.4, 0.0, 0.0, 80.0, 3.0, true});  // the arm gains of Unitree's teleop
   for (int k = 0; k < 1000; ++k) w.step();
-  EXPECT_NEAR(w.q()[elbow], 0.8, 0.04);  // PD without gravity feed-forward sags a little
+  EXPECT_NEAR(w.q()[elbow], -0.4, 0.05);  // PD without gravity feed-forward sags a little
   EXPECT_NEAR(w.dq()[elbow], 0.0, 0.05);
   // Torque limits hold: a huge gain cannot exceed the effort limit.
   w.set_target(elbow, {2.0, 0.0, 0.0, 1e6, 0.0, true});

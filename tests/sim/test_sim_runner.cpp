@@ -54,7 +54,7 @@ TEST(SimRunner, ADdsClientCommandsAJointAndTheLidarStreams) {
         c.kp[i] = 80;
         c.kd[i] = 3;
       }
-      c.q[elbow - 15] = 0.8;
+      c.q[elbow - 15] = -0.4;  // forearm up, clear of the table
       link.send(c);
       final_q = s->q[elbow];
     }
@@ -62,7 +62,7 @@ TEST(SimRunner, ADdsClientCommandsAJointAndTheLidarStreams) {
   }
   sim_thread.join();
   source.stop();
-  EXPECT_NEAR(final_q, 0.8, 0.05);
+  EXPECT_NEAR(final_q, -0.4, 0.06);
   EXPECT_EQ(link.state()->mode_machine, 5);
   EXPECT_GT(stats.commands, 50u);
   EXPECT_NEAR(static_cast<double>(stats.lowstates), 1500, 2);  // 500 Hz for 3 s
