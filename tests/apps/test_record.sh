@@ -6,9 +6,9 @@ tmp=$(mktemp -d)
 trap 'kill $sim_pid 2>/dev/null; rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
 port=$((40000 + RANDOM % 20000))
-$omnidp sim --domain 135 --duration 8 --lidar-udp 127.0.0.1:$port >"$tmp/sim.txt" 2>&1 &
+$omnidp sim --domain 135 --duration 9 --lidar-udp 127.0.0.1:$port >"$tmp/sim.txt" 2>&1 &
 sim_pid=$!
-sleep 0.5
+sleep 1  # the simulator's participant is up before the recorder starts counting
 path=$($omnidp record --out "$tmp/ds" --duration 2 --domain 135 --lidar-udp 127.0.0.1:$port \
        --sim --task "record test" 2>"$tmp/record.err") || { cat "$tmp/record.err"; fail "record"; }
 cat "$tmp/record.err"
