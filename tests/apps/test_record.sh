@@ -18,6 +18,20 @@ $omnidp info "$path" >"$tmp/info.txt" || fail "info of the recorded episode"
 grep -Eq "frames +(1[4-9]|2[0-2]) +" "$tmp/info.txt" || { cat "$tmp/info.txt"; fail "frames"; }
 grep -Eq "proprio +([7-9][0-9]{2}|10[0-9]{2}) +" "$tmp/info.txt" || { cat "$tmp/info.txt"; fail "proprio"; }
 grep -q 'task: "record test"' "$tmp/info.txt" || fail "task"
+# kill -9 in the middle of an episode, then recover it.
+$omnidp record --out "$tmp/crash" --domain 135 --lidar-udp 127.0.0.1:$port --sim \
+  >/dev/null 2>&1 &
+rec_pid=$!
+sleep 2.5
+kill -9 $rec_pid
+wait $rec_pid 2>/dev/null
+ls "$tmp/crash"/episode_000000.h5.partial >/dev/null || fail "no .partial after kill -9"
+$omnidp recover "$tmp/crash" >"$tmp/recover.txt" || { cat "$tmp/recover.txt"; fail "recover"; }
+cat "$tmp/recover.txt"
+$omnidp info "$tmp/crash/episode_000000.h5" >"$tmp/crash.txt" || fail "info of the recovered episode"
+grep -q "status=recovered" "$tmp/crash.txt" || fail "status"
+grep -Eq "frames +(1[0-9]|2[0-9]) +" "$tmp/crash.txt" || { cat "$tmp/crash.txt"; fail "recovered frames"; }
+
 # Nothing on the wire: still a valid (empty) episode, and a clear hint.
 path=$($omnidp record --out "$tmp/empty" --duration 0.5 --domain 136 --lidar-udp 127.0.0.1:$((port + 1)) 2>"$tmp/empty.err") || fail "record without robot"
 grep -q "no rt/lowstate arrived" "$tmp/empty.err" || { cat "$tmp/empty.err"; fail "missing-robot hint"; }
