@@ -142,7 +142,7 @@ Run add_demo(CLI::App& app) {
     robot::RobotLink link(lo);
     std::cerr << "omnidp demo: simulator on DDS domain " << cfg->domain << ", recording "
               << cfg->duration_s << " s into " << cfg->out << "\n";
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // discovery
+    rec.wait_for_robot(3.0);  // discovery
     rec.start_episode();
     drive(link, cfg->duration_s, stop);
     const auto st = rec.stats();

@@ -66,6 +66,10 @@ Run add_record(CLI::App& app) {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     recorder::Recorder rec(o);
+    // Discovery takes a moment: start when the robot is heard (or after 2 s regardless).
+    if (!rec.wait_for_robot(2.0))
+      std::cerr << "omnidp record: no rt/lowstate yet on domain " << o.dds.domain_id
+                << "; recording anyway (try omnidp doctor)\n";
     rec.start_episode();
     const bool tty = stderr_is_tty();
     const auto start = std::chrono::steady_clock::now();

@@ -36,7 +36,7 @@ struct Recorder::Impl {
   std::unique_ptr<lidar::LivoxUdpSource> udp;
 
   // One bounded queue; producers (DDS and LiDAR threads) never block, the writer thread drains.
-  std::mutex mutex;
+  mutable std::mutex mutex;
   std::condition_variable wake;   // the writer thread waits for items
   std::condition_variable idle;   // stop/discard wait for the writer thread to finish a batch
   std::deque<Item> queue;
@@ -182,6 +182,15 @@ Recorder::~Recorder() {
   m.link.reset();
 }
 
+bool Recorder::wait_for_robot(double timeout_s) const {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!impl_->link->state()) {
+    if (std::chrono::steady_clock::now() >= end) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return true;
+}
+
 void Recorder::start_episode() {
   Impl& m = *impl_;
   std::lock_guard lock(m.mutex);
@@ -229,7 +238,7 @@ void Recorder::discard_episode() {
 
 RecorderStats Recorder::stats() const {
   const Impl& m = *impl_;
-  std::lock_guard lock(const_cast<std::mutex&>(m.mutex));
+  std::lock_guard lock(m.mutex);
   RecorderStats s;
   s.recording = m.recording;
   s.episode_s = m.writer ? (robot::realtime_ns() - m.episode_start_ns) * 1e-9 : 0;
@@ -254,7 +263,7 @@ uint16_t Recorder::lidar_port() const { return impl_->udp ? impl_->udp->point_po
 uint16_t Recorder::imu_port() const { return impl_->udp ? impl_->udp->imu_port() : 0; }
 
 bool Recorder::failed() const {
-  std::lock_guard lock(const_cast<std::mutex&>(impl_->mutex));
+  std::lock_guard lock(impl_->mutex);
   return !impl_->error.empty();
 }
 

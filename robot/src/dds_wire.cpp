@@ -318,6 +318,13 @@ DdsWire::DdsWire(const DdsOptions& options) : impl_(std::make_unique<Impl>()) {
     eprosima::fastrtps::rtps::IPLocator::setIPv4(loc, p);
     qos.wire_protocol().builtin.initialPeersList.push_back(loc);
   }
+  // Announce every 0.5 s (default 3 s): a participant that joins after another one's initial
+  // announcements learns of it only from the next periodic one, which cost the first seconds
+  // of a recording.
+  auto& discovery = qos.wire_protocol().builtin.discovery_config;
+  discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(0, 500'000'000);
+  discovery.initial_announcements.count = 10;
+  discovery.initial_announcements.period = eprosima::fastrtps::Duration_t(0, 50'000'000);
   m.participant =
       dds::DomainParticipantFactory::get_instance()->create_participant(options.domain_id, qos);
   if (!m.participant)

@@ -101,7 +101,8 @@ RobotLink::RobotLink(const RobotLinkOptions& options) : impl_(std::make_unique<I
   }
 }
 
-RobotLink::~RobotLink() = default;
+// The DDS readers go first: their callbacks use the state and lock below them.
+RobotLink::~RobotLink() { impl_->wire.reset(); }
 
 std::optional<RobotState> RobotLink::state() const {
   std::lock_guard lock(impl_->mutex);

@@ -42,6 +42,7 @@ struct SimRunner::Impl {
   uint64_t commands = 0;
 
   ~Impl() {
+    wire.reset();  // no DDS callback may run once the command slots below are gone
     if (udp >= 0) ::close(udp);
   }
 

@@ -50,6 +50,9 @@ class Recorder {
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
 
+  /// Waits until the robot's state arrives (DDS discovery takes up to ~0.5 s) or `timeout_s`
+  /// passes; returns whether it arrived.
+  bool wait_for_robot(double timeout_s) const;
   /// Starts a new episode file (next free index). Throws if one is open.
   void start_episode();
   /// Finalizes the open episode and returns its path; nullopt if none was open.
