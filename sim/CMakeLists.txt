@@ -3,7 +3,8 @@ find_package(Threads REQUIRED)
 # The default scene compiled in as a string literal.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/scenes/table.xml OMNIDP_TABLE_SCENE)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenes/table.xml)
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/generated/table_scene.inc "R\"omnidp_scene(${OMNIDP_TABLE_SCENE})omnidp_scene\"")
+# configure_file rewrites the file only when the scene changed (no rebuild on every configure).
+configure_file(scenes/table_scene.inc.in ${CMAKE_CURRENT_BINARY_DIR}/generated/table_scene.inc @ONLY)
 
 add_library(omnidp_sim src/synthetic_episode.cpp src/mujoco_world.cpp src/sim_runner.cpp)
 add_library(omnidp::sim ALIAS omnidp_sim)
