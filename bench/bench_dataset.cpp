@@ -6,7 +6,6 @@
 #include <hdf5.h>
 
 #include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -17,6 +16,7 @@
 #include "omnidp/sim/synthetic_episode.hpp"
 #include "omnidp/dataset/zstd_filter.hpp"
 #include "omnidp/robot/robot_model.hpp"
+#include "bench_main.hpp"
 
 namespace fs = std::filesystem;
 using namespace omnidp::dataset;
@@ -171,19 +171,7 @@ BENCHMARK(BM_EpisodeWriter)
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<char*> args;
-  for (int i = 0; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--frames-out") == 0 && i + 1 < argc) {
-      std::ofstream out(argv[++i], std::ios::binary);
-      for (const auto& f : frames())
-        out.write(reinterpret_cast<const char*>(f.data()), f.size() * sizeof(float));
-      continue;
-    }
-    args.push_back(argv[i]);
-  }
-  int n = static_cast<int>(args.size());
-  benchmark::Initialize(&n, args.data());
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return omnidp::bench::run_benchmarks(argc, argv, "--frames-out", [](std::ofstream& out) {
+    for (const auto& f : frames()) omnidp::bench::write_floats(out, f);
+  });
 }

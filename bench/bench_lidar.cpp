@@ -3,7 +3,6 @@
 // --scan-out writes the benchmark's raw 20k-point scan as float32 for bench_lidar.py.
 #include <benchmark/benchmark.h>
 
-#include <cstring>
 #include <fstream>
 #include <random>
 #include <vector>
@@ -11,6 +10,7 @@
 #include "omnidp/lidar/livox_packet.hpp"
 #include "omnidp/lidar/prepare_frame.hpp"
 #include "omnidp/sim/synthetic_episode.hpp"
+#include "bench_main.hpp"
 
 using namespace omnidp;
 
@@ -78,18 +78,7 @@ BENCHMARK(BM_PrepareFrame)->Unit(benchmark::kMicrosecond);
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<char*> args;
-  for (int i = 0; i < argc; ++i) {
-    if (std::strcmp(argv[i], "--scan-out") == 0 && i + 1 < argc) {
-      std::ofstream out(argv[++i], std::ios::binary);
-      out.write(reinterpret_cast<const char*>(scan().data()), scan().size() * sizeof(float));
-      continue;
-    }
-    args.push_back(argv[i]);
-  }
-  int n = static_cast<int>(args.size());
-  benchmark::Initialize(&n, args.data());
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  return omnidp::bench::run_benchmarks(argc, argv, "--scan-out", [](std::ofstream& out) {
+    omnidp::bench::write_floats(out, scan());
+  });
 }

@@ -16,14 +16,22 @@
 using namespace omnidp;
 using namespace std::chrono_literals;
 
-TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
-  test::TempDir dir;
+namespace {
+// A recorder on `domain` writing into `dir`, LiDAR on an ephemeral loopback port.
+recorder::RecorderOptions loopback_options(const std::filesystem::path& dir, int domain) {
   recorder::RecorderOptions ro;
-  ro.out_dir = dir.path();
-  ro.dds.domain_id = 171;
+  ro.out_dir = dir;
+  ro.dds.domain_id = domain;
   ro.udp.bind_address = "127.0.0.1";
   ro.udp.point_port = 0;
   ro.udp.imu_port = 0;
+  return ro;
+}
+}  // namespace
+
+TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
+  test::TempDir dir;
+  recorder::RecorderOptions ro = loopback_options(dir.path(), 171);
   ro.writer.sim = true;
   ro.writer.task = "pick the red box";
   ro.writer.sync_to_disk = false;
@@ -89,13 +97,7 @@ TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
 
 TEST(Recorder, DiscardRemovesTheEpisode) {
   test::TempDir dir;
-  recorder::RecorderOptions ro;
-  ro.out_dir = dir.path();
-  ro.dds.domain_id = 172;
-  ro.udp.bind_address = "127.0.0.1";
-  ro.udp.point_port = 0;
-  ro.udp.imu_port = 0;
-  recorder::Recorder rec(ro);
+  recorder::Recorder rec(loopback_options(dir.path(), 172));
   rec.start_episode();
   EXPECT_THROW(rec.start_episode(), std::logic_error);
   rec.discard_episode();
