@@ -4,10 +4,14 @@ BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
 DEMO_DIR ?= demo_data
 
-.PHONY: deps configure build test demo bench clean
+.PHONY: deps test-deps configure build test demo bench clean
 
 deps:
 	@bash scripts/install-deps.sh
+
+# What only the tests need (a browser, the pinned npm test tools); not installed by make demo.
+test-deps:
+	@bash scripts/install-deps.sh --test
 
 configure: deps
 	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) >/dev/null
@@ -15,7 +19,7 @@ configure: deps
 build: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
 
-test: build
+test: test-deps build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
 
 demo: build

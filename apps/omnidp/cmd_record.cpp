@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "terminal.hpp"
 #include "omnidp/recorder/recorder.hpp"
 
 namespace omnidp::app {
@@ -66,9 +67,9 @@ Run add_record(CLI::App& app) {
       std::cerr << "omnidp record: no rt/lowstate yet on domain " << o.dds.domain_id
                 << "; recording anyway (try omnidp doctor)\n";
     const bool tty = stderr_is_tty();
-    rec.on_warning([tty](const std::string& w) {
-      std::cerr << (tty ? "\r\033[K" : "") << "omnidp record: warning: " << w << "\n";
-    });
+    // One thread writes the terminal: a stalled terminal never stalls the writer thread.
+    auto printer = std::make_unique<TerminalPrinter>("omnidp record", tty);
+    rec.on_warning([p = printer.get()](const std::string& w) { p->line("warning: " + w); });
     rec.start_episode();
     const auto start = std::chrono::steady_clock::now();
     while (!stop && !rec.failed()) {
@@ -79,14 +80,13 @@ Run add_record(CLI::App& app) {
         const auto s = rec.stats();
         char line[220];
         std::snprintf(line, sizeof line,
-                      "\r  %.1f s  proprio %.0f Hz  lidar %.1f Hz  commands %.0f Hz  dropped %llu  "
-                      "disk free %.1f GB ",
+                      "  %.1f s  proprio %.0f Hz  lidar %.1f Hz  commands %.0f Hz  dropped %llu  "
+                      "disk free %s ",
                       s.episode_s, s.proprio_hz, s.frames_hz, s.commands_hz,
-                      static_cast<unsigned long long>(s.dropped), s.disk_free_bytes / 1e9);
-        std::cerr << line << std::flush;
+                      static_cast<unsigned long long>(s.dropped), gigabytes(s.disk_free_bytes).c_str());
+        printer->status(line);
       }
     }
-    if (tty) std::cerr << "\n";
     const auto s = rec.stats();
     std::optional<std::filesystem::path> path;
     std::string finalize_error;
@@ -95,6 +95,8 @@ Run add_record(CLI::App& app) {
     } catch (const std::exception& e) {  // e.g. the disk is still full
       finalize_error = e.what();
     }
+    rec.on_warning(nullptr);
+    printer.reset();  // what it still has is written; the summary follows
     std::cerr << "omnidp record: " << s.proprio << " proprio, " << s.frames << " frames, "
               << s.commands << " commands";
     if (s.dropped) std::cerr << ", " << s.dropped << " DROPPED (queue full)";

@@ -10,11 +10,14 @@
 #include <iostream>
 #include <memory>
 #include <mutex>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <thread>
 
 #include "commands.hpp"
 #include "teleop_run.hpp"
+#include "terminal.hpp"
 
 namespace omnidp::app {
 
@@ -28,6 +31,7 @@ class KeyReader {
     if (::tcgetattr(STDIN_FILENO, &saved_) != 0) return;
     termios raw = saved_;
     raw.c_lflag &= ~(ICANON | ECHO);
+    raw.c_iflag &= ~IXON;  // Ctrl-S must not stop the terminal's output (and the printer with it)
     raw.c_cc[VMIN] = 0;
     raw.c_cc[VTIME] = 0;
     ::tcsetattr(STDIN_FILENO, TCSANOW, &raw);
@@ -56,27 +60,31 @@ class KeyReader {
   std::thread thread_;
 };
 
-std::string status_line(const session::SessionStatus& s) {
-  char line[400];
+std::string status_line(const session::SessionStatus& s, const std::optional<xr::WebXrStats>& web) {
+  char line[480];
   const auto& r = s.recorder;
   const auto& l = s.latency;
   std::snprintf(line, sizeof line,
                 "\r%-9s %s%s xr %s grip %c%c | %s %5.1f s | proprio %3.0f Hz lidar %4.1f Hz cmd %3.0f Hz "
-                "drops %llu | xr age %.0f ms ik %.1f/%.1f ms pub %.2f ms loop %.0f Hz | disk %.1f GB ",
+                "drops %llu | xr age %.0f ms ik %.1f/%.1f ms pub %.2f ms loop %.0f Hz | disk %s ",
                 robot::to_string(s.phase), s.robot_ok ? "robot ok" : "ROBOT STALE",
                 s.other_command_writers ? " OTHER WRITER" : "", s.xr_fresh ? "ok" : "--", s.engaged[0] ? 'L' : '-', s.engaged[1] ? 'R' : '-',
                 r.recording ? "REC" : "   ", r.episode_s, r.proprio_hz, r.frames_hz, r.commands_hz,
                 static_cast<unsigned long long>(r.dropped), l.xr_age_p50, l.ik_p50, l.ik_p99,
-                l.publish_p50, l.loop_hz, r.disk_free_bytes / 1e9);
-  return line;
+                l.publish_p50, l.loop_hz, gigabytes(r.disk_free_bytes).c_str());
+  std::string out = line;
+  if (web && web->bad_messages > 0) out += "| xr bad " + std::to_string(web->bad_messages) + " ";
+  if (s.implausible_steps > 0) out += "| glitch " + std::to_string(s.implausible_steps) + " ";
+  return out;
 }
 }  // namespace
 
 int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
                std::vector<std::filesystem::path>* saved, const char* prog) {
-  // Declared first: callbacks below use them until the source and session are gone.
+  // Declared first: callbacks below use it until the source and session are gone. Every line
+  // for the operator goes through it: a stalled terminal never stalls the control loop.
   const bool tty = stderr_is_tty();
-  std::mutex out;
+  TerminalPrinter printer(prog, tty);
   auto source = make_xr_source(cfg);
   EmbeddedRobot robot(cfg);
   std::unique_ptr<recorder::Recorder> rec;
@@ -89,22 +97,23 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
   if (!cfg.save_xr_trace.empty()) so.save_xr_trace = cfg.save_xr_trace;
   session::TeleopSession session(so, *source, rec.get());
   // One line for the operator, above the status line.
-  auto say = [&](const std::string& m) {
-    std::lock_guard lock(out);
-    std::cerr << (tty ? "\r\033[K" : "") << prog << ": " << m << "\n";
-  };
+  auto say = [&printer](const std::string& m) { printer.line(m); };
   session.on_message(say);
+  auto* server = dynamic_cast<xr::WebXrServer*>(source.get());
+  auto web_stats = [server]() -> std::optional<xr::WebXrStats> {
+    if (!server) return std::nullopt;
+    return server->stats();
+  };
   std::atomic<bool> done{false};
   std::thread status_thread([&] {
     while (!done) {
       std::this_thread::sleep_for(std::chrono::milliseconds(250));
       if (!tty || done) continue;
-      std::lock_guard lock(out);
-      std::cerr << status_line(session.status()) << std::flush;
+      printer.status(status_line(session.status(), web_stats()));
     }
   });
-  if (auto* server = dynamic_cast<xr::WebXrServer*>(source.get()))
-    server->on_event([&](const std::string& e) { say("webxr: " + e); });
+  // By value: `say` itself dies before the server; the printer it uses outlives it.
+  if (server) server->on_event([say](const std::string& e) { say("webxr: " + e); });
   std::unique_ptr<KeyReader> keys;
   if (cfg.keyboard) keys = std::make_unique<KeyReader>(session);
   std::cerr << prog << ": " << source_description(cfg, *source) << " -> " << robot.description()
@@ -125,23 +134,35 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
   status_thread.join();
   keys.reset();
   robot.stop_sim();
+  if (server) server->flush_events();
   const auto st = session.status();
   const auto ms = [](double v) {
     char b[32];
     std::snprintf(b, sizeof b, "%.2f", v);
     return std::string(b);
   };
-  if (tty) std::cerr << "\r\033[K";
-  std::cerr << prog << ": " << st.steps << " control steps (" << st.overruns << " overran), "
-            << st.episodes_saved << " episodes saved, " << st.episodes_discarded << " discarded; "
-            << "XR->wire p50 " << ms(st.latency.xr_to_wire_p50) << " ms p99 " << ms(st.latency.xr_to_wire_p99)
-            << " ms, IK p50 " << ms(st.latency.ik_p50) << " ms p99 " << ms(st.latency.ik_p99) << " ms\n";
+  // Through the printer, after the lines still queued.
+  std::ostringstream summary;
+  summary << st.steps << " control steps (" << st.overruns << " overran), " << st.episodes_saved
+          << " episodes saved, " << st.episodes_discarded << " discarded; "
+          << "XR->wire p50 " << ms(st.latency.xr_to_wire_p50) << " ms p99 " << ms(st.latency.xr_to_wire_p99)
+          << " ms, IK p50 " << ms(st.latency.ik_p50) << " ms p99 " << ms(st.latency.ik_p99) << " ms";
+  if (st.implausible_steps > 0) summary << "; " << st.implausible_steps << " steps held on implausible XR poses";
+  printer.line(summary.str());
+  if (const auto w = web_stats()) {
+    std::ostringstream web;
+    web << "WebXR: " << w->sessions << " page sessions, " << w->messages << " XR frames, " << w->bad_messages
+        << " bad messages, " << w->refused << " refused (token), " << w->timed_out << " timed out, " << w->evicted
+        << " slow connections closed, " << w->take_overs << " take-overs";
+    if (w->bad_messages > 0) web << "; last bad message: " << w->last_error;
+    printer.line(web.str());
+  }
   for (const auto& p : session.saved()) std::cout << p.string() << "\n";
   if (saved) *saved = session.saved();
   if ((rec && rec->failed()) || st.episodes_failed > 0) rc = 1;
   if (st.episodes_failed > 0)
-    std::cerr << prog << ": " << st.episodes_failed << " episode(s) could not be saved: run omnidp recover "
-              << cfg.record_dir.string() << " once there is space\n";
+    printer.line(std::to_string(st.episodes_failed) + " episode(s) could not be saved: run omnidp recover " +
+                 cfg.record_dir.string() + " once there is space");
   return rc;
 }
 

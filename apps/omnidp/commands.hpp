@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 
 namespace omnidp::robot {
@@ -35,6 +36,9 @@ void add_dds_options(CLI::App& cmd, robot::DdsOptions& dds);
 /// `--robot`: the G1's DDS domain (0) and the interface on its network (192.168.123.0/24),
 /// unless --domain / --iface were given. Throws std::invalid_argument when no interface is there.
 void apply_robot_defaults(const CLI::App& cmd, robot::DdsOptions& dds);
+
+/// "12.3 GB", or "?" when the size could not be read.
+std::string gigabytes(const std::optional<uint64_t>& bytes);
 
 /// True when stderr is a terminal (progress output goes there only then).
 bool stderr_is_tty();

@@ -1,4 +1,5 @@
 // omnidp: one binary, one subcommand per verb. It only wires the libraries together.
+#include <cstdio>
 #include <unistd.h>
 
 #include <csignal>
@@ -13,6 +14,13 @@
 
 namespace omnidp::app {
 bool stderr_is_tty() { return ::isatty(STDERR_FILENO) == 1; }
+
+std::string gigabytes(const std::optional<uint64_t>& bytes) {
+  if (!bytes) return "?";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f GB", *bytes / 1e9);
+  return b;
+}
 
 namespace {
 std::atomic<bool> g_stop{false};

@@ -9,6 +9,9 @@
 #include <atomic>
 #include <cerrno>
 #include <mutex>
+#include <optional>
+#include <utility>
+#include <vector>
 #include <system_error>
 #include <thread>
 
@@ -65,31 +68,51 @@ struct LivoxUdpSource::Impl {
 
   Impl(const LivoxUdpOptions& o) : options(o), decoder(o.decoder), assembler(o.assembler) {}
 
-  void deliver() {
+  // Frames and IMU samples decoded under the lock, handed to the callbacks after it is released:
+  // a handler may take its own locks (the recorder's), and stats() may be called by a thread
+  // that holds them. Never call out while holding `mutex`.
+  struct Ready {
+    std::vector<HostFrame> frames;
+    std::optional<std::pair<LivoxImuSample, int64_t>> imu;
+  };
+
+  void take_ready(Ready& out) {  // mutex held
     for (AssembledFrame& f : assembler.take_ready()) {
       HostFrame hf;
       hf.t_ns = clock.to_host(f.last_point_ns);
       hf.frame = std::move(f);
-      if (on_frame) on_frame(std::move(hf));
+      out.frames.push_back(std::move(hf));
     }
   }
 
+  void hand_over(Ready& ready) {  // mutex not held; receive thread (or stop() after the join)
+    if (ready.imu && on_imu) on_imu(ready.imu->first, ready.imu->second);
+    if (on_frame)
+      for (HostFrame& f : ready.frames) on_frame(std::move(f));
+    ready.frames.clear();
+    ready.imu.reset();
+  }
+
   void handle(std::span<const uint8_t> datagram, int64_t host_ns, PointBuffer& scratch) {
-    std::lock_guard lock(mutex);
-    ++datagrams;
-    LivoxHeader h;
-    std::optional<LivoxImuSample> imu;
-    scratch.clear();
-    if (decoder.decode(datagram, h, scratch, imu) != PacketError::kNone) return;
-    if (imu) {
-      clock.observe(imu->t_ns, host_ns);
-      if (on_imu) on_imu(*imu, clock.to_host(imu->t_ns));
-      return;
+    Ready ready;
+    {
+      std::lock_guard lock(mutex);
+      ++datagrams;
+      LivoxHeader h;
+      std::optional<LivoxImuSample> imu;
+      scratch.clear();
+      if (decoder.decode(datagram, h, scratch, imu) != PacketError::kNone) return;
+      if (imu) {
+        clock.observe(imu->t_ns, host_ns);
+        ready.imu.emplace(*imu, clock.to_host(imu->t_ns));
+      } else {
+        if (scratch.size() == 0) return;
+        clock.observe(scratch.t_ns.back(), host_ns);
+        assembler.add(h, scratch);
+        take_ready(ready);
+      }
     }
-    if (scratch.size() == 0) return;
-    clock.observe(scratch.t_ns.back(), host_ns);
-    assembler.add(h, scratch);
-    deliver();
+    hand_over(ready);
   }
 
   void run() {
@@ -139,11 +162,13 @@ void LivoxUdpSource::stop() {
   if (!m.thread.joinable()) return;
   m.running = false;
   m.thread.join();
+  Impl::Ready ready;
   {
     std::lock_guard lock(m.mutex);
     m.assembler.flush();
-    m.deliver();
+    m.take_ready(ready);
   }
+  m.hand_over(ready);
   if (m.point_fd >= 0) ::close(m.point_fd);
   if (m.imu_fd >= 0) ::close(m.imu_fd);
   m.point_fd = m.imu_fd = -1;

@@ -40,8 +40,6 @@ using Item = std::variant<dataset::ProprioSample, dataset::CommandSample, FrameI
 
 struct Recorder::Impl {
   RecorderOptions options;
-  std::unique_ptr<robot::RobotLink> link;
-  std::unique_ptr<lidar::LivoxUdpSource> udp;
 
   // One bounded queue; producers (DDS and LiDAR threads) never block, the writer thread drains.
   mutable std::mutex mutex;
@@ -49,6 +47,7 @@ struct Recorder::Impl {
   std::condition_variable idle;   // stop/discard wait for the writer thread to finish a batch
   std::deque<Item> queue;
   bool recording = false, quit = false, busy = false, drain_now = false;
+  bool starting = false;  // start_episode() is making the file (without the lock)
   uint64_t dropped = 0, lidar_invalid = 0;
   std::mt19937_64 rng;
   lidar::PreparedFrame scratch;
@@ -70,6 +69,10 @@ struct Recorder::Impl {
   std::map<std::string, int64_t> last_warning_ns;  // per kind (writer thread only)
   std::string error;
   std::thread thread;
+  // Declared last, destroyed first: their callbacks use the state above (also when the
+  // constructor throws half-way).
+  std::unique_ptr<robot::RobotLink> link;
+  std::unique_ptr<lidar::LivoxUdpSource> udp;
 
   void push(Item&& item, int64_t not_before_ns = std::numeric_limits<int64_t>::min()) {
     std::lock_guard lock(mutex);
@@ -159,6 +162,7 @@ struct Recorder::Impl {
     result.stats = snapshot();
     result.stats.episode_s = save_episode_s;
     lock.unlock();
+    add_unlocked_stats(result.stats);
     if (w) {
       try {
         w->set_success(success);
@@ -173,12 +177,21 @@ struct Recorder::Impl {
     save_requested = false;
   }
 
-  RecorderStats snapshot() const;  // mutex held
+  RecorderStats snapshot() const;  // mutex held; only this recorder's own counters
+  // What comes from elsewhere (the LiDAR source, the file system), taken without `mutex` held:
+  // the source's own lock is never nested inside ours, and no disk call stalls the producers.
+  void add_unlocked_stats(RecorderStats& s) const {
+    if (udp) s.lidar_invalid += udp->stats().decode.skipped_total();
+    std::error_code ec;
+    const auto space = std::filesystem::space(options.out_dir, ec);
+    if (!ec) s.disk_free_bytes = space.available;
+  }
 
   void write_loop() {
     std::unique_lock lock(mutex);
     while (!quit) {
       wake.wait_for(lock, std::chrono::milliseconds(10), [&] { return quit || drain_now; });
+      if (starting) continue;  // the episode's file is being made: its samples wait in the queue
       drain_now = false;
       std::deque<Item> batch;
       batch.swap(queue);
@@ -321,22 +334,41 @@ bool Recorder::wait_for_robot(double timeout_s) const {
 
 void Recorder::start_episode() {
   Impl& m = *impl_;
-  std::unique_lock lock(m.mutex);
-  m.idle.wait(lock, [&] { return !m.save_requested; });  // a save still finalizing
-  if (m.writer) throw std::logic_error("an episode is already open");
-  // One start time for the file's start_time_ns and for which frames belong to the episode.
-  const int64_t start_ns = robot::realtime_ns();
   dataset::EpisodeWriterOptions wo = m.options.writer;
-  if (!wo.start_time_ns) wo.start_time_ns = start_ns;
-  m.writer = std::make_unique<dataset::EpisodeWriter>(m.options.out_dir, wo);
-  m.episode_start_ns = wo.start_time_ns.value();
-  m.n_proprio = m.n_commands = m.n_frames = m.n_teleop = 0;
-  m.sparse_frames = m.proprio_gaps = 0;
-  m.max_gap_ns = m.last_proprio_ns = 0;
-  m.dropped_warned = m.dropped;
-  m.error.clear();
-  m.queue.clear();
-  m.recording = true;
+  {
+    std::unique_lock lock(m.mutex);
+    m.idle.wait(lock, [&] { return !m.save_requested && !m.starting; });  // a save still finalizing
+    if (m.writer) throw std::logic_error("an episode is already open");
+    // One start time for the file's start_time_ns and for which frames belong to the episode.
+    if (!wo.start_time_ns) wo.start_time_ns = robot::realtime_ns();
+    m.episode_start_ns = wo.start_time_ns.value();
+    m.n_proprio = m.n_commands = m.n_frames = m.n_teleop = 0;
+    m.sparse_frames = m.proprio_gaps = 0;
+    m.max_gap_ns = m.last_proprio_ns = 0;
+    m.dropped_warned = m.dropped;
+    m.error.clear();
+    m.queue.clear();
+    // Samples from now on are queued; the writer thread leaves them there until the file exists.
+    m.recording = true;
+    m.starting = true;
+  }
+  // The file is made (tens of ms of HDF5 and directory work) without the lock: the DDS and
+  // LiDAR threads, and a simulator delivering to them inside its publish(), never wait for it.
+  std::unique_ptr<dataset::EpisodeWriter> writer;
+  try {
+    writer = std::make_unique<dataset::EpisodeWriter>(m.options.out_dir, wo);
+  } catch (...) {
+    std::lock_guard lock(m.mutex);
+    m.starting = false;
+    m.recording = false;
+    m.queue.clear();
+    m.idle.notify_all();
+    throw;
+  }
+  std::lock_guard lock(m.mutex);
+  m.writer = std::move(writer);
+  m.starting = false;
+  m.idle.notify_all();
 }
 
 std::optional<std::filesystem::path> Recorder::stop_episode(int success) {
@@ -344,7 +376,7 @@ std::optional<std::filesystem::path> Recorder::stop_episode(int success) {
   std::unique_ptr<dataset::EpisodeWriter> w;
   {
     std::unique_lock lock(m.mutex);
-    m.idle.wait(lock, [&] { return !m.save_requested; });
+    m.idle.wait(lock, [&] { return !m.save_requested && !m.starting; });
     if (!m.writer) return std::nullopt;
     m.recording = false;
     // Let the writer thread write everything queued before the stop, then take the writer.
@@ -364,7 +396,7 @@ void Recorder::discard_episode() {
   std::unique_ptr<dataset::EpisodeWriter> w;
   {
     std::unique_lock lock(m.mutex);
-    m.idle.wait(lock, [&] { return !m.save_requested; });
+    m.idle.wait(lock, [&] { return !m.save_requested && !m.starting; });
     m.recording = false;
     m.queue.clear();
     m.idle.wait(lock, [&] { return !m.busy; });
@@ -378,8 +410,13 @@ void Recorder::discard_episode() {
 }
 
 RecorderStats Recorder::stats() const {
-  std::lock_guard lock(impl_->mutex);
-  return impl_->snapshot();
+  RecorderStats s;
+  {
+    std::lock_guard lock(impl_->mutex);
+    s = impl_->snapshot();
+  }
+  impl_->add_unlocked_stats(s);
+  return s;
 }
 
 RecorderStats Recorder::Impl::snapshot() const {
@@ -396,14 +433,11 @@ RecorderStats Recorder::Impl::snapshot() const {
   s.max_proprio_gap_ns = m.max_gap_ns;
   s.dropped = m.dropped;
   s.lidar_invalid = m.lidar_invalid;
-  if (m.udp) s.lidar_invalid += m.udp->stats().decode.skipped_total();
   if (s.episode_s > 0) {
     s.proprio_hz = s.proprio / s.episode_s;
     s.frames_hz = s.frames / s.episode_s;
     s.commands_hz = s.commands / s.episode_s;
   }
-  std::error_code ec;
-  s.disk_free_bytes = std::filesystem::space(m.options.out_dir, ec).available;
   s.error = m.error;
   return s;
 }

@@ -24,11 +24,12 @@ struct Arrivals {
 LinkReport check_link(const DdsOptions& options, double listen_s) {
   LinkReport report;
   report.domain_id = options.domain_id;
-  DdsWire wire(options);
-  report.interface_address = wire.interface_address();
   const char* topics[] = {topic::kLowState, topic::kLeftHandState, topic::kRightHandState};
+  // Before the wire: its readers' callbacks use these until the wire is gone.
   Arrivals arrivals[3];
   std::atomic<int> mode_machine{-1};
+  DdsWire wire(options);
+  report.interface_address = wire.interface_address();
   const int64_t start_ns = realtime_ns();
   wire.on_low_state(topic::kLowState, [&](const LowState& s, int64_t t) {
     arrivals[0].add(t);
@@ -44,11 +45,15 @@ LinkReport check_link(const DdsOptions& options, double listen_s) {
   for (int i = 0; i < 3; ++i) {
     TopicArrival a;
     a.topic = topics[i];
-    std::lock_guard lock(arrivals[i].mutex);
-    a.samples = arrivals[i].count;
-    if (a.samples > 0) a.first_after_s = (arrivals[i].first_ns - start_ns) * 1e-9;
-    if (a.samples > 1)
-      a.rate_hz = (a.samples - 1) / ((arrivals[i].last_ns - arrivals[i].first_ns) * 1e-9);
+    int64_t first_ns, last_ns;
+    {
+      std::lock_guard lock(arrivals[i].mutex);
+      a.samples = arrivals[i].count;
+      first_ns = arrivals[i].first_ns;
+      last_ns = arrivals[i].last_ns;
+    }
+    if (a.samples > 0) a.first_after_s = (first_ns - start_ns) * 1e-9;
+    if (a.samples > 1) a.rate_hz = (a.samples - 1) / ((last_ns - first_ns) * 1e-9);
     a.stats = wire.stats(topics[i]);
     report.states.push_back(a);
   }

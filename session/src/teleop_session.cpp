@@ -77,6 +77,8 @@ struct TeleopSession::Impl {
   int64_t last_xr_t_ns = INT64_MIN;
   bool failure_reported = false;
   uint64_t send_failures = 0;
+  bool was_implausible = false;           // control thread only
+  int64_t last_implausible_said = INT64_MIN / 2;
 
   Impl(const SessionOptions& o, xr::XrSource& s, recorder::Recorder* r)
       : options(o), source(s), recorder(r) {}
@@ -370,10 +372,19 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
         dataset::TeleopSample sample = step.sample;
         sample.latency_ns[2] = publish_ns;
         if (m.recording()) m.recorder->add_teleop(sample);
+        const bool implausible = step.implausible[0] || step.implausible[1];
+        if (implausible && !m.was_implausible && mono - m.last_implausible_said >= 5'000'000'000) {
+          m.last_implausible_said = mono;
+          m.say(std::string("tracking glitch: the ") +
+                (step.implausible[0] && step.implausible[1] ? "controllers'" : step.implausible[0] ? "left controller's" : "right controller's") +
+                " pose is implausible (too far from the headset or moving faster than a hand): that arm holds");
+        }
+        m.was_implausible = implausible;
         std::function<void(const StepReport&)> step_cb;
         {
           std::lock_guard lock(m.mutex);
           SessionStatus& s = m.status;
+          if (implausible) ++s.implausible_steps;
           s.phase = step.phase;
           s.xr_fresh = step.xr_fresh;
           s.deadman = step.deadman;

@@ -136,4 +136,34 @@ std::array<double, 4> LocoMapping::update(const XrController& left, const XrCont
 
 void LocoMapping::stop() { u_[0] = u_[1] = u_[2] = 0.0; }
 
+void TrackingGateOptions::validate() const {
+  for (double v : {max_controller_from_head_m, max_head_from_origin_m, max_speed_m_s})
+    if (!(v > 0) || !std::isfinite(v)) throw std::invalid_argument("tracking gate: bounds must be finite and > 0");
+  if (!(jitter_m >= 0) || !std::isfinite(jitter_m)) throw std::invalid_argument("tracking gate: jitter_m must be >= 0");
+}
+
+TrackingGate::TrackingGate(double max_distance_m, const TrackingGateOptions& options)
+    : max_distance_m_(max_distance_m), options_(options) {
+  options.validate();
+  if (!(max_distance_m > 0)) throw std::invalid_argument("tracking gate: max_distance_m must be > 0");
+}
+
+bool TrackingGate::plausible(const XrPose& pose, int64_t t_ns) {
+  if (!pose.valid) return false;
+  const Eigen::Vector3d& p = pose.position;
+  bool ok = p.allFinite() && pose.orientation.coeffs().allFinite() && p.norm() <= max_distance_m_;
+  if (ok && has_last_) {
+    const double dt_s = std::max(0.0, (t_ns - last_t_ns_) * 1e-9);
+    ok = (p - last_position_).norm() <= options_.max_speed_m_s * dt_s + options_.jitter_m;
+  }
+  if (!ok) {
+    ++rejected_;
+    return false;
+  }
+  has_last_ = true;
+  last_position_ = p;
+  last_t_ns_ = t_ns;
+  return true;
+}
+
 }  // namespace omnidp::teleop

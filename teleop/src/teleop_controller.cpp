@@ -14,6 +14,7 @@ void TeleopOptions::validate() const {
   ik.validate();
   loco.validate();
   filter.validate();
+  tracking.validate();
   if (xr_timeout_ns <= 0) throw std::invalid_argument("teleop: xr_timeout_ns must be > 0");
   for (double g : {arm_kp, arm_kd, hand_kp, hand_kd})
     if (!std::isfinite(g) || g < 0) throw std::invalid_argument("teleop: PD gains must be finite and >= 0");
@@ -47,9 +48,17 @@ struct TeleopController::Impl {
   std::array<HandTargets, 2> hand_q{};
   int64_t last_step_ns = 0;
   bool started = false;
+  // Plausibility of the head and of each controller, judged once per XR frame.
+  TrackingGate head_gate;
+  std::array<TrackingGate, 2> hand_gate;
+  int64_t gated_t_ns = INT64_MIN;
+  std::array<bool, 2> implausible{};
 
   Impl(const robot::RobotModel& model, const TeleopOptions& o)
       : options(o),
+        head_gate(o.tracking.max_head_from_origin_m, o.tracking),
+        hand_gate{TrackingGate(o.tracking.max_controller_from_head_m, o.tracking),
+                  TrackingGate(o.tracking.max_controller_from_head_m, o.tracking)},
         chains{robot::ArmChain::make(model, robot::Arm::kLeft), robot::ArmChain::make(model, robot::Arm::kRight)},
         mapping{ArmMapping(o.arm), ArmMapping(o.arm)},
         hand{HandMapping(model, robot::Hand::kLeft), HandMapping(model, robot::Hand::kRight)},
@@ -111,9 +120,23 @@ TeleopStep TeleopController::step(const XrFrame* xr, const robot::RobotState& me
                         m.filter.phase() == robot::FilterPhase::kDone;
   out.xr_fresh = xr != nullptr && t_ns - xr->t_ns <= m.options.xr_timeout_ns && !stopping;
   const XrController* ctrl[2] = {nullptr, nullptr};
+  std::array<XrController, 2> gated;
   if (out.xr_fresh) {
-    ctrl[0] = &xr->left;
-    ctrl[1] = &xr->right;
+    if (xr->t_ns != m.gated_t_ns) {  // a new frame: judge its poses once
+      m.gated_t_ns = xr->t_ns;
+      const bool head_ok = m.head_gate.plausible(xr->world_T_head, xr->t_ns) || !xr->world_T_head.valid;
+      for (int a = 0; a < 2; ++a) {
+        const XrPose& p = (a == 0 ? xr->left : xr->right).head_T_controller;
+        m.implausible[a] = p.valid && !(head_ok && m.hand_gate[a].plausible(p, xr->t_ns));
+      }
+    }
+    for (int a = 0; a < 2; ++a) {
+      gated[a] = a == 0 ? xr->left : xr->right;
+      // An implausible pose is tracking lost: the clutch releases and the arm holds.
+      if (m.implausible[a]) gated[a].head_T_controller.valid = false;
+      ctrl[a] = &gated[a];
+    }
+    out.implausible = m.implausible;
   }
 
   const int64_t ik_begin = monotonic_now_ns();

@@ -10,5 +10,10 @@ add_test(NAME apps.teleop
 set_tests_properties(apps.teleop PROPERTIES TIMEOUT 300)
 add_test(NAME apps.webxr
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_webxr.sh $<TARGET_FILE:omnidp>
-          ${PROJECT_SOURCE_DIR}/tests/xr/webxr_client.py ${PROJECT_BINARY_DIR}/hdf5-plugins)
+          ${PROJECT_SOURCE_DIR}/tests/xr/webxr_client.py ${PROJECT_BINARY_DIR}/hdf5-plugins
+          ${PROJECT_SOURCE_DIR}/tests/xr/webxr_server_check.py)
 set_tests_properties(apps.webxr PROPERTIES TIMEOUT 120)
+add_test(NAME apps.webxr_page
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_webxr_page.sh $<TARGET_FILE:omnidp> ${PROJECT_SOURCE_DIR}/tests/web)
+# Chromium renders with SwiftShader on the CPU: alone, so the simulator beside it keeps its rate.
+set_tests_properties(apps.webxr_page PROPERTIES TIMEOUT 200 PROCESSORS 2)

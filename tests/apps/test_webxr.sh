@@ -5,6 +5,7 @@ set -uo pipefail
 omnidp=$1
 client=$2
 export HDF5_PLUGIN_PATH=$3
+server_check=$4
 tmp=$(mktemp -d)
 trap 'kill $pid 2>/dev/null; rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; cat "$tmp/teleop.err" 2>/dev/null; exit 1; }
@@ -25,10 +26,10 @@ grep -q "made a self-signed TLS certificate" "$tmp/teleop.err" || fail "certific
 $py "$client" "$url" "$tmp/cert/cert.pem" || fail "client"
 for _ in $(seq 100); do kill -0 $pid 2>/dev/null || break; sleep 0.1; done
 wait $pid || fail "teleop exited non-zero"
-grep -q "headset connected" "$tmp/teleop.err" || fail "no connect message"
+grep -q "page connected" "$tmp/teleop.err" || fail "no connect message"
 grep -q "refused" "$tmp/teleop.err" || fail "no refusal message"
 grep -q "bad XR message" "$tmp/teleop.err" || fail "bad message not reported"
-grep -q "previous session is closed" "$tmp/teleop.err" || fail "no take-over message"
+grep -q "127.0.0.1 now drives the robot" "$tmp/teleop.err" || fail "no 'now drives' message"
 path=$(cat "$tmp/teleop.out")
 [ "$path" = "$tmp/ds/episode_000000.h5" ] || fail "teleop printed '$path'"
 $py - "$path" <<'PY' || fail "episode content"
@@ -46,6 +47,31 @@ age = f["raw/teleop/latency_ns"][:, 0]
 assert np.median(age) < 50e6, np.median(age)  # XR samples are fresh (72 Hz stream)
 print("webxr episode ok:", len(t), "frames,", len(tt), "teleop rows")
 PY
+# Hostile and confused clients against a running session (no recording).
+$omnidp teleop --listen 127.0.0.1:0 --cert-dir "$tmp/cert" --domain 141 --no-keyboard >/dev/null 2>"$tmp/hostile.err" &
+pid=$!
+url=""
+for _ in $(seq 100); do
+  url=$(grep -o 'https://127.0.0.1:[0-9]*/?token=[0-9a-f]*' "$tmp/hostile.err" | head -1)
+  [ -n "$url" ] && break
+  sleep 0.1
+done
+[ -n "$url" ] || { cat "$tmp/hostile.err"; fail "hostile run: no URL printed"; }
+$py "$server_check" "$url" "$tmp/cert/cert.pem" || { cat "$tmp/hostile.err"; fail "server checks"; }
+kill -INT $pid
+wait $pid || { cat "$tmp/hostile.err"; fail "hostile run exited non-zero"; }
+err="$tmp/hostile.err"
+refused=$(grep -c "webxr: refused" "$err")
+[ "$refused" -ge 1 ] && [ "$refused" -le 3 ] || { cat "$err"; fail "$refused refusal lines for 60 refusals (rate-limited: 1-3)"; }
+grep -q "more like this" "$err" || { cat "$err"; fail "the rate-limited line does not say how many were left out"; }
+[ "$(grep -c "now drives the robot" "$err")" = 1 ] || { cat "$err"; fail "the robot changed hands without a take-over"; }
+[ "$(grep -c "took the robot over from" "$err")" = 2 ] || { cat "$err"; fail "two explicit take-overs expected"; }
+grep -q "tracking glitch" "$err" || { cat "$err"; fail "implausible pose not reported"; }
+grep -q "bad XR message" "$err" || { cat "$err"; fail "bad message not reported"; }
+grep -Eq "WebXR: .* 5 bad messages" "$err" || { cat "$err"; fail "summary without the bad message count"; }
+grep -Eq "[1-9][0-9]* (timed out|slow connections closed)" "$err" || { cat "$err"; fail "slow clients not counted"; }
+echo "webxr: hostile clients handled"
+
 # A second run reuses the certificate.
 $omnidp teleop --listen 127.0.0.1:0 --cert-dir "$tmp/cert" --domain 141 --no-keyboard >/dev/null 2>"$tmp/again.err" &
 pid=$!

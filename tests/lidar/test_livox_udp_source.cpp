@@ -5,7 +5,11 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -105,4 +109,66 @@ TEST(LivoxUdpSource, ABusyPortIsAClearError) {
     EXPECT_NE(std::string(e.what()).find("cannot listen on 10.255.255.1"), std::string::npos)
         << e.what();
   }
+}
+
+// The frame handler runs with no lock of the source held: a handler that takes a lock which
+// another thread holds while it asks the source for its stats must not deadlock (the recorder's
+// status line did exactly that). Fails on a source that calls the handler under its own lock.
+TEST(LivoxUdpSource, HandlerMayTakeALockHeldAroundStats) {
+  std::mutex theirs;  // the recorder's mutex, say
+  std::atomic<uint64_t> delivered{0}, stats_calls{0};
+  std::atomic<bool> stop{false}, finished{false};
+  LivoxUdpOptions o;
+  o.bind_address = "127.0.0.1";
+  o.point_port = 0;
+  o.receive_imu = false;
+  o.assembler.frame_period_ns = 1'000'000;  // a frame per ms: many chances to interleave
+  o.assembler.reorder_window_ns = 500'000;
+  std::unique_ptr<LivoxUdpSource> source;
+  source = std::make_unique<LivoxUdpSource>(o, [&](HostFrame&&) {
+    std::lock_guard lock(theirs);
+    ++delivered;
+  });
+  // Fails loudly instead of hanging the suite.
+  std::thread watchdog([&] {
+    const auto end = std::chrono::steady_clock::now() + 30s;
+    while (!finished && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(10ms);
+    if (!finished) {
+      std::fprintf(stderr, "DEADLOCK: %llu frames delivered, %llu stats calls, then nothing for 30 s\n",
+                   static_cast<unsigned long long>(delivered.load()), static_cast<unsigned long long>(stats_calls.load()));
+      std::_Exit(1);
+    }
+  });
+  std::vector<std::thread> askers;
+  for (int i = 0; i < 2; ++i)
+    askers.emplace_back([&] {
+      while (!stop) {
+        {
+          std::lock_guard lock(theirs);
+          source->stats();
+          ++stats_calls;
+        }
+        std::this_thread::sleep_for(20us);  // let the handler in
+      }
+    });
+  Sender points(source->point_port());
+  std::vector<float> xyz(96 * 3, 0.5f);
+  const uint64_t t0 = 5'000'000'000;
+  const auto start = std::chrono::steady_clock::now();
+  for (int k = 0; delivered < 2000 && std::chrono::steady_clock::now() - start < 20s; ++k) {
+    LivoxHeader h;
+    h.data_type = 1;
+    h.udp_cnt = static_cast<uint16_t>(k);
+    h.time_interval = 4800;
+    h.timestamp_ns = t0 + static_cast<uint64_t>(k) * 480'000;
+    points.send(encode_livox_points(h, xyz, {}));
+    if (k % 8 == 7) std::this_thread::sleep_for(200us);
+  }
+  stop = true;
+  for (auto& t : askers) t.join();
+  source->stop();
+  finished = true;
+  watchdog.join();
+  EXPECT_GE(delivered.load(), 2000u);
+  EXPECT_GT(stats_calls.load(), 1000u);
 }

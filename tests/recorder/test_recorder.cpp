@@ -5,6 +5,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <future>
 #include <mutex>
 #include <thread>
@@ -230,3 +232,67 @@ TEST(Recorder, LeavesOutAFrameThatEndedBeforeTheEpisodeStarted) {
     EXPECT_GE(r.frame(i).t_ns, r.attributes().start_time_ns) << "frame " << i;
 }
 
+
+// The status line's question (stats() from other threads, as `omnidp record` and `teleop
+// --record` ask on a terminal) while LiDAR frames arrive fast: no lock order inversion between
+// the recorder and its LiDAR source. Deadlocked within seconds before the fix.
+TEST(Recorder, StatsWhileFramesArriveNeverDeadlocks) {
+  test::TempDir dir;
+  recorder::RecorderOptions ro = loopback_options(dir.path(), 175);
+  ro.writer.sync_to_disk = false;
+  ro.udp.receive_imu = false;
+  ro.udp.assembler.frame_period_ns = 10'000'000;  // 100 frames a second
+  ro.udp.assembler.reorder_window_ns = 2'000'000;
+  ro.min_cropped_points = 1;                     // no sparse-frame warnings for the tiny frames
+  recorder::Recorder rec(ro);
+  std::atomic<bool> stop{false}, finished{false};
+  std::atomic<uint64_t> stats_calls{0};
+  std::thread watchdog([&] {
+    const auto end = std::chrono::steady_clock::now() + 40s;
+    while (!finished && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(10ms);
+    if (!finished) {
+      std::fprintf(stderr, "DEADLOCK: stats() stopped answering after %llu calls\n",
+                   static_cast<unsigned long long>(stats_calls.load()));
+      std::_Exit(1);
+    }
+  });
+  rec.start_episode();
+  std::vector<std::thread> askers;
+  for (int i = 0; i < 2; ++i)
+    askers.emplace_back([&] {
+      while (!stop) {
+        rec.stats();
+        ++stats_calls;
+        std::this_thread::sleep_for(50us);
+      }
+    });
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(rec.lidar_port());
+  ::inet_pton(AF_INET, "127.0.0.1", &to.sin_addr);
+  const std::vector<float> xyz(96 * 3, 0.5f);
+  const auto start = std::chrono::steady_clock::now();
+  for (int k = 0; std::chrono::steady_clock::now() - start < 4s; ++k) {
+    lidar::LivoxHeader h;
+    h.data_type = 1;
+    h.udp_cnt = static_cast<uint16_t>(k);
+    h.time_interval = 4800;
+    h.timestamp_ns = 7'000'000'000ULL + static_cast<uint64_t>(k) * 480'000;
+    const auto b = lidar::encode_livox_points(h, xyz, {});
+    ::sendto(fd, b.data(), b.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+    if (k % 10 == 9) std::this_thread::sleep_until(start + std::chrono::microseconds(480) * (k + 1));  // real time
+  }
+  ::close(fd);
+  stop = true;
+  for (auto& t : askers) t.join();
+  const auto s = rec.stats();
+  const auto path = rec.stop_episode(1);
+  finished = true;
+  watchdog.join();
+  ASSERT_TRUE(path);
+  EXPECT_GT(s.frames, 200u);
+  EXPECT_GT(stats_calls.load(), 1000u);
+  EXPECT_TRUE(s.disk_free_bytes.has_value());
+}

@@ -164,3 +164,86 @@ TEST(EpisodeButtons, PressEdgesAreEventsDebounced) {
   f.t_ns += 400 * kMs;
   EXPECT_EQ(b.update(f), EpisodeEvent::kDiscard);
 }
+
+// A controller reported 1e6 m away for 1 s, or jumping faster than a hand moves, is tracking lost:
+// the engaged arm holds instead of being dragged to its reach limit, and resumes without a jump.
+TEST(TeleopController, ImplausiblePosesHoldTheArm) {
+  TeleopOptions o;
+  o.filter.ramp_up_s = 0.1;
+  TeleopController tc(robot::RobotModel::g1(), o);
+  const auto s = measured_state();
+  tc.start(s, kT0);
+  int64_t t = kT0;
+  TeleopStep st;
+  for (int k = 1; k <= 30; ++k) {  // engage, ramp in
+    t += 10 * kMs;
+    const XrFrame f = xr_frame(t, 1.0);
+    st = tc.step(&f, s, t);
+  }
+  ASSERT_TRUE(st.engaged[1]);
+  EXPECT_FALSE(st.implausible[1]);
+  const auto held = st.command.q;
+  auto max_move = [&](const robot::UpperBodyCommand& c) {
+    double m = 0;
+    for (int i = 0; i < 14; ++i) m = std::max(m, std::abs(c.q[i] - held[i]));
+    return m;
+  };
+
+  // 1 s at 1e6 m (in the head frame: the WebXR world position minus the head's).
+  for (int k = 1; k <= 100; ++k) {
+    t += 10 * kMs;
+    XrFrame f = xr_frame(t, 1.0);
+    f.right.head_T_controller.position = {1e6, 1e6, 1e6};
+    st = tc.step(&f, s, t);
+    EXPECT_TRUE(st.implausible[1]) << "step " << k;
+    EXPECT_FALSE(st.engaged[1]);
+    EXPECT_FALSE(st.implausible[0]);
+  }
+  EXPECT_LT(max_move(st.command), 1e-6) << "the arm moved on a pose 1e6 m away";
+
+  // Within reach but 0.5 m in 10 ms (50 m/s): a jump, not a hand.
+  t += 10 * kMs;
+  XrFrame jump = xr_frame(t, 1.0);
+  st = tc.step(&jump, s, t);  // back where it was: plausible, re-anchors
+  EXPECT_FALSE(st.implausible[1]);
+  for (int k = 1; k <= 30; ++k) {
+    t += 10 * kMs;
+    jump = xr_frame(t, 1.0);
+    jump.right.head_T_controller.position.x() += 0.5;
+    st = tc.step(&jump, s, t);
+    // Rejected until 10 m/s could have covered it; then the clutch re-anchors there.
+    EXPECT_EQ(st.implausible[1], k < 5) << "step " << k;
+    EXPECT_LT(max_move(st.command), 1e-6) << "the arm followed a 50 m/s jump (step " << k << ")";
+  }
+
+  // The arm follows a real motion again.
+  for (int k = 1; k <= 60; ++k) {
+    t += 10 * kMs;
+    XrFrame f = xr_frame(t, 1.0, 0.05 * std::min(1.0, k / 30.0));
+    f.right.head_T_controller.position.x() += 0.5;
+    st = tc.step(&f, s, t);
+    EXPECT_FALSE(st.implausible[1]);
+  }
+  EXPECT_TRUE(st.engaged[1]);
+  EXPECT_GT(max_move(st.command), 0.01) << "the arm no longer follows";
+}
+
+TEST(TrackingGate, BoundsAndSpeed) {
+  TrackingGate g(1.5);
+  XrPose p;
+  p.valid = true;
+  p.position = {0.2, -0.2, -0.3};
+  EXPECT_TRUE(g.plausible(p, 0));
+  p.position.x() += 0.04;  // within the jitter at the same instant
+  EXPECT_TRUE(g.plausible(p, 0));
+  p.position.x() += 0.5;   // 0.5 m in 10 ms
+  EXPECT_FALSE(g.plausible(p, 10 * kMs));
+  EXPECT_TRUE(g.plausible(p, 100 * kMs));  // 0.5 m in 100 ms: 5 m/s
+  p.position = {2.0, 0, 0};                // beyond the bound, however slowly
+  EXPECT_FALSE(g.plausible(p, 10'000 * kMs));
+  p.position = {std::nan(""), 0, 0};
+  EXPECT_FALSE(g.plausible(p, 20'000 * kMs));
+  p.valid = false;
+  EXPECT_FALSE(g.plausible(p, 30'000 * kMs));
+  EXPECT_EQ(g.rejected(), 3u);  // the invalid pose is not a rejection: it is untracked
+}

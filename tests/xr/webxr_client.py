@@ -56,22 +56,24 @@ expected = base64.b64encode(hashlib.sha1((key + "258EAFA5-E914-47DA-95CA-C5AB0DC
 check(b"Sec-WebSocket-Accept: " + expected in r, "Sec-WebSocket-Accept")
 
 
-# Two sessions: the newer one takes over and the server closes the older one; stream on the newer.
+# Two pages: neither streams, so neither drives; the older one stays open (no take-over on
+# connect). The client streams on the newer one.
 def upgrade():
     key = base64.b64encode(os.urandom(16)).decode()
     c, r = http_get("/ws?token=" + token,
                     f"Upgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\n")
     check(r.startswith(b"HTTP/1.1 101"), "second upgrade")
     return c
-time.sleep(0.3)
 first = s
 s = upgrade()
-first.settimeout(3)
+first.settimeout(0.5)
 try:
-    closed = first.recv(16) == b""
+    still_open = first.recv(16) != b""   # its role message
+except socket.timeout:
+    still_open = True
 except (ssl.SSLError, ConnectionError, OSError):
-    closed = True
-check(closed, "the older session was not closed when a newer one connected")
+    still_open = False
+check(still_open, "the older page was closed when a newer one connected")
 s.settimeout(10)
 
 
@@ -83,15 +85,33 @@ def send(opcode, payload):
     s.sendall(head + mask + bytes(b ^ mask[i % 4] for i, b in enumerate(payload)))
 
 
-def recv_frame():
-    h = s.recv(2)
-    n = h[1] & 0x7F
-    if n == 126:
-        n = struct.unpack(">H", s.recv(2))[0]
+def recv_exact(n):
     data = b""
     while len(data) < n:
-        data += s.recv(n - len(data))
-    return h[0] & 0x0F, data
+        chunk = s.recv(n - len(data))
+        check(chunk, "connection closed")
+        data += chunk
+    return data
+
+
+def recv_frame():
+    """The next pong or close; the server's pings are answered, its role messages kept."""
+    while True:
+        h = recv_exact(2)
+        n = h[1] & 0x7F
+        if n == 126:
+            n = struct.unpack(">H", recv_exact(2))[0]
+        data = recv_exact(n)
+        op = h[0] & 0x0F
+        if op == 9:
+            send(10, data)
+        elif op == 1:
+            roles.append(json.loads(data))
+        else:
+            return op, data
+
+
+roles = []
 
 
 send(9, b"hello")
@@ -129,5 +149,6 @@ while True:
 send(8, struct.pack(">H", 1000))
 op, _ = recv_frame()
 check(op == 8, "close answered")
+check([r["role"] for r in roles][-1:] == ["driving"], "the streaming page was not told it drives: %r" % roles)
 
 print("webxr client: %d messages sent" % k)

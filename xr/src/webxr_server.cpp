@@ -11,6 +11,7 @@
 #include <openssl/ssl.h>
 #include <openssl/x509v3.h>
 #include <poll.h>
+#include <sys/eventfd.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -20,6 +21,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <chrono>
+#include <deque>
 #include <list>
 #include <map>
 #include <cstring>
@@ -153,6 +155,23 @@ bool ensure_self_signed_certificate(const std::filesystem::path& dir, const std:
   return true;
 }
 
+namespace {
+
+int64_t steady_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+constexpr int64_t kMsNs = 1'000'000;
+
+}  // namespace
+
+// Threads: one accept thread, one thread per connection. Every connection's socket is
+// non-blocking and each wait is a poll() bounded by that phase's deadline, so a peer that
+// trickles bytes cannot hold a thread or a slot past it. Only a connection's own thread touches
+// its SSL object; what other threads have for it (role changes, eviction, shutdown) goes
+// through its outbox and its eventfd. `mutex` guards the shared state below; it is never held
+// across I/O or while the event callback runs.
 struct WebXrServer::Impl {
   WebXrServerOptions options;
   SSL_CTX* ctx = nullptr;
@@ -161,32 +180,60 @@ struct WebXrServer::Impl {
   std::atomic<bool> quit{false};
   std::thread accept_thread;
 
+  struct Connection {
+    int id = 0, fd = -1;
+    int wake_fd = -1;              // eventfd: the outbox has messages, or the thread must end
+    std::string peer;
+    int64_t accepted_ns = 0;       // steady clock
+    std::thread thread;
+    std::atomic<bool> done{false};
+    std::atomic<bool> evict{false};  // an older pending connection made room for a newer one
+    // Guarded by mutex:
+    bool upgraded = false;           // an authenticated WebSocket session
+    int64_t last_frame_ns = 0;       // steady clock of its last XR frame; 0: never streamed
+    std::string role;                // the last role told to its page
+    std::deque<std::string> outbox;  // text messages for its page
+  };
+
   mutable std::mutex mutex;
   std::optional<teleop::XrFrame> latest;
   WebXrStats stats;
   std::function<void(const std::string&)> event_cb;
-  // Connections: one thread each, reaped when done; at most kMaxConnections at once. Only the
-  // newest WebSocket session steers (a second tab or headset takes over, the old one is closed).
-  struct Connection {
-    int id = 0, fd = -1;
-    std::thread thread;
-    std::atomic<bool> done{false};
-  };
-  static constexpr size_t kMaxConnections = 8;
   std::list<Connection> connections;
   int next_id = 0, active_session = -1;
-  bool warned_full = false;
+  struct Limited {
+    int64_t last_ns = INT64_MIN / 2;  // when a line of this kind was last printed
+    uint64_t suppressed = 0;          // left out since
+    std::string last_text;
+  };
+  std::map<std::string, Limited> limited;  // rate-limited event kinds
 
-  void reap() {  // mutex held
-    for (auto it = connections.begin(); it != connections.end();)
-      if (it->done) {
-        it->thread.join();
-        it = connections.erase(it);
-      } else {
-        ++it;
-      }
+  // Takes the finished connections out of the list (mutex held); the caller joins them after
+  // releasing it: no thread is joined under the lock.
+  std::list<Connection> take_finished() {
+    std::list<Connection> finished;
+    for (auto it = connections.begin(); it != connections.end();) {
+      auto next = std::next(it);
+      if (it->done) finished.splice(finished.end(), connections, it);
+      it = next;
+    }
+    return finished;
   }
 
+  static void join_all(std::list<Connection>& finished) {
+    for (auto& c : finished) {
+      c.thread.join();
+      ::close(c.wake_fd);
+    }
+    finished.clear();
+  }
+
+  static void wake(const Connection& c) {
+    const uint64_t one = 1;
+    [[maybe_unused]] const ssize_t n = ::write(c.wake_fd, &one, sizeof one);
+  }
+
+  // Tells the operator. Never called with `mutex` held.
   void event(const std::string& text) {
     std::function<void(const std::string&)> cb;
     {
@@ -196,15 +243,108 @@ struct WebXrServer::Impl {
     if (cb) cb(text);
   }
 
+  // The same, at most once per options.repeat_interval_ms for one `kind` (a page retrying
+  // every second with a stale token, a stream of bad messages); how many were left out is said
+  // once the interval is over (flush_limited, from the accept thread) or at the end.
+  void limited_event(const std::string& kind, const std::string& text) {
+    {
+      std::lock_guard lock(mutex);
+      Limited& l = limited[kind];
+      const int64_t now = steady_ns();
+      if (now - l.last_ns < options.repeat_interval_ms * kMsNs) {
+        ++l.suppressed;
+        l.last_text = text;
+        return;
+      }
+      l.last_ns = now;
+    }
+    event(text);
+  }
+
+  // Says how many lines of each kind were left out, for the kinds whose interval is over
+  // (`all`: every kind, at the end).
+  void flush_limited(bool all) {
+    std::vector<std::string> lines;
+    {
+      std::lock_guard lock(mutex);
+      const int64_t now = steady_ns();
+      for (auto& [kind, l] : limited) {
+        if (l.suppressed == 0 || (!all && now - l.last_ns < options.repeat_interval_ms * kMsNs)) continue;
+        lines.push_back(std::to_string(l.suppressed) + " more like this in the last " +
+                        std::to_string((now - l.last_ns) / 1'000'000'000) + " s, the last: " + l.last_text);
+        l.suppressed = 0;
+        l.last_ns = now;
+      }
+    }
+    for (const auto& line : lines) event(line);
+  }
+
   bool token_ok(const std::string& given) const {
     return given.size() == options.token.size() &&
            CRYPTO_memcmp(given.data(), options.token.data(), given.size()) == 0;
   }
 
-  static bool write_all(SSL* ssl, const void* data, size_t n) {
+  // --- I/O on one connection (its own thread only) -------------------------------------------
+
+  enum class Ready { kIo, kWoken, kTimeout, kClosed };
+
+  // Waits until `fd` is ready for `events`, the connection is woken, or `deadline_ns` passes.
+  Ready wait(Connection& c, short events, int64_t deadline_ns) {
+    for (;;) {
+      if (quit || c.evict) return Ready::kClosed;
+      const int64_t left_ms = (deadline_ns - steady_ns() + kMsNs - 1) / kMsNs;
+      if (left_ms <= 0) return Ready::kTimeout;
+      pollfd p[2] = {{c.fd, events, 0}, {c.wake_fd, POLLIN, 0}};
+      const int n = ::poll(p, 2, static_cast<int>(std::min<int64_t>(left_ms, 200)));
+      if (n < 0 && errno != EINTR) return Ready::kClosed;
+      if (n <= 0) continue;
+      if (p[1].revents & POLLIN) {
+        uint64_t count;
+        [[maybe_unused]] const ssize_t r = ::read(c.wake_fd, &count, sizeof count);
+        if (quit || c.evict) return Ready::kClosed;
+        return Ready::kWoken;
+      }
+      if (p[0].revents & (events | POLLERR | POLLHUP)) return Ready::kIo;
+    }
+  }
+
+  // Runs one SSL call until it completes or `deadline_ns` passes; returns its result (> 0), or
+  // 0 for a clean close / timeout / error (`why` says which).
+  template <typename Call>
+  int ssl_call(Connection& c, SSL* ssl, int64_t deadline_ns, Call call, std::string& why) {
+    for (;;) {
+      ERR_clear_error();
+      const int r = call();
+      if (r > 0) return r;
+      const int e = SSL_get_error(ssl, r);
+      short want = 0;
+      if (e == SSL_ERROR_WANT_READ) want = POLLIN;
+      else if (e == SSL_ERROR_WANT_WRITE) want = POLLOUT;
+      else {
+        why = e == SSL_ERROR_ZERO_RETURN ? "closed" : e == SSL_ERROR_SYSCALL ? "connection reset" : openssl_error();
+        return 0;
+      }
+      Ready w;
+      do {
+        w = wait(c, want, deadline_ns);
+      } while (w == Ready::kWoken);  // the outbox waits for the next read loop
+      if (w == Ready::kTimeout) {
+        why = "timeout";
+        return 0;
+      }
+      if (w == Ready::kClosed) {
+        why = "closed";
+        return 0;
+      }
+    }
+  }
+
+  bool write_all(Connection& c, SSL* ssl, const void* data, size_t n, int64_t deadline_ns) {
     const char* p = static_cast<const char*>(data);
+    std::string why;
     while (n > 0) {
-      const int w = SSL_write(ssl, p, static_cast<int>(std::min<size_t>(n, 1 << 20)));
+      const int chunk = static_cast<int>(std::min<size_t>(n, 1 << 20));
+      const int w = ssl_call(c, ssl, deadline_ns, [&] { return SSL_write(ssl, p, chunk); }, why);
       if (w <= 0) return false;
       p += w;
       n -= static_cast<size_t>(w);
@@ -212,133 +352,307 @@ struct WebXrServer::Impl {
     return true;
   }
 
-  static void respond(SSL* ssl, const char* status, const char* type, std::string_view body) {
-    std::string head = std::string("HTTP/1.1 ") + status + "\r\nContent-Type: " + type +
-                       "\r\nContent-Length: " + std::to_string(body.size()) +
-                       "\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n";
-    write_all(ssl, head.data(), head.size());
-    write_all(ssl, body.data(), body.size());
+  bool respond(Connection& c, SSL* ssl, const char* status, const char* type, std::string_view body) {
+    const std::string head = std::string("HTTP/1.1 ") + status + "\r\nContent-Type: " + type +
+                             "\r\nContent-Length: " + std::to_string(body.size()) +
+                             "\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n";
+    const int64_t deadline = steady_ns() + options.write_timeout_ms * kMsNs;
+    return write_all(c, ssl, head.data(), head.size(), deadline) && write_all(c, ssl, body.data(), body.size(), deadline);
   }
 
-  void serve(Connection& conn, std::string peer) {
-    const int fd = conn.fd;
+  bool send_text(Connection& c, SSL* ssl, const std::string& text) {
+    const auto frame = ws::encode_frame(ws::Opcode::kText, text);
+    return write_all(c, ssl, frame.data(), frame.size(), steady_ns() + options.write_timeout_ms * kMsNs);
+  }
+
+  // --- Who drives -----------------------------------------------------------------------------
+
+  static std::string role_message(const std::string& role, const std::string& by) {
+    std::string m = "{\"type\":\"role\",\"role\":\"" + role + "\"";
+    if (!by.empty()) m += ",\"by\":\"" + by + "\"";
+    return m + "}";
+  }
+
+  // Tells every page its role after the driver changed (mutex held). `taken_from`: the page
+  // that lost the robot to an explicit take-over.
+  void announce_roles(int taken_from) {
+    const Connection* driver = nullptr;
+    for (auto& c : connections)
+      if (c.id == active_session) driver = &c;
+    for (auto& c : connections) {
+      if (!c.upgraded || c.done) continue;
+      std::string role;
+      if (c.id == active_session) role = "driving";
+      else if (!driver) role = "free";
+      else role = c.id == taken_from ? "taken_over" : "other";
+      const std::string m = role_message(role, driver && c.id != active_session ? driver->peer : "");
+      if (role == c.role && role != "taken_over") continue;
+      c.role = role;
+      c.outbox.push_back(m);
+      wake(c);
+    }
+  }
+
+  Connection* find(int id) {  // mutex held
+    for (auto& c : connections)
+      if (c.id == id) return &c;
+    return nullptr;
+  }
+
+  // An XR frame from connection `c`. The page that streams owns the robot: a frame from another
+  // page is dropped while the driver streams; it takes over only when the driver has been silent
+  // for options.owner_idle_ms (unless it lost the robot to an explicit take-over), or on its
+  // page's explicit take-over.
+  void receive_frame(Connection& c, teleop::XrFrame&& f) {
+    std::string told;
+    {
+      std::lock_guard lock(mutex);
+      const int64_t now = steady_ns();
+      Connection* driver = find(active_session);
+      if (driver != &c) {
+        const bool driver_idle = !driver || driver->last_frame_ns == 0 ||
+                                 now - driver->last_frame_ns > options.owner_idle_ms * kMsNs;
+        // A page whose robot was taken over explicitly takes it back only explicitly.
+        if (!driver_idle || c.role == "taken_over") {
+          c.last_frame_ns = now;
+          ++stats.frames_not_driving;
+          return;
+        }
+        told = c.peer + " now drives the robot" +
+               (driver ? " (" + driver->peer + " had stopped streaming)" : std::string());
+        active_session = c.id;
+        announce_roles(-1);
+      }
+      c.last_frame_ns = now;
+      latest = std::move(f);
+      ++stats.messages;
+    }
+    if (!told.empty()) event(told);
+  }
+
+  void take_over(Connection& c) {
+    std::string told;
+    {
+      std::lock_guard lock(mutex);
+      if (active_session == c.id) return;
+      Connection* driver = find(active_session);
+      const int from = active_session;
+      active_session = c.id;
+      c.last_frame_ns = steady_ns();  // a grace of owner_idle_ms to start streaming
+      latest.reset();  // the old driver's last frame steers no more
+      ++stats.take_overs;
+      announce_roles(from);
+      told = c.peer + " took the robot over" + (driver ? " from " + driver->peer : std::string()) + " (on its page)";
+    }
+    event(told);
+  }
+
+  void leave(Connection& c) {  // mutex held
+    if (active_session == c.id) {
+      active_session = -1;
+      latest.reset();
+      announce_roles(-1);
+    }
+  }
+
+  // --- Serving --------------------------------------------------------------------------------
+
+  struct Request {
+    std::string method, path, target;
+    std::map<std::string, std::string> headers;
+    std::string rest;  // bytes after the header (the first WebSocket frames)
+  };
+
+  // Reads the request header; throws naming what went wrong.
+  Request read_request(Connection& c, SSL* ssl, int64_t deadline_ns) {
+    std::string req;
+    char buf[4096];
+    while (req.find("\r\n\r\n") == std::string::npos) {
+      std::string why;
+      const int n = ssl_call(c, ssl, deadline_ns, [&] { return SSL_read(ssl, buf, sizeof buf); }, why);
+      if (n <= 0) {
+        if (why == "timeout" && req.empty()) throw IdleError();  // a browser's spare (preconnected) socket
+        if (why == "timeout")
+          throw DeadlineError("no complete HTTP request within " + std::to_string(options.handshake_timeout_ms) + " ms");
+        throw std::runtime_error("connection " + why + " before a full HTTP request");
+      }
+      req.append(buf, static_cast<size_t>(n));
+      if (req.size() > 16384) throw std::runtime_error("HTTP request header over 16 KiB");
+    }
+    Request r;
+    const size_t head_end = req.find("\r\n\r\n");
+    r.rest = req.substr(head_end + 4);
+    const size_t line_end = req.find("\r\n");
+    const std::string request_line = req.substr(0, line_end);
+    const size_t sp1 = request_line.find(' '), sp2 = request_line.rfind(' ');
+    if (sp1 == std::string::npos || sp2 <= sp1) throw std::runtime_error("malformed HTTP request line");
+    r.method = request_line.substr(0, sp1);
+    r.target = request_line.substr(sp1 + 1, sp2 - sp1 - 1);
+    r.path = r.target.substr(0, r.target.find('?'));
+    size_t pos = line_end + 2;
+    while (pos < head_end) {
+      const size_t e = req.find("\r\n", pos);
+      const std::string h = req.substr(pos, e - pos);
+      pos = e + 2;
+      const size_t colon = h.find(':');
+      if (colon == std::string::npos) continue;
+      std::string v = h.substr(colon + 1);
+      v.erase(0, v.find_first_not_of(" \t"));
+      r.headers[lower(h.substr(0, colon))] = v;
+    }
+    return r;
+  }
+
+  struct DeadlineError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+  };
+  // Closed at the deadline without having sent a byte of a request: browsers open such spare
+  // connections ahead of need. Counted, not told.
+  struct IdleError {};
+
+  void refuse(Connection& c, const std::string& what) {
+    {
+      std::lock_guard lock(mutex);
+      ++stats.refused;
+    }
+    limited_event("refused", "refused " + what + " from " + c.peer +
+                                 ": wrong or missing session token (a page from before a restart? it is told to reload)");
+  }
+
+  void serve(Connection& c) {
     SSL* ssl = SSL_new(ctx);
-    SSL_set_fd(ssl, fd);
-    timeval tv{1, 0};  // reads wake every second; the handshake and request get 5 s in all
-    setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    SSL_set_fd(ssl, c.fd);
+    SSL_set_mode(ssl, SSL_MODE_ACCEPT_MOVING_WRITE_BUFFER);
+    // One deadline from accept to a complete request: the TLS handshake and the header share it.
+    const int64_t deadline = c.accepted_ns + options.handshake_timeout_ms * kMsNs;
+    bool session = false;
     try {
-      for (;;) {
-        const int r = SSL_accept(ssl);
-        if (r == 1) break;
-        const int e = SSL_get_error(ssl, r);
-        if ((e == SSL_ERROR_WANT_READ || e == SSL_ERROR_WANT_WRITE) && std::chrono::steady_clock::now() < deadline)
-          continue;  // the 1 s read timeout: keep waiting until the deadline
-        throw std::runtime_error("TLS handshake failed (" + openssl_error() + ")");
+      std::string why;
+      if (ssl_call(c, ssl, deadline, [&] { return SSL_accept(ssl); }, why) <= 0) {
+        if (why == "timeout" && BIO_number_read(SSL_get_rbio(ssl)) == 0) throw IdleError();  // not a byte came
+        if (why == "timeout")
+          throw DeadlineError("no TLS handshake within " + std::to_string(options.handshake_timeout_ms) + " ms");
+        throw std::runtime_error("TLS handshake failed (" + why + ")");
       }
       {
         std::lock_guard lock(mutex);
         ++stats.connections;
       }
-      std::string req;
-      char buf[4096];
-      while (req.find("\r\n\r\n") == std::string::npos) {
-        if (std::chrono::steady_clock::now() > deadline) throw std::runtime_error("no complete HTTP request within 5 s");
-        const int n = SSL_read(ssl, buf, sizeof buf);
-        if (n <= 0) {
-          if (errno == EAGAIN || errno == EWOULDBLOCK) continue;
-          throw std::runtime_error("connection closed before a full HTTP request");
-        }
-        req.append(buf, static_cast<size_t>(n));
-        if (req.size() > 16384) throw std::runtime_error("HTTP request header over 16 KiB");
-      }
-      const size_t head_end = req.find("\r\n\r\n");
-      std::string rest = req.substr(head_end + 4);
-      const size_t line_end = req.find("\r\n");
-      const std::string request_line = req.substr(0, line_end);
-      const size_t sp1 = request_line.find(' '), sp2 = request_line.rfind(' ');
-      if (sp1 == std::string::npos || sp2 <= sp1) throw std::runtime_error("malformed HTTP request line");
-      const std::string method = request_line.substr(0, sp1);
-      const std::string target = request_line.substr(sp1 + 1, sp2 - sp1 - 1);
-      std::map<std::string, std::string> headers;
-      size_t pos = line_end + 2;
-      while (pos < head_end) {
-        size_t e = req.find("\r\n", pos);
-        const std::string h = req.substr(pos, e - pos);
-        pos = e + 2;
-        const size_t colon = h.find(':');
-        if (colon == std::string::npos) continue;
-        std::string v = h.substr(colon + 1);
-        v.erase(0, v.find_first_not_of(" \t"));
-        headers[lower(h.substr(0, colon))] = v;
-      }
-      const std::string path = target.substr(0, target.find('?'));
-      const bool token = token_ok(query_param(target, "token"));
-      if (method != "GET") {
-        respond(ssl, "405 Method Not Allowed", "text/plain", "GET only\n");
-      } else if (path == "/" || path == "/index.html") {
+      Request r = read_request(c, ssl, deadline);
+      const bool token = token_ok(query_param(r.target, "token"));
+      if (r.method != "GET") {
+        respond(c, ssl, "405 Method Not Allowed", "text/plain", "GET only\n");
+      } else if (r.path == "/favicon.ico") {
+        respond(c, ssl, "204 No Content", "image/x-icon", "");
+      } else if (r.path == "/" || r.path == "/index.html") {
         if (!token) {
-          { std::lock_guard lock(mutex); ++stats.refused; }
-          respond(ssl, "403 Forbidden", "text/plain",
+          refuse(c, "the page");
+          respond(c, ssl, "403 Forbidden", "text/plain",
                   "omnidp: missing or wrong session token: open the URL omnidp teleop printed\n");
-          event("refused " + peer + ": wrong or missing session token");
         } else {
-          respond(ssl, "200 OK", "text/html; charset=utf-8", webxr_page());
+          respond(c, ssl, "200 OK", "text/html; charset=utf-8", webxr_page());
         }
-      } else if (path == "/ws") {
-        const auto key = headers.find("sec-websocket-key");
-        if (lower(headers["upgrade"]) != "websocket" || key == headers.end()) {
-          respond(ssl, "400 Bad Request", "text/plain", "expected a WebSocket upgrade\n");
-        } else if (!token) {
-          { std::lock_guard lock(mutex); ++stats.refused; }
-          respond(ssl, "403 Forbidden", "text/plain", "missing or wrong session token\n");
-          event("refused a WebSocket from " + peer + ": wrong or missing session token");
+      } else if (r.path == "/session") {
+        // The page asks after a lost WebSocket whether its token still holds (a browser does
+        // not show a script why an upgrade was refused).
+        if (!token) {
+          refuse(c, "a page's session check");
+          respond(c, ssl, "403 Forbidden", "application/json",
+                  "{\"ok\":false,\"error\":\"this page's session token is no longer valid: omnidp teleop was "
+                  "restarted. Open the URL it printed (or reload with the new token).\"}\n");
         } else {
-          const std::string answer = "HTTP/1.1 101 Switching Protocols\r\nUpgrade: websocket\r\n"
-                                     "Connection: Upgrade\r\nSec-WebSocket-Accept: " +
-                                     ws::accept_key(key->second) + "\r\n\r\n";
-          write_all(ssl, answer.data(), answer.size());
-          // A headset streams at 72-120 Hz: 3 s of silence is a dead link (Wi-Fi gone, no FIN).
-          timeval dead{3, 0};
-          setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &dead, sizeof dead);
-          bool took_over = false;
+          respond(c, ssl, "200 OK", "application/json", "{\"ok\":true}\n");
+        }
+      } else if (r.path == "/ws") {
+        const auto key = r.headers.find("sec-websocket-key");
+        if (lower(r.headers["upgrade"]) != "websocket" || key == r.headers.end()) {
+          respond(c, ssl, "400 Bad Request", "text/plain", "expected a WebSocket upgrade\n");
+        } else if (!token) {
+          refuse(c, "a WebSocket");
+          respond(c, ssl, "403 Forbidden", "text/plain", "missing or wrong session token\n");
+        } else {
+          size_t open_sessions = 0;
           {
             std::lock_guard lock(mutex);
-            ++stats.sessions;
-            for (auto& c : connections)
-              if (c.id == active_session && c.id != conn.id) {
-                ::shutdown(c.fd, SHUT_RDWR);
-                took_over = true;
-              }
-            active_session = conn.id;
+            for (const auto& o : connections) open_sessions += o.upgraded && !o.done;
           }
-          event(std::string("headset connected from ") + peer + (took_over ? " (the previous session is closed)" : ""));
-          websocket_loop(ssl, std::move(rest), conn.id);
-          event("headset disconnected (" + peer + ")");
+          if (open_sessions >= options.max_sessions) {
+            respond(c, ssl, "503 Service Unavailable", "text/plain",
+                    "omnidp: too many pages are connected: close one\n");
+            limited_event("full", "refused a page from " + c.peer + ": " + std::to_string(options.max_sessions) +
+                                      " pages are connected already");
+          } else {
+            const std::string answer = "HTTP/1.1 101 Switching Protocols\r\nUpgrade: websocket\r\n"
+                                       "Connection: Upgrade\r\nSec-WebSocket-Accept: " +
+                                       ws::accept_key(key->second) + "\r\n\r\n";
+            if (write_all(c, ssl, answer.data(), answer.size(), steady_ns() + options.write_timeout_ms * kMsNs)) {
+              session = true;
+              std::string driver;
+              {
+                std::lock_guard lock(mutex);
+                ++stats.sessions;
+                c.upgraded = true;
+                const Connection* d = find(active_session);
+                c.role = d ? "other" : "free";
+                driver = d ? d->peer : "";
+                c.outbox.push_back(role_message(c.role, driver));
+              }
+              event("page connected from " + c.peer +
+                    (driver.empty() ? std::string() : " (" + driver + " drives: this page watches until it takes over)"));
+              std::string reason;
+              try {
+                websocket_loop(c, ssl, std::move(r.rest));
+              } catch (const std::exception& e) {
+                reason = std::string(": ") + e.what();
+              }
+              if (!quit) event("page disconnected (" + c.peer + reason + ")");
+            }
+          }
         }
       } else {
-        respond(ssl, "404 Not Found", "text/plain", "not found\n");
+        respond(c, ssl, "404 Not Found", "text/plain", "not found\n");
       }
+    } catch (const IdleError&) {
+      std::lock_guard lock(mutex);
+      ++stats.idle_closed;
+    } catch (const DeadlineError& e) {
+      {
+        std::lock_guard lock(mutex);
+        ++stats.timed_out;
+      }
+      if (!quit) limited_event("deadline", c.peer + ": " + e.what() + ": closed");
     } catch (const std::exception& e) {
-      if (!quit) event(peer + ": " + e.what());
+      if (!quit && !c.evict) limited_event(session ? "session" : "connection", c.peer + ": " + e.what());
     }
-    SSL_shutdown(ssl);
+    if (c.evict) limited_event("evicted", "closed a slow connection from " + c.peer +
+                                               " to make room (pending connections are full)");
+    if (!c.evict && !quit) SSL_shutdown(ssl);  // best effort, non-blocking
     SSL_free(ssl);
     {
       std::lock_guard lock(mutex);
-      if (active_session == conn.id) active_session = -1;
-      ::close(fd);
-      conn.fd = -1;
+      leave(c);
+      c.upgraded = false;
+      ::close(c.fd);
+      c.fd = -1;
     }
-    conn.done = true;
+    c.done = true;
   }
 
-  void websocket_loop(SSL* ssl, std::string pending, int id) {
+  void websocket_loop(Connection& c, SSL* ssl, std::string pending) {
     std::vector<uint8_t> in(pending.begin(), pending.end());
     std::string message;
     bool in_message = false;
     char buf[16384];
+    int64_t last_heard = steady_ns(), next_ping = last_heard + options.ping_interval_ms * kMsNs;
     for (;;) {
+      // What other threads left for this page.
+      std::deque<std::string> out;
+      {
+        std::lock_guard lock(mutex);
+        out.swap(c.outbox);
+      }
+      for (const auto& m : out)
+        if (!send_text(c, ssl, m)) throw std::runtime_error("the page stopped reading (write timed out)");
       size_t used = 0;
       for (;;) {
         const auto frame = ws::parse_frame(std::span<const uint8_t>(in).subspan(used), options.max_message_bytes);
@@ -347,12 +661,12 @@ struct WebXrServer::Impl {
         switch (frame->opcode) {
           case ws::Opcode::kPing: {
             const auto pong = ws::encode_frame(ws::Opcode::kPong, frame->payload);
-            write_all(ssl, pong.data(), pong.size());
+            if (!write_all(c, ssl, pong.data(), pong.size(), steady_ns() + options.write_timeout_ms * kMsNs)) return;
             break;
           }
           case ws::Opcode::kClose: {
             const auto close = ws::encode_frame(ws::Opcode::kClose, frame->payload.substr(0, 2));
-            write_all(ssl, close.data(), close.size());
+            write_all(c, ssl, close.data(), close.size(), steady_ns() + options.write_timeout_ms * kMsNs);
             return;
           }
           case ws::Opcode::kText:
@@ -366,71 +680,112 @@ struct WebXrServer::Impl {
             if (message.size() > options.max_message_bytes) throw std::runtime_error("XR message too large");
             if (frame->fin && in_message) {
               in_message = false;
-              receive(message, id);
+              receive(c, message);
             }
             break;
-          default: break;  // binary and pongs are ignored
+          default: break;  // binary frames and pongs: only proof of life
         }
       }
       in.erase(in.begin(), in.begin() + static_cast<long>(used));
+      // Read what is there; then wait for more, a wake-up, or the next ping.
+      ERR_clear_error();
       const int n = SSL_read(ssl, buf, sizeof buf);
-      if (n <= 0) return;
-      in.insert(in.end(), buf, buf + n);
+      if (n > 0) {
+        in.insert(in.end(), buf, buf + n);
+        last_heard = steady_ns();
+        continue;
+      }
+      const int e = SSL_get_error(ssl, n);
+      if (e != SSL_ERROR_WANT_READ && e != SSL_ERROR_WANT_WRITE) return;  // closed or reset
+      const int64_t now = steady_ns();
+      // A page answers pings even outside an XR session: silence is a dead link.
+      if (now - last_heard > options.dead_link_ms * kMsNs)
+        throw std::runtime_error("nothing heard for " + std::to_string(options.dead_link_ms) + " ms (dead link)");
+      if (now >= next_ping) {
+        next_ping = now + options.ping_interval_ms * kMsNs;
+        const auto ping = ws::encode_frame(ws::Opcode::kPing, "omnidp");
+        if (!write_all(c, ssl, ping.data(), ping.size(), now + options.write_timeout_ms * kMsNs)) return;
+      }
+      const Ready w = wait(c, e == SSL_ERROR_WANT_WRITE ? POLLOUT : POLLIN,
+                           std::min(next_ping, last_heard + options.dead_link_ms * kMsNs + kMsNs));
+      if (w == Ready::kClosed) return;
     }
   }
 
-  void receive(const std::string& text, int id) {
+  void receive(Connection& c, const std::string& text) {
     const int64_t t = robot::realtime_ns();
     try {
-      teleop::XrFrame f = parse_xr_message(text, t);
-      f.t_ns = t;  // receipt on the host clock, whatever the headset's clock says
-      std::lock_guard lock(mutex);
-      if (id != active_session) return;  // taken over by a newer session
-      latest = f;
-      ++stats.messages;
+      auto msg = parse_page_message(text, t);
+      if (auto* f = std::get_if<teleop::XrFrame>(&msg)) {
+        f->t_ns = t;  // receipt on the host clock, whatever the headset's clock says
+        receive_frame(c, std::move(*f));
+      } else {
+        take_over(c);
+      }
     } catch (const XrError& e) {
-      bool first;
+      uint64_t n;
       {
         std::lock_guard lock(mutex);
-        first = stats.bad_messages++ == 0;
+        n = ++stats.bad_messages;
         stats.last_error = e.what();
       }
-      if (first) event(std::string("bad XR message (further ones are counted): ") + e.what());
+      limited_event("bad message", "bad XR message from " + c.peer + " (" + std::to_string(n) + " so far): " + e.what());
     }
   }
 
   void accept_loop() {
     while (!quit) {
       pollfd p{listen_fd, POLLIN, 0};
-      if (::poll(&p, 1, 200) <= 0) continue;
+      const int ready = ::poll(&p, 1, 200);
+      flush_limited(false);
+      if (ready <= 0) continue;
       sockaddr_in addr{};
       socklen_t len = sizeof addr;
-      const int fd = ::accept4(listen_fd, reinterpret_cast<sockaddr*>(&addr), &len, SOCK_CLOEXEC);
+      const int fd = ::accept4(listen_fd, reinterpret_cast<sockaddr*>(&addr), &len, SOCK_CLOEXEC | SOCK_NONBLOCK);
       if (fd < 0) {  // out of descriptors, ...: do not spin
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
         continue;
       }
-      char ip[INET_ADDRSTRLEN] = "?";
-      inet_ntop(AF_INET, &addr.sin_addr, ip, sizeof ip);
-      std::unique_lock lock(mutex);
-      reap();
-      if (quit) {
+      const int wake_fd = ::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK);
+      if (wake_fd < 0) {
         ::close(fd);
-        break;
-      }
-      if (connections.size() >= kMaxConnections) {
-        ::close(fd);
-        const bool first = !warned_full;
-        warned_full = true;
-        lock.unlock();
-        if (first) event("refusing connections: " + std::to_string(kMaxConnections) + " are open already");
         continue;
       }
-      warned_full = false;
+      char ip[INET_ADDRSTRLEN] = "?";
+      inet_ntop(AF_INET, &addr.sin_addr, ip, sizeof ip);
+      std::list<Connection> finished;
+      std::unique_lock lock(mutex);
+      finished = take_finished();
+      if (quit) {
+        lock.unlock();
+        join_all(finished);
+        ::close(fd);
+        ::close(wake_fd);
+        break;
+      }
+      // Connections that have not yet shown the token are bounded; a new one makes room by
+      // closing the oldest of them, so slow or silent peers can never lock the headset out.
+      size_t pending = 0;
+      Connection* oldest = nullptr;
+      for (auto& o : connections)
+        if (!o.upgraded && !o.done && !o.evict) {
+          ++pending;
+          if (!oldest || o.accepted_ns < oldest->accepted_ns) oldest = &o;
+        }
+      if (pending >= options.max_pending && oldest) {
+        oldest->evict = true;
+        ++stats.evicted;
+        wake(*oldest);
+      }
       Connection& c = connections.emplace_back();
       c.id = next_id++;
       c.fd = fd;
-      c.thread = std::thread([this, &c, peer = std::string(ip)] { serve(c, peer); });
+      c.wake_fd = wake_fd;
+      c.peer = ip;
+      c.accepted_ns = steady_ns();
+      c.thread = std::thread([this, &c] { serve(c); });
+      lock.unlock();
+      join_all(finished);
     }
   }
 };
@@ -493,10 +848,13 @@ WebXrServer::~WebXrServer() {
   if (m.accept_thread.joinable()) m.accept_thread.join();
   {
     std::lock_guard lock(m.mutex);
-    for (auto& c : m.connections)
-      if (c.fd >= 0) ::shutdown(c.fd, SHUT_RDWR);  // unblocks their reads
+    for (auto& c : m.connections) Impl::wake(c);  // their waits end at once
   }
-  for (auto& c : m.connections) c.thread.join();  // the list no longer changes: accept has ended
+  for (auto& c : m.connections) {  // the list no longer changes: accept has ended
+    c.thread.join();
+    ::close(c.wake_fd);
+  }
+  m.flush_limited(true);
   ::close(m.listen_fd);
   SSL_CTX_free(m.ctx);
 }
@@ -526,6 +884,8 @@ WebXrStats WebXrServer::stats() const {
   std::lock_guard lock(impl_->mutex);
   return impl_->stats;
 }
+
+void WebXrServer::flush_events() { impl_->flush_limited(true); }
 
 void WebXrServer::on_event(std::function<void(const std::string&)> callback) {
   std::lock_guard lock(impl_->mutex);

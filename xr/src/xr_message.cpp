@@ -123,7 +123,8 @@ json controller_json(const XrController& c, const XrPose& head) {
 
 }  // namespace
 
-XrFrame parse_xr_message(std::string_view text, int64_t t_ns) {
+namespace {
+json parse_object(std::string_view text) {
   json msg;
   try {
     msg = json::parse(text);
@@ -131,6 +132,10 @@ XrFrame parse_xr_message(std::string_view text, int64_t t_ns) {
     throw XrError(std::string("not JSON: ") + e.what());
   }
   if (!msg.is_object()) throw XrError("expected a JSON object");
+  return msg;
+}
+
+XrFrame frame_from(const json& msg, int64_t t_ns) {
   XrFrame f;
   f.t_ns = t_ns;
   if (const auto it = msg.find("t_ns"); it != msg.end()) {
@@ -141,6 +146,19 @@ XrFrame parse_xr_message(std::string_view text, int64_t t_ns) {
   f.left = controller(msg, "left", f.world_T_head);
   f.right = controller(msg, "right", f.world_T_head);
   return f;
+}
+}  // namespace
+
+XrFrame parse_xr_message(std::string_view text, int64_t t_ns) { return frame_from(parse_object(text), t_ns); }
+
+std::variant<XrFrame, XrControl> parse_page_message(std::string_view text, int64_t t_ns) {
+  const json msg = parse_object(text);
+  const auto type = msg.find("type");
+  if (type == msg.end()) return frame_from(msg, t_ns);
+  if (!type->is_string()) throw XrError("type: expected a string");
+  XrControl c{type->get<std::string>()};
+  if (c.type != "take_over") throw XrError("type: unknown control message '" + c.type + "' (known: take_over)");
+  return c;
 }
 
 std::string format_xr_message(const XrFrame& f) {

@@ -34,7 +34,8 @@ struct LivoxUdpStats {
   int64_t clock_offset_ns = 0;  // host − sensor
 };
 
-/// Owns the sockets and one receive thread. Callbacks run on that thread.
+/// Owns the sockets and one receive thread. Callbacks run on that thread with no lock of this
+/// source held: a handler may take its own locks, and stats() may be called under them.
 class LivoxUdpSource {
  public:
   using FrameHandler = std::function<void(HostFrame&&)>;

@@ -45,7 +45,7 @@ struct RecorderStats {
   uint64_t dropped = 0;                              // queue overflow, all streams
   uint64_t lidar_invalid = 0;                        // skipped packets or malformed clouds
   double proprio_hz = 0, frames_hz = 0, commands_hz = 0;
-  uint64_t disk_free_bytes = 0;
+  std::optional<uint64_t> disk_free_bytes;          // free space in out_dir; nullopt: could not be read
   std::string error;                                 // the writer failed: what happened
 };
 

@@ -51,6 +51,7 @@ struct SessionStatus {
   bool robot_ok = false;                        // fresh robot state
   LatencyStats latency;
   uint64_t steps = 0, overruns = 0;             // overruns: steps that took longer than 1/rate
+  uint64_t implausible_steps = 0;               // steps holding an arm on an implausible XR pose
   int episodes_saved = 0, episodes_discarded = 0;
   int episodes_failed = 0;                      // could not be finalized (a .partial stays)
   int other_command_writers = 0;                // other programs' writers on rt/arm_sdk + rt/lowcmd

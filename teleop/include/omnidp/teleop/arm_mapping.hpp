@@ -40,4 +40,35 @@ class ArmMapping {
   Eigen::Isometry3d anchor_controller_ = Eigen::Isometry3d::Identity();
 };
 
+/// Bounds on what a person can do: a pose outside them is a tracking glitch (a controller
+/// reported kilometres away, a head that teleports) and counts as tracking lost, so the arm
+/// holds instead of being dragged to its reach limit.
+struct TrackingGateOptions {
+  double max_controller_from_head_m = 1.5;  // a hand farther than this from the headset [m]
+  double max_head_from_origin_m = 20.0;     // the headset farther than this from the XR origin [m]
+  double max_speed_m_s = 10.0;              // faster than a person moves a hand or the head [m/s]
+  double jitter_m = 0.05;                   // slack on the speed bound for closely spaced samples [m]
+  void validate() const;
+};
+
+/// One tracked pose stream (the head, or one controller relative to it). Pure, no I/O.
+/// A pose is plausible when it lies within the workspace bound and is within
+/// max_speed · dt + jitter of the last plausible pose; rejected poses never become the reference,
+/// so a glitch that ends lets tracking resume where it was.
+class TrackingGate {
+ public:
+  TrackingGate(double max_distance_m, const TrackingGateOptions& options = {});
+  /// `pose` at host time `t_ns`; an invalid pose is neither plausible nor remembered.
+  bool plausible(const XrPose& pose, int64_t t_ns);
+  uint64_t rejected() const { return rejected_; }
+
+ private:
+  double max_distance_m_;
+  TrackingGateOptions options_;
+  bool has_last_ = false;
+  Eigen::Vector3d last_position_ = Eigen::Vector3d::Zero();
+  int64_t last_t_ns_ = 0;
+  uint64_t rejected_ = 0;
+};
+
 }  // namespace omnidp::teleop

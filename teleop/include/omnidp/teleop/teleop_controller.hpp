@@ -26,6 +26,7 @@ struct TeleopOptions {
   ArmIkOptions ik;
   LocoMappingOptions loco;
   robot::CommandFilterOptions filter;
+  TrackingGateOptions tracking;         // implausible poses count as tracking lost
   int64_t xr_timeout_ns = 200'000'000;  // an older XR sample counts as lost: hold, stop walking
   double arm_kp = 80, arm_kd = 3;       // PD gains sent with arm targets [N·m/rad, N·m·s/rad]
   double hand_kp = 2, hand_kd = 0.1;    // ... with hand targets
@@ -40,6 +41,7 @@ struct TeleopStep {
   bool xr_fresh = false;                 // an XR sample younger than xr_timeout_ns was used
   bool deadman = false;                  // a grip is held on a fresh sample
   std::array<bool, 2> engaged{};         // left, right clutch
+  std::array<bool, 2> implausible{};     // left, right pose rejected by the tracking gate (held)
   std::array<IkResult, 2> ik;            // this step's solves (held results when not solved)
   robot::FilterPhase phase = robot::FilterPhase::kIdle;
 };

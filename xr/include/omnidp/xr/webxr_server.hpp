@@ -2,6 +2,9 @@
 // The WebXR server: HTTPS page for the Quest 3 browser + WebSocket that streams its XR frames.
 // TLS with a self-signed certificate made on first run (WebXR needs a secure context); a
 // session token on the URL; loopback unless told otherwise. One thread per connection.
+// Who drives: the page that streams XR frames; another page only watches (its frames are
+// dropped) until the driver has stopped streaming or it takes over explicitly. Each page is told
+// its role: {"type":"role","role":"driving"|"free"|"other"|"taken_over","by":PEER}.
 
 #include <cstdint>
 #include <filesystem>
@@ -20,6 +23,17 @@ struct WebXrServerOptions {
   std::filesystem::path cert_dir;    // cert.pem + key.pem; made here if missing
   std::string token;                 // empty: 128 random bits, hex
   size_t max_message_bytes = 65536;
+  // Every connection has one deadline from accept to a complete request (TLS handshake + HTTP
+  // header), however the peer trickles its bytes; then it is closed.
+  int64_t handshake_timeout_ms = 5000;
+  int64_t write_timeout_ms = 2000;   // a page that takes no bytes for this long is dropped
+  int64_t ping_interval_ms = 1000;   // the server pings each page; the browser answers
+  int64_t dead_link_ms = 3000;       // nothing heard (frames, pongs) for this long: dead link
+  int64_t owner_idle_ms = 1000;      // the driving page silent this long: another streaming page drives
+  size_t max_pending = 8;            // connections that have not shown the token yet; a new one
+                                     // closes the oldest of them (slow peers cannot lock out the headset)
+  size_t max_sessions = 4;           // open pages (WebSocket sessions), kept apart from the above
+  int64_t repeat_interval_ms = 10000;  // one terminal line per kind of repeated event this often
 };
 
 struct WebXrStats {
@@ -28,6 +42,11 @@ struct WebXrStats {
   uint64_t refused = 0;          // wrong or missing token
   uint64_t messages = 0;         // XR frames received
   uint64_t bad_messages = 0;     // unparseable frames (the last error is kept)
+  uint64_t timed_out = 0;        // closed at the handshake/request deadline part-way through
+  uint64_t idle_closed = 0;      // closed at the deadline without a byte of a request (spare sockets)
+  uint64_t evicted = 0;          // pending connections closed to make room for a newer one
+  uint64_t take_overs = 0;       // explicit take-overs from a page
+  uint64_t frames_not_driving = 0;  // frames from a page while another one drives (dropped)
   std::string last_error;
 };
 
@@ -55,7 +74,11 @@ class WebXrServer final : public XrSource {
   const std::string& token() const;
   WebXrStats stats() const;
   /// Called on a connection thread for events worth telling the operator (connects, errors).
+  /// Repeated events of one kind come once per repeat_interval_ms, then a count of those left out.
+  /// The callback runs with no lock of the server held.
   void on_event(std::function<void(const std::string&)> callback);
+  /// Says now how many repeated events were left out (before a summary).
+  void flush_events();
 
  private:
   struct Impl;
