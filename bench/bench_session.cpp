@@ -87,7 +87,7 @@ void run(const char* name, xr::XrSource& source, int domain) {
   std::printf("%-6s  steps %5zu  XR sample -> on the wire: p50 %6.2f ms  p99 %6.2f ms  max %6.2f ms"
               "  | step start -> on the wire p50 %.2f ms  | IK p50 %.2f ms p99 %.2f ms  | loop %.1f Hz, %llu overruns\n",
               name, total.size(), pct(total, 0.5), pct(total, 0.99), pct(total, 1.0), pct(wire, 0.5),
-              st.latency.ik_p50, st.latency.ik_p99, st.latency.loop_hz,
+              st.latency.ik_p50, st.latency.ik_p99, st.latency.loop_hz_average,
               static_cast<unsigned long long>(st.overruns));
 }
 }  // namespace

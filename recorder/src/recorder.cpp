@@ -477,6 +477,11 @@ bool Recorder::saving() const {
 uint16_t Recorder::lidar_port() const { return impl_->udp ? impl_->udp->point_port() : 0; }
 uint16_t Recorder::imu_port() const { return impl_->udp ? impl_->udp->imu_port() : 0; }
 
+std::string Recorder::error() const {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->error;
+}
+
 bool Recorder::failed() const {
   std::lock_guard lock(impl_->mutex);
   return !impl_->error.empty();

@@ -1,6 +1,7 @@
 #include "omnidp/session/teleop_session.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <deque>
@@ -77,6 +78,8 @@ struct TeleopSession::Impl {
   int64_t last_xr_t_ns = INT64_MIN;
   bool failure_reported = false;
   uint64_t send_failures = 0;
+  std::array<int64_t, 2048> step_mono_ns{};  // steady clock of the latest steps (ring)
+  uint64_t step_count = 0;
   bool was_implausible = false;           // control thread only
   int64_t last_implausible_said = INT64_MIN / 2;
 
@@ -238,6 +241,13 @@ SessionStatus TeleopSession::status() const {
     std::tie(s.latency.ik_p50, s.latency.ik_p99) = m.ik.p50_p99();
     std::tie(s.latency.publish_p50, s.latency.publish_p99) = m.publish.p50_p99();
     std::tie(s.latency.xr_to_wire_p50, s.latency.xr_to_wire_p99) = m.xr_to_wire.p50_p99();
+    // Steps in the last second, counted now: a loop that stopped shows 0 at once.
+    const int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                            std::chrono::steady_clock::now().time_since_epoch()).count();
+    const uint64_t n = std::min<uint64_t>(m.step_count, m.step_mono_ns.size());
+    int recent = 0;
+    for (uint64_t i = 0; i < n; ++i) recent += now - m.step_mono_ns[i] <= 1'000'000'000;
+    s.latency.loop_hz = recent;
   }
   if (m.recorder) s.recorder = m.recorder->stats();
   return s;
@@ -325,7 +335,7 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
           m.save_episode(m.options.episode_duration_success);
         if (m.recorder && m.recorder->failed() && !m.failure_reported) {
           m.failure_reported = true;
-          m.say("recording stopped: " + m.recorder->stats().error + " (what was written is kept)");
+          m.say("recording stopped: " + m.recorder->error() + " (what was written is kept)");
           m.recorder->save_episode_async(-1, [&m](const recorder::Recorder::SaveResult& r) {
             {
               std::lock_guard lock(m.mutex);
@@ -391,7 +401,8 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
           s.engaged = step.engaged;
           s.robot_ok = fresh;
           ++s.steps;
-          s.latency.loop_hz = s.steps / std::max(1e-9, (mono - loop_start) * 1e-9);
+          s.latency.loop_hz_average = s.steps / std::max(1e-9, (mono - loop_start) * 1e-9);
+          m.step_mono_ns[m.step_count++ % m.step_mono_ns.size()] = mono;
           m.ik.add(sample.latency_ns[1] * 1e-6);
           m.publish.add(publish_ns * 1e-6);
           if (step.xr_fresh) {

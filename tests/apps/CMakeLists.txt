@@ -17,3 +17,7 @@ add_test(NAME apps.webxr_page
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_webxr_page.sh $<TARGET_FILE:omnidp> ${PROJECT_SOURCE_DIR}/tests/web)
 # Chromium renders with SwiftShader on the CPU: alone, so the simulator beside it keeps its rate.
 set_tests_properties(apps.webxr_page PROPERTIES TIMEOUT 200 PROCESSORS 2)
+add_test(NAME apps.pty_soak
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pty_soak.sh $<TARGET_FILE:omnidp> ${PROJECT_BINARY_DIR}/hdf5-plugins)
+# A simulator at full rate and two recorders: alone, so the watchdog judges omnidp, not the neighbours.
+set_tests_properties(apps.pty_soak PROPERTIES TIMEOUT 400 PROCESSORS 2)

@@ -112,8 +112,8 @@ print("slow clients: page loaded 7/7; slow connections closed at %.1f-%.1f s" %
 class Page:
     """One page: a WebSocket session that answers pings, keeps the role messages."""
 
-    def __init__(self, name):
-        self.name = name
+    def __init__(self, name, answer_pings=True):
+        self.name, self.answer_pings = name, answer_pings
         key = base64.b64encode(os.urandom(16)).decode()
         self.s = connect()
         self.s.sendall((f"GET /ws?token={token} HTTP/1.1\r\nHost: {host}:{port}\r\nUpgrade: websocket\r\n"
@@ -160,7 +160,8 @@ class Page:
                 op = h[0] & 0x0F
                 if op == 9:  # ping: a browser answers at once
                     self.pings += 1
-                    self.send(10, data)
+                    if self.answer_pings:
+                        self.send(10, data)
                 elif op == 1:
                     m = json.loads(data)
                     if m.get("type") == "role":
@@ -244,12 +245,43 @@ time.sleep(1.5)
 check(b.role() == "driving" and a.role() == "taken_over", "the headset took the robot back by streaming")
 a.send(1, b'{"type":"take_over"}')
 check(a.wait_role("driving"), "the headset could not take the robot back explicitly")
+# A third page takes over: both earlier pages only watch, and the tab, which lost the robot to a
+# take-over before, does not win it back by streaming while the new driver is silent.
+sa.stop.set()
+sa.join()
+c = Page("second laptop")
+c.send(1, b'{"type":"take_over"}')
+check(c.wait_role("driving") and a.wait_role("taken_over"), f"third take-over: {c.roles} {a.roles}")
+time.sleep(0.3)
+check(b.role() == "taken_over", f"the tab's 'taken over' became {b.role()!r} after another driver change")
+sb = Streamer(b, lambda: frame(right_p=(0.3, 1.0, -0.2)))
+sb.start()
+time.sleep(2.0)  # the driver (c) has been silent for 2 s
+check(c.role() == "driving" and b.role() == "taken_over", f"a taken-over page retook the robot by streaming: {b.roles[-1]}")
+sb.stop.set()
+sb.join()
+c.close()
+check(a.wait_role("free") and b.wait_role("free"), "the driver left: pages not told the robot is free")
 print("two pages: the streaming page drives, the idle page stays (%d pings) and takes nothing; "
       "explicit take-over announced both ways" % b.pings, flush=True)
 
+# A page that trickles an unfinished frame and answers no ping is a dead link all the same.
+t = Page("trickler", answer_pings=False)
+head = bytes([0x81, 0x80 | 126]) + struct.pack(">H", 2000) + os.urandom(4)
+t0 = time.monotonic()
+for k in range(12):
+    try:
+        with t.lock:
+            t.s.sendall(head[k:k + 1] if k < len(head) else b"x")
+    except OSError:
+        break
+    if t.closed:
+        break
+    time.sleep(0.5)
+check(t.closed, "a page trickling an unfinished frame was never dropped")
+print("dead link: a trickling page dropped after %.1f s" % (time.monotonic() - t0), flush=True)
+
 # --- 4. implausible pose and bad messages (the headset drives) --------------------------------
-sa.stop.set()
-sa.join()
 far = Streamer(a, lambda: frame(right_p=(1e6, 1e6, 1e6), grip=1.0))
 far.start()
 time.sleep(0.8)

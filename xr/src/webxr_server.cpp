@@ -189,7 +189,8 @@ struct WebXrServer::Impl {
     std::atomic<bool> done{false};
     std::atomic<bool> evict{false};  // an older pending connection made room for a newer one
     // Guarded by mutex:
-    bool upgraded = false;           // an authenticated WebSocket session
+    bool authenticated = false;      // showed the token: no longer a pending connection
+    bool upgraded = false;           // a WebSocket session (or its slot, reserved)
     int64_t last_frame_ns = 0;       // steady clock of its last XR frame; 0: never streamed
     std::string role;                // the last role told to its page
     std::deque<std::string> outbox;  // text messages for its page
@@ -222,7 +223,7 @@ struct WebXrServer::Impl {
 
   static void join_all(std::list<Connection>& finished) {
     for (auto& c : finished) {
-      c.thread.join();
+      if (c.thread.joinable()) c.thread.join();
       ::close(c.wake_fd);
     }
     finished.clear();
@@ -352,11 +353,16 @@ struct WebXrServer::Impl {
     return true;
   }
 
+  // Before the upgrade every write also keeps to the connection's one deadline.
+  int64_t pre_upgrade_write_deadline(const Connection& c) const {
+    return std::min(c.accepted_ns + options.handshake_timeout_ms * kMsNs, steady_ns() + options.write_timeout_ms * kMsNs);
+  }
+
   bool respond(Connection& c, SSL* ssl, const char* status, const char* type, std::string_view body) {
     const std::string head = std::string("HTTP/1.1 ") + status + "\r\nContent-Type: " + type +
                              "\r\nContent-Length: " + std::to_string(body.size()) +
                              "\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n";
-    const int64_t deadline = steady_ns() + options.write_timeout_ms * kMsNs;
+    const int64_t deadline = pre_upgrade_write_deadline(c);
     return write_all(c, ssl, head.data(), head.size(), deadline) && write_all(c, ssl, body.data(), body.size(), deadline);
   }
 
@@ -384,7 +390,8 @@ struct WebXrServer::Impl {
       std::string role;
       if (c.id == active_session) role = "driving";
       else if (!driver) role = "free";
-      else role = c.id == taken_from ? "taken_over" : "other";
+      // Lost to a take-over stays so while anyone drives: such a page retakes only explicitly.
+      else role = c.id == taken_from || c.role == "taken_over" ? "taken_over" : "other";
       const std::string m = role_message(role, driver && c.id != active_session ? driver->peer : "");
       if (role == c.role && role != "taken_over") continue;
       c.role = role;
@@ -519,8 +526,32 @@ struct WebXrServer::Impl {
                                  ": wrong or missing session token (a page from before a restart? it is told to reload)");
   }
 
+  // The connection thread's body: nothing leaves it (an exception here would end the process).
+  void serve_guarded(Connection& c) {
+    try {
+      serve(c);
+    } catch (...) {
+      if (c.done) return;
+      int fd;
+      {
+        std::lock_guard lock(mutex);
+        leave(c);
+        c.upgraded = false;
+        fd = c.fd;
+        c.fd = -1;
+      }
+      if (fd >= 0) ::close(fd);
+      c.done = true;
+    }
+  }
+
   void serve(Connection& c) {
     SSL* ssl = SSL_new(ctx);
+    if (!ssl) {
+      ::close(c.fd);
+      c.done = true;
+      return;
+    }
     SSL_set_fd(ssl, c.fd);
     SSL_set_mode(ssl, SSL_MODE_ACCEPT_MOVING_WRITE_BUFFER);
     // One deadline from accept to a complete request: the TLS handshake and the header share it.
@@ -540,6 +571,11 @@ struct WebXrServer::Impl {
       }
       Request r = read_request(c, ssl, deadline);
       const bool token = token_ok(query_param(r.target, "token"));
+      if (token) {
+        std::lock_guard lock(mutex);
+        if (c.evict) throw std::runtime_error("evicted");
+        c.authenticated = true;  // the token holder's request is never evicted
+      }
       if (r.method != "GET") {
         respond(c, ssl, "405 Method Not Allowed", "text/plain", "GET only\n");
       } else if (r.path == "/favicon.ico") {
@@ -571,12 +607,23 @@ struct WebXrServer::Impl {
           refuse(c, "a WebSocket");
           respond(c, ssl, "403 Forbidden", "text/plain", "missing or wrong session token\n");
         } else {
-          size_t open_sessions = 0;
+          // The slot is counted and reserved at once: concurrent upgrades cannot overfill it.
+          bool reserved = false;
+          std::string driver;
           {
             std::lock_guard lock(mutex);
+            size_t open_sessions = 0;
             for (const auto& o : connections) open_sessions += o.upgraded && !o.done;
+            if (open_sessions < options.max_sessions) {
+              reserved = true;
+              c.upgraded = true;
+              const Connection* d = find(active_session);
+              c.role = d ? "other" : "free";
+              driver = d ? d->peer : "";
+              c.outbox.push_back(role_message(c.role, driver));  // sent after the 101
+            }
           }
-          if (open_sessions >= options.max_sessions) {
+          if (!reserved) {
             respond(c, ssl, "503 Service Unavailable", "text/plain",
                     "omnidp: too many pages are connected: close one\n");
             limited_event("full", "refused a page from " + c.peer + ": " + std::to_string(options.max_sessions) +
@@ -585,17 +632,11 @@ struct WebXrServer::Impl {
             const std::string answer = "HTTP/1.1 101 Switching Protocols\r\nUpgrade: websocket\r\n"
                                        "Connection: Upgrade\r\nSec-WebSocket-Accept: " +
                                        ws::accept_key(key->second) + "\r\n\r\n";
-            if (write_all(c, ssl, answer.data(), answer.size(), steady_ns() + options.write_timeout_ms * kMsNs)) {
+            if (write_all(c, ssl, answer.data(), answer.size(), pre_upgrade_write_deadline(c))) {
               session = true;
-              std::string driver;
               {
                 std::lock_guard lock(mutex);
                 ++stats.sessions;
-                c.upgraded = true;
-                const Connection* d = find(active_session);
-                c.role = d ? "other" : "free";
-                driver = d ? d->peer : "";
-                c.outbox.push_back(role_message(c.role, driver));
               }
               event("page connected from " + c.peer +
                     (driver.empty() ? std::string() : " (" + driver + " drives: this page watches until it takes over)"));
@@ -628,14 +669,16 @@ struct WebXrServer::Impl {
                                                " to make room (pending connections are full)");
     if (!c.evict && !quit) SSL_shutdown(ssl);  // best effort, non-blocking
     SSL_free(ssl);
+    int fd;
     {
       std::lock_guard lock(mutex);
       leave(c);
       c.upgraded = false;
-      ::close(c.fd);
+      fd = c.fd;
       c.fd = -1;
     }
-    c.done = true;
+    ::close(fd);
+    c.done = true;  // the last touch of `c`: the accept thread may join and free it now
   }
 
   void websocket_loop(Connection& c, SSL* ssl, std::string pending) {
@@ -658,6 +701,7 @@ struct WebXrServer::Impl {
         const auto frame = ws::parse_frame(std::span<const uint8_t>(in).subspan(used), options.max_message_bytes);
         if (!frame) break;
         used += frame->size;
+        last_heard = steady_ns();  // a complete frame (a message, a pong): the page is alive
         switch (frame->opcode) {
           case ws::Opcode::kPing: {
             const auto pong = ws::encode_frame(ws::Opcode::kPong, frame->payload);
@@ -690,15 +734,14 @@ struct WebXrServer::Impl {
       // Read what is there; then wait for more, a wake-up, or the next ping.
       ERR_clear_error();
       const int n = SSL_read(ssl, buf, sizeof buf);
-      if (n > 0) {
+      if (n > 0) {  // bytes alone are no sign of life: a frame trickled byte by byte is not
         in.insert(in.end(), buf, buf + n);
-        last_heard = steady_ns();
         continue;
       }
       const int e = SSL_get_error(ssl, n);
       if (e != SSL_ERROR_WANT_READ && e != SSL_ERROR_WANT_WRITE) return;  // closed or reset
       const int64_t now = steady_ns();
-      // A page answers pings even outside an XR session: silence is a dead link.
+      // A page answers pings even outside an XR session: no complete frame is a dead link.
       if (now - last_heard > options.dead_link_ms * kMsNs)
         throw std::runtime_error("nothing heard for " + std::to_string(options.dead_link_ms) + " ms (dead link)");
       if (now >= next_ping) {
@@ -768,7 +811,7 @@ struct WebXrServer::Impl {
       size_t pending = 0;
       Connection* oldest = nullptr;
       for (auto& o : connections)
-        if (!o.upgraded && !o.done && !o.evict) {
+        if (!o.authenticated && !o.done && !o.evict) {
           ++pending;
           if (!oldest || o.accepted_ns < oldest->accepted_ns) oldest = &o;
         }
@@ -783,7 +826,13 @@ struct WebXrServer::Impl {
       c.wake_fd = wake_fd;
       c.peer = ip;
       c.accepted_ns = steady_ns();
-      c.thread = std::thread([this, &c] { serve(c); });
+      try {
+        c.thread = std::thread([this, &c] { serve_guarded(c); });
+      } catch (const std::system_error&) {  // no thread to be had (limits): refuse this one
+        connections.pop_back();
+        ::close(fd);
+        ::close(wake_fd);
+      }
       lock.unlock();
       join_all(finished);
     }
@@ -851,7 +900,7 @@ WebXrServer::~WebXrServer() {
     for (auto& c : m.connections) Impl::wake(c);  // their waits end at once
   }
   for (auto& c : m.connections) {  // the list no longer changes: accept has ended
-    c.thread.join();
+    if (c.thread.joinable()) c.thread.join();
     ::close(c.wake_fd);
   }
   m.flush_limited(true);

@@ -88,6 +88,8 @@ class Recorder {
   RecorderStats stats() const;
   /// The writer stopped on an error (disk full, ...); what was written stays recoverable.
   bool failed() const;
+  /// What stopped the writer (empty: nothing); cheap, for a control loop.
+  std::string error() const;
   /// UDP port the Livox input listens on (useful when options.udp.point_port was 0).
   uint16_t lidar_port() const;
   uint16_t imu_port() const;

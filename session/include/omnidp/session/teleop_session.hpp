@@ -41,7 +41,8 @@ struct LatencyStats {
   double ik_p50 = 0, ik_p99 = 0;                // both arms' IK
   double publish_p50 = 0, publish_p99 = 0;      // writing the commands to DDS
   double xr_to_wire_p50 = 0, xr_to_wire_p99 = 0;  // XR sample receipt -> last command written
-  double loop_hz = 0;                           // achieved control rate
+  double loop_hz = 0;                           // control steps in the last second (0: stopped)
+  double loop_hz_average = 0;                   // since the loop began
 };
 
 struct SessionStatus {
