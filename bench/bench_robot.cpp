@@ -92,12 +92,13 @@ double pct(std::vector<double> v, double p) {
 
 void latency(const char* label, int domain, const std::vector<std::string>& args,
              const char* env) {
-  DdsWire wire(lo(domain));
+  // Before the wire: its callback uses them until the wire is gone.
   std::mutex mu;
   std::vector<double> us;
   int64_t first = 0, last = 0;
   uint64_t n = 0;
   const int64_t warmup_until = realtime_ns() + 1'000'000'000;
+  DdsWire wire(lo(domain));
   wire.on_low_state(topic::kLowState, [&](const LowState& s, int64_t t) {
     const int64_t sent = static_cast<int64_t>(s.reserve[2] | (uint64_t(s.reserve[3]) << 32));
     if (t < warmup_until) return;

@@ -68,6 +68,7 @@ void run(const char* name, xr::XrSource& source, int domain) {
   sim_thread.join();
 
   // The observer joins a moment after the session's writer: align on the last messages.
+  const auto status = s.status();  // before taking `m`: no lock is held while calling out
   std::lock_guard lock(m);
   const size_t n = std::min(steps.size(), arrivals.size());
   std::vector<double> total, wire;
@@ -83,12 +84,11 @@ void run(const char* name, xr::XrSource& source, int domain) {
     std::sort(v.begin(), v.end());
     return v[std::min(v.size() - 1, static_cast<size_t>(p * v.size()))];
   };
-  const auto st = s.status();
   std::printf("%-6s  steps %5zu  XR sample -> on the wire: p50 %6.2f ms  p99 %6.2f ms  max %6.2f ms"
               "  | step start -> on the wire p50 %.2f ms  | IK p50 %.2f ms p99 %.2f ms  | loop %.1f Hz, %llu overruns\n",
               name, total.size(), pct(total, 0.5), pct(total, 0.99), pct(total, 1.0), pct(wire, 0.5),
-              st.latency.ik_p50, st.latency.ik_p99, st.latency.loop_hz_average,
-              static_cast<unsigned long long>(st.overruns));
+              status.latency.ik_p50, status.latency.ik_p99, status.latency.loop_hz_average,
+              static_cast<unsigned long long>(status.overruns));
 }
 }  // namespace
 
