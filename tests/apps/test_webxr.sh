@@ -10,16 +10,21 @@ tmp=$(mktemp -d)
 trap 'kill $pid 2>/dev/null; rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*"; cat "$tmp/teleop.err" 2>/dev/null; exit 1; }
 py=/usr/bin/python3
+# The URL a running teleop printed on its stderr file $1 (waits up to 10 s; empty if none).
+printed_url() {
+  local url=""
+  for _ in $(seq 100); do
+    url=$(grep -o 'https://127.0.0.1:[0-9]*/?token=[0-9a-f]*' "$1" | head -1)
+    [ -n "$url" ] && break
+    sleep 0.1
+  done
+  echo "$url"
+}
 
 $omnidp teleop --listen 127.0.0.1:0 --cert-dir "$tmp/cert" --record "$tmp/ds" --episodes 1 \
   --task "webxr test" --domain 141 --no-keyboard >"$tmp/teleop.out" 2>"$tmp/teleop.err" &
 pid=$!
-url=""
-for _ in $(seq 100); do
-  url=$(grep -o 'https://127.0.0.1:[0-9]*/?token=[0-9a-f]*' "$tmp/teleop.err" | head -1)
-  [ -n "$url" ] && break
-  sleep 0.1
-done
+url=$(printed_url "$tmp/teleop.err")
 [ -n "$url" ] || fail "no URL printed"
 grep -q "made a self-signed TLS certificate" "$tmp/teleop.err" || fail "certificate message"
 [ "$(stat -c %a "$tmp/cert/key.pem")" = "600" ] || fail "key.pem is not private"
@@ -50,12 +55,7 @@ PY
 # Hostile and confused clients against a running session (no recording).
 $omnidp teleop --listen 127.0.0.1:0 --cert-dir "$tmp/cert" --domain 141 --no-keyboard >/dev/null 2>"$tmp/hostile.err" &
 pid=$!
-url=""
-for _ in $(seq 100); do
-  url=$(grep -o 'https://127.0.0.1:[0-9]*/?token=[0-9a-f]*' "$tmp/hostile.err" | head -1)
-  [ -n "$url" ] && break
-  sleep 0.1
-done
+url=$(printed_url "$tmp/hostile.err")
 [ -n "$url" ] || { cat "$tmp/hostile.err"; fail "hostile run: no URL printed"; }
 $py "$server_check" "$url" "$tmp/cert/cert.pem" || { cat "$tmp/hostile.err"; fail "server checks"; }
 kill -INT $pid

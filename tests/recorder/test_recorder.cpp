@@ -38,6 +38,33 @@ recorder::RecorderOptions loopback_options(const std::filesystem::path& dir, int
   ro.udp.imu_port = 0;
   return ro;
 }
+
+// Livox point packets to a recorder's LiDAR port: 96 points each, 0.48 ms of sensor time apart.
+class LivoxSender {
+ public:
+  explicit LivoxSender(uint16_t port) : fd_(::socket(AF_INET, SOCK_DGRAM, 0)) {
+    to_.sin_family = AF_INET;
+    to_.sin_port = htons(port);
+    ::inet_pton(AF_INET, "127.0.0.1", &to_.sin_addr);
+  }
+  ~LivoxSender() { ::close(fd_); }
+  bool ok() const { return fd_ >= 0; }
+  // Packet k (sensor time 7 s + k · 0.48 ms).
+  void send(int k) {
+    lidar::LivoxHeader h;
+    h.data_type = 1;
+    h.udp_cnt = static_cast<uint16_t>(k);
+    h.time_interval = 4800;
+    h.timestamp_ns = 7'000'000'000ULL + static_cast<uint64_t>(k) * 480'000;
+    const auto b = lidar::encode_livox_points(h, xyz_, {});
+    ::sendto(fd_, b.data(), b.size(), 0, reinterpret_cast<const sockaddr*>(&to_), sizeof to_);
+  }
+
+ private:
+  int fd_;
+  sockaddr_in to_{};
+  std::vector<float> xyz_ = std::vector<float>(96 * 3, 0.5f);
+};
 }  // namespace
 
 TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
@@ -193,26 +220,13 @@ TEST(Recorder, LeavesOutAFrameThatEndedBeforeTheEpisodeStarted) {
   recorder::RecorderOptions ro = loopback_options(dir.path(), 174);
   ro.writer.sync_to_disk = false;
   recorder::Recorder rec(ro);
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  ASSERT_GE(fd, 0);
-  sockaddr_in to{};
-  to.sin_family = AF_INET;
-  to.sin_port = htons(rec.lidar_port());
-  ::inet_pton(AF_INET, "127.0.0.1", &to.sin_addr);
-  const std::vector<float> xyz(96 * 3, 0.5f);
+  LivoxSender lidar(rec.lidar_port());
+  ASSERT_TRUE(lidar.ok());
   int k = 0;
   // Sensor time [first, last) in 0.48 ms packets, sent at once (the clock mapping takes the
   // least delayed packet, so the frames land at about the moment they are sent).
   auto send_until = [&](uint64_t sensor_end_ns) {
-    for (; static_cast<uint64_t>(k) * 480'000 < sensor_end_ns; ++k) {
-      lidar::LivoxHeader h;
-      h.data_type = 1;
-      h.udp_cnt = static_cast<uint16_t>(k);
-      h.time_interval = 4800;
-      h.timestamp_ns = 7'000'000'000ULL + static_cast<uint64_t>(k) * 480'000;
-      const auto b = lidar::encode_livox_points(h, xyz, {});
-      ::sendto(fd, b.data(), b.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
-    }
+    for (; static_cast<uint64_t>(k) * 480'000 < sensor_end_ns; ++k) lidar.send(k);
   };
   send_until(100'000'000);  // the first frame's points, all before the start
   std::this_thread::sleep_for(50ms);
@@ -223,7 +237,6 @@ TEST(Recorder, LeavesOutAFrameThatEndedBeforeTheEpisodeStarted) {
   std::this_thread::sleep_for(100ms);
   send_until(400'000'000);
   std::this_thread::sleep_for(200ms);
-  ::close(fd);
   const auto path = rec.stop_episode(1);
   ASSERT_TRUE(path);
   dataset::EpisodeReader r(*path);
@@ -245,6 +258,8 @@ TEST(Recorder, StatsWhileFramesArriveNeverDeadlocks) {
   ro.udp.assembler.reorder_window_ns = 2'000'000;
   ro.min_cropped_points = 1;                     // no sparse-frame warnings for the tiny frames
   recorder::Recorder rec(ro);
+  LivoxSender lidar(rec.lidar_port());
+  ASSERT_TRUE(lidar.ok());
   std::atomic<bool> stop{false}, finished{false};
   std::atomic<uint64_t> stats_calls{0};
   std::thread watchdog([&] {
@@ -266,25 +281,11 @@ TEST(Recorder, StatsWhileFramesArriveNeverDeadlocks) {
         std::this_thread::sleep_for(50us);
       }
     });
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  ASSERT_GE(fd, 0);
-  sockaddr_in to{};
-  to.sin_family = AF_INET;
-  to.sin_port = htons(rec.lidar_port());
-  ::inet_pton(AF_INET, "127.0.0.1", &to.sin_addr);
-  const std::vector<float> xyz(96 * 3, 0.5f);
   const auto start = std::chrono::steady_clock::now();
   for (int k = 0; std::chrono::steady_clock::now() - start < 4s; ++k) {
-    lidar::LivoxHeader h;
-    h.data_type = 1;
-    h.udp_cnt = static_cast<uint16_t>(k);
-    h.time_interval = 4800;
-    h.timestamp_ns = 7'000'000'000ULL + static_cast<uint64_t>(k) * 480'000;
-    const auto b = lidar::encode_livox_points(h, xyz, {});
-    ::sendto(fd, b.data(), b.size(), 0, reinterpret_cast<const sockaddr*>(&to), sizeof to);
+    lidar.send(k);
     if (k % 10 == 9) std::this_thread::sleep_until(start + std::chrono::microseconds(480) * (k + 1));  // real time
   }
-  ::close(fd);
   stop = true;
   for (auto& t : askers) t.join();
   const auto s = rec.stats();

@@ -531,27 +531,27 @@ struct WebXrServer::Impl {
     try {
       serve(c);
     } catch (...) {
-      if (c.done) return;
-      int fd;
-      {
-        std::lock_guard lock(mutex);
-        leave(c);
-        c.upgraded = false;
-        fd = c.fd;
-        c.fd = -1;
-      }
-      if (fd >= 0) ::close(fd);
-      c.done = true;
+      if (!c.done) release(c);
     }
+  }
+
+  // The end of a connection: it drives no more, its socket closes, the accept thread may join it.
+  void release(Connection& c) {
+    int fd;
+    {
+      std::lock_guard lock(mutex);
+      leave(c);
+      c.upgraded = false;
+      fd = c.fd;
+      c.fd = -1;
+    }
+    if (fd >= 0) ::close(fd);
+    c.done = true;  // the last touch of `c`: the accept thread may join and free it now
   }
 
   void serve(Connection& c) {
     SSL* ssl = SSL_new(ctx);
-    if (!ssl) {
-      ::close(c.fd);
-      c.done = true;
-      return;
-    }
+    if (!ssl) return release(c);
     SSL_set_fd(ssl, c.fd);
     SSL_set_mode(ssl, SSL_MODE_ACCEPT_MOVING_WRITE_BUFFER);
     // One deadline from accept to a complete request: the TLS handshake and the header share it.
@@ -669,16 +669,7 @@ struct WebXrServer::Impl {
                                                " to make room (pending connections are full)");
     if (!c.evict && !quit) SSL_shutdown(ssl);  // best effort, non-blocking
     SSL_free(ssl);
-    int fd;
-    {
-      std::lock_guard lock(mutex);
-      leave(c);
-      c.upgraded = false;
-      fd = c.fd;
-      c.fd = -1;
-    }
-    ::close(fd);
-    c.done = true;  // the last touch of `c`: the accept thread may join and free it now
+    release(c);
   }
 
   void websocket_loop(Connection& c, SSL* ssl, std::string pending) {
