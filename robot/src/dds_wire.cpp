@@ -94,27 +94,30 @@ struct Wire<LocoCommandMessage> {
   using Type = omnidp::msg::dds_::LocoCommand_PubSubType;
 };
 
-// Receive-side checks: nullopt = deliver.
-std::optional<std::string> receive_check(const LowState& m, bool& crc_bad) {
-  if (m.crc != compute_crc(m)) {
-    crc_bad = true;
-    return "CRC mismatch";
-  }
+// The CRC of a received LowCmd_/LowState_: right, absent (0, as Unitree's arm_sdk example
+// sends it) or wrong. Messages without a CRC field are kRight.
+enum class Crc { kRight, kAbsent, kWrong };
+template <typename M>
+Crc crc_of(const M& m) {
+  if (m.crc == compute_crc(m)) return Crc::kRight;
+  return m.crc == 0 ? Crc::kAbsent : Crc::kWrong;
+}
+
+// Receive-side content checks: nullopt = deliver (the CRC is judged apart, per topic).
+std::optional<std::string> receive_check(const LowState& m, Crc& crc) {
+  crc = crc_of(m);
   return check_low_state(m);
 }
-std::optional<std::string> receive_check(const LowCommand& m, bool& crc_bad) {
-  if (m.crc != compute_crc(m)) {
-    crc_bad = true;
-    return "CRC mismatch";
-  }
+std::optional<std::string> receive_check(const LowCommand& m, Crc& crc) {
+  crc = crc_of(m);
   return check_low_command(m);
 }
-std::optional<std::string> receive_check(const HandState& m, bool&) { return check_hand_state(m); }
-std::optional<std::string> receive_check(const HandCommand& m, bool&) {
+std::optional<std::string> receive_check(const HandState& m, Crc&) { return check_hand_state(m); }
+std::optional<std::string> receive_check(const HandCommand& m, Crc&) {
   return check_hand_command(m);
 }
-std::optional<std::string> receive_check(const PointCloud2&, bool&) { return std::nullopt; }
-std::optional<std::string> receive_check(const LocoCommandMessage& m, bool&) {
+std::optional<std::string> receive_check(const PointCloud2&, Crc&) { return std::nullopt; }
+std::optional<std::string> receive_check(const LocoCommandMessage& m, Crc&) {
   if (!std::isfinite(m.vx) || !std::isfinite(m.vy) || !std::isfinite(m.dyaw) ||
       !std::isfinite(m.height))
     return "non-finite locomotion command";
@@ -131,7 +134,7 @@ std::optional<std::string> send_check(const PointCloud2& m) {
   return std::nullopt;
 }
 std::optional<std::string> send_check(const LocoCommandMessage& m) {
-  bool unused = false;
+  Crc unused = Crc::kRight;
   return receive_check(m, unused);
 }
 
@@ -223,6 +226,7 @@ struct DdsWire::Impl {
     struct Reader : ReaderBase {
       Impl* impl;
       std::string topic;
+      bool crc_required = true;
       Handler<Plain> handler;
       void on_data_available(dds::DataReader* r) override {
         typename Wire<Plain>::Dds sample;
@@ -232,16 +236,23 @@ struct DdsWire::Impl {
           const int64_t t = realtime_ns();
           Plain msg;
           detail::to_plain(sample, msg);
-          bool crc_bad = false;
-          const auto problem = receive_check(msg, crc_bad);
+          Crc crc = Crc::kRight;
+          const auto problem = receive_check(msg, crc);
           {
             std::lock_guard lock(impl->mutex);
             TopicStats& s = impl->stats[topic];
+            if (crc != Crc::kRight && crc_required) {
+              s.dropped_crc++;
+              s.last_problem = crc == Crc::kAbsent ? "no CRC (crc = 0)" : "CRC mismatch";
+              continue;
+            }
             if (problem) {
-              (crc_bad ? s.dropped_crc : s.dropped_invalid)++;
+              s.dropped_invalid++;
               s.last_problem = *problem;
               continue;
             }
+            if (crc == Crc::kAbsent) s.crc_absent++;  // delivered, as the robot takes them
+            if (crc == Crc::kWrong) s.crc_bad++;
             s.received++;
           }
           if (handler) handler(msg, t);
@@ -262,6 +273,9 @@ struct DdsWire::Impl {
     auto r = std::make_unique<Reader>();
     r->impl = this;
     r->topic = name;
+    // The G1 checks the CRC of rt/lowcmd (it drives every motor, legs included) and not that of
+    // rt/arm_sdk: Unitree's own arm example sends crc = 0 there (docs/dds.md).
+    r->crc_required = name != topic::kArmSdk;
     r->handler = std::move(handler);
     dds::DataReaderQos qos = dds::DATAREADER_QOS_DEFAULT;
     // Best effort matches both reliable and best-effort writers (unitree_sdk2's default reader).

@@ -221,7 +221,7 @@ void World::step(const std::array<double, 3>& v) {
     const MotorTarget& t = s.targets[j];
     double tau;
     if (t.active) {
-      tau = t.tau + t.kp * (t.q - q) + t.kd * (t.dq - dq);
+      tau = t.tau + t.kp * (t.q - q) + t.kd * (t.dq - dq) + t.gravity_compensation * s.d->qfrc_bias[s.dadr[j]];
     } else {
       // Nobody commands it: hold it where it is, compensating gravity (qfrc_bias).
       tau = s.options.hold_kp * (s.hold_q[j] - q) - s.options.hold_kd * dq + s.d->qfrc_bias[s.dadr[j]];

@@ -20,6 +20,7 @@
 namespace omnidp::sim {
 
 using Clock = std::chrono::steady_clock;
+constexpr int kFirstArmSdkJoint = 12;  // waist yaw: rt/arm_sdk covers the waist and both arms
 
 void SimOptions::validate() const {
   world.validate();
@@ -27,6 +28,9 @@ void SimOptions::validate() const {
   if (!(speed >= 0)) throw std::invalid_argument("speed must be >= 0");
   if (!(duration_s >= 0)) throw std::invalid_argument("duration_s must be >= 0");
   if (!(command_timeout_s > 0)) throw std::invalid_argument("command_timeout_s must be > 0");
+  if (!(controller_kp >= 0 && controller_kd >= 0)) throw std::invalid_argument("controller gains must be >= 0");
+  for (double q : controller_pose)
+    if (!std::isfinite(q)) throw std::invalid_argument("controller_pose must be finite");
 }
 
 struct SimRunner::Impl {
@@ -51,26 +55,38 @@ struct SimRunner::Impl {
     return c && static_cast<double>(now - c->second) * 1e-9 < timeout;
   }
 
-  // Latest commands -> motor targets, as the robot would apply them.
+  // Latest commands -> motor targets, as the robot would apply them:
+  //  - rt/lowcmd (low-level mode) drives every joint whose motor has mode 1;
+  //  - otherwise the robot's own controller holds the waist and arms (12..28) at
+  //    controller_pose, and rt/arm_sdk is blended in by its weight w = motor_cmd[29].q, for
+  //    every one of those slots whatever its mode (Unitree's arm example sends mode 0):
+  //      q* = w·q_arm_sdk + (1 − w)·q_controller, the same for dq, tau, kp, kd;
+  //    weight 0 hands the arms back to the controller.
   std::array<double, 3> apply_commands() {
     std::lock_guard lock(mutex);
     const int64_t now = robot::realtime_ns();
     const double to = options.command_timeout_s;
     const bool have_low = fresh(lowcmd, now, to), have_arm = fresh(armsdk, now, to);
+    const double weight =
+        have_arm ? std::clamp(static_cast<double>(armsdk->first.motor_cmd[robot::kArmSdkWeightSlot].q), 0.0, 1.0) : 0.0;
     for (int j = 0; j < robot::kBodyJoints; ++j) {
       MotorTarget t;
-      const robot::MotorCommand* c = nullptr;
-      double weight = 1.0;
-      if (have_arm && j >= 15) {
-        c = &armsdk->first.motor_cmd[j];
-        weight = std::clamp(static_cast<double>(armsdk->first.motor_cmd[robot::kArmSdkWeightSlot].q), 0.0, 1.0);
-      } else if (have_low) {
-        c = &lowcmd->first.motor_cmd[j];
-      }
-      if (c && c->mode == 1 && weight > 0) {
-        // rt/arm_sdk blends the user's targets with holding the current pose.
-        const double hold = world->q()[j];
-        t = {weight * c->q + (1 - weight) * hold, c->dq, c->tau, c->kp, c->kd, true};
+      if (have_low) {
+        const robot::MotorCommand& c = lowcmd->first.motor_cmd[j];
+        if (c.mode == 1) t = {c.q, c.dq, c.tau, c.kp, c.kd, true};
+      } else if (j >= kFirstArmSdkJoint) {
+        const double w = std::isfinite(weight) ? weight : 0.0;
+        const double q0 = options.controller_pose[j - kFirstArmSdkJoint];
+        t = {q0, 0, 0, options.controller_kp, options.controller_kd, true, 1.0};
+        if (have_arm && w > 0) {
+          const robot::MotorCommand& c = armsdk->first.motor_cmd[j];
+          t.q = w * c.q + (1 - w) * q0;
+          t.dq = w * c.dq;
+          t.tau = w * c.tau;
+          t.kp = w * c.kp + (1 - w) * options.controller_kp;
+          t.kd = w * c.kd + (1 - w) * options.controller_kd;
+          t.gravity_compensation = 1 - w;
+        }
       }
       if (t.active != world->target(j).active || t.active) world->set_target(j, t);
     }

@@ -56,14 +56,14 @@ struct TeleopController::Impl {
 
   Impl(const robot::RobotModel& model, const TeleopOptions& o)
       : options(o),
-        head_gate(o.tracking.max_head_from_origin_m, o.tracking),
-        hand_gate{TrackingGate(o.tracking.max_controller_from_head_m, o.tracking),
-                  TrackingGate(o.tracking.max_controller_from_head_m, o.tracking)},
         chains{robot::ArmChain::make(model, robot::Arm::kLeft), robot::ArmChain::make(model, robot::Arm::kRight)},
         mapping{ArmMapping(o.arm), ArmMapping(o.arm)},
         hand{HandMapping(model, robot::Hand::kLeft), HandMapping(model, robot::Hand::kRight)},
         loco(o.loco),
-        filter(model, o.filter) {
+        filter(model, o.filter),
+        head_gate(o.tracking.max_head_from_origin_m, o.tracking),
+        hand_gate{TrackingGate(o.tracking.max_controller_from_head_m, o.tracking),
+                  TrackingGate(o.tracking.max_controller_from_head_m, o.tracking)} {
     for (int a = 0; a < 2; ++a) ik[a] = std::make_unique<ArmIk>(chains[a], o.ik);
   }
 };

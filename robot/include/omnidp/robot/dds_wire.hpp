@@ -43,7 +43,10 @@ struct DdsOptions {
 /// Counters of one topic. Everything dropped is counted, never silently passed on.
 struct TopicStats {
   uint64_t received = 0;         // samples delivered to the callback
-  uint64_t dropped_crc = 0;      // LowCmd_/LowState_ whose CRC did not match
+  uint64_t dropped_crc = 0;      // LowCmd_/LowState_ whose CRC was absent or wrong, on topics
+                                 // that require it (all but rt/arm_sdk)
+  uint64_t crc_absent = 0;       // delivered although crc = 0 (rt/arm_sdk, as the G1 accepts them)
+  uint64_t crc_bad = 0;          // delivered although the CRC was wrong (rt/arm_sdk)
   uint64_t dropped_invalid = 0;  // non-finite values, wrong motor counts
   uint64_t published = 0;
   uint64_t rejected = 0;         // publish() refused (non-finite, negative gains, counts)
@@ -67,7 +70,8 @@ class DdsWire {
   DdsWire(const DdsWire&) = delete;
   DdsWire& operator=(const DdsWire&) = delete;
 
-  /// Subscribes; samples failing their CRC or checks are counted and dropped, not delivered.
+  /// Subscribes; samples failing their checks are counted and dropped, not delivered. The CRC
+  /// is required on every LowCmd_/LowState_ topic but rt/arm_sdk, where it is only counted.
   void on_low_state(const std::string& topic, Handler<LowState> handler);
   void on_low_command(const std::string& topic, Handler<LowCommand> handler);
   void on_hand_state(const std::string& topic, Handler<HandState> handler);

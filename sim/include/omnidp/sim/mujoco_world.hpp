@@ -31,6 +31,8 @@ struct WorldOptions {
 struct MotorTarget {
   double q = 0, dq = 0, tau = 0, kp = 0, kd = 0;
   bool active = false;  // false: the joint is held where it was when it became inactive
+  double gravity_compensation = 0;  // share of the gravity torque (qfrc_bias) added, 0..1
+                                    // (the robot's own controller compensates; a user's PD does not)
 };
 
 /// The MID-360 pattern: 360° × (−7°..52°), non-repetitive (each frame samples new directions).

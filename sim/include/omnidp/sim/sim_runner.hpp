@@ -1,4 +1,5 @@
 #pragma once
+#include <array>
 // `omnidp sim`: the simulated G1 speaking the robot's wire — rt/lowstate and hand states out,
 // rt/lowcmd, rt/arm_sdk, rt/dex3/*/cmd and rt/omnidp/loco_cmd in (DDS), the MID-360 as Livox
 // UDP packets (and/or PointCloud2).
@@ -29,6 +30,12 @@ struct SimOptions {
   uint64_t seed = 1;                 // range noise
   uint8_t mode_machine = 5;          // reported in rt/lowstate (G1 29-DoF)
   double command_timeout_s = 0.5;    // commands older than this are dropped (joints hold)
+  // The G1's own (locomotion) controller as far as rt/arm_sdk sees it: it holds the waist and
+  // arms (joints 12..28) at this nominal pose [rad] with these gains, compensating gravity;
+  // rt/arm_sdk targets are blended with it by their weight (docs/sim.md). Zero: the URDF's zero
+  // pose, arms straight down, which Unitree's arm example also starts from.
+  std::array<double, 17> controller_pose{};
+  double controller_kp = 60.0, controller_kd = 2.0;
   void validate() const;
 };
 
