@@ -98,6 +98,13 @@ Run add_doctor(CLI::App& app) {
                                 {"first_after_s", a.first_after_s},
                                 {"dropped_crc", a.stats.dropped_crc},
                                 {"dropped_invalid", a.stats.dropped_invalid}};
+      for (const auto& a : r.commands)
+        j["commands"][a.topic] = {{"samples", a.samples},
+                                  {"rate_hz", a.rate_hz},
+                                  {"crc_absent", a.stats.crc_absent},
+                                  {"crc_bad", a.stats.crc_bad},
+                                  {"dropped_crc", a.stats.dropped_crc},
+                                  {"dropped_invalid", a.stats.dropped_invalid}};
       j["mode_machine"] = r.mode_machine;
       j["lowcmd_writers"] = r.lowcmd_writers;
       j["arm_sdk_writers"] = r.arm_sdk_writers;
@@ -116,6 +123,16 @@ Run add_doctor(CLI::App& app) {
                     "invalid %llu\n",
                     a.topic.c_str(), static_cast<unsigned long long>(a.samples), a.rate_hz,
                     a.first_after_s, static_cast<unsigned long long>(a.stats.dropped_crc),
+                    static_cast<unsigned long long>(a.stats.dropped_invalid));
+      std::cout << line;
+    }
+    for (const auto& a : r.commands) {
+      char line[240];
+      std::snprintf(line, sizeof line,
+                    "  %-22s %7llu samples %8.1f Hz  no crc %llu  wrong crc %llu  dropped %llu  invalid %llu\n",
+                    a.topic.c_str(), static_cast<unsigned long long>(a.samples), a.rate_hz,
+                    static_cast<unsigned long long>(a.stats.crc_absent), static_cast<unsigned long long>(a.stats.crc_bad),
+                    static_cast<unsigned long long>(a.stats.dropped_crc),
                     static_cast<unsigned long long>(a.stats.dropped_invalid));
       std::cout << line;
     }

@@ -100,6 +100,10 @@ Run add_record(CLI::App& app) {
     std::cerr << "omnidp record: " << s.proprio << " proprio, " << s.frames << " frames, "
               << s.commands << " commands";
     if (s.dropped) std::cerr << ", " << s.dropped << " DROPPED (queue full)";
+    if (s.arm_sdk_crc_absent + s.arm_sdk_crc_bad)
+      std::cerr << " (" << s.arm_sdk_crc_absent << " on rt/arm_sdk without a CRC, " << s.arm_sdk_crc_bad
+                << " with a wrong one: accepted, as the G1 does)";
+    if (s.commands_dropped) std::cerr << ", " << s.commands_dropped << " commands DROPPED (no CRC on rt/lowcmd, or invalid)";
     if (s.sparse_frames) std::cerr << ", " << s.sparse_frames << " sparse LiDAR frames";
     if (s.proprio_gaps)
       std::cerr << ", " << s.proprio_gaps << " joint-state gaps (longest " << s.max_proprio_gap_ns / 1'000'000 << " ms)";

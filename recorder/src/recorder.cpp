@@ -182,6 +182,10 @@ struct Recorder::Impl {
   // the source's own lock is never nested inside ours, and no disk call stalls the producers.
   void add_unlocked_stats(RecorderStats& s) const {
     if (udp) s.lidar_invalid += udp->stats().decode.skipped_total();
+    const robot::TopicStats arm = link->stats(robot::topic::kArmSdk), low = link->stats(robot::topic::kLowCmd);
+    s.arm_sdk_crc_absent = arm.crc_absent;
+    s.arm_sdk_crc_bad = arm.crc_bad;
+    s.commands_dropped = arm.dropped_crc + arm.dropped_invalid + low.dropped_crc + low.dropped_invalid;
     std::error_code ec;
     const auto space = std::filesystem::space(options.out_dir, ec);
     if (!ec) s.disk_free_bytes = space.available;

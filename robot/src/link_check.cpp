@@ -26,7 +26,7 @@ LinkReport check_link(const DdsOptions& options, double listen_s) {
   report.domain_id = options.domain_id;
   const char* topics[] = {topic::kLowState, topic::kLeftHandState, topic::kRightHandState};
   // Before the wire: its readers' callbacks use these until the wire is gone.
-  Arrivals arrivals[3];
+  Arrivals arrivals[3], command_arrivals[2];
   std::atomic<int> mode_machine{-1};
   DdsWire wire(options);
   report.interface_address = wire.interface_address();
@@ -38,25 +38,30 @@ LinkReport check_link(const DdsOptions& options, double listen_s) {
   wire.on_hand_state(topic::kLeftHandState, [&](const HandState&, int64_t t) { arrivals[1].add(t); });
   wire.on_hand_state(topic::kRightHandState,
                      [&](const HandState&, int64_t t) { arrivals[2].add(t); });
+  const char* command_topics[] = {topic::kArmSdk, topic::kLowCmd};
+  for (int i = 0; i < 2; ++i)
+    wire.on_low_command(command_topics[i], [&, i](const LowCommand&, int64_t t) { command_arrivals[i].add(t); });
   // Other programs' command writers come from discovery (TopicStats::other_writers): no reader needed.
   std::this_thread::sleep_for(std::chrono::duration<double>(listen_s));
   report.listened_s = listen_s;
 
-  for (int i = 0; i < 3; ++i) {
+  auto arrival = [&](const char* name, Arrivals& from) {
     TopicArrival a;
-    a.topic = topics[i];
+    a.topic = name;
     int64_t first_ns, last_ns;
     {
-      std::lock_guard lock(arrivals[i].mutex);
-      a.samples = arrivals[i].count;
-      first_ns = arrivals[i].first_ns;
-      last_ns = arrivals[i].last_ns;
+      std::lock_guard lock(from.mutex);
+      a.samples = from.count;
+      first_ns = from.first_ns;
+      last_ns = from.last_ns;
     }
     if (a.samples > 0) a.first_after_s = (first_ns - start_ns) * 1e-9;
     if (a.samples > 1) a.rate_hz = (a.samples - 1) / ((last_ns - first_ns) * 1e-9);
-    a.stats = wire.stats(topics[i]);
-    report.states.push_back(a);
-  }
+    a.stats = wire.stats(name);
+    return a;
+  };
+  for (int i = 0; i < 3; ++i) report.states.push_back(arrival(topics[i], arrivals[i]));
+  for (int i = 0; i < 2; ++i) report.commands.push_back(arrival(command_topics[i], command_arrivals[i]));
   report.mode_machine = mode_machine;
   report.lowcmd_writers = wire.stats(topic::kLowCmd).other_writers;
   report.arm_sdk_writers = wire.stats(topic::kArmSdk).other_writers;
@@ -90,6 +95,16 @@ LinkReport check_link(const DdsOptions& options, double listen_s) {
       report.warnings.push_back(a.topic + ": " + std::to_string(a.stats.dropped_invalid) +
                                 " samples dropped (invalid; last: " + a.stats.last_problem + ")");
   }
+  const TopicArrival& arm = report.commands[0];
+  if (arm.stats.crc_absent + arm.stats.crc_bad > 0)
+    report.warnings.push_back("rt/arm_sdk: " + std::to_string(arm.stats.crc_absent) + " samples without a CRC and " +
+                              std::to_string(arm.stats.crc_bad) +
+                              " with a wrong one: accepted (the G1 does not check it there; Unitree's example sends 0)");
+  const TopicArrival& low = report.commands[1];
+  if (low.stats.dropped_crc > 0)
+    report.warnings.push_back("rt/lowcmd: " + std::to_string(low.stats.dropped_crc) +
+                              " samples with no or a wrong CRC (" + low.stats.last_problem +
+                              "): the G1 ignores them; compute it as unitree_sdk2's crc32_core does");
   if (report.lowcmd_writers > 0)
     report.warnings.push_back(std::to_string(report.lowcmd_writers) +
                               " other program(s) already publish rt/lowcmd: two writers fight "

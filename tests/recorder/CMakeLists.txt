@@ -1,4 +1,10 @@
 include(GoogleTest)
-add_executable(test_recorder test_recorder.cpp)
-target_link_libraries(test_recorder PRIVATE omnidp::recorder omnidp::sim GTest::gtest_main)
+add_executable(test_recorder test_recorder.cpp test_unitree_examples.cpp)
+target_link_libraries(test_recorder PRIVATE omnidp::recorder omnidp::sim GTest::gtest_main nlohmann_json::nlohmann_json)
+# Unitree's SDK examples played by the CycloneDDS peer (tests/robot).
+target_include_directories(test_recorder PRIVATE ${PROJECT_SOURCE_DIR}/tests/robot)
+target_compile_definitions(test_recorder PRIVATE
+  OMNIDP_CYCLONE_PEER="$<TARGET_FILE:cyclone_peer>"
+  OMNIDP_CYCLONE_CONFIG="${PROJECT_SOURCE_DIR}/robot/config/cyclonedds-loopback.xml")
+add_dependencies(test_recorder cyclone_peer)
 gtest_discover_tests(test_recorder DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

@@ -7,7 +7,15 @@
  *    echoes every command verbatim on rt/echo/arm_sdk and rt/echo/dex3/{left,right}/cmd;
  *  - prints one JSON line of counters at the end.
  * usage: cyclone_peer DOMAIN DURATION_S [--stamp]   (configure with CYCLONEDDS_URI)
- * --stamp (benchmarks): reserve[2..3] of each state carry its CLOCK_REALTIME send time [ns]. */
+ * --stamp (benchmarks): reserve[2..3] of each state carry its CLOCK_REALTIME send time [ns].
+ *
+ * cyclone_peer DOMAIN SECONDS_PER_PHASE --arm-example: plays Unitree's
+ * example/g1/high_level/g1_arm7_sdk_dds_example.cpp (unitree_sdk2 21d0a3b) against a robot
+ * (our simulator): reads rt/lowstate, publishes rt/arm_sdk at 50 Hz exactly as it does — crc 0,
+ * mode 0 on every motor, kp 60, kd 1.5, the 14 arm joints then the waist (12, 13, 14), the weight
+ * in motor_cmd[29].q — through its phases: to zero (weight 1), lift, hold, release (weight
+ * 1 -> 0), then weight 0. One difference: the lifted pose turns the waist (yaw 0.3 rad) so the
+ * waist slots show. Prints the measured joints 12..28 at the end of the hold and at the end. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -80,7 +88,11 @@ static dds_entity_t must(dds_entity_t e, const char* what) {
   return e;
 }
 
+static int arm_example(dds_domainid_t domain, double phase_s);
+
 int main(int argc, char** argv) {
+  if (argc > 3 && strcmp(argv[3], "--arm-example") == 0)
+    return arm_example((dds_domainid_t)atoi(argv[1]), atof(argv[2]));
   if (argc < 3) {
     fprintf(stderr, "usage: cyclone_peer DOMAIN DURATION_S [--stamp]\n");
     return 2;
@@ -214,6 +226,101 @@ int main(int argc, char** argv) {
   fflush(stdout);
   free(st);
   dds_delete_qos(wq);
+  dds_delete_qos(rq);
+  dds_delete(pp);
+  return 0;
+}
+
+/* --- Unitree's arm example ---------------------------------------------------------------- */
+static int arm_example(dds_domainid_t domain, double phase_s) {
+  dds_entity_t pp = must(dds_create_participant(domain, NULL, NULL), "participant");
+  dds_qos_t* rq = dds_create_qos();
+  dds_qset_reliability(rq, DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_history(rq, DDS_HISTORY_KEEP_LAST, 1);
+  dds_entity_t t_state = must(dds_create_topic(pp, &unitree_hg_msg_dds__LowState__desc, "rt/lowstate", NULL, NULL), "lowstate");
+  dds_entity_t t_arm = must(dds_create_topic(pp, &unitree_hg_msg_dds__LowCmd__desc, "rt/arm_sdk", NULL, NULL), "arm_sdk");
+  dds_entity_t r_state = must(dds_create_reader(pp, t_state, rq, NULL), "reader lowstate");
+  dds_entity_t w_arm = must(dds_create_writer(pp, t_arm, NULL, NULL), "writer arm_sdk");
+  /* The example's joint list: left arm, right arm, then the waist. */
+  static const int joints[17] = {15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 12, 13, 14};
+  const double pi = 3.14159265358979;
+  const double lifted[17] = {0, pi / 2, 0, pi / 2, 0, 0, 0, 0, -pi / 2, 0, pi / 2, 0, 0, 0, 0.3, 0, 0};
+  const double dt = 0.02, max_step = 0.01; /* 50 Hz, at most 0.01 rad a step (the example's) */
+  LowState* st = calloc(1, sizeof(LowState));
+  LowCmd* cmd = calloc(1, sizeof(LowCmd));
+  double measured[35] = {0}, current[17] = {0}, held[17] = {0};
+  int have_state = 0;
+  long sent = 0;
+  /* Wait for the robot's state (at most 5 s). */
+  const double t_wait = now_s();
+  while (!have_state && now_s() - t_wait < 5) {
+    void* samples[1] = {st};
+    dds_sample_info_t info;
+    if (dds_take(r_state, samples, &info, 1, 1) > 0 && info.valid_data) {
+      for (int i = 0; i < 35; ++i) measured[i] = st->motor_state[i].q;
+      have_state = 1;
+    }
+    dds_sleepfor(DDS_MSECS(10));
+  }
+  if (!have_state) {
+    fprintf(stderr, "cyclone_peer: no rt/lowstate within 5 s\n");
+    return 3;
+  }
+  for (int i = 0; i < 17; ++i) current[i] = measured[joints[i]];
+  double from[17];
+  memcpy(from, current, sizeof from);
+  /* Phases: 0 to zero, 1 lift, 2 hold, 3 release (weight 1 -> 0), 4 weight 0. The lift takes
+   * as long as 0.01 rad a step needs for pi/2 (3.2 s), plus a margin. */
+  for (int phase = 0; phase < 5; ++phase) {
+    const double length_s = phase == 1 && phase_s < 3.7 ? 3.7 : phase_s;
+    const int steps = (int)(length_s / dt);
+    for (int k = 0; k < steps; ++k) {
+      void* samples[1] = {st};
+      dds_sample_info_t info;
+      if (dds_take(r_state, samples, &info, 1, 1) > 0 && info.valid_data)
+        for (int i = 0; i < 35; ++i) measured[i] = st->motor_state[i].q;
+      double weight = 1.0;
+      for (int i = 0; i < 17; ++i) {
+        double target = current[i];
+        if (phase == 0) target = from[i] * (1.0 - (double)(k + 1) / steps); /* blend to zero */
+        if (phase == 1) {
+          double d = lifted[i] - current[i];
+          if (d > max_step) d = max_step;
+          if (d < -max_step) d = -max_step;
+          target = current[i] + d;
+        }
+        current[i] = target;
+      }
+      if (phase == 3) weight = 1.0 - (double)(k + 1) / steps;
+      if (phase == 4) weight = 0.0;
+      memset(cmd, 0, sizeof *cmd); /* crc, mode, mode_pr, mode_machine: all 0, as the example */
+      cmd->motor_cmd[29].q = (float)weight;
+      for (int i = 0; i < 17; ++i) {
+        unitree_hg_msg_dds__MotorCmd_* m = &cmd->motor_cmd[joints[i]];
+        m->q = (float)current[i];
+        m->dq = 0.f;
+        m->kp = 60.f;
+        m->kd = 1.5f;
+        m->tau = 0.f;
+      }
+      if (dds_write(w_arm, cmd) == DDS_RETCODE_OK) sent++;
+      dds_sleepfor(DDS_SECS(dt));
+    }
+    if (phase == 2)
+      for (int i = 0; i < 17; ++i) held[i] = measured[joints[i]];
+  }
+  printf("{\"arm_sdk_sent\": %ld, \"held\": [", sent);
+  for (int j = 12; j <= 28; ++j) {
+    int i = 0;
+    while (joints[i] != j) ++i;
+    printf("%s%.4f", j == 12 ? "" : ", ", held[i]);
+  }
+  printf("], \"end\": [");
+  for (int j = 12; j <= 28; ++j) printf("%s%.4f", j == 12 ? "" : ", ", measured[j]);
+  printf("]}\n");
+  fflush(stdout);
+  free(st);
+  free(cmd);
   dds_delete_qos(rq);
   dds_delete(pp);
   return 0;

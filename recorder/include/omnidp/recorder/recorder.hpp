@@ -44,6 +44,10 @@ struct RecorderStats {
   int64_t max_proprio_gap_ns = 0;
   uint64_t dropped = 0;                              // queue overflow, all streams
   uint64_t lidar_invalid = 0;                        // skipped packets or malformed clouds
+  uint64_t arm_sdk_crc_absent = 0, arm_sdk_crc_bad = 0;  // rt/arm_sdk commands recorded without
+                                                     // a (right) CRC, as the G1 accepts them
+  uint64_t commands_dropped = 0;                     // rt/arm_sdk / rt/lowcmd samples dropped
+                                                     // (rt/lowcmd without its CRC, invalid values)
   double proprio_hz = 0, frames_hz = 0, commands_hz = 0;
   std::optional<uint64_t> disk_free_bytes;          // free space in out_dir; nullopt: could not be read
   std::string error;                                 // the writer failed: what happened

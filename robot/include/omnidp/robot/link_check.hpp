@@ -9,7 +9,7 @@
 
 namespace omnidp::robot {
 
-/// Arrival statistics of one state topic during the check.
+/// Arrival statistics of one topic during the check.
 struct TopicArrival {
   std::string topic;
   uint64_t samples = 0;        // valid samples
@@ -23,6 +23,8 @@ struct LinkReport {
   int domain_id = 0;
   double listened_s = 0;
   std::vector<TopicArrival> states;   // rt/lowstate, rt/dex3/left/state, rt/dex3/right/state
+  std::vector<TopicArrival> commands; // rt/arm_sdk, rt/lowcmd: what other programs send (CRC
+                                      // counted: rt/arm_sdk accepts none, rt/lowcmd requires it)
   int mode_machine = -1;              // from the last rt/lowstate; -1: none
   int lowcmd_writers = 0;             // other programs publishing rt/lowcmd
   int arm_sdk_writers = 0;            // ... and rt/arm_sdk

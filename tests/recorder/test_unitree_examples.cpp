@@ -1,0 +1,95 @@
+// Unitree's own SDK programs against our simulator and recorder, played by the CycloneDDS peer
+// (tests/robot/cyclone_peer.c) as unitree_sdk2's examples send them.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <future>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "omnidp/dataset/episode_reader.hpp"
+#include "omnidp/recorder/recorder.hpp"
+#include "omnidp/robot/dds_wire.hpp"
+#include "omnidp/robot/link_check.hpp"
+#include "omnidp/sim/sim_runner.hpp"
+#include "robot_test_util.hpp"
+
+using namespace omnidp;
+
+// g1_arm7_sdk_dds_example: rt/arm_sdk with crc 0 and mode 0 on every motor, waist and arms, the
+// weight 1 then ramped to 0. The G1 takes these; so must the simulator (it moves, waist
+// included), the recorder (it records them) and the counters (crc_absent, nothing dropped).
+TEST(UnitreeExamples, ArmSdkExampleMovesTheSimulatorAndIsRecorded) {
+  const int domain = test::test_domain(91);
+  test::TempDir dir;
+  recorder::RecorderOptions ro;
+  ro.out_dir = dir.path();
+  ro.dds.domain_id = domain;
+  ro.udp.bind_address = "127.0.0.1";
+  ro.udp.point_port = 0;
+  ro.udp.imu_port = 0;
+  ro.writer.sync_to_disk = false;
+  recorder::Recorder rec(ro);
+  sim::SimOptions so;
+  so.dds.domain_id = domain;
+  so.lidar_port = rec.lidar_port();
+  so.imu_port = rec.imu_port();
+  sim::SimRunner runner(so);
+  std::atomic<bool> stop{false};
+  std::thread sim_thread([&] { runner.run(stop); });
+  robot::DdsWire observer(test::loopback_options(domain));
+  std::atomic<uint64_t> seen{0};
+  observer.on_low_command(robot::topic::kArmSdk, [&](const robot::LowCommand&, int64_t) { ++seen; });
+  ASSERT_TRUE(rec.wait_for_robot(5.0));
+  rec.start_episode();
+
+  test::ChildProcess peer({OMNIDP_CYCLONE_PEER, std::to_string(domain), "1.5", "--arm-example"},
+                          test::cyclone_environment());
+  // omnidp doctor's check, meanwhile.
+  auto link = std::async(std::launch::async, [&] { return robot::check_link(test::loopback_options(domain), 3.0); });
+  const std::string report = peer.wait_output();
+  const robot::LinkReport doctor = link.get();
+  const auto st = rec.stats();
+  const auto path = rec.stop_episode(-1);
+  stop = true;
+  sim_thread.join();
+  SCOPED_TRACE("peer: " + report);
+  std::printf("peer: %s", report.c_str());
+  ASSERT_FALSE(report.empty());
+  const auto j = nlohmann::json::parse(report);
+  const auto held = j["held"].get<std::vector<double>>();  // joints 12..28 after the lift
+  const auto end = j["end"].get<std::vector<double>>();    // ... after weight 0
+  ASSERT_EQ(held.size(), 17u);
+  ASSERT_EQ(end.size(), 17u);
+  // Lifted: shoulder roll ±π/2, elbows π/2 (kp 60 against gravity: within 0.2 rad), waist yaw 0.3.
+  EXPECT_NEAR(held[16 - 12], M_PI / 2, 0.2) << "left shoulder roll";
+  EXPECT_NEAR(held[23 - 12], -M_PI / 2, 0.2) << "right shoulder roll";
+  EXPECT_NEAR(held[18 - 12], M_PI / 2, 0.2) << "left elbow";
+  EXPECT_NEAR(held[12 - 12], 0.3, 0.05) << "waist yaw";
+  // Weight 0: the robot's own controller has the arms and waist again (its nominal pose, 0).
+  for (int i = 0; i < 17; ++i) EXPECT_NEAR(end[i], 0.0, 0.1) << "joint " << 12 + i << " after weight 0";
+
+  // Nothing dropped: every sample delivered, counted as without CRC.
+  const auto arm = observer.stats(robot::topic::kArmSdk);
+  EXPECT_EQ(arm.dropped_crc, 0u);
+  EXPECT_GT(arm.crc_absent, 400u);
+  EXPECT_EQ(arm.crc_absent, arm.received);
+  EXPECT_GT(seen.load(), 400u);
+  // The recorder has them: a command row each, counted as without CRC.
+  EXPECT_GT(st.commands, 400u);
+  EXPECT_GT(st.arm_sdk_crc_absent, 400u);
+  EXPECT_EQ(st.commands_dropped, 0u);
+  // And doctor says so.
+  ASSERT_EQ(doctor.commands.size(), 2u);
+  EXPECT_EQ(doctor.commands[0].topic, "rt/arm_sdk");
+  EXPECT_GT(doctor.commands[0].samples, 50u);  // 3 s of listening, discovery included
+  EXPECT_NEAR(doctor.commands[0].rate_hz, 50, 10);
+  EXPECT_EQ(doctor.commands[0].stats.crc_absent, doctor.commands[0].samples);
+  bool told = false;
+  for (const auto& w : doctor.warnings) told |= w.find("rt/arm_sdk:") != std::string::npos && w.find("without a CRC") != std::string::npos;
+  EXPECT_TRUE(told) << "doctor does not say the arm commands come without a CRC";
+  ASSERT_TRUE(path);
+  dataset::EpisodeReader r(*path);
+  EXPECT_GT(r.num_rows(dataset::Stream::kCommand), 400);
+}
