@@ -53,7 +53,14 @@ Run add_sim(CLI::App& app) {
     if (o.lidar_udp) std::cerr << ", MID-360 packets to " << o.lidar_host << ":" << o.lidar_port;
     std::cerr << "; Ctrl-C stops\n";
     const bool tty = stderr_is_tty();
-    const sim::SimStats st = runner.run(stop, [tty](const sim::SimStats& s) {
+    uint64_t refused_told = 0;
+    const sim::SimStats st = runner.run(stop, [tty, &refused_told](const sim::SimStats& s) {
+      if (s.lowcmd_refused_mode_pr > refused_told) {
+        if (refused_told == 0)
+          std::cerr << (tty ? "\r\033[K" : "") << "omnidp sim: warning: rt/lowcmd with mode_pr = 1 (ankle A/B motors) "
+                       "is refused: the simulated ankles are pitch/roll joints (mode_pr 0, as rt/lowstate says)\n";
+        refused_told = s.lowcmd_refused_mode_pr;
+      }
       if (!tty) return;
       char line[200];
       std::snprintf(line, sizeof line,
@@ -73,6 +80,9 @@ Run add_sim(CLI::App& app) {
                 static_cast<unsigned long long>(st.lidar_packets),
                 static_cast<unsigned long long>(st.lidar_points),
                 static_cast<unsigned long long>(st.commands));
+    if (st.lowcmd_refused_mode_pr > 0)
+      std::printf("refused %llu rt/lowcmd messages with mode_pr = 1 (ankle A/B motors; the simulator's ankles are pitch/roll)\n",
+                  static_cast<unsigned long long>(st.lowcmd_refused_mode_pr));
     return 0;
   };
 }

@@ -44,6 +44,7 @@ struct SimRunner::Impl {
   std::optional<std::pair<robot::HandCommand, int64_t>> hand[2];
   std::optional<std::pair<robot::LocoCommandMessage, int64_t>> loco;
   uint64_t commands = 0;
+  uint64_t lowcmd_refused_mode_pr = 0;
 
   ~Impl() {
     wire.reset();  // no DDS callback may run once the command slots below are gone
@@ -120,7 +121,17 @@ SimRunner::SimRunner(const SimOptions& options) : impl_(std::make_unique<Impl>()
       ++s.commands;
     };
   };
-  s.wire->on_low_command(robot::topic::kLowCmd, remember_low(s.lowcmd));
+  // rt/lowcmd with mode_pr = 1 addresses the ankles' A/B motors; the model has pitch/roll joints
+  // (mode_pr 0, what rt/lowstate reports): refused whole, counted, never applied wrongly.
+  s.wire->on_low_command(robot::topic::kLowCmd, [&s](const robot::LowCommand& c, int64_t t) {
+    std::lock_guard lock(s.mutex);
+    if (c.mode_pr != 0) {
+      ++s.lowcmd_refused_mode_pr;
+      return;
+    }
+    s.lowcmd = std::make_pair(c, t);
+    ++s.commands;
+  });
   s.wire->on_low_command(robot::topic::kArmSdk, remember_low(s.armsdk));
   for (int h = 0; h < 2; ++h)
     s.wire->on_hand_command(h ? robot::topic::kRightHandCmd : robot::topic::kLeftHandCmd,
@@ -269,6 +280,7 @@ SimStats SimRunner::run(const std::atomic<bool>& stop, const std::function<void(
       {
         std::lock_guard lock(s.mutex);
         st.commands = s.commands;
+        st.lowcmd_refused_mode_pr = s.lowcmd_refused_mode_pr;
       }
       progress(st);
     }
@@ -276,6 +288,7 @@ SimStats SimRunner::run(const std::atomic<bool>& stop, const std::function<void(
   }
   std::lock_guard lock(s.mutex);
   st.commands = s.commands;
+  st.lowcmd_refused_mode_pr = s.lowcmd_refused_mode_pr;
   st.wall_time_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   return st;
 }

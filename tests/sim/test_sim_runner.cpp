@@ -76,3 +76,51 @@ TEST(SimRunner, ADdsClientCommandsAJointAndTheLidarStreams) {
   EXPECT_GT(prepared.num_cropped_points, 1000);  // the table lies within 1.3 m of the head
   EXPECT_EQ(prepared.xyz.size(), 4096u * 3);
 }
+
+// rt/lowcmd for the ankles' A/B motors (mode_pr 1) cannot be applied to pitch/roll joints: the
+// simulator refuses such messages whole and counts them; the same command with mode_pr 0 moves.
+TEST(SimRunner, RefusesLowCmdForAnkleMotorsAndCountsIt) {
+  sim::SimOptions so;
+  so.dds.domain_id = 162;
+  sim::SimRunner runner(so);
+  std::atomic<bool> stop{false};
+  sim::SimStats stats;
+  std::thread sim_thread([&] { stats = runner.run(stop); });
+  robot::DdsWire wire([] {
+    robot::DdsOptions o;
+    o.domain_id = 162;
+    return o;
+  }());
+  std::atomic<double> knee{0};
+  std::atomic<bool> heard{false};
+  wire.on_low_state(robot::topic::kLowState, [&](const robot::LowState& s, int64_t) {
+    knee = s.motor_state[3].q;  // left knee
+    heard = true;
+  });
+  const auto until = [](auto cond, std::chrono::milliseconds limit) {
+    const auto end = std::chrono::steady_clock::now() + limit;
+    while (!cond() && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(10ms);
+    return cond();
+  };
+  ASSERT_TRUE(until([&] { return heard.load(); }, 5000ms));
+  robot::LowCommand c;
+  c.mode_pr = 1;
+  c.motor_cmd[3].mode = 1;
+  c.motor_cmd[3].q = 0.8f;
+  c.motor_cmd[3].kp = 100;
+  c.motor_cmd[3].kd = 3;
+  const double before = knee;
+  for (int k = 0; k < 50; ++k) {
+    wire.publish(robot::topic::kLowCmd, c);
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_NEAR(knee.load(), before, 0.02) << "a mode_pr 1 command moved the knee";
+  c.mode_pr = 0;
+  EXPECT_TRUE(until([&] {
+    wire.publish(robot::topic::kLowCmd, c);
+    return std::abs(knee.load() - 0.8) < 0.05;
+  }, 5000ms)) << "the mode_pr 0 command did not move the knee: " << knee.load();
+  stop = true;
+  sim_thread.join();
+  EXPECT_GT(stats.lowcmd_refused_mode_pr, 20u);
+}

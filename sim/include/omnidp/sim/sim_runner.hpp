@@ -48,6 +48,7 @@ struct SimStats {
   uint64_t lidar_packets = 0;
   uint64_t lidar_points = 0;
   uint64_t commands = 0;             // LowCmd/HandCmd/loco samples applied
+  uint64_t lowcmd_refused_mode_pr = 0;  // rt/lowcmd with mode_pr 1 (ankle A/B motors): refused
 };
 
 class SimRunner {
