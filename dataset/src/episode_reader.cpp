@@ -448,10 +448,14 @@ std::vector<CommandSample> EpisodeReader::read_commands(int64_t first, int64_t c
   impl_->read_block("/raw/command/t_ns", H5T_NATIVE_INT64, first, count, t.data());
   const auto q = read_doubles("/raw/command/q_target", first, count);
   const auto l = read_doubles("/raw/command/loco", first, count);
+  // The weight is an extra: files from before it was recorded leave it NaN (unknown).
+  std::vector<double> w;
+  if (h5::exists(impl_->file, path::kCommandArmWeight)) w = read_doubles(path::kCommandArmWeight, first, count);
   for (int64_t i = 0; i < count; ++i) {
     out[i].t_ns = t[i];
     std::copy_n(q.begin() + i * kNumActions, kNumActions, out[i].q_target.begin());
     std::copy_n(l.begin() + i * kLocoDim, kLocoDim, out[i].loco.begin());
+    if (!w.empty()) out[i].arm_weight = w[i];
   }
   return out;
 }

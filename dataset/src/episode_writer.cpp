@@ -149,13 +149,13 @@ struct EpisodeWriter::Impl {
   // /observations and /raw/lidar, one row per frame
   Column frame_t, point_cloud, num_raw, num_cropped;
   // finalize() fills these
-  Column qpos, action, loco;
+  Column qpos, action, loco, action_weight;
   int64_t last_frame_t = std::numeric_limits<int64_t>::min();
   // /raw/proprio
   Column p_t, p_q, p_dq, p_tau, p_quat, p_gyro, p_acc;
   int64_t last_proprio_t = std::numeric_limits<int64_t>::min();
   // /raw/command
-  Column c_t, c_q, c_loco;
+  Column c_t, c_q, c_loco, c_weight;
   int64_t last_command_t = std::numeric_limits<int64_t>::min();
   // /raw/teleop
   Column t_t, t_head, t_left, t_right, t_ik, t_ok, t_latency;
@@ -176,8 +176,8 @@ struct EpisodeWriter::Impl {
 
 std::vector<Column*> EpisodeWriter::Impl::all_columns() {
   return {&frame_t, &point_cloud, &num_raw, &num_cropped, &qpos,   &action, &loco,
-          &p_t,     &p_q,         &p_dq,    &p_tau,       &p_quat, &p_gyro, &p_acc,
-          &c_t,     &c_q,         &c_loco,  &t_t,         &t_head, &t_left, &t_right,
+          &action_weight, &p_t, &p_q, &p_dq, &p_tau, &p_quat, &p_gyro, &p_acc,
+          &c_t,     &c_q,         &c_loco,  &c_weight, &t_t,  &t_head, &t_left, &t_right,
           &t_ik,    &t_ok, &t_latency};
 }
 
@@ -250,6 +250,8 @@ void EpisodeWriter::Impl::create(const std::filesystem::path& path) {
                     4, &kFillDouble);
     loco = Column(file, path::kLocoCommand, f64, {kLocoDim}, kFrameChunk, Filter::kShuffleDeflate,
                   4, &kFillDouble);
+    action_weight = Column(file, path::kActionWeight, f64, {}, kFrameChunk, Filter::kShuffleDeflate, 4,
+                           &kFillDouble);
     num_raw = Column(lidar, "num_raw_points", H5T_NATIVE_INT32, {}, kFrameChunk, Filter::kNone, 0,
                      &kFillCount);
     num_cropped = Column(lidar, "num_cropped_points", H5T_NATIVE_INT32, {}, kFrameChunk,
@@ -267,6 +269,7 @@ void EpisodeWriter::Impl::create(const std::filesystem::path& path) {
     c_t = Column(command, "t_ns", i64, {}, kStreamChunk, z, level, &kFillTime);
     c_q = Column(command, "q_target", f64, {kNumActions}, kStreamChunk, z, level, &kFillDouble);
     c_loco = Column(command, "loco", f64, {kLocoDim}, kStreamChunk, z, level, &kFillDouble);
+    c_weight = Column(file, path::kCommandArmWeight, f64, {}, kStreamChunk, z, level, &kFillDouble);
 
     t_t = Column(teleop, "t_ns", i64, {}, kStreamChunk, z, level, &kFillTime);
     t_head = Column(teleop, "head_pose", f64, {kPoseDim}, kStreamChunk, z, level, &kFillDouble);
@@ -369,9 +372,11 @@ void EpisodeWriter::Impl::fill_frame_aligned() {
   RowCursor q_rows(p_q.id(), kNumJoints, kProprioChunk);
   RowCursor target_rows(c_q.id(), kNumActions, kStreamChunk);
   RowCursor loco_rows(c_loco.id(), kLocoDim, kStreamChunk);
+  RowCursor weight_rows(c_weight.id(), 1, kStreamChunk);
   JointVector q_frame;
   ActionVector a_frame;
   LocoCommand l_frame;
+  double w_frame;
   for (size_t k = 0; k < frames.size(); ++k) {
     const auto& b = brackets[k];
     if (b.i0 < 0) {
@@ -387,19 +392,23 @@ void EpisodeWriter::Impl::fill_frame_aligned() {
       // Before the first command: the measured positions, and no locomotion.
       std::copy(q_frame.begin() + kFirstActionJoint, q_frame.end(), a_frame.begin());
       l_frame.fill(0.0);
+      w_frame = std::numeric_limits<double>::quiet_NaN();  // nothing was sent
     } else {
       const double* a = target_rows.row(commands[k]);
       const double* l = loco_rows.row(commands[k]);
       std::copy(a, a + kNumActions, a_frame.begin());
       std::copy(l, l + kLocoDim, l_frame.begin());
+      w_frame = *weight_rows.row(commands[k]);
     }
     qpos.push(q_frame.data());
     action.push(a_frame.data());
     loco.push(l_frame.data());
+    action_weight.push(&w_frame);
   }
   qpos.write();
   action.write();
   loco.write();
+  action_weight.write();
 }
 
 void prepare_dataset_directory(const std::filesystem::path& dir) {
@@ -530,6 +539,7 @@ void EpisodeWriter::append(const CommandSample& s) {
   m.c_t.push(&s.t_ns);
   m.c_q.push(s.q_target.data());
   m.c_loco.push(s.loco.data());
+  m.c_weight.push(&s.arm_weight);
   m.note_time(s.t_ns);
   poll();
 }

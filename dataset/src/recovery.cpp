@@ -91,6 +91,19 @@ std::vector<double> read_block(hid_t file, const std::string& p, hsize_t row0, h
   return out;
 }
 
+hsize_t rows_of(hid_t file, const std::string& p) {
+  h5::Handle d(h5::check(H5Dopen2(file, p.c_str(), H5P_DEFAULT), "open " + p));
+  return h5::dims(d).at(0);
+}
+
+// /raw/teleop/latency_ns rows [n × 3].
+std::vector<int64_t> read_latency(hid_t file, hsize_t row0, hsize_t n) {
+  h5::Handle d(h5::check(H5Dopen2(file, "/raw/teleop/latency_ns", H5P_DEFAULT), "open /raw/teleop/latency_ns"));
+  std::vector<int64_t> out(n * 3);
+  h5::read_rows(d, H5T_NATIVE_INT64, row0, n, out.data());
+  return out;
+}
+
 std::vector<int64_t> read_ints(hid_t file, const std::string& p, hsize_t row0, hsize_t n) {
   h5::Handle d(h5::check(H5Dopen2(file, p.c_str(), H5P_DEFAULT), "open " + p));
   std::vector<int64_t> out(n);
@@ -283,16 +296,21 @@ RecoveryResult recover_episode(const std::filesystem::path& partial) {
   guarded("command", [&] {
     const std::string C = path::kCommand;
     const hsize_t nc = command_rows(src);
+    // Extras: copied when there (a file from before them has none); rows past the last complete
+    // row of the contract streams are left out like theirs.
+    const bool weights = h5::exists(src, path::kCommandArmWeight) && rows_of(src, path::kCommandArmWeight) >= nc;
     for (hsize_t r0 = 0; r0 < nc; r0 += kBlock) {
       const hsize_t n = std::min<hsize_t>(kBlock, nc - r0);
       const auto t = read_ints(src, C + "/t_ns", r0, n);
       const auto q = read_block(src, C + "/q_target", r0, n, kNumActions);
       const auto l = read_block(src, C + "/loco", r0, n, kLocoDim);
+      const auto w = weights ? read_block(src, path::kCommandArmWeight, r0, n, 1) : std::vector<double>();
       for (hsize_t r = 0; r < n; ++r) {
         CommandSample s;
         s.t_ns = t[r];
         copy_row(q, r, s.q_target);
         copy_row(l, r, s.loco);
+        if (weights) s.arm_weight = w[r];
         writer->append(s);
       }
     }
@@ -300,6 +318,7 @@ RecoveryResult recover_episode(const std::filesystem::path& partial) {
   guarded("teleop", [&] {
     const std::string T = path::kTeleop;
     const hsize_t nt = teleop_rows(src);
+    const bool latencies = h5::exists(src, "/raw/teleop/latency_ns") && rows_of(src, "/raw/teleop/latency_ns") >= nt;
     for (hsize_t r0 = 0; r0 < nt; r0 += kBlock) {
       const hsize_t n = std::min<hsize_t>(kBlock, nt - r0);
       const auto t = read_ints(src, T + "/t_ns", r0, n);
@@ -308,6 +327,7 @@ RecoveryResult recover_episode(const std::filesystem::path& partial) {
       const auto right = read_block(src, T + "/right_wrist_target", r0, n, kPoseDim);
       const auto ik = read_block(src, T + "/ik_solution", r0, n, kIkDim);
       const auto ok = read_ints(src, T + "/ik_ok", r0, n);
+      const auto lat = latencies ? read_latency(src, r0, n) : std::vector<int64_t>();
       for (hsize_t r = 0; r < n; ++r) {
         TeleopSample s;
         s.t_ns = t[r];
@@ -316,6 +336,7 @@ RecoveryResult recover_episode(const std::filesystem::path& partial) {
         copy_row(right, r, s.right_wrist_target);
         copy_row(ik, r, s.ik_solution);
         s.ik_ok = ok[r] == 1;
+        if (latencies) std::copy_n(lat.begin() + r * 3, 3, s.latency_ns.begin());
         writer->append(s);
       }
     }

@@ -286,6 +286,7 @@ Recorder::Recorder(const RecorderOptions& options) : impl_(std::make_unique<Impl
     s.t_ns = c.t_ns;
     s.q_target = c.q_target;
     s.loco = c.loco;
+    s.arm_weight = c.arm_weight;
     impl_->push(s);
   });
   if (options.lidar_input == LidarInput::kLivoxUdp) {

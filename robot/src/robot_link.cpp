@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <mutex>
+#include <string>
 
 namespace omnidp::robot {
 namespace {
@@ -87,10 +88,13 @@ RobotLink::RobotLink(const RobotLinkOptions& options) : impl_(std::make_unique<I
   m.wire->on_hand_state(topic::kRightHandState, hand(Hand::kRight));
   if (options.observe_commands) {
     for (const char* t : {topic::kArmSdk, topic::kLowCmd}) {
-      m.wire->on_low_command(t, [this](const LowCommand& c, int64_t t_ns) {
+      const bool arm_sdk = std::string(t) == topic::kArmSdk;
+      m.wire->on_low_command(t, [this, arm_sdk](const LowCommand& c, int64_t t_ns) {
         {
           std::lock_guard lock(impl_->mutex);
           for (int i = 0; i < 14; ++i) impl_->observed.q_target[i] = c.motor_cmd[kFirstArmJoint + i].q;
+          // rt/lowcmd has the motors outright; rt/arm_sdk only as much as its weight (as sent).
+          impl_->observed.arm_weight = arm_sdk ? c.motor_cmd[kArmSdkWeightSlot].q : 1.0;
           impl_->last_arm_command_ns = t_ns;
         }
         impl_->emit_command(t_ns);

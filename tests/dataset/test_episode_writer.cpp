@@ -99,6 +99,7 @@ TEST(EpisodeWriter, FrameAlignedRowsFollowTheContract) {
   c.t_ns = 5;
   c.q_target.fill(-1.0);
   c.loco = {0.1, 0.2, 0.3, 0.7};
+  c.arm_weight = 0.25;  // sent mid-ramp
   w.append(c);
   append_frame(w, 3, cloud(8, 0.1f));   // before the command: action = measured q
   append_frame(w, 7, cloud(8, 0.2f));   // after it: the command
@@ -114,6 +115,12 @@ TEST(EpisodeWriter, FrameAlignedRowsFollowTheContract) {
   EXPECT_EQ(f1.loco, (LocoCommand{0.1, 0.2, 0.3, 0.7}));
   EXPECT_DOUBLE_EQ(f2.qpos[20], 10.0);
   EXPECT_EQ(r.attributes().end_time_ns, 20);
+  // The weight the action was sent at: the command's, NaN before any (nothing was sent).
+  const auto weights = r.read_doubles(path::kActionWeight, 0, 3);
+  EXPECT_TRUE(std::isnan(weights[0]));
+  EXPECT_DOUBLE_EQ(weights[1], 0.25);
+  EXPECT_DOUBLE_EQ(weights[2], 0.25);
+  EXPECT_DOUBLE_EQ(r.read_commands(0, 1)[0].arm_weight, 0.25);
 }
 
 TEST(EpisodeWriter, InterpolatesQposAcrossReadBlockBoundaries) {

@@ -168,6 +168,14 @@ TEST(Recovery, WriterDestroyedWithoutFinalizeKeepsEverything) {
       s.t_ns = 1000 + k;
       s.q.fill(k);
       w.append(s);
+      CommandSample c;
+      c.t_ns = 1000 + k;
+      c.arm_weight = k / 24.0;
+      w.append(c);
+      TeleopSample t;
+      t.t_ns = 1000 + k;
+      t.latency_ns = {k, 2 * k, 3 * k};
+      w.append(t);
     }
     w.set_success(0);
   }
@@ -185,6 +193,11 @@ TEST(Recovery, WriterDestroyedWithoutFinalizeKeepsEverything) {
   EXPECT_EQ(r.attributes().task, "abandoned");
   EXPECT_DOUBLE_EQ(r.frame(24).qpos[3], 24.0);
   EXPECT_EQ(result.episode.filename(), "episode_000000.h5");
+  // The extras come along: the arm weight of each command, the latencies of each teleop step.
+  const auto commands = r.read_commands(0, 25);
+  EXPECT_DOUBLE_EQ(commands[12].arm_weight, 12 / 24.0);
+  EXPECT_EQ(r.read_teleop(0, 25)[7].latency_ns[2], 21);
+  EXPECT_DOUBLE_EQ(r.read_doubles(path::kActionWeight, 24, 1)[0], 1.0);
   // A recovery killed after its rename, before deleting its input, left the .partial beside the
   // recovered episode: the next recover removes it.
   std::filesystem::copy_file(keep.path() / "copy", partial);

@@ -2,6 +2,7 @@
 // (tests/robot/cyclone_peer.c) as unitree_sdk2's examples send them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <future>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include <thread>
 
 #include "omnidp/dataset/episode_reader.hpp"
+#include "omnidp/dataset/format.hpp"
 #include "omnidp/recorder/recorder.hpp"
 #include "omnidp/robot/dds_wire.hpp"
 #include "omnidp/robot/link_check.hpp"
@@ -92,4 +94,17 @@ TEST(UnitreeExamples, ArmSdkExampleMovesTheSimulatorAndIsRecorded) {
   ASSERT_TRUE(path);
   dataset::EpisodeReader r(*path);
   EXPECT_GT(r.num_rows(dataset::Stream::kCommand), 400);
+  // Each row keeps the weight it was sent at: 1 while lifting, the ramp, then 0.
+  const auto rows = r.read_commands(0, r.num_rows(dataset::Stream::kCommand));
+  int full = 0, ramp = 0, zero = 0;
+  for (const auto& c : rows) {
+    full += c.arm_weight == 1.0;
+    ramp += c.arm_weight > 0 && c.arm_weight < 1;
+    zero += c.arm_weight == 0.0;
+  }
+  EXPECT_GT(full, 200);
+  EXPECT_GT(ramp, 50);
+  EXPECT_GT(zero, 50);
+  const auto weights = r.read_doubles(dataset::path::kActionWeight, 0, r.num_frames());
+  EXPECT_TRUE(std::any_of(weights.begin(), weights.end(), [](double w) { return w < 1; }));
 }

@@ -2,6 +2,7 @@
 // One record of each stream an episode stores. Time is host CLOCK_REALTIME in UNIX nanoseconds.
 
 #include <array>
+#include <limits>
 #include <cstdint>
 #include <span>
 
@@ -30,6 +31,9 @@ struct CommandSample {
   int64_t t_ns = 0;        // send time [ns]
   ActionVector q_target{}; // [rad]
   LocoCommand loco{};      // [vx, vy, dyaw, height]
+  // How much of q_target the robot applied: the rt/arm_sdk blend weight (0..1) of the arm
+  // message in force, 1 for rt/lowcmd (full control); NaN: no arm message yet.
+  double arm_weight = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// One teleop control step, one row of /raw/teleop. Poses in torso_link coordinates.

@@ -3,6 +3,7 @@
 // locomotion command out. No DDS types past this header.
 
 #include <array>
+#include <limits>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -51,6 +52,9 @@ struct ObservedCommand {
   int64_t t_ns = 0;                              // receipt [ns]
   std::array<double, kNumUpperBody> q_target{};  // joints 15..42 [rad]
   std::array<double, 4> loco{};                  // vx, vy, dyaw, height
+  double arm_weight = std::numeric_limits<double>::quiet_NaN();  // of the arm message in force:
+                                                 // rt/arm_sdk's motor_cmd[29].q, 1 for rt/lowcmd;
+                                                 // NaN before the first arm message
 };
 
 struct Staleness {
