@@ -490,6 +490,8 @@ std::vector<TeleopSample> EpisodeReader::read_teleop(int64_t first, int64_t coun
   return out;
 }
 
+bool EpisodeReader::has_dataset(const std::string& p) const { return h5::exists(impl_->file, p); }
+
 std::vector<double> EpisodeReader::read_doubles(const std::string& p, int64_t first,
                                                 int64_t count) const {
   const auto dims = h5::dims(impl_->dataset(p));

@@ -38,6 +38,7 @@ const std::vector<Rule>& rules() {
       {"action.limits", Severity::kError, "joint targets within the URDF limits (+- tolerance)"},
       {"align.qpos", Severity::kError, "qpos at frame time equals raw q interpolated at that time"},
       {"align.action", Severity::kError, "action and loco_command equal the command in force at frame time"},
+      {"action.weight", Severity::kWarning, "every frame's action was sent at full weight (rt/arm_sdk weight 1): ramps are not demonstrations"},
       {"sync.proprio", Severity::kWarning, "a joint-state sample within 20 ms of every frame"},
       {"dir.empty", Severity::kError, "the directory holds episodes"},
       {"dir.partial", Severity::kWarning, "no leftover .partial, .recovering or .compacting files (run omnidp recover)"},
@@ -123,6 +124,32 @@ double median_interval(const std::vector<int64_t>& t) {
   for (size_t i = 1; i < t.size(); ++i) d[i - 1] = t[i] - t[i - 1];
   std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
   return static_cast<double>(d[d.size() / 2]);
+}
+
+// Frames whose action the robot applied only in part (the arm_sdk weight ramping in or out):
+// one finding per run of such frames, naming its rows and weights.
+void check_action_weight(const dataset::EpisodeReader& r, const EpisodeReport& rep, Findings& f) {
+  if (rep.frames == 0 || !r.has_dataset(dataset::path::kActionWeight)) return;  // older files: not recorded
+  const auto w = r.read_doubles(dataset::path::kActionWeight, 0, rep.frames);
+  for (int64_t k = 0; k < rep.frames;) {
+    if (!(w[k] < 1.0)) {  // 1, or NaN (nothing sent yet: the action is the measured pose)
+      ++k;
+      continue;
+    }
+    int64_t end = k;
+    double lo = w[k], hi = w[k];
+    while (end < rep.frames && w[end] < 1.0) {
+      lo = std::min(lo, w[end]);
+      hi = std::max(hi, w[end]);
+      ++end;
+    }
+    const std::string where = k == 0 ? "at the start" : end == rep.frames ? "at the end" : "in the middle";
+    f.add("action.weight", dataset::path::kActionWeight, k,
+          std::to_string(end - k) + " frame(s) " + where + " (rows " + std::to_string(k) + "-" + std::to_string(end - 1) +
+              ") sent at weight " + fmt("%.2f", lo) + ".." + fmt("%.2f", hi) +
+              " < 1: the robot applied the action only in part (a take-over or hand-back ramp)");
+    k = end;
+  }
 }
 
 void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, EpisodeReport& rep, Findings& f) {
@@ -299,6 +326,7 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
       }
     }
   }
+  check_action_weight(r, rep, f);
   if (rep.teleop > 0) {
     const auto ok = r.read_doubles("/raw/teleop/ik_ok", 0, rep.teleop);
     double n = 0;

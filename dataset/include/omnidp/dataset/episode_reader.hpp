@@ -110,6 +110,8 @@ class EpisodeReader {
   std::vector<double> read_doubles(const std::string& dataset, int64_t first, int64_t count) const;
   /// Shape of any dataset.
   std::vector<uint64_t> shape(const std::string& dataset) const;
+  /// Whether the file has this dataset (the extras are not in every file).
+  bool has_dataset(const std::string& dataset) const;
 
   /// Sizes of every dataset in the file.
   std::vector<DatasetStorage> storage() const;
