@@ -105,6 +105,17 @@ def names(f):
 case("names", "joints.names", 2, h5edit(names))
 
 
+def ramp(f):  # the first 5 frames' actions sent while the arm_sdk weight ramped in
+    w = f["action_weight"][...]
+    w[:5] = np.linspace(0.2, 0.9, 5)
+    w[5:] = 1.0
+    f["action_weight"][...] = w
+rep = case("ramp", "action.weight", 0, h5edit(ramp))
+msgs = [x for e in rep["episodes"] for x in e["findings"] if x["rule"] == "action.weight"]
+if len(msgs) != 1 or msgs[0]["row"] != 0 or "rows 0-4" not in msgs[0]["message"] or "at the start" not in msgs[0]["message"]:
+    failures.append(f"action.weight finding: {msgs}")
+
+
 def unlabel(f):
     f.attrs["success"] = np.int64(-1)
 case("unlabelled", "label.missing", 0, h5edit(unlabel))
