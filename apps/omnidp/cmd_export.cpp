@@ -66,6 +66,10 @@ Run add_export(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--clevel", cfg->options.clevel, "dp3-zarr Blosc level 1..9")->capture_default_str();
   cmd->add_flag("--skip-invalid", cfg->options.skip_invalid, "Leave out episodes that cannot be read (listed at the end)");
+  cmd->add_option("--min-weight", cfg->options.min_weight,
+                  "Leave out each episode's leading and trailing frames whose action was sent below this rt/arm_sdk "
+                  "weight (take-over and hand-back ramps; e.g. 1)")
+      ->check(CLI::Range(0.0, 1.0));
   return [cfg]() {
     if (cfg->out.empty() && cfg->paths.size() < 2)
       throw std::invalid_argument("export: no output given (the last path, or --out)");
@@ -91,6 +95,12 @@ Run add_export(CLI::App& app) {
                  cfg->to.c_str(), r.state_dim,
                  r.action_dim, cfg->options.points, r.seconds, r.frames / std::max(1e-9, r.seconds), r.bytes_read / 1e6,
                  r.bytes_written / 1e6);
+    if (cfg->options.min_weight)
+      std::fprintf(stderr, "omnidp export: --min-weight %.2f left out %lld ramp frames%s\n", *cfg->options.min_weight,
+                   static_cast<long long>(r.frames_trimmed),
+                   r.frames_below_weight ? (", kept " + std::to_string(r.frames_below_weight) +
+                                            " below it in the middle of episodes (the sequences are not cut)").c_str()
+                                         : "");
     for (const auto& s : r.skipped) std::fprintf(stderr, "omnidp export: skipped %s\n", s.c_str());
     std::cout << r.output.string() << "\n";
     return 0;

@@ -253,9 +253,21 @@ void write_bool_attr(hid_t obj, const char* name, bool value) {
   write_attr<int8_t>(obj, name, type, value ? 1 : 0);
 }
 
-// Points of every frame, `points` per frame, written frame by frame into a [M, points, 3] dataset.
-void write_points(hid_t parent, const std::string& name, const dataset::EpisodeReader& r, int points) {
-  const hsize_t m = static_cast<hsize_t>(r.num_frames()), p = static_cast<hsize_t>(points);
+// The frames of one episode that are exported: [first, first + count).
+struct Span {
+  int64_t first = 0, count = 0;
+};
+
+// Rows `span` of a row-major matrix `width` wide.
+template <typename T>
+std::vector<T> rows(const std::vector<T>& v, Span span, size_t width) {
+  return std::vector<T>(v.begin() + static_cast<long>(span.first * width),
+                        v.begin() + static_cast<long>((span.first + span.count) * width));
+}
+
+// Points of the span's frames, `points` per frame, written frame by frame into a [M, points, 3] dataset.
+void write_points(hid_t parent, const std::string& name, const dataset::EpisodeReader& r, int points, Span span) {
+  const hsize_t m = static_cast<hsize_t>(span.count), p = static_cast<hsize_t>(points);
   const hsize_t dims[3] = {m, p, 3};
   H5 space(H5Screate_simple(3, dims, nullptr), "dataspace");
   H5 dcpl(H5Pcreate(H5P_DATASET_CREATE), "dcpl");
@@ -270,8 +282,9 @@ void write_points(hid_t parent, const std::string& name, const dataset::EpisodeR
   const hsize_t one[3] = {1, p, 3};
   H5 mem(H5Screate_simple(3, one, nullptr), "memory space");
   for (hsize_t k = 0; k < m; ++k) {
-    if (r.fast_point_chunks()) dataset::decode_point_chunk(r.read_point_chunk(static_cast<int64_t>(k)), xyz);
-    else r.read_points(static_cast<int64_t>(k), xyz);
+    const int64_t frame = span.first + static_cast<int64_t>(k);
+    if (r.fast_point_chunks()) dataset::decode_point_chunk(r.read_point_chunk(frame), xyz);
+    else r.read_points(frame, xyz);
     const hsize_t start[3] = {k, 0, 0};
     H5 file_space(H5Dget_space(d), "file space");
     H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start, nullptr, one, nullptr);
@@ -305,6 +318,7 @@ void ExportOptions::validate() const {
   if (compressor != "zstd" && compressor != "lz4" && compressor != "blosclz")
     throw std::invalid_argument("--compressor must be zstd, lz4 or blosclz");
   if (clevel < 1 || clevel > 9) throw std::invalid_argument("--clevel must be 1..9");
+  if (min_weight && !(*min_weight >= 0 && *min_weight <= 1)) throw std::invalid_argument("--min-weight must be within 0..1");
   parse_spec(state, false);
   parse_spec(action, true);
 }
@@ -368,7 +382,11 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
 
   // Check every episode first (one open at a time): a bad one fails the export before
   // anything is written.
-  std::vector<std::filesystem::path> readers;
+  struct Item {
+    std::filesystem::path path;
+    Span span;
+  };
+  std::vector<Item> readers;
   int64_t total_frames = 0;
   for (const auto& f : files) {
     try {
@@ -377,10 +395,28 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
       if (r.attributes().points_per_frame < o.points)
         throw dataset::FormatError(f.filename().string() + ": has " + std::to_string(r.attributes().points_per_frame) +
                                    " points per frame, fewer than --points " + std::to_string(o.points));
-      total_frames += r.num_frames();
+      Span span{0, r.num_frames()};
+      if (o.min_weight) {
+        if (!r.has_dataset(dataset::path::kActionWeight))
+          throw dataset::FormatError(f.filename().string() + ": has no /action_weight (recorded before the weight was "
+                                     "kept): export it without --min-weight");
+        const auto w = r.read_doubles(dataset::path::kActionWeight, 0, r.num_frames());
+        auto full = [&](int64_t k) { return w[k] >= *o.min_weight; };  // NaN (nothing sent yet): not
+        int64_t first = 0, last = r.num_frames();
+        while (first < last && !full(first)) ++first;
+        while (last > first && !full(last - 1)) --last;
+        span = {first, last - first};
+        res.frames_trimmed += r.num_frames() - span.count;
+        for (int64_t k = first; k < last; ++k) res.frames_below_weight += !full(k);
+        if (span.count == 0) {
+          res.skipped.push_back(f.filename().string() + ": every frame was sent below --min-weight");
+          continue;
+        }
+      }
+      total_frames += span.count;
       std::error_code ec;
       res.bytes_read += std::filesystem::file_size(f, ec);
-      readers.push_back(f);
+      readers.push_back({f, span});
     } catch (const std::exception& e) {
       if (!o.skip_invalid) throw std::runtime_error(std::string(e.what()) + " (use --skip-invalid to leave it out)");
       res.skipped.push_back(e.what());
@@ -446,12 +482,13 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
     };
     int64_t end = 0;
     std::vector<float> xyz;
-    for (const auto& file : readers) {
-      const dataset::EpisodeReader r(file);
-      const int64_t m = r.num_frames();
+    for (const auto& item : readers) {
+      const dataset::EpisodeReader r(item.path);
+      const Span span = item.span;
+      const int64_t m = span.count;
       const bool fast = r.fast_point_chunks() && r.attributes().points_per_frame == ppf_max;
       xyz.resize(static_cast<size_t>(r.attributes().points_per_frame) * 3);
-      for (int64_t k = 0; k < m; ++k) {
+      for (int64_t k = span.first; k < span.first + m; ++k) {
         if (fast) {
           batch->stored.push_back(r.read_point_chunk(k));
           batch->is_stored.push_back(true);
@@ -464,8 +501,9 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
         }
         if (++frames_in_batch == chunk) flush();
       }
-      const LowDim d = low_dim(r, state_parts, action_parts);
-      const std::vector<float> s32(d.state.begin(), d.state.end()), a32(d.action.begin(), d.action.end());
+      const LowDim all = low_dim(r, state_parts, action_parts);
+      const auto st = rows(all.state, span, res.state_dim), ac = rows(all.action, span, res.action_dim);
+      const std::vector<float> s32(st.begin(), st.end()), a32(ac.begin(), ac.end());
       state.append(s32.data(), static_cast<uint64_t>(m));
       action.append(a32.data(), static_cast<uint64_t>(m));
       end += m;
@@ -486,21 +524,23 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
   } else if (format == ExportFormat::kActHdf5) {
     std::filesystem::create_directories(out.path());
     int n = 0;
-    for (const auto& file_path : readers) {
-      const dataset::EpisodeReader r(file_path);
+    for (const auto& item : readers) {
+      const dataset::EpisodeReader r(item.path);
+      const Span span = item.span;
       const auto path = out.path() / ("episode_" + std::to_string(n++) + ".hdf5");
       H5 file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create " + path.string());
-      const hsize_t m = static_cast<hsize_t>(r.num_frames());
-      const LowDim d = low_dim(r, state_parts, action_parts);
-      const auto qvel = qvel_at_frames(r);
-      write_matrix(file, "/observations/qpos", H5T_NATIVE_DOUBLE, d.state.data(), {m, static_cast<hsize_t>(res.state_dim)});
+      const hsize_t m = static_cast<hsize_t>(span.count);
+      const LowDim all = low_dim(r, state_parts, action_parts);
+      const auto state = rows(all.state, span, res.state_dim), action = rows(all.action, span, res.action_dim);
+      const auto qvel = rows(qvel_at_frames(r), span, 43);
+      write_matrix(file, "/observations/qpos", H5T_NATIVE_DOUBLE, state.data(), {m, static_cast<hsize_t>(res.state_dim)});
       if (o.state == "qpos") write_matrix(file, "/observations/qvel", H5T_NATIVE_DOUBLE, qvel.data(), {m, 43});
-      write_points(file, "/observations/point_cloud", r, P);
-      write_matrix(file, "/action", H5T_NATIVE_DOUBLE, d.action.data(), {m, static_cast<hsize_t>(res.action_dim)});
+      write_points(file, "/observations/point_cloud", r, P, span);
+      write_matrix(file, "/action", H5T_NATIVE_DOUBLE, action.data(), {m, static_cast<hsize_t>(res.action_dim)});
       write_bool_attr(file, "sim", r.attributes().sim);
       write_string_attr(file, "source_episode", r.path().filename().string());
       H5Fflush(file, H5F_SCOPE_GLOBAL);
-      res.frames += r.num_frames();
+      res.frames += span.count;
       ++res.episodes;
       std::error_code ec;
       res.bytes_written += std::filesystem::file_size(path, ec);
@@ -513,18 +553,20 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
       H5 file(H5Fcreate(out.path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create " + out.path().string());
       H5 data = group(file, "data");
       int n = 0;
-      for (const auto& file_path : readers) {
-        const dataset::EpisodeReader r(file_path);
+      for (const auto& item : readers) {
+        const dataset::EpisodeReader r(item.path);
+        const Span span = item.span;
         const std::string demo = "demo_" + std::to_string(n++);
         H5 g = group(data, demo);
-        const hsize_t m = static_cast<hsize_t>(r.num_frames());
-        const LowDim d = low_dim(r, state_parts, action_parts);
-        const auto qvel = qvel_at_frames(r);
-        write_matrix(g, "obs/state", H5T_NATIVE_DOUBLE, d.state.data(), {m, static_cast<hsize_t>(res.state_dim)});
-        write_matrix(g, "obs/qpos", H5T_NATIVE_DOUBLE, d.qpos.data(), {m, 43});
+        const hsize_t m = static_cast<hsize_t>(span.count);
+        const LowDim all = low_dim(r, state_parts, action_parts);
+        const auto state = rows(all.state, span, res.state_dim), action = rows(all.action, span, res.action_dim);
+        const auto qpos = rows(all.qpos, span, 43), qvel = rows(qvel_at_frames(r), span, 43);
+        write_matrix(g, "obs/state", H5T_NATIVE_DOUBLE, state.data(), {m, static_cast<hsize_t>(res.state_dim)});
+        write_matrix(g, "obs/qpos", H5T_NATIVE_DOUBLE, qpos.data(), {m, 43});
         write_matrix(g, "obs/qvel", H5T_NATIVE_DOUBLE, qvel.data(), {m, 43});
-        write_points(g, "obs/point_cloud", r, P);
-        write_matrix(g, "actions", H5T_NATIVE_DOUBLE, d.action.data(), {m, static_cast<hsize_t>(res.action_dim)});
+        write_points(g, "obs/point_cloud", r, P, span);
+        write_matrix(g, "actions", H5T_NATIVE_DOUBLE, action.data(), {m, static_cast<hsize_t>(res.action_dim)});
         std::vector<double> rewards(m, 0.0);
         std::vector<int64_t> dones(m, 0);
         if (m > 0) {
@@ -535,7 +577,7 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
         write_matrix(g, "dones", H5T_NATIVE_INT64, dones.data(), {m});
         write_attr<int64_t>(g, "num_samples", H5T_NATIVE_INT64, static_cast<int64_t>(m));
         write_string_attr(g, "source_episode", r.path().filename().string());
-        res.frames += r.num_frames();
+        res.frames += span.count;
         ++res.episodes;
         prog.episode = res.episodes;
         prog.frames = res.frames;

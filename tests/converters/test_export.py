@@ -163,6 +163,44 @@ p = run("import", "--from", "xr-teleoperate", bad, "--out", f"{tmp}/imported_bad
 check(p.returncode != 0 and "data[5].states.right_ee.qpos: expected 7 numbers" in p.stderr, "bad import: " + p.stderr)
 
 shutil.rmtree(tmp)
+# --min-weight: each episode's leading and trailing frames sent below the weight are left out, in
+# every format, with the frames between them unchanged; one below it in the middle stays.
+wsrc = f"{tmp}/wsrc"
+run("demo", "--synthetic", "--out", wsrc, "--duration", "3", "--seed", "4")
+with h5py.File(f"{wsrc}/episode_000000.h5", "r+") as f:
+    src0 = {k: f[k][...] for k in ("observations/point_cloud", "observations/qpos", "action")}
+    m = len(f["action"])
+    w = np.ones(m)
+    w[:4] = np.linspace(0.1, 0.9, 4)   # ramp in
+    w[-3:] = [0.7, 0.3, 0.0]           # hand back
+    w[10] = 0.5                        # a dip in the middle: kept
+    f["action_weight"][...] = w
+keep = slice(4, m - 3)
+for fmt, path in (("dp3-zarr", f"{tmp}/w.zarr"), ("act-hdf5", f"{tmp}/w_act"), ("robomimic", f"{tmp}/w.hdf5")):
+    p = run("export", "--to", fmt, wsrc, path, "--min-weight", "1")
+    check("left out 7 ramp frames" in p.stderr and "kept 1 below it" in p.stderr, f"{fmt} --min-weight summary: {p.stderr}")
+    if fmt == "dp3-zarr":
+        zw = zarr.open(path, "r")
+        check(zw["meta/episode_ends"][:].tolist() == [m - 7], f"--min-weight dp3 ends {zw['meta/episode_ends'][:]}")
+        check(np.array_equal(zw["data/point_cloud"][:], src0["observations/point_cloud"][keep]), "--min-weight dp3 clouds")
+        check(np.array_equal(zw["data/action"][:], src0["action"][keep].astype(np.float32)), "--min-weight dp3 action")
+    elif fmt == "act-hdf5":
+        with h5py.File(f"{path}/episode_0.hdf5", "r") as a:
+            check(np.array_equal(a["action"][:], src0["action"][keep]), "--min-weight act action")
+            check(np.array_equal(a["observations/point_cloud"][:], src0["observations/point_cloud"][keep]),
+                  "--min-weight act clouds")
+            check(np.array_equal(a["observations/qpos"][:], src0["observations/qpos"][keep]), "--min-weight act qpos")
+    else:
+        with h5py.File(path, "r") as r:
+            d = r["data/demo_0"]
+            check(d.attrs["num_samples"] == m - 7 and np.array_equal(d["actions"][:], src0["action"][keep]),
+                  "--min-weight robomimic")
+# A file from before the weight was kept: refused with --min-weight, named.
+with h5py.File(f"{wsrc}/episode_000000.h5", "r+") as f:
+    del f["action_weight"]
+p = run("export", "--to", "dp3-zarr", wsrc, f"{tmp}/w2.zarr", "--min-weight", "1", ok=False)
+check(p.returncode != 0 and "has no /action_weight" in p.stderr, f"--min-weight without weights: {p.stderr}")
+
 if failures:
     print("FAIL:\n  " + "\n  ".join(failures))
     sys.exit(1)

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,10 @@ struct ExportOptions {
   int jobs = 0;                      // worker threads; 0: all cores
   bool force = false;                // replace an existing output
   bool skip_invalid = false;         // skip episodes that cannot be read instead of failing
+  // Leave out each episode's leading and trailing frames whose action was sent below this
+  // arm weight (/action_weight: the take-over and hand-back ramps, and frames before the first
+  // command). Frames below it in the middle stay (the sequence is not cut) and are counted.
+  std::optional<double> min_weight;
   std::string compressor = "zstd";   // dp3-zarr Blosc compressor: zstd (DP3's convert script), lz4
                                      // (ReplayBuffer's default; ~6x faster, ~5 % larger), blosclz
   int clevel = 3;                    // Blosc level (1..9)
@@ -43,6 +48,8 @@ struct ExportResult {
   uint64_t bytes_written = 0;
   double seconds = 0;
   std::vector<std::string> skipped;  // "episode_000004.h5: why"
+  int64_t frames_trimmed = 0;        // left out by min_weight
+  int64_t frames_below_weight = 0;   // kept although below min_weight (in the middle)
   int state_dim = 0, action_dim = 0;
 };
 
