@@ -61,14 +61,15 @@ Run add_record(CLI::App& app) {
     }
     if (cfg->precision == "mm") o.writer.lidar_precision = dataset::LidarPrecision::kMillimetre;
     const std::atomic<bool>& stop = stop_on_signals();
+    const bool tty = stderr_is_tty();
+    // One thread writes the terminal: a stalled terminal never stalls the writer thread. Made
+    // before the recorder, so it outlives the recorder's warning callback on every path.
+    auto printer = std::make_unique<TerminalPrinter>("omnidp record", tty);
     recorder::Recorder rec(o);
     // Discovery takes a moment: start when the robot is heard (or after 2 s regardless).
     if (!rec.wait_for_robot(2.0))
       std::cerr << "omnidp record: no rt/lowstate yet on domain " << o.dds.domain_id
                 << "; recording anyway (try omnidp doctor)\n";
-    const bool tty = stderr_is_tty();
-    // One thread writes the terminal: a stalled terminal never stalls the writer thread.
-    auto printer = std::make_unique<TerminalPrinter>("omnidp record", tty);
     rec.on_warning([p = printer.get()](const std::string& w) { p->line("warning: " + w); });
     rec.start_episode();
     const auto start = std::chrono::steady_clock::now();

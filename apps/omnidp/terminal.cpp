@@ -55,7 +55,8 @@ void TerminalPrinter::run() {
     std::string out;
     const char* clear = tty_ ? "\r\033[K" : "";
     if (dropped > 0)
-      out += clear + prog_ + ": (" + std::to_string(dropped) + " lines left out: the terminal did not keep up)\n";
+      out += clear + prog_ + ": (" + std::to_string(dropped) +
+             " lines left out: the terminal did not keep up)\n";
     for (const auto& l : lines) out += clear + prog_ + ": " + l + "\n";
     if (tty_ && draw && !status.empty()) out += "\r" + status;  // redrawn below the new lines
     if (!out.empty()) std::cerr << out << std::flush;

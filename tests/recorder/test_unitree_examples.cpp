@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <future>
 #include <cstdio>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -42,14 +42,16 @@ TEST(UnitreeExamples, ArmSdkExampleMovesTheSimulatorAndIsRecorded) {
   std::thread sim_thread([&] { runner.run(stop); });
   robot::DdsWire observer(test::loopback_options(domain));
   std::atomic<uint64_t> seen{0};
-  observer.on_low_command(robot::topic::kArmSdk, [&](const robot::LowCommand&, int64_t) { ++seen; });
+  observer.on_low_command(robot::topic::kArmSdk,
+                          [&](const robot::LowCommand&, int64_t) { ++seen; });
   ASSERT_TRUE(rec.wait_for_robot(5.0));
   rec.start_episode();
 
   test::ChildProcess peer({OMNIDP_CYCLONE_PEER, std::to_string(domain), "1.5", "--arm-example"},
                           test::cyclone_environment());
   // omnidp doctor's check, meanwhile.
-  auto link = std::async(std::launch::async, [&] { return robot::check_link(test::loopback_options(domain), 3.0); });
+  auto link = std::async(std::launch::async,
+                         [&] { return robot::check_link(test::loopback_options(domain), 3.0); });
   const std::string report = peer.wait_output();
   const robot::LinkReport doctor = link.get();
   const auto st = rec.stats();
@@ -70,7 +72,8 @@ TEST(UnitreeExamples, ArmSdkExampleMovesTheSimulatorAndIsRecorded) {
   EXPECT_NEAR(held[18 - 12], M_PI / 2, 0.2) << "left elbow";
   EXPECT_NEAR(held[12 - 12], 0.3, 0.05) << "waist yaw";
   // Weight 0: the robot's own controller has the arms and waist again (its nominal pose, 0).
-  for (int i = 0; i < 17; ++i) EXPECT_NEAR(end[i], 0.0, 0.1) << "joint " << 12 + i << " after weight 0";
+  for (int i = 0; i < 17; ++i)
+    EXPECT_NEAR(end[i], 0.0, 0.1) << "joint " << 12 + i << " after weight 0";
 
   // Nothing dropped: every sample delivered, counted as without CRC.
   const auto arm = observer.stats(robot::topic::kArmSdk);
@@ -89,7 +92,9 @@ TEST(UnitreeExamples, ArmSdkExampleMovesTheSimulatorAndIsRecorded) {
   EXPECT_NEAR(doctor.commands[0].rate_hz, 50, 10);
   EXPECT_EQ(doctor.commands[0].stats.crc_absent, doctor.commands[0].samples);
   bool told = false;
-  for (const auto& w : doctor.warnings) told |= w.find("rt/arm_sdk:") != std::string::npos && w.find("without a CRC") != std::string::npos;
+  for (const auto& w : doctor.warnings)
+    told |=
+        w.find("rt/arm_sdk:") != std::string::npos && w.find("without a CRC") != std::string::npos;
   EXPECT_TRUE(told) << "doctor does not say the arm commands come without a CRC";
   ASSERT_TRUE(path);
   dataset::EpisodeReader r(*path);
