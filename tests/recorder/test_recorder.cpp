@@ -22,22 +22,14 @@
 #include "omnidp/recorder/recorder.hpp"
 #include "omnidp/robot/robot_link.hpp"
 #include "omnidp/sim/sim_runner.hpp"
+#include "recorder_loopback.hpp"
 #include "test_support.hpp"
 
 using namespace omnidp;
 using namespace std::chrono_literals;
 
 namespace {
-// A recorder on `domain` writing into `dir`, LiDAR on an ephemeral loopback port.
-recorder::RecorderOptions loopback_options(const std::filesystem::path& dir, int domain) {
-  recorder::RecorderOptions ro;
-  ro.out_dir = dir;
-  ro.dds.domain_id = domain;
-  ro.udp.bind_address = "127.0.0.1";
-  ro.udp.point_port = 0;
-  ro.udp.imu_port = 0;
-  return ro;
-}
+using test::loopback_recorder_options;
 
 // Livox point packets to a recorder's LiDAR port: 96 points each, 0.48 ms of sensor time apart.
 class LivoxSender {
@@ -69,7 +61,7 @@ class LivoxSender {
 
 TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
   test::TempDir dir;
-  recorder::RecorderOptions ro = loopback_options(dir.path(), 171);
+  recorder::RecorderOptions ro = loopback_recorder_options(dir.path(), 171);
   ro.writer.sim = true;
   ro.writer.task = "pick the red box";
   ro.writer.sync_to_disk = false;
@@ -140,7 +132,7 @@ TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
 
 TEST(Recorder, DiscardRemovesTheEpisode) {
   test::TempDir dir;
-  recorder::Recorder rec(loopback_options(dir.path(), 172));
+  recorder::Recorder rec(loopback_recorder_options(dir.path(), 172));
   rec.start_episode();
   EXPECT_THROW(rec.start_episode(), std::logic_error);
   rec.discard_episode();
@@ -150,7 +142,7 @@ TEST(Recorder, DiscardRemovesTheEpisode) {
 
 TEST(Recorder, WarnsAtOnceAboutSparseFramesAndJointGapsAndStoresTeleopRows) {
   test::TempDir dir;
-  recorder::RecorderOptions ro = loopback_options(dir.path(), 173);
+  recorder::RecorderOptions ro = loopback_recorder_options(dir.path(), 173);
   ro.writer.sync_to_disk = false;
   ro.min_cropped_points = 1'000'000;  // every real frame is "sparse"
   ro.proprio_gap_ns = 1'000'000;      // 500 Hz samples are 2 ms apart: every one is a "gap"
@@ -217,7 +209,7 @@ TEST(Recorder, WarnsAtOnceAboutSparseFramesAndJointGapsAndStoresTeleopRows) {
 
 TEST(Recorder, LeavesOutAFrameThatEndedBeforeTheEpisodeStarted) {
   test::TempDir dir;
-  recorder::RecorderOptions ro = loopback_options(dir.path(), 174);
+  recorder::RecorderOptions ro = loopback_recorder_options(dir.path(), 174);
   ro.writer.sync_to_disk = false;
   recorder::Recorder rec(ro);
   LivoxSender lidar(rec.lidar_port());
@@ -251,7 +243,7 @@ TEST(Recorder, LeavesOutAFrameThatEndedBeforeTheEpisodeStarted) {
 // the recorder and its LiDAR source. Deadlocked within seconds before the fix.
 TEST(Recorder, StatsWhileFramesArriveNeverDeadlocks) {
   test::TempDir dir;
-  recorder::RecorderOptions ro = loopback_options(dir.path(), 175);
+  recorder::RecorderOptions ro = loopback_recorder_options(dir.path(), 175);
   ro.writer.sync_to_disk = false;
   ro.udp.receive_imu = false;
   ro.udp.assembler.frame_period_ns = 10'000'000;  // 100 frames a second

@@ -15,6 +15,7 @@
 #include "omnidp/robot/dds_wire.hpp"
 #include "omnidp/robot/link_check.hpp"
 #include "omnidp/sim/sim_runner.hpp"
+#include "recorder_loopback.hpp"
 #include "robot_test_util.hpp"
 
 using namespace omnidp;
@@ -25,12 +26,7 @@ using namespace omnidp;
 TEST(UnitreeExamples, ArmSdkExampleMovesTheSimulatorAndIsRecorded) {
   const int domain = test::test_domain(91);
   test::TempDir dir;
-  recorder::RecorderOptions ro;
-  ro.out_dir = dir.path();
-  ro.dds.domain_id = domain;
-  ro.udp.bind_address = "127.0.0.1";
-  ro.udp.point_port = 0;
-  ro.udp.imu_port = 0;
+  recorder::RecorderOptions ro = test::loopback_recorder_options(dir.path(), domain);
   ro.writer.sync_to_disk = false;
   recorder::Recorder rec(ro);
   sim::SimOptions so;

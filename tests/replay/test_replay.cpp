@@ -13,6 +13,7 @@
 #include "omnidp/dataset/episode_reader.hpp"
 #include "omnidp/recorder/recorder.hpp"
 #include "omnidp/sim/sim_runner.hpp"
+#include "recorder_loopback.hpp"
 #include "test_support.hpp"
 
 using namespace omnidp;
@@ -43,12 +44,7 @@ struct Sim {
 };
 
 recorder::RecorderOptions recorder_options(const std::filesystem::path& dir, int domain) {
-  recorder::RecorderOptions ro;
-  ro.out_dir = dir;
-  ro.dds.domain_id = domain;
-  ro.udp.bind_address = "127.0.0.1";
-  ro.udp.point_port = 0;
-  ro.udp.imu_port = 0;
+  recorder::RecorderOptions ro = omnidp::test::loopback_recorder_options(dir, domain);
   ro.writer.sync_to_disk = false;
   return ro;
 }

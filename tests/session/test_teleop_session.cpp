@@ -13,6 +13,7 @@
 #include "omnidp/robot/dds_wire.hpp"
 #include "omnidp/session/teleop_session.hpp"
 #include "omnidp/sim/sim_runner.hpp"
+#include "recorder_loopback.hpp"
 #include "test_support.hpp"
 
 using namespace omnidp;
@@ -77,12 +78,7 @@ class Messages {
 TEST(TeleopSession, AStartWhileTheLastEpisodeIsSavedFollowsWithoutBlockingTheLoop) {
   constexpr int kDomain = 175;
   test::TempDir dir;
-  recorder::RecorderOptions ro;
-  ro.out_dir = dir.path();
-  ro.dds.domain_id = kDomain;
-  ro.udp.bind_address = "127.0.0.1";
-  ro.udp.point_port = 0;
-  ro.udp.imu_port = 0;
+  recorder::RecorderOptions ro = test::loopback_recorder_options(dir.path(), kDomain);
   ro.writer.sync_to_disk = false;
   recorder::Recorder rec(ro);
 
