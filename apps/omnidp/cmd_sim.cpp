@@ -37,6 +37,9 @@ Run add_sim(CLI::App& app) {
       ->check(CLI::Range(0.0, 1e7))
       ->capture_default_str();
   cmd->add_option("--seed", cfg->options.seed, "Random seed (range noise)")->capture_default_str();
+  cmd->add_option("--loco-fsm-id", cfg->options.loco.initial_fsm_id,
+                  "FSM id the locomotion service starts in (500: walking; 1: damp, as a G1 after power-on)")
+      ->capture_default_str();
   cmd->add_option("--scene", cfg->scene, "Scene file (MJCF <scene> fragment); default: table scene")
       ->check(CLI::ExistingFile);
   return [cfg]() {
@@ -83,6 +86,12 @@ Run add_sim(CLI::App& app) {
     if (st.lowcmd_refused_mode_pr > 0)
       std::printf("refused %llu rt/lowcmd messages with mode_pr = 1 (ankle A/B motors; the simulator's ankles are pitch/roll)\n",
                   static_cast<unsigned long long>(st.lowcmd_refused_mode_pr));
+    if (st.loco.requests > 0)
+      std::printf("locomotion service (rt/api/sport): %llu requests, %llu refused, %llu velocities, %llu "
+                  "stand heights; pelvis ended at x %.2f m, y %.2f m, height %.3f m, yaw %.2f rad\n",
+                  static_cast<unsigned long long>(st.loco.requests), static_cast<unsigned long long>(st.loco.refused),
+                  static_cast<unsigned long long>(st.loco.velocities), static_cast<unsigned long long>(st.loco.heights),
+                  st.base_pose[0], st.base_pose[1], st.base_pose[2], st.base_pose[3]);
     return 0;
   };
 }

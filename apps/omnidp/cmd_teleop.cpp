@@ -93,6 +93,7 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
   session::SessionOptions so = cfg.session;
   so.link.dds = robot.dds();
   so.link.arm_topic = cfg.arm_topic == "lowcmd" ? robot::ArmTopic::kLowCmd : robot::ArmTopic::kArmSdk;
+  so.link.loco_output = cfg.loco_output == "topic" ? robot::LocoOutput::kTopic : robot::LocoOutput::kUnitree;
   so.teleop.filter.ramp_up_s = so.teleop.filter.ramp_down_s = cfg.ramp_s;
   if (!cfg.save_xr_trace.empty()) so.save_xr_trace = cfg.save_xr_trace;
   session::TeleopSession session(so, *source, rec.get());

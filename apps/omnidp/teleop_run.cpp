@@ -25,6 +25,11 @@ void add_teleop_options(CLI::App& cmd, TeleopRunConfig& cfg) {
                  "arm_sdk: blend with the locomotion controller (weight ramps); lowcmd: low-level mode")
       ->check(CLI::IsMember({"arm_sdk", "lowcmd"}))
       ->capture_default_str();
+  cmd.add_option("--loco-output", cfg.loco_output,
+                 "unitree: walk through the G1's own locomotion service (rt/api/sport, unitree_sdk2's LocoClient); "
+                 "topic: rt/omnidp/loco_cmd for a lower-body policy of your own (docs/dds.md)")
+      ->check(CLI::IsMember({"unitree", "topic"}))
+      ->capture_default_str();
   cmd.add_option("--rate", cfg.session.rate_hz, "Control rate [Hz]")->check(CLI::Range(10.0, 1000.0))->capture_default_str();
   cmd.add_option("--ramp", cfg.ramp_s, "Blend-weight ramp up on start and down on stop [s]")
       ->check(CLI::Range(0.0, 10.0))

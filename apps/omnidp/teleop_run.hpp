@@ -28,6 +28,7 @@ struct TeleopRunConfig {
   bool robot = false;                   // true: the G1 on the wire; false: the embedded simulator
   robot::DdsOptions dds;
   std::string arm_topic = "arm_sdk";
+  std::string loco_output = "unitree";
   std::filesystem::path record_dir;     // empty: do not record
   std::string task, operator_name, notes;
   std::string lidar_udp = "0.0.0.0:56301";

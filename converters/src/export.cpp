@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <deque>
 #include <exception>
@@ -37,6 +38,7 @@ std::vector<Part> parse_spec(const std::string& spec, bool action) {
   std::string p;
   while (std::getline(ss, p, ',')) {
     if (p == "loco") parts.push_back({Source::kLoco, 0, 4});
+    else if (p == "loco_velocity") parts.push_back({Source::kLoco, 0, 3});
     else if (!action && p == "qpos") parts.push_back({Source::kQpos, 0, 43});
     else if (!action && p == "upper") parts.push_back({Source::kQpos, 15, 28});
     else if (!action && p == "arms") parts.push_back({Source::kQpos, 15, 14});
@@ -46,7 +48,7 @@ std::vector<Part> parse_spec(const std::string& spec, bool action) {
     else if (action && p == "hands") parts.push_back({Source::kAction, 14, 14});
     else
       throw std::invalid_argument(std::string(action ? "--action" : "--state") + ": unknown part '" + p + "' (use " +
-                                  (action ? "upper, arms, hands, loco" : "qpos, upper, arms, hands, loco") + ")");
+                                  (action ? "upper, arms, hands, loco, loco_velocity" : "qpos, upper, arms, hands, loco, loco_velocity") + ")");
   }
   if (parts.empty()) throw std::invalid_argument(std::string(action ? "--action" : "--state") + " is empty");
   return parts;
@@ -307,6 +309,18 @@ LowDim low_dim(const dataset::EpisodeReader& r, const std::vector<Part>& state_p
   const auto a = doubles(r, dataset::path::kAction), l = doubles(r, dataset::path::kLocoCommand);
   d.state = assemble(state_parts, d.qpos, a, l, r.num_frames());
   d.action = assemble(action_parts, d.qpos, a, l, r.num_frames());
+  // A trainer must never see a NaN: the loco height is NaN where none was ever commanded.
+  for (const auto* v : {&d.state, &d.action})
+    for (size_t i = 0; i < v->size(); ++i)
+      if (!std::isfinite((*v)[i])) {
+        const size_t width = v->size() / static_cast<size_t>(std::max<int64_t>(1, r.num_frames()));
+        throw std::runtime_error(r.path().string() + ": the " + (v == &d.state ? "state" : "action") +
+                                 " of frame " + std::to_string(i / width) + " has a non-finite value in column " +
+                                 std::to_string(i % width) +
+                                 (std::isnan((*v)[i]) ? " (a loco height never commanded is NaN: use loco_velocity "
+                                                        "instead of loco)"
+                                                      : ""));
+      }
   return d;
 }
 

@@ -389,9 +389,9 @@ void EpisodeWriter::Impl::fill_frame_aligned() {
       for (int j = 0; j < kNumJoints; ++j) q_frame[j] = (1.0 - b.w) * q0[j] + b.w * q1[j];
     }
     if (commands[k] < 0) {
-      // Before the first command: the measured positions, and no locomotion.
+      // Before the first command: the measured positions, no walking, and no height commanded.
       std::copy(q_frame.begin() + kFirstActionJoint, q_frame.end(), a_frame.begin());
-      l_frame.fill(0.0);
+      l_frame = {0, 0, 0, std::numeric_limits<double>::quiet_NaN()};
       w_frame = std::numeric_limits<double>::quiet_NaN();  // nothing was sent
     } else {
       const double* a = target_rows.row(commands[k]);

@@ -269,6 +269,7 @@ Recorder::Recorder(const RecorderOptions& options) : impl_(std::make_unique<Impl
   robot::RobotLinkOptions lo;
   lo.dds = options.dds;
   lo.observe_commands = true;
+  lo.loco_output = robot::LocoOutput::kTopic;  // it sends nothing: no loco service client
   m.link = std::make_unique<robot::RobotLink>(lo);
   m.link->on_state([this](const robot::RobotState& s) {
     dataset::ProprioSample p;

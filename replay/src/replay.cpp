@@ -64,9 +64,11 @@ Timeline load_timeline(const std::filesystem::path& episode, ReplaySource source
   for (const auto& row : tl.q)
     for (double v : row)
       if (!std::isfinite(v)) throw std::runtime_error(name + ": non-finite targets: refusing to replay");
+  // A NaN height is one never commanded (the robot kept its own): replayed as "leave it".
   for (const auto& row : tl.loco)
-    for (double v : row)
-      if (!std::isfinite(v)) throw std::runtime_error(name + ": non-finite locomotion commands: refusing to replay");
+    for (int i = 0; i < 4; ++i)
+      if (!std::isfinite(row[i]) && !(i == 3 && std::isnan(row[i])))
+        throw std::runtime_error(name + ": non-finite locomotion commands: refusing to replay");
   return tl;
 }
 

@@ -204,4 +204,44 @@ void to_dds(const LocoCommandMessage& in, omnidp::msg::dds_::LocoCommand_& out) 
   out.height(in.height);
 }
 
+void to_plain(const unitree_api::msg::dds_::Request_& in, ApiRequest& out) {
+  const auto& h = in.header();
+  out.id = h.identity().id();
+  out.api_id = h.identity().api_id();
+  out.lease_id = h.lease().id();
+  out.priority = h.policy().priority();
+  out.noreply = h.policy().noreply();
+  out.parameter = in.parameter();
+  out.binary = in.binary();
+}
+
+void to_plain(const unitree_api::msg::dds_::Response_& in, ApiResponse& out) {
+  const auto& h = in.header();
+  out.id = h.identity().id();
+  out.api_id = h.identity().api_id();
+  out.code = h.status().code();
+  out.data = in.data();
+  out.binary = in.binary();
+}
+
+void to_dds(const ApiRequest& in, unitree_api::msg::dds_::Request_& out) {
+  auto& h = out.header();
+  h.identity().id(in.id);
+  h.identity().api_id(in.api_id);
+  h.lease().id(in.lease_id);
+  h.policy().priority(in.priority);
+  h.policy().noreply(in.noreply);
+  out.parameter(in.parameter);
+  out.binary(in.binary);
+}
+
+void to_dds(const ApiResponse& in, unitree_api::msg::dds_::Response_& out) {
+  auto& h = out.header();
+  h.identity().id(in.id);
+  h.identity().api_id(in.api_id);
+  h.status().code(in.code);
+  out.data(in.data);
+  out.binary(in.binary);
+}
+
 }  // namespace omnidp::robot::detail

@@ -29,6 +29,7 @@
 #include "omnidp/robot/robot_state.hpp"
 #include "omnidp_msgsPubSubTypes.h"
 #include "sensor_msgsPubSubTypes.h"
+#include "unitree_apiPubSubTypes.h"
 #include "unitree_hgPubSubTypes.h"
 
 namespace omnidp::robot {
@@ -94,6 +95,17 @@ struct Wire<LocoCommandMessage> {
   using Type = omnidp::msg::dds_::LocoCommand_PubSubType;
 };
 
+template <>
+struct Wire<ApiRequest> {
+  using Dds = unitree_api::msg::dds_::Request_;
+  using Type = unitree_api::msg::dds_::Request_PubSubType;
+};
+template <>
+struct Wire<ApiResponse> {
+  using Dds = unitree_api::msg::dds_::Response_;
+  using Type = unitree_api::msg::dds_::Response_PubSubType;
+};
+
 // The CRC of a received LowCmd_/LowState_: right, absent (0, as Unitree's arm_sdk example
 // sends it) or wrong. Messages without a CRC field are kRight.
 enum class Crc { kRight, kAbsent, kWrong };
@@ -124,6 +136,9 @@ std::optional<std::string> receive_check(const LocoCommandMessage& m, Crc&) {
   return std::nullopt;
 }
 
+std::optional<std::string> receive_check(const ApiRequest&, Crc&) { return std::nullopt; }
+std::optional<std::string> receive_check(const ApiResponse&, Crc&) { return std::nullopt; }
+
 // Send-side checks.
 std::optional<std::string> send_check(const LowState& m) { return check_low_state(m); }
 std::optional<std::string> send_check(const LowCommand& m) { return check_low_command(m); }
@@ -137,6 +152,9 @@ std::optional<std::string> send_check(const LocoCommandMessage& m) {
   Crc unused = Crc::kRight;
   return receive_check(m, unused);
 }
+
+std::optional<std::string> send_check(const ApiRequest&) { return std::nullopt; }
+std::optional<std::string> send_check(const ApiResponse&) { return std::nullopt; }
 
 class ReaderBase : public dds::DataReaderListener {
  public:
@@ -299,6 +317,24 @@ struct DdsWire::Impl {
         return false;
       }
     }
+    dds::DataWriter* w = writer_for<Plain>(name);
+    typename Wire<Plain>::Dds sample;
+    detail::to_dds(msg, sample);
+    const bool ok = w->write(&sample);
+    std::lock_guard lock(mutex);
+    TopicStats& s = stats[name];
+    if (ok) {
+      s.published++;
+    } else {
+      s.rejected++;
+      s.last_problem = "DataWriter::write failed";
+    }
+    return ok;
+  }
+
+  // The topic's writer, created on first use.
+  template <typename Plain>
+  dds::DataWriter* writer_for(const std::string& name) {
     dds::DataWriter* w = nullptr;
     {
       std::lock_guard lock(entities);
@@ -319,18 +355,7 @@ struct DdsWire::Impl {
       }
       w = it->second;
     }
-    typename Wire<Plain>::Dds sample;
-    detail::to_dds(msg, sample);
-    const bool ok = w->write(&sample);
-    std::lock_guard lock(mutex);
-    TopicStats& s = stats[name];
-    if (ok) {
-      s.published++;
-    } else {
-      s.rejected++;
-      s.last_problem = "DataWriter::write failed";
-    }
-    return ok;
+    return w;
   }
 };
 
@@ -418,6 +443,16 @@ void DdsWire::on_loco_command(const std::string& t, Handler<LocoCommandMessage> 
   impl_->subscribe<LocoCommandMessage>(t, std::move(h));
 }
 
+void DdsWire::on_api_request(const std::string& t, Handler<ApiRequest> h) {
+  impl_->subscribe<ApiRequest>(t, std::move(h));
+}
+void DdsWire::on_api_response(const std::string& t, Handler<ApiResponse> h) {
+  impl_->subscribe<ApiResponse>(t, std::move(h));
+}
+
+void DdsWire::advertise_api_request(const std::string& t) { impl_->writer_for<ApiRequest>(t); }
+void DdsWire::advertise_api_response(const std::string& t) { impl_->writer_for<ApiResponse>(t); }
+
 bool DdsWire::publish(const std::string& t, const LowCommand& msg) {
   LowCommand m = msg;
   m.crc = compute_crc(m);
@@ -438,6 +473,12 @@ bool DdsWire::publish(const std::string& t, const PointCloud2& msg) {
   return impl_->send(t, msg, true);
 }
 bool DdsWire::publish(const std::string& t, const LocoCommandMessage& msg) {
+  return impl_->send(t, msg, true);
+}
+bool DdsWire::publish(const std::string& t, const ApiRequest& msg) {
+  return impl_->send(t, msg, true);
+}
+bool DdsWire::publish(const std::string& t, const ApiResponse& msg) {
   return impl_->send(t, msg, true);
 }
 bool DdsWire::publish_unchecked(const std::string& t, const LowState& msg) {

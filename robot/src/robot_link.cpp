@@ -1,8 +1,12 @@
 #include "omnidp/robot/robot_link.hpp"
 
 #include <cmath>
+#include <map>
 #include <mutex>
 #include <string>
+
+#include "omnidp/robot/loco_api.hpp"
+#include "omnidp/robot/loco_client.hpp"
 
 namespace omnidp::robot {
 namespace {
@@ -29,6 +33,94 @@ struct RobotLink::Impl {
   // no arm command has come for this long (a program driving only the hands or the legs). With
   // an arm stream, one row per arm message: senders publish hands and loco first.
   static constexpr int64_t kArmQuietNs = 50'000'000;
+  // Observed SetVelocity: in force until its duration has passed.
+  int64_t observed_velocity_until_ns = 0;
+
+  // Locomotion service output (loco_output kUnitree), used by the sending thread only.
+  std::unique_ptr<LocoClient> loco_client;
+  struct LocoStream {
+    bool any_sent = false;
+    std::array<double, 3> last_v{};
+    int64_t last_v_ns = 0;
+    int zero_repeats = 0;             // zero velocities sent since the last non-zero one
+    double last_height = std::nan("");
+    int64_t last_height_ns = 0;
+    std::vector<LocoReply> awaiting_fsm;  // refused walking commands, told once GetFsmId answers
+    int64_t fsm_query_id = 0;
+    std::map<std::pair<int64_t, int32_t>, std::pair<int64_t, uint64_t>> said;  // last said, unsaid count
+    std::vector<std::string> problems;
+  } loco;
+
+  void loco_problem(const LocoReply& r, std::optional<int> fsm, int64_t now) {
+    auto& [last, unsaid] = loco.said[{r.api_id, r.code}];
+    if (last != 0 && now - last < 5'000'000'000) {
+      ++unsaid;
+      return;
+    }
+    std::string line = loco::describe_failure(r.api_id, r.code, fsm, loco_client->options().service);
+    if (unsaid) line += " (" + std::to_string(unsaid) + " more since)";
+    last = now;
+    unsaid = 0;
+    loco.problems.push_back(std::move(line));
+  }
+
+  void poll_loco(int64_t now) {
+    for (const LocoReply& r : loco_client->poll(now)) {
+      if (r.id == loco.fsm_query_id) {
+        loco.fsm_query_id = 0;
+        std::optional<int> fsm;
+        if (r.ok())
+          if (auto v = loco::parse_data_number(r.data)) fsm = static_cast<int>(*v);
+        for (const LocoReply& w : loco.awaiting_fsm) loco_problem(w, fsm, now);
+        loco.awaiting_fsm.clear();
+        continue;
+      }
+      if (r.ok()) continue;
+      // A refused walking command: ask the FSM id (without waiting) to say why.
+      if (r.code != loco::kErrClientTimeout && (r.api_id == loco::kSetVelocity || r.api_id == loco::kSetStandHeight)) {
+        loco.awaiting_fsm.push_back(r);
+        if (!loco.fsm_query_id) loco.fsm_query_id = loco_client->send(loco::kGetFsmId, "");
+        if (loco.fsm_query_id) continue;
+        for (const LocoReply& w : loco.awaiting_fsm) loco_problem(w, std::nullopt, now);
+        loco.awaiting_fsm.clear();
+        continue;
+      }
+      loco_problem(r, std::nullopt, now);
+    }
+  }
+
+  bool send_loco_service(const LocoCommand& c) {
+    const int64_t now = realtime_ns();
+    poll_loco(now);
+    const std::array<double, 3> v{c.vx, c.vy, c.dyaw};
+    const bool zero = v == std::array<double, 3>{0, 0, 0};
+    const bool was_zero = loco.last_v == std::array<double, 3>{0, 0, 0};
+    const int64_t since = now - loco.last_v_ns;
+    const auto keepalive = static_cast<int64_t>(options.loco_keepalive_s * 1e9);
+    bool due;
+    if (!loco.any_sent) due = true;
+    else if (zero) due = !was_zero || (loco.zero_repeats < 2 && since >= keepalive);  // stop at once, then twice more
+    else due = (v != loco.last_v && since >= 20'000'000) || since >= keepalive;
+    bool ok = true;
+    if (due) {
+      ok = loco_client->send(loco::kSetVelocity,
+                             loco::velocity_parameter({v, options.loco_velocity_duration_s})) != 0;
+      loco.any_sent = true;
+      loco.zero_repeats = zero ? (was_zero ? loco.zero_repeats + 1 : 0) : 0;
+      loco.last_v = v;
+      loco.last_v_ns = now;
+    }
+    if (std::isnan(c.height)) {
+      // not commanded: the robot keeps its height
+    } else if (std::isnan(loco.last_height)) {
+      loco.last_height = c.height;  // the first height given is the robot's own: not sent
+    } else if (std::abs(c.height - loco.last_height) > 0.005 && now - loco.last_height_ns >= 200'000'000) {
+      ok = loco_client->send(loco::kSetStandHeight, loco::data_parameter(c.height)) != 0 && ok;
+      loco.last_height = c.height;
+      loco.last_height_ns = now;
+    }
+    return ok;
+  }
 
   void emit_if_arm_quiet(int64_t t) {
     bool quiet;
@@ -49,6 +141,11 @@ struct RobotLink::Impl {
     {
       std::lock_guard lock(mutex);
       observed.t_ns = t;
+      // A SetVelocity's duration has passed: the robot stands.
+      if (observed_velocity_until_ns != 0 && t > observed_velocity_until_ns) {
+        observed.loco[0] = observed.loco[1] = observed.loco[2] = 0;
+        observed_velocity_until_ns = 0;
+      }
       // Hands never commanded yet hold their measured position.
       for (int h = 0; h < 2; ++h)
         if (!observed_hands[h])
@@ -116,14 +213,43 @@ RobotLink::RobotLink(const RobotLinkOptions& options) : impl_(std::make_unique<I
       {
         std::lock_guard lock(impl_->mutex);
         impl_->observed.loco = {c.vx, c.vy, c.dyaw, c.height};
+        impl_->observed_velocity_until_ns = 0;
+      }
+      impl_->emit_if_arm_quiet(t_ns);
+    });
+    // Whoever drives the G1's locomotion service (our teleop, Unitree's loco client example):
+    // SetVelocity and SetStandHeight requests as sent.
+    m.wire->on_api_request(topic::kSportRequest, [this](const ApiRequest& r, int64_t t_ns) {
+      {
+        std::lock_guard lock(impl_->mutex);
+        if (r.api_id == loco::kSetVelocity) {
+          const auto p = loco::parse_velocity_parameter(r.parameter);
+          if (!p) return;
+          for (int i = 0; i < 3; ++i) impl_->observed.loco[i] = p->velocity[i];
+          impl_->observed_velocity_until_ns = t_ns + static_cast<int64_t>(std::min(p->duration_s, 1e6) * 1e9);
+        } else if (r.api_id == loco::kSetStandHeight) {
+          const auto h = loco::parse_data_number(r.parameter);
+          if (!h) return;
+          impl_->observed.loco[3] = *h;
+        } else {
+          return;
+        }
       }
       impl_->emit_if_arm_quiet(t_ns);
     });
   }
+  if (options.loco_output == LocoOutput::kUnitree) {
+    LocoClientOptions lo;
+    lo.timeout_ns = static_cast<int64_t>(options.loco_timeout_s * 1e9);
+    m.loco_client = std::make_unique<LocoClient>(*m.wire, lo);
+  }
 }
 
 // The DDS readers go first: their callbacks use the state and lock below them.
-RobotLink::~RobotLink() { impl_->wire.reset(); }
+RobotLink::~RobotLink() {
+  impl_->loco_client.reset();
+  impl_->wire.reset();
+}
 
 std::optional<RobotState> RobotLink::state() const {
   std::lock_guard lock(impl_->mutex);
@@ -202,8 +328,43 @@ bool RobotLink::send(const UpperBodyCommand& c) {
 }
 
 bool RobotLink::send(const LocoCommand& c) {
+  if (!std::isfinite(c.vx) || !std::isfinite(c.vy) || !std::isfinite(c.dyaw)) return false;
+  if (impl_->loco_client) {
+    if (std::isinf(c.height)) return false;
+    return impl_->send_loco_service(c);  // a NaN height leaves the robot's height alone
+  }
   LocoCommandMessage msg{realtime_ns(), c.vx, c.vy, c.dyaw, c.height};
   return impl_->wire->publish(topic::kLocoCmd, msg);
+}
+
+std::vector<std::string> RobotLink::take_loco_problems() {
+  Impl& m = *impl_;
+  if (!m.loco_client) return {};
+  m.poll_loco(realtime_ns());
+  std::vector<std::string> out;
+  out.swap(m.loco.problems);
+  return out;
+}
+
+std::optional<std::string> RobotLink::check_loco_service() {
+  Impl& m = *impl_;
+  if (!m.loco_client) return std::nullopt;
+  const auto timeout = static_cast<int64_t>(m.options.loco_timeout_s * 1e9);
+  const LocoReply r = m.loco_client->wait_for_service(timeout) ? m.loco_client->call(loco::kGetFsmId, "")
+                                                               : LocoReply{0, loco::kGetFsmId, loco::kErrClientTimeout, "", 0};
+  if (r.code == loco::kErrClientTimeout)
+    return "the locomotion service does not answer (nothing on " + std::string(topic::kSportResponse) + " within " +
+           std::to_string(static_cast<int>(std::lround(m.options.loco_timeout_s * 1000))) +
+           " ms): walking commands go nowhere. Is the robot's loco service up? (`omnidp sim` serves it; "
+           "--loco-output topic sends rt/omnidp/loco_cmd instead)";
+  if (!r.ok()) return loco::describe_failure(r.api_id, r.code);
+  const auto fsm = loco::parse_data_number(r.data);
+  if (!fsm) return "GetFsmId (7001): the answer has no number in \"data\": '" + r.data + "'";
+  const int id = static_cast<int>(*fsm);
+  if (loco::is_walking_fsm(id)) return std::nullopt;
+  const std::string name = loco::fsm_name(id);
+  return "the robot is not in a walking mode (FSM id " + std::to_string(id) + (name.empty() ? "" : ", " + name) +
+         "): use the remote to enter it, or walking commands are refused";
 }
 
 const char* RobotLink::arm_topic_name() const { return impl_->arm_topic(); }

@@ -283,8 +283,12 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
             ": its targets start from 0");
   }
 
+  // Walking goes through the robot's locomotion service: say now if it will not walk.
+  if (auto why = m.link->check_loco_service()) m.say("warning: " + *why);
+
   // Two programs commanding the arms make them fight (each blends its own targets): say so.
   int64_t next_writer_check = 0;
+  double loco_height = m.options.teleop.loco.height_default;  // the last height sent
 
   const auto period = std::chrono::nanoseconds(static_cast<int64_t>(1e9 / m.options.rate_hz));
   auto next = clock::now();
@@ -358,6 +362,7 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
         next_writer_check = mono + 500'000'000;
         m.check_other_writers();
       }
+      for (const std::string& p : m.link->take_loco_problems()) m.say("warning: walking: " + p);
 
       const auto state = m.link->state();
       const bool fresh = state && !m.link->staleness(now).body;
@@ -373,6 +378,7 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
         }
         const teleop::TeleopStep step = m.controller->step(xr ? &*xr : nullptr, *last_state, now, mono);
         const auto t_pub = clock::now();
+        loco_height = step.loco.height;
         const bool loco_sent = m.link->send(step.loco);  // loco and hands before the arms
         const bool sent = m.link->send(step.command) && loco_sent;
         const int64_t published = realtime_ns();
@@ -418,7 +424,7 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
           m.status.robot_ok = false;
         }
         // Nobody hears the robot: hold the arms (send nothing) but stop walking.
-        if (started) m.link->send(robot::LocoCommand{0, 0, 0, m.options.teleop.loco.height_default});
+        if (started) m.link->send(robot::LocoCommand{0, 0, 0, loco_height});
         if (!warned_stale) {
           warned_stale = true;
           m.say("robot state is stale (no rt/lowstate for 100 ms): arms hold, walking stops");

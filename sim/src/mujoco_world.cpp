@@ -203,6 +203,15 @@ World::World(const WorldOptions& options) : impl_(std::make_unique<Impl>()) {
 
 World::~World() = default;
 
+void World::set_base_height(double z_m) {
+  if (!std::isfinite(z_m) || z_m <= 0) throw std::invalid_argument("base height must be finite and > 0");
+  impl_->base_z = z_m;
+}
+
+std::array<double, 4> World::base_pose() const {
+  return {impl_->base_x, impl_->base_y, impl_->base_z, impl_->base_yaw};
+}
+
 void World::step(const std::array<double, 3>& v) {
   Impl& s = *impl_;
   const double dt = s.m->opt.timestep;

@@ -31,6 +31,8 @@ void SimOptions::validate() const {
   if (!(controller_kp >= 0 && controller_kd >= 0)) throw std::invalid_argument("controller gains must be >= 0");
   for (double q : controller_pose)
     if (!std::isfinite(q)) throw std::invalid_argument("controller_pose must be finite");
+  loco.validate();
+  if (!(height_rate_m_s > 0)) throw std::invalid_argument("height_rate_m_s must be > 0");
 }
 
 struct SimRunner::Impl {
@@ -45,6 +47,8 @@ struct SimRunner::Impl {
   std::optional<std::pair<robot::LocoCommandMessage, int64_t>> loco;
   uint64_t commands = 0;
   uint64_t lowcmd_refused_mode_pr = 0;
+  std::unique_ptr<LocoService> loco_service;
+  double height_target_m = 0;  // pelvis height the base moves to
 
   ~Impl() {
     wire.reset();  // no DDS callback may run once the command slots below are gone
@@ -103,8 +107,12 @@ struct SimRunner::Impl {
         if (t.active != world->target(j).active || t.active) world->set_target(j, t);
       }
     }
-    if (fresh(loco, now, to)) return {loco->first.vx, loco->first.vy, loco->first.dyaw};
-    return {0, 0, 0};
+    if (fresh(loco, now, to)) {
+      height_target_m = std::clamp(loco->first.height, options.loco.stand_height_min_m, options.loco.stand_height_max_m);
+      return {loco->first.vx, loco->first.vy, loco->first.dyaw};
+    }
+    height_target_m = loco_service->stand_height_m();
+    return loco_service->velocity(now);
   }
 };
 
@@ -114,6 +122,18 @@ SimRunner::SimRunner(const SimOptions& options) : impl_(std::make_unique<Impl>()
   s.options = options;
   s.world = std::make_unique<World>(options.world);
   s.wire = std::make_unique<robot::DdsWire>(options.dds);
+  s.loco_service = std::make_unique<LocoService>(options.loco);
+  s.height_target_m = s.world->base_pose()[2];
+  // The locomotion service, answered on the DDS thread that brings the request.
+  s.wire->advertise_api_response(robot::topic::kSportResponse);
+  s.wire->on_api_request(robot::topic::kSportRequest, [&s](const robot::ApiRequest& r, int64_t t) {
+    std::optional<robot::ApiResponse> answer;
+    {
+      std::lock_guard lock(s.mutex);
+      answer = s.loco_service->handle(r, t);
+    }
+    if (answer) s.wire->publish(robot::topic::kSportResponse, *answer);
+  });
   auto remember_low = [&s](auto& slot) {
     return [&s, &slot](const robot::LowCommand& c, int64_t t) {
       std::lock_guard lock(s.mutex);
@@ -176,6 +196,10 @@ SimStats SimRunner::run(const std::atomic<bool>& stop, const std::function<void(
   std::vector<float> rays;
   while (!stop && (o.duration_s <= 0 || st.sim_time_s < o.duration_s)) {
     const auto base = s.apply_commands();
+    {
+      const double z = s.world->base_pose()[2], step_m = o.height_rate_m_s * dt;
+      if (z != s.height_target_m) s.world->set_base_height(z + std::clamp(s.height_target_m - z, -step_m, step_m));
+    }
     s.world->step(base);
     ++st.steps;
     st.sim_time_s = s.world->time_s();
@@ -281,7 +305,9 @@ SimStats SimRunner::run(const std::atomic<bool>& stop, const std::function<void(
         std::lock_guard lock(s.mutex);
         st.commands = s.commands;
         st.lowcmd_refused_mode_pr = s.lowcmd_refused_mode_pr;
+        st.loco = s.loco_service->stats();
       }
+      st.base_pose = s.world->base_pose();
       progress(st);
     }
     if (o.speed > 0) std::this_thread::sleep_until(wall0 + std::chrono::duration<double>(st.sim_time_s / o.speed));
@@ -289,6 +315,8 @@ SimStats SimRunner::run(const std::atomic<bool>& stop, const std::function<void(
   std::lock_guard lock(s.mutex);
   st.commands = s.commands;
   st.lowcmd_refused_mode_pr = s.lowcmd_refused_mode_pr;
+  st.loco = s.loco_service->stats();
+  st.base_pose = s.world->base_pose();
   st.wall_time_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   return st;
 }

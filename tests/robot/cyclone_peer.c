@@ -15,7 +15,14 @@
  * mode 0 on every motor, kp 60, kd 1.5, the 14 arm joints then the waist (12, 13, 14), the weight
  * in motor_cmd[29].q — through its phases: to zero (weight 1), lift, hold, release (weight
  * 1 -> 0), then weight 0. One difference: the lifted pose turns the waist (yaw 0.3 rad) so the
- * waist slots show. Prints the measured joints 12..28 at the end of the hold and at the end. */
+ * waist slots show. Prints the measured joints 12..28 at the end of the hold and at the end.
+ *
+ * cyclone_peer DOMAIN WALK_S --loco-client: plays Unitree's g1_loco_client_example (the SDK's
+ * g1::LocoClient over unitree_api Request_/Response_ on rt/api/sport/request and /response) through: get_fsm_id,
+ * set_velocity "0.4 0 0.2 WALK_S" (then waits WALK_S), get_stand_height, set_stand_height 0.7,
+ * set_fsm_id 1234 (not an FSM id), damp (set_fsm_id 1), set_velocity in damp, start (500).
+ * Each call waits (10 s, the example's SetTimeout) for the answer carrying its request id;
+ * answers with other ids are counted and skipped. Prints one JSON line with every call. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,6 +31,7 @@
 
 #include "dds/dds.h"
 #include "interop_pattern.h"
+#include "unitree_api.h"
 #include "unitree_hg.h"
 
 typedef unitree_hg_msg_dds__LowState_ LowState;
@@ -89,10 +97,13 @@ static dds_entity_t must(dds_entity_t e, const char* what) {
 }
 
 static int arm_example(dds_domainid_t domain, double phase_s);
+static int loco_client(dds_domainid_t domain, double walk_s);
 
 int main(int argc, char** argv) {
   if (argc > 3 && strcmp(argv[3], "--arm-example") == 0)
     return arm_example((dds_domainid_t)atoi(argv[1]), atof(argv[2]));
+  if (argc > 3 && strcmp(argv[3], "--loco-client") == 0)
+    return loco_client((dds_domainid_t)atoi(argv[1]), atof(argv[2]));
   if (argc < 3) {
     fprintf(stderr, "usage: cyclone_peer DOMAIN DURATION_S [--stamp]\n");
     return 2;
@@ -321,6 +332,105 @@ static int arm_example(dds_domainid_t domain, double phase_s) {
   fflush(stdout);
   free(st);
   free(cmd);
+  dds_delete_qos(rq);
+  dds_delete(pp);
+  return 0;
+}
+
+/* --- Unitree's loco client example ------------------------------------------------------- */
+typedef unitree_api_msg_dds__Request_ Request;
+typedef unitree_api_msg_dds__Response_ Response;
+
+static int64_t monotonic_ns(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
+}
+
+static long other_answers = 0;
+
+/* One Call: request with a fresh id (a monotonic clock, as the SDK), wait for its answer. */
+static int call(dds_entity_t w, dds_entity_t r, int64_t api_id, const char* parameter, char* data, size_t data_size) {
+  static int64_t last_id = 0;
+  Request req;
+  memset(&req, 0, sizeof req);
+  int64_t id = monotonic_ns();
+  if (id <= last_id) id = last_id + 1;
+  last_id = id;
+  req.header.identity.id = id;
+  req.header.identity.api_id = api_id;
+  req.parameter = (char*)parameter;
+  if (dds_write(w, &req) != DDS_RETCODE_OK) return 3102;
+  const double deadline = now_s() + 10.0;
+  while (now_s() < deadline) {
+    void* samples[8] = {0};
+    dds_sample_info_t infos[8];
+    const int n = dds_take(r, samples, infos, 8, 8);
+    int code = -1;
+    for (int i = 0; i < n; ++i) {
+      if (!infos[i].valid_data) continue;
+      const Response* a = samples[i];
+      if (a->header.identity.id != id || a->header.identity.api_id != api_id) {
+        other_answers++;
+        continue;
+      }
+      code = a->header.status.code;
+      snprintf(data, data_size, "%s", a->data ? a->data : "");
+    }
+    if (n > 0) dds_return_loan(r, samples, n);
+    if (code >= 0) return code;
+    dds_sleepfor(DDS_MSECS(1));
+  }
+  return 3104;
+}
+
+static int loco_client(dds_domainid_t domain, double walk_s) {
+  dds_entity_t pp = must(dds_create_participant(domain, NULL, NULL), "participant");
+  dds_qos_t* rq = dds_create_qos();
+  dds_qset_reliability(rq, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+  dds_qset_history(rq, DDS_HISTORY_KEEP_LAST, 32);
+  dds_entity_t t_req = must(dds_create_topic(pp, &unitree_api_msg_dds__Request__desc, "rt/api/sport/request", NULL, NULL), "request");
+  dds_entity_t t_res = must(dds_create_topic(pp, &unitree_api_msg_dds__Response__desc, "rt/api/sport/response", NULL, NULL), "response");
+  dds_entity_t w = must(dds_create_writer(pp, t_req, NULL, NULL), "writer request");
+  dds_entity_t r = must(dds_create_reader(pp, t_res, rq, NULL), "reader response");
+  /* The server's reader and writer found (at most 5 s). */
+  const double t_wait = now_s();
+  for (;;) {
+    dds_publication_matched_status_t pm;
+    dds_subscription_matched_status_t sm;
+    dds_get_publication_matched_status(w, &pm);
+    dds_get_subscription_matched_status(r, &sm);
+    if (pm.current_count > 0 && sm.current_count > 0) break;
+    if (now_s() - t_wait > 5) {
+      fprintf(stderr, "cyclone_peer: no loco service on rt/api/sport within 5 s\n");
+      return 3;
+    }
+    dds_sleepfor(DDS_MSECS(10));
+  }
+  char velocity[128];
+  snprintf(velocity, sizeof velocity, "{\"velocity\":[0.4,0.0,0.2],\"duration\":%.1f}", walk_s);
+  struct { const char* name; int64_t api; const char* parameter; double wait_s; } calls[] = {
+      {"get_fsm_id", 7001, "", 0},
+      {"set_velocity", 7105, velocity, walk_s},
+      {"get_stand_height", 7005, "", 0},
+      {"set_stand_height", 7104, "{\"data\":0.7}", 0.5},
+      {"set_fsm_id_invalid", 7101, "{\"data\":1234}", 0},
+      {"damp", 7101, "{\"data\":1}", 0},
+      {"set_velocity_in_damp", 7105, "{\"velocity\":[0.4,0.0,0.0],\"duration\":1.0}", 0},
+      {"start", 7101, "{\"data\":500}", 0},
+  };
+  printf("{\"calls\": [");
+  for (size_t i = 0; i < sizeof calls / sizeof calls[0]; ++i) {
+    char data[256] = "";
+    const int code = call(w, r, calls[i].api, calls[i].parameter, data, sizeof data);
+    printf("%s{\"name\": \"%s\", \"api_id\": %lld, \"code\": %d, \"data\": \"", i ? ", " : "", calls[i].name,
+           (long long)calls[i].api, code);
+    for (const char* c = data; *c; ++c) printf(*c == '"' ? "\\\"" : "%c", *c);
+    printf("\"}");
+    if (calls[i].wait_s > 0) dds_sleepfor(DDS_SECS(calls[i].wait_s));
+  }
+  printf("], \"other_answers\": %ld}\n", other_answers);
+  fflush(stdout);
   dds_delete_qos(rq);
   dds_delete(pp);
   return 0;

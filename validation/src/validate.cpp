@@ -30,7 +30,7 @@ const std::vector<Rule>& rules() {
       {"frames.rate", Severity::kWarning, "median frame rate within 50 % of the nominal 10 Hz"},
       {"frames.gap", Severity::kWarning, "no frame interval over 1.5x the nominal period"},
       {"proprio.gap", Severity::kWarning, "no joint-state gap over 10 ms"},
-      {"values.finite", Severity::kError, "every stored number is finite"},
+      {"values.finite", Severity::kError, "every stored number is finite (but a loco height never commanded, NaN)"},
       {"points.count", Severity::kError, "exactly 4096 points per frame"},
       {"points.radius", Severity::kError, "every point finite and within the crop radius"},
       {"joints.names", Severity::kError, "joint names and order are the G1's (robot/urdf)"},
@@ -101,7 +101,9 @@ void check_times(Findings& f, const std::vector<int64_t>& t, const std::string& 
   }
 }
 
-void check_finite(Findings& f, const dataset::EpisodeReader& r, const std::string& path, int64_t rows) {
+// `nan_column` (>= 0): a column where NaN means "never commanded" (the loco height), not an error.
+void check_finite(Findings& f, const dataset::EpisodeReader& r, const std::string& path, int64_t rows,
+                  int nan_column = -1) {
   if (rows == 0) return;
   const auto shape = r.shape(path);
   const size_t width = shape.size() > 1 ? shape[1] : 1;
@@ -110,7 +112,7 @@ void check_finite(Findings& f, const dataset::EpisodeReader& r, const std::strin
     const int64_t n = std::min(kBlock, rows - first);
     const auto v = r.read_doubles(path, first, n);
     for (size_t i = 0; i < v.size(); ++i)
-      if (!std::isfinite(v[i])) {
+      if (!std::isfinite(v[i]) && !(static_cast<int>(i % width) == nan_column && std::isnan(v[i]))) {
         f.add("values.finite", path, first + static_cast<int64_t>(i / width),
               "non-finite value in column " + std::to_string(i % width));
         return;  // one per dataset is enough
@@ -213,12 +215,13 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
   }
 
   // Finite values everywhere.
-  for (const char* p : {dataset::path::kQpos, dataset::path::kAction, dataset::path::kLocoCommand})
-    check_finite(f, r, p, rep.frames);
+  for (const char* p : {dataset::path::kQpos, dataset::path::kAction}) check_finite(f, r, p, rep.frames);
+  check_finite(f, r, dataset::path::kLocoCommand, rep.frames, 3);
   for (const char* p : {"/raw/proprio/q", "/raw/proprio/dq", "/raw/proprio/tau", "/raw/proprio/imu_quat",
                         "/raw/proprio/imu_gyro", "/raw/proprio/imu_acc"})
     check_finite(f, r, p, rep.proprio);
-  for (const char* p : {"/raw/command/q_target", "/raw/command/loco"}) check_finite(f, r, p, rep.commands);
+  check_finite(f, r, "/raw/command/q_target", rep.commands);
+  check_finite(f, r, "/raw/command/loco", rep.commands, 3);
   for (const char* p : {"/raw/teleop/head_pose", "/raw/teleop/left_wrist_target", "/raw/teleop/right_wrist_target",
                         "/raw/teleop/ik_solution"})
     check_finite(f, r, p, rep.teleop);
@@ -311,7 +314,7 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
         const double* l_exp = raw_loco.row(latest[k]);
         bool ok = true;
         for (int i = 0; i < dataset::kNumActions && ok; ++i) ok = act[i] == a_exp[i];
-        for (int i = 0; i < dataset::kLocoDim && ok; ++i) ok = l[i] == l_exp[i];
+        for (int i = 0; i < dataset::kLocoDim && ok; ++i) ok = l[i] == l_exp[i] || (std::isnan(l[i]) && std::isnan(l_exp[i]));
         if (!ok)
           f.add("align.action", dataset::path::kAction, k,
                 "differs from /raw/command row " + std::to_string(latest[k]) + " (the command in force at frame time)");
@@ -319,10 +322,10 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
         bool ok = true;
         for (int i = 0; i < dataset::kNumActions && ok; ++i)
           ok = std::abs(act[i] - q_expected[dataset::kFirstActionJoint + i]) <= o.alignment_tolerance;
-        for (int i = 0; i < dataset::kLocoDim && ok; ++i) ok = l[i] == 0.0;
+        for (int i = 0; i < dataset::kLocoDim && ok; ++i) ok = l[i] == 0.0 || (i == 3 && std::isnan(l[i]));
         if (!ok)
           f.add("align.action", dataset::path::kAction, k,
-                "before the first command the action must be the measured pose and loco_command zero");
+                "before the first command the action must be the measured pose and loco_command zero (height NaN)");
       }
     }
   }

@@ -22,8 +22,8 @@ struct ExportProgress {
 
 struct ExportOptions {
   int points = 4096;                 // points per frame kept (a prefix of the uniform sample)
-  std::string state = "qpos";        // comma-separated parts: qpos, upper, arms, hands, loco
-  std::string action = "upper";      // comma-separated parts: upper, arms, hands, loco
+  std::string state = "qpos";        // comma-separated parts: qpos, upper, arms, hands, loco, loco_velocity
+  std::string action = "upper";      // comma-separated parts: upper, arms, hands, loco, loco_velocity
   bool success_only = false;         // only episodes labelled success = 1
   std::vector<int> episode_indices;  // only these episode indices (empty: all)
   int jobs = 0;                      // worker threads; 0: all cores

@@ -23,6 +23,10 @@ inline constexpr const char* kLeftHandCmd = "rt/dex3/left/cmd";
 inline constexpr const char* kRightHandCmd = "rt/dex3/right/cmd";
 inline constexpr const char* kLivoxLidar = "rt/livox/lidar";
 inline constexpr const char* kLocoCmd = "rt/omnidp/loco_cmd";
+/// The G1's locomotion service ("sport") as unitree_sdk2 names its RPC channels:
+/// "rt/api/" + service + "/request" and "/response".
+inline constexpr const char* kSportRequest = "rt/api/sport/request";
+inline constexpr const char* kSportResponse = "rt/api/sport/response";
 }  // namespace topic
 
 /// A DDS set-up failure (participant, interface, topic); what() names the part.
@@ -78,6 +82,8 @@ class DdsWire {
   void on_hand_command(const std::string& topic, Handler<HandCommand> handler);
   void on_point_cloud(const std::string& topic, Handler<PointCloud2> handler);
   void on_loco_command(const std::string& topic, Handler<LocoCommandMessage> handler);
+  void on_api_request(const std::string& topic, Handler<ApiRequest> handler);
+  void on_api_response(const std::string& topic, Handler<ApiResponse> handler);
 
   /// Publishes; LowCommand/LowState get their CRC computed here. Returns false (and counts a
   /// rejection) when the message fails its check; it is then not sent.
@@ -87,6 +93,13 @@ class DdsWire {
   bool publish(const std::string& topic, const HandState& msg);
   bool publish(const std::string& topic, const PointCloud2& msg);
   bool publish(const std::string& topic, const LocoCommandMessage& msg);
+  bool publish(const std::string& topic, const ApiRequest& msg);
+  bool publish(const std::string& topic, const ApiResponse& msg);
+  /// Creates the writer now rather than at the first publish: an RPC answer written by a writer
+  /// the asker has not matched yet is lost (volatile durability), so services and clients
+  /// advertise their topics up front.
+  void advertise_api_request(const std::string& topic);
+  void advertise_api_response(const std::string& topic);
   /// Sends a LowState exactly as given, CRC included (tests of the receiving side).
   bool publish_unchecked(const std::string& topic, const LowState& msg);
 

@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "omnidp/robot/dds_wire.hpp"
 #include "omnidp/robot/robot_state.hpp"
@@ -22,9 +23,20 @@ inline constexpr int kFirstUpperBodyJoint = 15;
 /// in motor slot 29), or rt/lowcmd in low-level mode (only the upper-body slots are enabled).
 enum class ArmTopic { kArmSdk, kLowCmd };
 
+/// Where the locomotion command goes: the G1's own locomotion service (unitree_sdk2's
+/// LocoClient RPC, "sport": SetVelocity with a short duration as a keep-alive, SetStandHeight
+/// when the height changes), or our rt/omnidp/loco_cmd topic for a lower-body policy of one's
+/// own (HOMIE-style; docs/dds.md).
+enum class LocoOutput { kUnitree, kTopic };
+
 struct RobotLinkOptions {
   DdsOptions dds;
   ArmTopic arm_topic = ArmTopic::kArmSdk;
+  LocoOutput loco_output = LocoOutput::kUnitree;
+  double loco_velocity_duration_s = 0.3;   // SetVelocity duration: the robot stops by itself
+                                           // this long after the last command [s]
+  double loco_keepalive_s = 0.1;           // SetVelocity resent at least this often while moving
+  double loco_timeout_s = 1.0;             // an unanswered loco request fails after this
   int64_t stale_after_ns = 100'000'000;  // a stream older than this is stale [ns]
   bool observe_commands = false;  // also deliver the commands on the wire (any sender)
 };
@@ -51,7 +63,9 @@ struct LocoCommand {
 struct ObservedCommand {
   int64_t t_ns = 0;                              // receipt [ns]
   std::array<double, kNumUpperBody> q_target{};  // joints 15..42 [rad]
-  std::array<double, 4> loco{};                  // vx, vy, dyaw, height
+  /// vx, vy, dyaw, height, from rt/omnidp/loco_cmd or the loco service's requests (SetVelocity:
+  /// zero once its duration has passed; SetStandHeight). The height is NaN until one was sent.
+  std::array<double, 4> loco{0, 0, 0, std::numeric_limits<double>::quiet_NaN()};
   double arm_weight = std::numeric_limits<double>::quiet_NaN();  // of the arm message in force:
                                                  // rt/arm_sdk's motor_cmd[29].q, 1 for rt/lowcmd;
                                                  // NaN before the first arm message
@@ -95,9 +109,19 @@ class RobotLink {
   /// and both hands' targets. Returns false, sending nothing, for non-finite values, negative
   /// gains or a blend weight outside [0, 1].
   bool send(const UpperBodyCommand& command);
-  /// Sends the locomotion command on rt/omnidp/loco_cmd; false for non-finite values.
-  /// Send it before the upper-body command of the same step (see on_command).
+  /// Sends the locomotion command (options.loco_output); false for non-finite values or a
+  /// failed write. Send it before the upper-body command of the same step (see on_command).
+  /// Locomotion service: the velocity goes out when it changes (at most every 20 ms), at once
+  /// when it becomes zero, and every loco_keepalive_s while non-zero; the height only when it
+  /// changes from the first one given (by > 5 mm, at most every 0.2 s); a NaN height (never
+  /// commanded) leaves the robot's own. The topic output needs every value finite.
   bool send(const LocoCommand& command);
+  /// Refused or unanswered loco requests since the last call, one line each (the same failure
+  /// at most once per 5 s, with a count); empty with the topic output.
+  std::vector<std::string> take_loco_problems();
+  /// Asks the locomotion service its FSM id (blocking, up to loco_timeout_s): nullopt when it
+  /// answers with a walking mode (or the topic output is used), else what is wrong, one line.
+  std::optional<std::string> check_loco_service();
 
   /// Other participants' writers on rt/arm_sdk and rt/lowcmd, as discovery knows them now.
   OtherCommandWriters other_command_writers() const;

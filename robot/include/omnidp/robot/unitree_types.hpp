@@ -134,4 +134,28 @@ struct LocoCommandMessage {
   bool operator==(const LocoCommandMessage&) const = default;
 };
 
+/// unitree_api Request_ on rt/api/<service>/request (Unitree's RPC services, e.g. the G1's
+/// locomotion service "sport").
+struct ApiRequest {
+  int64_t id = 0;          // identity.id: unique per request (unitree_sdk2: a monotonic clock)
+  int64_t api_id = 0;      // identity.api_id, e.g. 7105 SetVelocity
+  int64_t lease_id = 0;    // lease.id; 0 = none
+  int32_t priority = 0;    // policy.priority
+  bool noreply = false;    // policy.noreply: the server does not answer
+  std::string parameter;   // JSON
+  std::vector<uint8_t> binary;
+  bool operator==(const ApiRequest&) const = default;
+};
+
+/// unitree_api Response_ on rt/api/<service>/response; every client reads every response and
+/// keeps those whose id it sent.
+struct ApiResponse {
+  int64_t id = 0;          // identity.id of the request answered
+  int64_t api_id = 0;      // identity.api_id of the request answered
+  int32_t code = 0;        // status.code: 0 success, else an error code (robot/loco_api.hpp)
+  std::string data;        // JSON
+  std::vector<uint8_t> binary;
+  bool operator==(const ApiResponse&) const = default;
+};
+
 }  // namespace omnidp::robot

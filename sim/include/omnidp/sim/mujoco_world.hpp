@@ -57,6 +57,11 @@ class World {
   /// the base frame) kinematically.
   void step(const std::array<double, 3>& base_velocity = {0, 0, 0});
   double time_s() const;
+  /// Pelvis height above the floor from the next step on [m] (the locomotion controller's
+  /// stand height); WorldOptions::pelvis_height_m at the start.
+  void set_base_height(double z_m);
+  /// Kinematic base pose in the world: x, y, z [m], yaw [rad].
+  std::array<double, 4> base_pose() const;
 
   void set_target(int joint, const MotorTarget& target);
   const MotorTarget& target(int joint) const;

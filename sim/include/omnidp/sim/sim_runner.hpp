@@ -1,7 +1,8 @@
 #pragma once
 #include <array>
 // `omnidp sim`: the simulated G1 speaking the robot's wire — rt/lowstate and hand states out,
-// rt/lowcmd, rt/arm_sdk, rt/dex3/*/cmd and rt/omnidp/loco_cmd in (DDS), the MID-360 as Livox
+// rt/lowcmd, rt/arm_sdk, rt/dex3/*/cmd and rt/omnidp/loco_cmd in (DDS), the locomotion service
+// on rt/api/sport/{request,response}, the MID-360 as Livox
 // UDP packets (and/or PointCloud2).
 
 #include <atomic>
@@ -11,6 +12,7 @@
 #include <string>
 
 #include "omnidp/robot/dds_wire.hpp"
+#include "omnidp/sim/loco_service.hpp"
 #include "omnidp/sim/mujoco_world.hpp"
 
 namespace omnidp::sim {
@@ -36,6 +38,11 @@ struct SimOptions {
   // pose, arms straight down, which Unitree's arm example also starts from.
   std::array<double, 17> controller_pose{};
   double controller_kp = 60.0, controller_kd = 2.0;
+  // The locomotion service on rt/api/sport/* (unitree_sdk2's LocoClient): SetVelocity moves the
+  // pelvis, SetStandHeight sets its height (reached at height_rate_m_s). rt/omnidp/loco_cmd,
+  // when fresh, takes precedence (its height is the pelvis height too, clamped the same).
+  LocoServiceOptions loco;
+  double height_rate_m_s = 0.2;
   void validate() const;
 };
 
@@ -49,6 +56,8 @@ struct SimStats {
   uint64_t lidar_points = 0;
   uint64_t commands = 0;             // LowCmd/HandCmd/loco samples applied
   uint64_t lowcmd_refused_mode_pr = 0;  // rt/lowcmd with mode_pr 1 (ankle A/B motors): refused
+  LocoServiceStats loco;                 // rt/api/sport requests
+  std::array<double, 4> base_pose{};     // x, y, z [m], yaw [rad] at the end
 };
 
 class SimRunner {
