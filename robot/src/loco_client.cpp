@@ -104,18 +104,25 @@ bool LocoClient::wait_for_service(int64_t timeout_ns) {
   Impl& m = *impl_;
   const int64_t end = monotonic_ns() + timeout_ns;
   for (;;) {
-    if (m.wire->stats(m.request_topic).matched_readers > 0 && m.wire->stats(m.response_topic).matched_writers > 0)
-      return true;
-    if (monotonic_ns() >= end) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    const int64_t left = end - monotonic_ns();
+    if (left <= 0) return false;
+    if (m.wire->stats(m.request_topic).matched_readers > 0 && m.wire->stats(m.response_topic).matched_writers > 0) {
+      if (call(loco::kGetFsmId, "", std::min<int64_t>(left, 100'000'000)).code != loco::kErrClientTimeout) return true;
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
   }
 }
 
 LocoReply LocoClient::call(int32_t api_id, const std::string& parameter) {
+  return call(api_id, parameter, impl_->options.timeout_ns);
+}
+
+LocoReply LocoClient::call(int32_t api_id, const std::string& parameter, int64_t timeout_ns) {
   Impl& m = *impl_;
   const int64_t id = m.send(api_id, parameter, true);
   std::unique_lock lock(m.mutex);
-  const bool got = m.answered.wait_for(lock, std::chrono::nanoseconds(m.options.timeout_ns),
+  const bool got = m.answered.wait_for(lock, std::chrono::nanoseconds(timeout_ns),
                                        [&] { return m.done.count(id) > 0; });
   if (!got) {
     const int64_t sent = m.pending.count(id) ? m.pending[id].sent_ns : 0;

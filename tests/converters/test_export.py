@@ -62,15 +62,19 @@ check(open(f"{out}/.zgroup").read() == open(zarr.open_group(f"{tmp}/g.zarr", "w"
 
 # Options: fewer points (a prefix), other state/action parts, success only, index selection.
 out2 = f"{tmp}/dp3_small.zarr"
-run("export", "--to", "dp3-zarr", src, out2, "--points", "1024", "--state", "upper,loco", "--action", "arms",
+# The frames before the first command have no loco height (NaN, never commanded): a trainer must
+# not get them, so the full loco command is refused, naming the file; its velocity part is fine.
+p = run("export", "--to", "dp3-zarr", src, f"{tmp}/nan.zarr", "--state", "upper,loco", ok=False)
+check("episode_000000.h5" in p.stderr and "loco_velocity" in p.stderr, f"NaN loco height refusal: {p.stderr}")
+run("export", "--to", "dp3-zarr", src, out2, "--points", "1024", "--state", "upper,loco_velocity", "--action", "arms",
     "--success-only")
 z2 = zarr.open(out2, "r")
 good = [e for e in eps if e["success"] == 1]
 check(list(z2["meta/episode_ends"][:]) == list(np.cumsum([len(e["action"]) for e in good])), "success-only ends")
 check(np.array_equal(z2["data/point_cloud"][:], np.concatenate([e["observations/point_cloud"][:, :1024] for e in good])),
       "1024-point prefix")
-st = np.concatenate([np.concatenate([e["observations/qpos"][:, 15:43], e["loco_command"]], axis=1) for e in good])
-check(np.array_equal(z2["data/state"][:], st.astype(np.float32)), "state upper,loco")
+st = np.concatenate([np.concatenate([e["observations/qpos"][:, 15:43], e["loco_command"][:, :3]], axis=1) for e in good])
+check(np.array_equal(z2["data/state"][:], st.astype(np.float32)), "state upper,loco_velocity")
 check(z2["data/action"].shape[1] == 14, "action arms width")
 out3 = f"{tmp}/one.zarr"
 run("export", "--to", "dp3-zarr", src, "--out", out3, "--episodes", "2")  # --out instead of the last path

@@ -109,7 +109,9 @@ TEST(EpisodeWriter, FrameAlignedRowsFollowTheContract) {
   const Frame f0 = r.frame(0), f1 = r.frame(1), f2 = r.frame(2);
   EXPECT_DOUBLE_EQ(f0.qpos[0], 3.0);
   EXPECT_DOUBLE_EQ(f0.action[0], 3.0);
-  EXPECT_EQ(f0.loco, (LocoCommand{0, 0, 0, 0}));
+  EXPECT_EQ(f0.loco[0], 0.0);  // before the first command: no walking, no height commanded
+  EXPECT_EQ(f0.loco[2], 0.0);
+  EXPECT_TRUE(std::isnan(f0.loco[3]));
   EXPECT_DOUBLE_EQ(f1.qpos[42], 7.0);
   EXPECT_DOUBLE_EQ(f1.action[27], -1.0);
   EXPECT_EQ(f1.loco, (LocoCommand{0.1, 0.2, 0.3, 0.7}));

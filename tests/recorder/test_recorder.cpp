@@ -78,6 +78,7 @@ TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
 
   robot::RobotLinkOptions lo;
   lo.dds.domain_id = 171;
+  lo.loco_output = robot::LocoOutput::kTopic;  // its loco on rt/omnidp/loco_cmd, height included
   robot::RobotLink teleop(lo);  // "another program" driving the arm
   std::this_thread::sleep_for(500ms);
   rec.start_episode();

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <future>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -108,4 +109,77 @@ TEST(UnitreeExamples, ArmSdkExampleMovesTheSimulatorAndIsRecorded) {
   EXPECT_GT(zero, 50);
   const auto weights = r.read_doubles(dataset::path::kActionWeight, 0, r.num_frames());
   EXPECT_TRUE(std::any_of(weights.begin(), weights.end(), [](double w) { return w < 1; }));
+}
+
+// g1_loco_client_example: unitree_api requests on rt/api/sport/request, each answer matched by
+// its id. The simulator walks (pelvis moved by the velocity, for its duration), takes the
+// stand height, refuses what the robot refuses; the recorder records the loco command.
+TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
+  const int domain = test::test_domain(92);
+  test::TempDir dir;
+  recorder::RecorderOptions ro = test::loopback_recorder_options(dir.path(), domain);
+  ro.writer.sync_to_disk = false;
+  recorder::Recorder rec(ro);
+  sim::SimOptions so;
+  so.dds.domain_id = domain;
+  so.lidar_port = rec.lidar_port();
+  so.imu_port = rec.imu_port();
+  sim::SimRunner runner(so);
+  std::atomic<bool> stop{false};
+  sim::SimStats end_stats;
+  std::thread sim_thread([&] { end_stats = runner.run(stop); });
+  ASSERT_TRUE(rec.wait_for_robot(5.0));
+  rec.start_episode();
+  const double walk_s = 1.5;
+  test::ChildProcess peer({OMNIDP_CYCLONE_PEER, std::to_string(domain), "1.5", "--loco-client"},
+                          test::cyclone_environment());
+  const std::string report = peer.wait_output();
+  // The height target is reached at 0.2 m/s: wait for it rather than for a time.
+  ASSERT_TRUE(test::wait_for([&] { return std::abs(runner.world().base_pose()[2] - 0.7) < 1e-6; }));
+  const auto path = rec.stop_episode(-1);
+  stop = true;
+  sim_thread.join();
+  SCOPED_TRACE("peer: " + report);
+  std::printf("peer: %s", report.c_str());
+  ASSERT_FALSE(report.empty());
+  const auto j = nlohmann::json::parse(report);
+  std::map<std::string, nlohmann::json> calls;
+  for (const auto& c : j["calls"]) calls[c["name"].get<std::string>()] = c;
+  EXPECT_EQ(calls["get_fsm_id"]["code"], 0);
+  EXPECT_EQ(nlohmann::json::parse(calls["get_fsm_id"]["data"].get<std::string>())["data"], 500);
+  EXPECT_EQ(calls["set_velocity"]["code"], 0);
+  EXPECT_EQ(calls["get_stand_height"]["code"], 0);
+  EXPECT_NEAR(nlohmann::json::parse(calls["get_stand_height"]["data"].get<std::string>())["data"].get<double>(), 0.793, 1e-9);
+  EXPECT_EQ(calls["set_stand_height"]["code"], 0);
+  EXPECT_EQ(calls["set_fsm_id_invalid"]["code"], 7302);
+  EXPECT_EQ(calls["damp"]["code"], 0);
+  EXPECT_EQ(calls["set_velocity_in_damp"]["code"], 7301);
+  EXPECT_EQ(calls["start"]["code"], 0);
+  // 0.4 m/s turning at 0.2 rad/s for 1.5 s: 0.6 m along an arc, 0.3 rad of yaw.
+  const auto pose = end_stats.base_pose;
+  EXPECT_NEAR(std::hypot(pose[0], pose[1]), 0.4 * walk_s, 0.05) << pose[0] << ", " << pose[1];
+  EXPECT_NEAR(pose[3], 0.2 * walk_s, 0.02);
+  EXPECT_NEAR(pose[2], 0.7, 1e-6);
+  EXPECT_EQ(end_stats.loco.velocities, 1u);
+  EXPECT_EQ(end_stats.loco.refused, 2u);
+  // The recorder: the velocity while it was in force, zero after; the height from its request
+  // on, NaN (never commanded) before.
+  ASSERT_TRUE(path);
+  dataset::EpisodeReader r(*path);
+  const auto rows = r.read_commands(0, r.num_rows(dataset::Stream::kCommand));
+  ASSERT_GE(rows.size(), 3u);
+  EXPECT_EQ(rows[0].loco[0], 0.4);
+  EXPECT_EQ(rows[0].loco[2], 0.2);
+  EXPECT_TRUE(std::isnan(rows[0].loco[3]));
+  bool height = false, stopped = false;
+  for (const auto& c : rows) {
+    height |= c.loco[3] == 0.7;
+    stopped |= c.loco[3] == 0.7 && c.loco[0] == 0;
+  }
+  EXPECT_TRUE(height);
+  EXPECT_TRUE(stopped) << "the velocity is still in force after its duration";
+  const auto frame_loco = r.read_doubles(dataset::path::kLocoCommand, 0, r.num_frames());
+  bool walking_frame = false;
+  for (int64_t k = 0; k < r.num_frames(); ++k) walking_frame |= frame_loco[k * 4] == 0.4;
+  EXPECT_TRUE(walking_frame);
 }

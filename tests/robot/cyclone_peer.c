@@ -21,7 +21,8 @@
  * g1::LocoClient over unitree_api Request_/Response_ on rt/api/sport/request and /response) through: get_fsm_id,
  * set_velocity "0.4 0 0.2 WALK_S" (then waits WALK_S), get_stand_height, set_stand_height 0.7,
  * set_fsm_id 1234 (not an FSM id), damp (set_fsm_id 1), set_velocity in damp, start (500).
- * Each call waits (10 s, the example's SetTimeout) for the answer carrying its request id;
+ * First it asks GetFsmId until the service answers (DDS discovery). Then each call waits (10 s,
+ * the example's SetTimeout) for the answer carrying its request id;
  * answers with other ids are counted and skipped. Prints one JSON line with every call. */
 #include <math.h>
 #include <stdio.h>
@@ -350,7 +351,8 @@ static int64_t monotonic_ns(void) {
 static long other_answers = 0;
 
 /* One Call: request with a fresh id (a monotonic clock, as the SDK), wait for its answer. */
-static int call(dds_entity_t w, dds_entity_t r, int64_t api_id, const char* parameter, char* data, size_t data_size) {
+static int call(dds_entity_t w, dds_entity_t r, int64_t api_id, const char* parameter, char* data, size_t data_size,
+                double timeout_s) {
   static int64_t last_id = 0;
   Request req;
   memset(&req, 0, sizeof req);
@@ -361,7 +363,7 @@ static int call(dds_entity_t w, dds_entity_t r, int64_t api_id, const char* para
   req.header.identity.api_id = api_id;
   req.parameter = (char*)parameter;
   if (dds_write(w, &req) != DDS_RETCODE_OK) return 3102;
-  const double deadline = now_s() + 10.0;
+  const double deadline = now_s() + timeout_s;
   while (now_s() < deadline) {
     void* samples[8] = {0};
     dds_sample_info_t infos[8];
@@ -407,6 +409,17 @@ static int loco_client(dds_domainid_t domain, double walk_s) {
     }
     dds_sleepfor(DDS_MSECS(10));
   }
+  /* Discovery is done when both sides know each other's reader and writer; we only see ours:
+   * ask GetFsmId (0.1 s each) until the service answers, at most 5 s. */
+  {
+    char probe[64];
+    int code = 3104;
+    for (int i = 0; i < 50 && code == 3104; ++i) code = call(w, r, 7001, "", probe, sizeof probe, 0.1);
+    if (code == 3104) {
+      fprintf(stderr, "cyclone_peer: the loco service does not answer\n");
+      return 3;
+    }
+  }
   char velocity[128];
   snprintf(velocity, sizeof velocity, "{\"velocity\":[0.4,0.0,0.2],\"duration\":%.1f}", walk_s);
   struct { const char* name; int64_t api; const char* parameter; double wait_s; } calls[] = {
@@ -422,7 +435,7 @@ static int loco_client(dds_domainid_t domain, double walk_s) {
   printf("{\"calls\": [");
   for (size_t i = 0; i < sizeof calls / sizeof calls[0]; ++i) {
     char data[256] = "";
-    const int code = call(w, r, calls[i].api, calls[i].parameter, data, sizeof data);
+    const int code = call(w, r, calls[i].api, calls[i].parameter, data, sizeof data, 10.0);
     printf("%s{\"name\": \"%s\", \"api_id\": %lld, \"code\": %d, \"data\": \"", i ? ", " : "", calls[i].name,
            (long long)calls[i].api, code);
     for (const char* c = data; *c; ++c) printf(*c == '"' ? "\\\"" : "%c", *c);

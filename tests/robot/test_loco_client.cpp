@@ -136,7 +136,11 @@ TEST(LocoClient, AnUnansweredRequestTimesOutWithOneLine) {
   LocoClientOptions o;
   o.timeout_ns = 200'000'000;
   LocoClient client(wire, o);
-  ASSERT_TRUE(client.wait_for_service(5'000'000'000));  // there, but silent
+  // There (discovery on both sides), but silent: wait_for_service gives up.
+  ASSERT_TRUE(wait_for([&] {
+    return wire.stats(topic::kSportRequest).matched_readers > 0 && wire.stats(topic::kSportResponse).matched_writers > 0;
+  }));
+  EXPECT_FALSE(client.wait_for_service(300'000'000));
   const LocoReply r = client.call(loco::kGetFsmId, "");
   EXPECT_EQ(r.code, loco::kErrClientTimeout);
   try {

@@ -159,8 +159,13 @@ TEST(RobotLink, NeverSendsNonFiniteTargetsOrBadGains) {
   EXPECT_FALSE(link.send(c));
   EXPECT_EQ(link.stats(topic::kArmSdk).published, 0u);
   EXPECT_FALSE(link.send(LocoCommand{NAN, 0, 0, 0.7}));
-  EXPECT_EQ(link.stats(topic::kLocoCmd).published, 0u);
-  EXPECT_EQ(link.stats(topic::kLocoCmd).rejected, 1u);
+  EXPECT_EQ(link.stats(topic::kSportRequest).published, 0u);
+  // The topic output: a non-finite height too is never sent.
+  o.loco_output = LocoOutput::kTopic;
+  RobotLink topic_link(o);
+  EXPECT_FALSE(topic_link.send(LocoCommand{0, 0, 0, NAN}));
+  EXPECT_EQ(topic_link.stats(topic::kLocoCmd).published, 0u);
+  EXPECT_EQ(topic_link.stats(topic::kLocoCmd).rejected, 1u);
 }
 
 TEST(RobotLink, ObservesCommandsOfAnySender) {

@@ -143,12 +143,20 @@ while True:
     payload = json.dumps(message(t, grip, up, trigger, x)).encode()
     if k == 30:
         send(1, b'{"right": {"grip": "full"}}')  # malformed: counted, reported once
-    send(1, payload)
+    try:
+        send(1, payload)
+    except (ssl.SSLError, ConnectionError, OSError):
+        # After the save press the session ends (--episodes 1) once the arms have ramped down
+        # (1 s): a client slowed down by a busy machine may still be sending then.
+        check(t > 4.75, "connection lost at t = %.2f s, before the save" % t)
+        s = None
+        break
     k += 1
     time.sleep(max(0.0, start + k / rate - time.monotonic()))
-send(8, struct.pack(">H", 1000))
-op, _ = recv_frame()
-check(op == 8, "close answered")
+if s is not None:
+    send(8, struct.pack(">H", 1000))
+    op, _ = recv_frame()
+    check(op == 8, "close answered")
 check([r["role"] for r in roles][-1:] == ["driving"], "the streaming page was not told it drives: %r" % roles)
 
 print("webxr client: %d messages sent" % k)

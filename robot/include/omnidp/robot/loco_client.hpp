@@ -55,11 +55,12 @@ class LocoClient {
   LocoClient(const LocoClient&) = delete;
   LocoClient& operator=(const LocoClient&) = delete;
 
-  /// Waits (up to `timeout_ns`) until a service reads our requests and answers on the response
-  /// topic, as DDS discovery sees it; false if none did.
+  /// Waits (up to `timeout_ns`) until the service answers: discovery on both sides (we see only
+  /// ours), then GetFsmId asked every 0.1 s until answered; false if it never was.
   bool wait_for_service(int64_t timeout_ns);
   /// Sends and waits for the answer (or the time-out). Never throws for the robot's answer.
   LocoReply call(int32_t api_id, const std::string& parameter);
+  LocoReply call(int32_t api_id, const std::string& parameter, int64_t timeout_ns);
   /// Sends without waiting; returns the request id (0: the DDS write failed, counted as a
   /// failed reply with code 3102). The reply comes from poll().
   int64_t send(int32_t api_id, const std::string& parameter);
