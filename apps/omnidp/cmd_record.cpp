@@ -106,6 +106,9 @@ Run add_record(CLI::App& app) {
                 << " with a wrong one: accepted, as the G1 does)";
     if (s.commands_dropped) std::cerr << ", " << s.commands_dropped << " commands DROPPED (no CRC on rt/lowcmd, or invalid)";
     if (s.sparse_frames) std::cerr << ", " << s.sparse_frames << " sparse LiDAR frames";
+    for (int h = 0; h < 2; ++h)
+      if (s.hand_unheard_rows[h])
+        std::cerr << ", " << s.hand_unheard_rows[h] << " rows without the " << (h ? "right" : "left") << " hand (NaN)";
     if (s.proprio_gaps)
       std::cerr << ", " << s.proprio_gaps << " joint-state gaps (longest " << s.max_proprio_gap_ns / 1'000'000 << " ms)";
     if (s.proprio == 0) std::cerr << "; no rt/lowstate arrived: is the robot or `omnidp sim` running? (try omnidp doctor)";

@@ -317,8 +317,9 @@ LowDim low_dim(const dataset::EpisodeReader& r, const std::vector<Part>& state_p
         throw std::runtime_error(r.path().string() + ": the " + (v == &d.state ? "state" : "action") +
                                  " of frame " + std::to_string(i / width) + " has a non-finite value in column " +
                                  std::to_string(i % width) +
-                                 (std::isnan((*v)[i]) ? " (a loco height never commanded is NaN: use loco_velocity "
-                                                        "instead of loco)"
+                                 (std::isnan((*v)[i]) ? " (NaN: never heard or commanded — a Dex3 hand that sent no "
+                                                        "state, or a loco height never set; choose parts without it, "
+                                                        "e.g. arms, loco_velocity)"
                                                       : ""));
       }
   return d;

@@ -1,6 +1,7 @@
 #include "omnidp/recorder/recorder.hpp"
 
 #include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <condition_variable>
 #include <deque>
@@ -58,6 +59,8 @@ struct Recorder::Impl {
   uint64_t n_proprio = 0, n_commands = 0, n_frames = 0, n_teleop = 0;
   uint64_t sparse_frames = 0, proprio_gaps = 0;
   int64_t max_gap_ns = 0, last_proprio_ns = 0;
+  std::array<uint64_t, 2> hand_unheard_rows{};
+  std::array<bool, 2> hand_unheard{};  // as of the last row (writer thread)
   uint64_t dropped_warned = 0;
   std::function<void(const std::string&)> warn;
   std::mutex warn_call;  // held while the warning callback runs: on_warning() waits for it
@@ -137,6 +140,21 @@ struct Recorder::Impl {
       }
     }
     last_proprio_ns = p.t_ns;
+    // A hand not heard is NaN in the row (RobotLink): said when it goes and when it comes back.
+    for (int h = 0; h < 2; ++h) {
+      const bool unheard = std::isnan(p.q[robot::kFirstLeftHand + 7 * h]);
+      if (unheard) {
+        std::lock_guard lock(mutex);
+        ++hand_unheard_rows[h];
+      }
+      if (unheard != hand_unheard[h]) {
+        hand_unheard[h] = unheard;
+        const std::string topic = h ? "rt/dex3/right/state" : "rt/dex3/left/state";
+        tell(unheard ? std::string(h ? "right" : "left") + " Dex3 hand not heard (no " + topic +
+                           " for 100 ms): its joints are recorded as NaN"
+                     : std::string(h ? "right" : "left") + " Dex3 hand heard again on " + topic);
+      }
+    }
   }
 
   void check_frame(const FrameItem& f) {
@@ -351,6 +369,8 @@ void Recorder::start_episode() {
     m.n_proprio = m.n_commands = m.n_frames = m.n_teleop = 0;
     m.sparse_frames = m.proprio_gaps = 0;
     m.max_gap_ns = m.last_proprio_ns = 0;
+    m.hand_unheard_rows = {};
+    m.hand_unheard = {};
     m.dropped_warned = m.dropped;
     m.error.clear();
     m.queue.clear();
@@ -436,6 +456,7 @@ RecorderStats Recorder::Impl::snapshot() const {
   s.teleop = m.n_teleop;
   s.sparse_frames = m.sparse_frames;
   s.proprio_gaps = m.proprio_gaps;
+  s.hand_unheard_rows = m.hand_unheard_rows;
   s.max_proprio_gap_ns = m.max_gap_ns;
   s.dropped = m.dropped;
   s.lidar_invalid = m.lidar_invalid;

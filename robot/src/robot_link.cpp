@@ -173,6 +173,7 @@ RobotLink::RobotLink(const RobotLinkOptions& options) : impl_(std::make_unique<I
       s = self.state;
       cb = self.state_cb;
     }
+    mark_unheard_hands(s, self.options.stale_after_ns);
     if (cb) cb(s);
   });
   auto hand = [this](Hand side) {
@@ -252,9 +253,14 @@ RobotLink::~RobotLink() {
 }
 
 std::optional<RobotState> RobotLink::state() const {
-  std::lock_guard lock(impl_->mutex);
-  if (!impl_->body_heard) return std::nullopt;
-  return impl_->state;
+  RobotState s;
+  {
+    std::lock_guard lock(impl_->mutex);
+    if (!impl_->body_heard) return std::nullopt;
+    s = impl_->state;
+  }
+  mark_unheard_hands(s, impl_->options.stale_after_ns);
+  return s;
 }
 
 void RobotLink::on_state(std::function<void(const RobotState&)> callback) {

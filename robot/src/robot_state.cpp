@@ -64,6 +64,19 @@ void apply_hand_state(const HandState& hand, Hand side, int64_t t_ns, RobotState
   (side == Hand::kLeft ? state.left_hand_t_ns : state.right_hand_t_ns) = t_ns;
 }
 
+int mark_unheard_hands(RobotState& state, int64_t stale_after_ns) {
+  int marked = 0;
+  for (int h = 0; h < 2; ++h) {
+    const int64_t t = h == 0 ? state.left_hand_t_ns : state.right_hand_t_ns;
+    if (t != 0 && state.t_ns - t <= stale_after_ns) continue;
+    const int first = h == 0 ? kFirstLeftHand : kFirstRightHand;
+    for (int i = 0; i < kHandJoints; ++i)
+      state.q[first + i] = state.dq[first + i] = state.tau[first + i] = std::numeric_limits<double>::quiet_NaN();
+    marked |= 1 << h;
+  }
+  return marked;
+}
+
 std::optional<std::string> check_low_state(const LowState& low) {
   for (int i = 0; i < kBodyJoints; ++i)
     if (auto e = check_motor_state(low.motor_state[i], i)) return e;

@@ -271,7 +271,7 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
                                " s: is the robot or `omnidp sim` running? (try omnidp doctor)");
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  const auto hands_end = clock::now() + std::chrono::seconds(2);
+  const auto hands_end = clock::now() + std::chrono::seconds(1);
   while (m.link->staleness(realtime_ns()).left_hand || m.link->staleness(realtime_ns()).right_hand) {
     if (stop || clock::now() >= hands_end) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -279,8 +279,11 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
   {
     const auto st = m.link->staleness(realtime_ns());
     if (st.left_hand || st.right_hand)
-      m.say(std::string("no state from the ") + (st.left_hand && st.right_hand ? "Dex3 hands" : st.left_hand ? "left hand" : "right hand") +
-            ": its targets start from 0");
+      m.say(std::string("warning: no state from the ") +
+            (st.left_hand && st.right_hand ? "Dex3 hands (rt/dex3/left/state, rt/dex3/right/state)"
+             : st.left_hand                ? "left Dex3 hand (rt/dex3/left/state)"
+                                           : "right Dex3 hand (rt/dex3/right/state)") +
+            " within 1 s: recorded as NaN (not heard), targets start from the open hand");
   }
 
   // Walking goes through the robot's locomotion service: say now if it will not walk.

@@ -94,11 +94,18 @@ void TeleopController::start(const robot::RobotState& measured, int64_t steady_n
     m.solved[a].q = m.ik[a]->last_good();
     m.solved[a].status = IkStatus::kConverged;
     m.solved[a].reached = true;
-    for (int i = 0; i < 7; ++i) m.hand_q[a][i] = measured.q[29 + 7 * a + i];
+    // A hand not heard (NaN) starts from the open hand, the trigger released.
+    bool heard = true;
+    for (int i = 0; i < 7; ++i) heard = heard && std::isfinite(measured.q[29 + 7 * a + i]);
+    m.hand_q[a] = m.hand[a].map(XrController{});
+    if (heard)
+      for (int i = 0; i < 7; ++i) m.hand_q[a][i] = measured.q[29 + 7 * a + i];
   }
   m.loco = LocoMapping(m.options.loco);
   std::array<double, robot::kNumUpperBody> q_now{};
   for (int i = 0; i < robot::kNumUpperBody; ++i) q_now[i] = measured.q[robot::kFirstUpperBodyJoint + i];
+  for (int a = 0; a < 2; ++a)
+    for (int i = 0; i < 7; ++i) q_now[14 + 7 * a + i] = m.hand_q[a][i];
   m.filter.start(q_now, steady_ns);
   m.last_step_ns = steady_ns;
   m.started = true;

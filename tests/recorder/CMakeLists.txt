@@ -1,6 +1,6 @@
 include(GoogleTest)
 add_executable(test_recorder test_recorder.cpp test_unitree_examples.cpp)
-target_link_libraries(test_recorder PRIVATE omnidp::recorder omnidp::sim GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(test_recorder PRIVATE omnidp::recorder omnidp::sim omnidp::validation GTest::gtest_main nlohmann_json::nlohmann_json)
 # Unitree's SDK examples played by the CycloneDDS peer (tests/robot).
 target_include_directories(test_recorder PRIVATE ${PROJECT_SOURCE_DIR}/tests/robot)
 target_compile_definitions(test_recorder PRIVATE

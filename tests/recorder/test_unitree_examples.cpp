@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <future>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -16,6 +17,7 @@
 #include "omnidp/robot/dds_wire.hpp"
 #include "omnidp/robot/link_check.hpp"
 #include "omnidp/sim/sim_runner.hpp"
+#include "omnidp/validation/validate.hpp"
 #include "recorder_loopback.hpp"
 #include "robot_test_util.hpp"
 
@@ -182,4 +184,55 @@ TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
   bool walking_frame = false;
   for (int64_t k = 0; k < r.num_frames(); ++k) walking_frame |= frame_loco[k * 4] == 0.4;
   EXPECT_TRUE(walking_frame);
+}
+
+// A G1 with its Dex3 hands off sends no rt/dex3/*/state: the hand joints are NaN (never 0.0, a
+// pose), the recorder says so at once, and the validator reports it without calling it corrupt.
+TEST(UnitreeExamples, HandsOffAreRecordedAsNotHeard) {
+  const int domain = test::test_domain(96);
+  test::TempDir dir;
+  recorder::RecorderOptions ro = test::loopback_recorder_options(dir.path(), domain);
+  ro.writer.sync_to_disk = false;
+  recorder::Recorder rec(ro);
+  std::mutex mu;
+  std::vector<std::string> warnings;
+  rec.on_warning([&](const std::string& w) {
+    std::lock_guard lock(mu);
+    warnings.push_back(w);
+  });
+  test::ChildProcess robot_peer({OMNIDP_CYCLONE_PEER, std::to_string(domain), "3", "--no-hands"},
+                                test::cyclone_environment());
+  ASSERT_TRUE(rec.wait_for_robot(5.0));
+  rec.start_episode();
+  // Within 1 s of the episode: both hands said to be missing.
+  ASSERT_TRUE(test::wait_for(
+      [&] {
+        std::lock_guard lock(mu);
+        int said = 0;
+        for (const auto& w : warnings) said += w.find("Dex3 hand not heard") != std::string::npos;
+        return said == 2;
+      },
+      std::chrono::milliseconds(1000)));
+  ASSERT_TRUE(test::wait_for([&] { return rec.stats().proprio > 200; }));
+  const auto st = rec.stats();
+  const auto path = rec.stop_episode(-1);
+  robot_peer.wait_output();
+  ASSERT_TRUE(path);
+  EXPECT_GT(st.hand_unheard_rows[0], 0u);
+  EXPECT_EQ(st.hand_unheard_rows[0], st.hand_unheard_rows[1]);
+  dataset::EpisodeReader r(*path);
+  const auto rows = r.read_proprio(0, r.num_rows(dataset::Stream::kProprio));
+  ASSERT_FALSE(rows.empty());
+  for (const auto& p : rows) {
+    for (int j = 29; j < 43; ++j) ASSERT_TRUE(std::isnan(p.q[j])) << "joint " << j;
+    ASSERT_TRUE(std::isfinite(p.q[0]));
+  }
+  const auto report = validation::validate_episode(*path);
+  bool unheard = false, corrupt = false;
+  for (const auto& f : report.findings) {
+    unheard |= f.rule == "hands.unheard";
+    corrupt |= f.rule == "values.finite";
+  }
+  EXPECT_TRUE(unheard);
+  EXPECT_FALSE(corrupt);
 }

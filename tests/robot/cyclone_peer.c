@@ -6,8 +6,9 @@
  *  - receives rt/arm_sdk and rt/dex3/{left,right}/cmd, checks each LowCmd_ CRC itself and
  *    echoes every command verbatim on rt/echo/arm_sdk and rt/echo/dex3/{left,right}/cmd;
  *  - prints one JSON line of counters at the end.
- * usage: cyclone_peer DOMAIN DURATION_S [--stamp]   (configure with CYCLONEDDS_URI)
+ * usage: cyclone_peer DOMAIN DURATION_S [--stamp] [--no-hands]   (configure with CYCLONEDDS_URI)
  * --stamp (benchmarks): reserve[2..3] of each state carry its CLOCK_REALTIME send time [ns].
+ * --no-hands: a G1 with its Dex3 hands off: no rt/dex3/{left,right}/state at all.
  *
  * cyclone_peer DOMAIN SECONDS_PER_PHASE --arm-example: plays Unitree's
  * example/g1/high_level/g1_arm7_sdk_dds_example.cpp (unitree_sdk2 21d0a3b) against a robot
@@ -109,7 +110,11 @@ int main(int argc, char** argv) {
     fprintf(stderr, "usage: cyclone_peer DOMAIN DURATION_S [--stamp]\n");
     return 2;
   }
-  const int stamp = argc > 3 && strcmp(argv[3], "--stamp") == 0;
+  int stamp = 0, no_hands = 0;
+  for (int a = 3; a < argc; ++a) {
+    stamp |= strcmp(argv[a], "--stamp") == 0;
+    no_hands |= strcmp(argv[a], "--no-hands") == 0;
+  }
   const dds_domainid_t domain = (dds_domainid_t)atoi(argv[1]);
   const double duration = atof(argv[2]);
   dds_entity_t pp = must(dds_create_participant(domain, NULL, NULL), "participant");
@@ -194,7 +199,7 @@ int main(int argc, char** argv) {
         hs.error[0] = pattern_u(seq, 2640 + h);
         hs.error[1] = pattern_u(seq, 2650 + h);
         hs.reserve[0] = seq;
-        if (dds_write(w_hand[h], &hs) == DDS_RETCODE_OK) hand_states++;
+        if (!no_hands && dds_write(w_hand[h], &hs) == DDS_RETCODE_OK) hand_states++;
       }
     }
 

@@ -30,7 +30,8 @@ const std::vector<Rule>& rules() {
       {"frames.rate", Severity::kWarning, "median frame rate within 50 % of the nominal 10 Hz"},
       {"frames.gap", Severity::kWarning, "no frame interval over 1.5x the nominal period"},
       {"proprio.gap", Severity::kWarning, "no joint-state gap over 10 ms"},
-      {"values.finite", Severity::kError, "every stored number is finite (but a loco height never commanded, NaN)"},
+      {"values.finite", Severity::kError, "every stored number is finite (but NaN where never heard or commanded: hand joints, the loco height)"},
+      {"hands.unheard", Severity::kWarning, "both Dex3 hands heard in every joint-state row (a hand not heard is NaN)"},
       {"points.count", Severity::kError, "exactly 4096 points per frame"},
       {"points.radius", Severity::kError, "every point finite and within the crop radius"},
       {"joints.names", Severity::kError, "joint names and order are the G1's (robot/urdf)"},
@@ -101,9 +102,11 @@ void check_times(Findings& f, const std::vector<int64_t>& t, const std::string& 
   }
 }
 
-// `nan_column` (>= 0): a column where NaN means "never commanded" (the loco height), not an error.
+// Columns [nan_first, nan_last] may hold NaN, which means "never heard / never commanded" (a
+// Dex3 hand that sends no state, the loco height): not an error there, but `nan_rows` counts the
+// rows with one. Infinities are errors everywhere.
 void check_finite(Findings& f, const dataset::EpisodeReader& r, const std::string& path, int64_t rows,
-                  int nan_column = -1) {
+                  int nan_first = -1, int nan_last = -1, int64_t* nan_rows = nullptr) {
   if (rows == 0) return;
   const auto shape = r.shape(path);
   const size_t width = shape.size() > 1 ? shape[1] : 1;
@@ -111,12 +114,20 @@ void check_finite(Findings& f, const dataset::EpisodeReader& r, const std::strin
   for (int64_t first = 0; first < rows; first += kBlock) {
     const int64_t n = std::min(kBlock, rows - first);
     const auto v = r.read_doubles(path, first, n);
-    for (size_t i = 0; i < v.size(); ++i)
-      if (!std::isfinite(v[i]) && !(static_cast<int>(i % width) == nan_column && std::isnan(v[i]))) {
+    int64_t last_nan_row = -1;
+    for (size_t i = 0; i < v.size(); ++i) {
+      const int column = static_cast<int>(i % width);
+      const bool allowed = column >= nan_first && column <= nan_last && std::isnan(v[i]);
+      if (allowed && nan_rows && static_cast<int64_t>(i / width) != last_nan_row) {
+        last_nan_row = static_cast<int64_t>(i / width);
+        ++*nan_rows;
+      }
+      if (!std::isfinite(v[i]) && !allowed) {
         f.add("values.finite", path, first + static_cast<int64_t>(i / width),
               "non-finite value in column " + std::to_string(i % width));
         return;  // one per dataset is enough
       }
+    }
   }
 }
 
@@ -215,13 +226,24 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
   }
 
   // Finite values everywhere.
-  for (const char* p : {dataset::path::kQpos, dataset::path::kAction}) check_finite(f, r, p, rep.frames);
-  check_finite(f, r, dataset::path::kLocoCommand, rep.frames, 3);
-  for (const char* p : {"/raw/proprio/q", "/raw/proprio/dq", "/raw/proprio/tau", "/raw/proprio/imu_quat",
-                        "/raw/proprio/imu_gyro", "/raw/proprio/imu_acc"})
+  // Hands not heard are NaN (joints 29..42; action and targets columns 14..27): said once.
+  constexpr int kHand0 = dataset::kNumJoints - 14, kHandAction0 = dataset::kNumActions - 14;
+  int64_t unheard_frames = 0, unheard_rows = 0;
+  check_finite(f, r, dataset::path::kQpos, rep.frames, kHand0, dataset::kNumJoints - 1, &unheard_frames);
+  check_finite(f, r, dataset::path::kAction, rep.frames, kHandAction0, dataset::kNumActions - 1);
+  check_finite(f, r, dataset::path::kLocoCommand, rep.frames, 3, 3);
+  check_finite(f, r, "/raw/proprio/q", rep.proprio, kHand0, dataset::kNumJoints - 1, &unheard_rows);
+  for (const char* p : {"/raw/proprio/dq", "/raw/proprio/tau"})
+    check_finite(f, r, p, rep.proprio, kHand0, dataset::kNumJoints - 1);
+  for (const char* p : {"/raw/proprio/imu_quat", "/raw/proprio/imu_gyro", "/raw/proprio/imu_acc"})
     check_finite(f, r, p, rep.proprio);
-  check_finite(f, r, "/raw/command/q_target", rep.commands);
-  check_finite(f, r, "/raw/command/loco", rep.commands, 3);
+  check_finite(f, r, "/raw/command/q_target", rep.commands, kHandAction0, dataset::kNumActions - 1);
+  check_finite(f, r, "/raw/command/loco", rep.commands, 3, 3);
+  if (unheard_rows > 0 || unheard_frames > 0)
+    f.add("hands.unheard", "/raw/proprio/q", -1,
+          std::to_string(unheard_rows) + " of " + std::to_string(rep.proprio) + " joint-state rows and " +
+              std::to_string(unheard_frames) + " of " + std::to_string(rep.frames) +
+              " frames have a Dex3 hand not heard (its joints NaN: no rt/dex3/*/state)");
   for (const char* p : {"/raw/teleop/head_pose", "/raw/teleop/left_wrist_target", "/raw/teleop/right_wrist_target",
                         "/raw/teleop/ik_solution"})
     check_finite(f, r, p, rep.teleop);
@@ -313,7 +335,7 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
         const double* a_exp = target.row(latest[k]);
         const double* l_exp = raw_loco.row(latest[k]);
         bool ok = true;
-        for (int i = 0; i < dataset::kNumActions && ok; ++i) ok = act[i] == a_exp[i];
+        for (int i = 0; i < dataset::kNumActions && ok; ++i) ok = act[i] == a_exp[i] || (std::isnan(act[i]) && std::isnan(a_exp[i]));
         for (int i = 0; i < dataset::kLocoDim && ok; ++i) ok = l[i] == l_exp[i] || (std::isnan(l[i]) && std::isnan(l_exp[i]));
         if (!ok)
           f.add("align.action", dataset::path::kAction, k,
@@ -321,7 +343,8 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
       } else if (b.i0 >= 0) {
         bool ok = true;
         for (int i = 0; i < dataset::kNumActions && ok; ++i)
-          ok = std::abs(act[i] - q_expected[dataset::kFirstActionJoint + i]) <= o.alignment_tolerance;
+          ok = std::abs(act[i] - q_expected[dataset::kFirstActionJoint + i]) <= o.alignment_tolerance ||
+               (std::isnan(act[i]) && std::isnan(q_expected[dataset::kFirstActionJoint + i]));
         for (int i = 0; i < dataset::kLocoDim && ok; ++i) ok = l[i] == 0.0 || (i == 3 && std::isnan(l[i]));
         if (!ok)
           f.add("align.action", dataset::path::kAction, k,

@@ -2,6 +2,7 @@
 // Records episodes from the wire: robot state and commands (DDS) and LiDAR frames (Livox UDP or
 // PointCloud2), synchronised on the host clock, written by one writer thread.
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -41,6 +42,8 @@ struct RecorderStats {
   uint64_t proprio = 0, commands = 0, frames = 0, teleop = 0;  // written in this episode
   uint64_t sparse_frames = 0;                        // fewer than min_cropped_points after the crop
   uint64_t proprio_gaps = 0;                         // joint-state gaps longer than proprio_gap_ns
+  std::array<uint64_t, 2> hand_unheard_rows{};       // joint-state rows with the left / right Dex3
+                                                     // hand not heard (its joints NaN)
   int64_t max_proprio_gap_ns = 0;
   uint64_t dropped = 0;                              // queue overflow, all streams
   uint64_t lidar_invalid = 0;                        // skipped packets or malformed clouds

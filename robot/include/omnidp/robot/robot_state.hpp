@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -17,14 +18,22 @@ inline constexpr int kFirstRightHand = 36;
 
 enum class Hand { kLeft, kRight };
 
+/// Joints never heard are NaN: the body's until the first rt/lowstate, a hand's until its
+/// first rt/dex3/*/state (a G1 with its hands off sends none). Never 0, which is a pose.
+constexpr std::array<double, kNumJoints> unheard_joints() {
+  std::array<double, kNumJoints> a{};
+  for (double& v : a) v = std::numeric_limits<double>::quiet_NaN();
+  return a;
+}
+
 /// Latest measured state, episode joint order. Times are host CLOCK_REALTIME at receipt [ns].
 struct RobotState {
   int64_t t_ns = 0;                 // receipt of the rt/lowstate sample; 0: none yet
-  int64_t left_hand_t_ns = 0;       // 0: no hand state yet (joints 29..35 stay 0)
+  int64_t left_hand_t_ns = 0;       // 0: no hand state yet (joints 29..35 are NaN)
   int64_t right_hand_t_ns = 0;
-  std::array<double, kNumJoints> q{};    // [rad]
-  std::array<double, kNumJoints> dq{};   // [rad/s]
-  std::array<double, kNumJoints> tau{};  // [N·m]
+  std::array<double, kNumJoints> q = unheard_joints();    // [rad]
+  std::array<double, kNumJoints> dq = unheard_joints();   // [rad/s]
+  std::array<double, kNumJoints> tau = unheard_joints();  // [N·m]
   std::array<double, 4> imu_quat{1, 0, 0, 0};  // torso/pelvis IMU, w x y z
   std::array<double, 3> imu_gyro{};            // [rad/s]
   std::array<double, 3> imu_acc{};             // [m/s²]
@@ -37,6 +46,10 @@ struct RobotState {
 void apply_low_state(const LowState& low, int64_t t_ns, RobotState& state);
 /// Copies the 7 motors of a Dex3-1 hand into joints 29..35 (left) or 36..42 (right).
 void apply_hand_state(const HandState& hand, Hand side, int64_t t_ns, RobotState& state);
+/// Sets a hand's q, dq and tau to NaN when its state is older than `stale_after_ns` at the
+/// body's time stamp (or never came): a value not heard is not recorded as if it were.
+/// Returns which hands were so marked (bit 0 left, bit 1 right).
+int mark_unheard_hands(RobotState& state, int64_t stale_after_ns);
 
 /// nullopt if usable, else why not: non-finite values in the 29 body motors or the IMU.
 std::optional<std::string> check_low_state(const LowState& low);
