@@ -44,7 +44,8 @@ add_library(omnidp_robot
   src/net_interfaces.cpp
   src/robot_link.cpp
   src/robot_model.cpp
-  src/robot_state.cpp)
+  src/robot_state.cpp
+  src/tick_clock.cpp)
 add_library(omnidp::robot ALIAS omnidp_robot)
 target_include_directories(omnidp_robot PUBLIC include)
 target_link_libraries(omnidp_robot PUBLIC Eigen3::Eigen PRIVATE omnidp_robot_msgs urdfdom::urdfdom_model nlohmann_json::nlohmann_json)

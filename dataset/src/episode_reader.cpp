@@ -437,6 +437,11 @@ std::vector<ProprioSample> EpisodeReader::read_proprio(int64_t first, int64_t co
   fill("imu_gyro", 3, &ProprioSample::imu_gyro);
   fill("imu_acc", 3, &ProprioSample::imu_acc);
   for (int64_t i = 0; i < count; ++i) out[i].t_ns = t[i];
+  if (h5::exists(impl_->file, path::kProprioReceiveTime)) {
+    std::vector<int64_t> rt(count);
+    impl_->read_block(path::kProprioReceiveTime, H5T_NATIVE_INT64, first, count, rt.data());
+    for (int64_t i = 0; i < count; ++i) out[i].receive_t_ns = rt[i];
+  }
   return out;
 }
 

@@ -152,7 +152,7 @@ struct EpisodeWriter::Impl {
   Column qpos, action, loco, action_weight;
   int64_t last_frame_t = std::numeric_limits<int64_t>::min();
   // /raw/proprio
-  Column p_t, p_q, p_dq, p_tau, p_quat, p_gyro, p_acc;
+  Column p_t, p_q, p_dq, p_tau, p_quat, p_gyro, p_acc, p_receive;
   int64_t last_proprio_t = std::numeric_limits<int64_t>::min();
   // /raw/command
   Column c_t, c_q, c_loco, c_weight;
@@ -176,7 +176,7 @@ struct EpisodeWriter::Impl {
 
 std::vector<Column*> EpisodeWriter::Impl::all_columns() {
   return {&frame_t, &point_cloud, &num_raw, &num_cropped, &qpos,   &action, &loco,
-          &action_weight, &p_t, &p_q, &p_dq, &p_tau, &p_quat, &p_gyro, &p_acc,
+          &action_weight, &p_t, &p_q, &p_dq, &p_tau, &p_quat, &p_gyro, &p_acc, &p_receive,
           &c_t,     &c_q,         &c_loco,  &c_weight, &t_t,  &t_head, &t_left, &t_right,
           &t_ik,    &t_ok, &t_latency};
 }
@@ -265,6 +265,7 @@ void EpisodeWriter::Impl::create(const std::filesystem::path& path) {
     p_quat = Column(proprio, "imu_quat", f64, {4}, kProprioChunk, z, level, &kFillDouble);
     p_gyro = Column(proprio, "imu_gyro", f64, {3}, kProprioChunk, z, level, &kFillDouble);
     p_acc = Column(proprio, "imu_acc", f64, {3}, kProprioChunk, z, level, &kFillDouble);
+    p_receive = Column(file, path::kProprioReceiveTime, i64, {}, kProprioChunk, z, level, &kFillTime);
 
     c_t = Column(command, "t_ns", i64, {}, kStreamChunk, z, level, &kFillTime);
     c_q = Column(command, "q_target", f64, {kNumActions}, kStreamChunk, z, level, &kFillDouble);
@@ -528,6 +529,7 @@ void EpisodeWriter::append(const ProprioSample& s) {
   m.p_quat.push(s.imu_quat.data());
   m.p_gyro.push(s.imu_gyro.data());
   m.p_acc.push(s.imu_acc.data());
+  m.p_receive.push(&s.receive_t_ns);
   m.note_time(s.t_ns);
   poll();
 }

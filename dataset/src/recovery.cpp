@@ -271,9 +271,11 @@ RecoveryResult recover_episode(const std::filesystem::path& partial) {
     const std::string P = path::kProprio;
     const hsize_t np =
         proprio_rows(src);
+    const bool receipts = h5::exists(src, path::kProprioReceiveTime) && rows_of(src, path::kProprioReceiveTime) >= np;
     for (hsize_t r0 = 0; r0 < np; r0 += kBlock) {
       const hsize_t n = std::min<hsize_t>(kBlock, np - r0);
       const auto t = read_ints(src, P + "/t_ns", r0, n);
+      const auto rt = receipts ? read_ints(src, path::kProprioReceiveTime, r0, n) : std::vector<int64_t>();
       const auto q = read_block(src, P + "/q", r0, n, kNumJoints);
       const auto dq = read_block(src, P + "/dq", r0, n, kNumJoints);
       const auto tau = read_block(src, P + "/tau", r0, n, kNumJoints);
@@ -283,6 +285,7 @@ RecoveryResult recover_episode(const std::filesystem::path& partial) {
       for (hsize_t r = 0; r < n; ++r) {
         ProprioSample s;
         s.t_ns = t[r];
+        if (receipts) s.receive_t_ns = rt[r];
         copy_row(q, r, s.q);
         copy_row(dq, r, s.dq);
         copy_row(tau, r, s.tau);

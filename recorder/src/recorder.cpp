@@ -292,6 +292,7 @@ Recorder::Recorder(const RecorderOptions& options) : impl_(std::make_unique<Impl
   m.link->on_state([this](const robot::RobotState& s) {
     dataset::ProprioSample p;
     p.t_ns = s.t_ns;
+    p.receive_t_ns = s.receive_t_ns;
     p.q = s.q;
     p.dq = s.dq;
     p.tau = s.tau;

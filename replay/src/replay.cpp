@@ -149,10 +149,11 @@ ReplayReport run_targets(robot::RobotLink& link, const TargetSource& source, con
       if (filter.phase() == robot::FilterPhase::kRampUp) filter.freeze(m);
       hold_until = m + static_cast<int64_t>(o.hold_s * 1e9);
       // Hold where the arm is if we still hear it, else where it was told to be.
-      if (s)
-        for (int i = 0; i < robot::kNumUpperBody; ++i) desired.q[i] = s->q[robot::kFirstUpperBodyJoint + i];
-      else
-        desired.q = out.q;
+      // (a joint not heard, NaN: a hand that sends no state, where it was told to be).
+      for (int i = 0; i < robot::kNumUpperBody; ++i) {
+        const double q = s ? s->q[robot::kFirstUpperBodyJoint + i] : out.q[i];
+        desired.q[i] = std::isfinite(q) ? q : out.q[i];
+      }
       loco = {0, 0, 0, loco[3]};
     };
     if (!s) abort("robot state stale (no rt/lowstate for " + std::to_string(o.stale_after_ns / 1'000'000) + " ms)");

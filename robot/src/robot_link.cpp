@@ -7,6 +7,7 @@
 
 #include "omnidp/robot/loco_api.hpp"
 #include "omnidp/robot/loco_client.hpp"
+#include "omnidp/robot/tick_clock.hpp"
 
 namespace omnidp::robot {
 namespace {
@@ -23,6 +24,7 @@ struct RobotLink::Impl {
   // Hand states may come before the first rt/lowstate: they are kept here, but state() stays
   // nullopt (and no command copies a mode_machine of 0) until the body is heard.
   RobotState state;
+  TickClock tick_clock;
   bool body_heard = false;
   std::function<void(const RobotState&)> state_cb;
   std::function<void(const ObservedCommand&)> command_cb;
@@ -169,6 +171,7 @@ RobotLink::RobotLink(const RobotLinkOptions& options) : impl_(std::make_unique<I
     {
       std::lock_guard lock(self.mutex);
       apply_low_state(low, t, self.state);
+      self.state.t_ns = self.tick_clock.stamp(low.tick, t);  // when the robot sent it
       self.body_heard = true;
       s = self.state;
       cb = self.state_cb;
@@ -279,7 +282,7 @@ Staleness RobotLink::staleness(int64_t now_ns) const {
   if (!impl_->body_heard) return s;
   const int64_t limit = impl_->options.stale_after_ns;
   auto stale = [&](int64_t t) { return t == 0 || now_ns - t > limit; };
-  s.body = stale(impl_->state.t_ns);
+  s.body = stale(impl_->state.receive_t_ns);
   s.left_hand = stale(impl_->state.left_hand_t_ns);
   s.right_hand = stale(impl_->state.right_hand_t_ns);
   return s;

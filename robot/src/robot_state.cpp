@@ -37,7 +37,7 @@ std::optional<std::string> check_motor_command(const MotorCommand& m, int i) {
 }  // namespace
 
 void apply_low_state(const LowState& low, int64_t t_ns, RobotState& state) {
-  state.t_ns = t_ns;
+  state.t_ns = state.receive_t_ns = t_ns;
   for (int j = 0; j < kBodyJoints; ++j) {
     const MotorState& m = low.motor_state[j];
     state.q[j] = m.q;
@@ -68,7 +68,7 @@ int mark_unheard_hands(RobotState& state, int64_t stale_after_ns) {
   int marked = 0;
   for (int h = 0; h < 2; ++h) {
     const int64_t t = h == 0 ? state.left_hand_t_ns : state.right_hand_t_ns;
-    if (t != 0 && state.t_ns - t <= stale_after_ns) continue;
+    if (t != 0 && state.receive_t_ns - t <= stale_after_ns) continue;
     const int first = h == 0 ? kFirstLeftHand : kFirstRightHand;
     for (int i = 0; i < kHandJoints; ++i)
       state.q[first + i] = state.dq[first + i] = state.tau[first + i] = std::numeric_limits<double>::quiet_NaN();

@@ -23,22 +23,45 @@
 
 using namespace omnidp;
 
+namespace {
+// The simulator on `domain` running on its own thread, feeding a recorder (LiDAR included).
+struct RecordedSim {
+  test::TempDir dir;
+  recorder::Recorder rec;
+  sim::SimRunner runner;
+  std::atomic<bool> stop{false};
+  sim::SimStats end_stats;
+  std::thread thread;
+  static recorder::RecorderOptions options(const std::filesystem::path& dir, int domain) {
+    recorder::RecorderOptions ro = test::loopback_recorder_options(dir, domain);
+    ro.writer.sync_to_disk = false;
+    return ro;
+  }
+  static sim::SimOptions sim_options(int domain, const recorder::Recorder& rec) {
+    sim::SimOptions so;
+    so.dds.domain_id = domain;
+    so.lidar_port = rec.lidar_port();
+    so.imu_port = rec.imu_port();
+    return so;
+  }
+  explicit RecordedSim(int domain)
+      : rec(options(dir.path(), domain)), runner(sim_options(domain, rec)),
+        thread([this] { end_stats = runner.run(stop); }) {}
+  void finish() {
+    stop = true;
+    if (thread.joinable()) thread.join();
+  }
+  ~RecordedSim() { finish(); }
+};
+}  // namespace
+
 // g1_arm7_sdk_dds_example: rt/arm_sdk with crc 0 and mode 0 on every motor, waist and arms, the
 // weight 1 then ramped to 0. The G1 takes these; so must the simulator (it moves, waist
 // included), the recorder (it records them) and the counters (crc_absent, nothing dropped).
 TEST(UnitreeExamples, ArmSdkExampleMovesTheSimulatorAndIsRecorded) {
   const int domain = test::test_domain(91);
-  test::TempDir dir;
-  recorder::RecorderOptions ro = test::loopback_recorder_options(dir.path(), domain);
-  ro.writer.sync_to_disk = false;
-  recorder::Recorder rec(ro);
-  sim::SimOptions so;
-  so.dds.domain_id = domain;
-  so.lidar_port = rec.lidar_port();
-  so.imu_port = rec.imu_port();
-  sim::SimRunner runner(so);
-  std::atomic<bool> stop{false};
-  std::thread sim_thread([&] { runner.run(stop); });
+  RecordedSim world(domain);
+  recorder::Recorder& rec = world.rec;
   robot::DdsWire observer(test::loopback_options(domain));
   std::atomic<uint64_t> seen{0};
   observer.on_low_command(robot::topic::kArmSdk,
@@ -55,8 +78,7 @@ TEST(UnitreeExamples, ArmSdkExampleMovesTheSimulatorAndIsRecorded) {
   const robot::LinkReport doctor = link.get();
   const auto st = rec.stats();
   const auto path = rec.stop_episode(-1);
-  stop = true;
-  sim_thread.join();
+  world.finish();
   SCOPED_TRACE("peer: " + report);
   std::printf("peer: %s", report.c_str());
   ASSERT_FALSE(report.empty());
@@ -118,29 +140,20 @@ TEST(UnitreeExamples, ArmSdkExampleMovesTheSimulatorAndIsRecorded) {
 // stand height, refuses what the robot refuses; the recorder records the loco command.
 TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
   const int domain = test::test_domain(92);
-  test::TempDir dir;
-  recorder::RecorderOptions ro = test::loopback_recorder_options(dir.path(), domain);
-  ro.writer.sync_to_disk = false;
-  recorder::Recorder rec(ro);
-  sim::SimOptions so;
-  so.dds.domain_id = domain;
-  so.lidar_port = rec.lidar_port();
-  so.imu_port = rec.imu_port();
-  sim::SimRunner runner(so);
-  std::atomic<bool> stop{false};
-  sim::SimStats end_stats;
-  std::thread sim_thread([&] { end_stats = runner.run(stop); });
+  RecordedSim world(domain);
+  recorder::Recorder& rec = world.rec;
+  sim::SimRunner& runner = world.runner;
   ASSERT_TRUE(rec.wait_for_robot(5.0));
   rec.start_episode();
   const double walk_s = 1.5;
-  test::ChildProcess peer({OMNIDP_CYCLONE_PEER, std::to_string(domain), "1.5", "--loco-client"},
+  // Two readers of its requests: the simulator's service and the recorder.
+  test::ChildProcess peer({OMNIDP_CYCLONE_PEER, std::to_string(domain), "1.5", "--loco-client", "2"},
                           test::cyclone_environment());
   const std::string report = peer.wait_output();
   // The height target is reached at 0.2 m/s: wait for it rather than for a time.
   ASSERT_TRUE(test::wait_for([&] { return std::abs(runner.world().base_pose()[2] - 0.7) < 1e-6; }));
   const auto path = rec.stop_episode(-1);
-  stop = true;
-  sim_thread.join();
+  world.finish();
   SCOPED_TRACE("peer: " + report);
   std::printf("peer: %s", report.c_str());
   ASSERT_FALSE(report.empty());
@@ -158,12 +171,12 @@ TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
   EXPECT_EQ(calls["set_velocity_in_damp"]["code"], 7301);
   EXPECT_EQ(calls["start"]["code"], 0);
   // 0.4 m/s turning at 0.2 rad/s for 1.5 s: 0.6 m along an arc, 0.3 rad of yaw.
-  const auto pose = end_stats.base_pose;
+  const auto pose = world.end_stats.base_pose;
   EXPECT_NEAR(std::hypot(pose[0], pose[1]), 0.4 * walk_s, 0.05) << pose[0] << ", " << pose[1];
   EXPECT_NEAR(pose[3], 0.2 * walk_s, 0.02);
   EXPECT_NEAR(pose[2], 0.7, 1e-6);
-  EXPECT_EQ(end_stats.loco.velocities, 1u);
-  EXPECT_EQ(end_stats.loco.refused, 2u);
+  EXPECT_EQ(world.end_stats.loco.velocities, 1u);
+  EXPECT_EQ(world.end_stats.loco.refused, 2u);
   // The recorder: the velocity while it was in force, zero after; the height from its request
   // on, NaN (never commanded) before.
   ASSERT_TRUE(path);

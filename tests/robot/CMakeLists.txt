@@ -16,7 +16,7 @@ target_compile_options(cyclone_peer PRIVATE -Wno-missing-field-initializers)
 
 add_executable(test_robot test_crc.cpp test_robot_state.cpp test_robot_link.cpp
                           test_interop_cyclone.cpp test_robot_model.cpp
-                          test_command_filter.cpp test_loco_client.cpp)
+                          test_command_filter.cpp test_loco_client.cpp test_tick_clock.cpp)
 target_link_libraries(test_robot PRIVATE omnidp::robot GTest::gtest_main
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(test_robot PRIVATE

@@ -7,7 +7,8 @@
  *    echoes every command verbatim on rt/echo/arm_sdk and rt/echo/dex3/{left,right}/cmd;
  *  - prints one JSON line of counters at the end.
  * usage: cyclone_peer DOMAIN DURATION_S [--stamp] [--no-hands]   (configure with CYCLONEDDS_URI)
- * --stamp (benchmarks): reserve[2..3] of each state carry its CLOCK_REALTIME send time [ns].
+ * --stamp (benchmarks, stamp tests): reserve[2..3] of each state carry its CLOCK_REALTIME send
+ *   time [ns], and tick is the robot's clock: CLOCK_MONOTONIC in ms, as on the G1.
  * --no-hands: a G1 with its Dex3 hands off: no rt/dex3/{left,right}/state at all.
  *
  * cyclone_peer DOMAIN SECONDS_PER_PHASE --arm-example: plays Unitree's
@@ -18,11 +19,12 @@
  * 1 -> 0), then weight 0. One difference: the lifted pose turns the waist (yaw 0.3 rad) so the
  * waist slots show. Prints the measured joints 12..28 at the end of the hold and at the end.
  *
- * cyclone_peer DOMAIN WALK_S --loco-client: plays Unitree's g1_loco_client_example (the SDK's
+ * cyclone_peer DOMAIN WALK_S --loco-client [READERS]: plays Unitree's g1_loco_client_example (the SDK's
  * g1::LocoClient over unitree_api Request_/Response_ on rt/api/sport/request and /response) through: get_fsm_id,
  * set_velocity "0.4 0 0.2 WALK_S" (then waits WALK_S), get_stand_height, set_stand_height 0.7,
  * set_fsm_id 1234 (not an FSM id), damp (set_fsm_id 1), set_velocity in damp, start (500).
- * First it asks GetFsmId until the service answers (DDS discovery). Then each call waits (10 s,
+ * It waits for READERS (default 1) readers of its requests (a recorder listening besides the
+ * service), then asks GetFsmId until the service answers (DDS discovery). Then each call waits (10 s,
  * the example's SetTimeout) for the answer carrying its request id;
  * answers with other ids are counted and skipped. Prints one JSON line with every call. */
 #include <math.h>
@@ -99,13 +101,13 @@ static dds_entity_t must(dds_entity_t e, const char* what) {
 }
 
 static int arm_example(dds_domainid_t domain, double phase_s);
-static int loco_client(dds_domainid_t domain, double walk_s);
+static int loco_client(dds_domainid_t domain, double walk_s, int readers);
 
 int main(int argc, char** argv) {
   if (argc > 3 && strcmp(argv[3], "--arm-example") == 0)
     return arm_example((dds_domainid_t)atoi(argv[1]), atof(argv[2]));
   if (argc > 3 && strcmp(argv[3], "--loco-client") == 0)
-    return loco_client((dds_domainid_t)atoi(argv[1]), atof(argv[2]));
+    return loco_client((dds_domainid_t)atoi(argv[1]), atof(argv[2]), argc > 4 ? atoi(argv[4]) : 1);
   if (argc < 3) {
     fprintf(stderr, "usage: cyclone_peer DOMAIN DURATION_S [--stamp]\n");
     return 2;
@@ -176,6 +178,9 @@ int main(int argc, char** argv) {
       const uint64_t t_ns = (uint64_t)rt.tv_sec * 1000000000ull + (uint64_t)rt.tv_nsec;
       st->reserve[2] = (uint32_t)t_ns;
       st->reserve[3] = (uint32_t)(t_ns >> 32);
+      struct timespec mt;
+      clock_gettime(CLOCK_MONOTONIC, &mt);
+      st->tick = (uint32_t)((uint64_t)mt.tv_sec * 1000u + (uint64_t)mt.tv_nsec / 1000000u);
     }
     st->crc = crc32_core((const uint32_t*)st, (uint32_t)(sizeof(LowState) >> 2) - 1);
     if (pattern_bad_crc(seq)) {
@@ -391,7 +396,7 @@ static int call(dds_entity_t w, dds_entity_t r, int64_t api_id, const char* para
   return 3104;
 }
 
-static int loco_client(dds_domainid_t domain, double walk_s) {
+static int loco_client(dds_domainid_t domain, double walk_s, int readers) {
   dds_entity_t pp = must(dds_create_participant(domain, NULL, NULL), "participant");
   dds_qos_t* rq = dds_create_qos();
   dds_qset_reliability(rq, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
@@ -407,7 +412,7 @@ static int loco_client(dds_domainid_t domain, double walk_s) {
     dds_subscription_matched_status_t sm;
     dds_get_publication_matched_status(w, &pm);
     dds_get_subscription_matched_status(r, &sm);
-    if (pm.current_count > 0 && sm.current_count > 0) break;
+    if (pm.current_count >= readers && sm.current_count > 0) break;
     if (now_s() - t_wait > 5) {
       fprintf(stderr, "cyclone_peer: no loco service on rt/api/sport within 5 s\n");
       return 3;

@@ -13,8 +13,11 @@ constexpr int64_t kMs = 1'000'000;
 constexpr int64_t kT0 = 1'700'000'000'000'000'000;
 
 robot::RobotState measured_state() {
-  robot::RobotState s;
-  s.t_ns = kT0;
+  robot::RobotState s;  // every joint heard: zero but for the elbows
+  s.t_ns = s.receive_t_ns = s.left_hand_t_ns = s.right_hand_t_ns = kT0;
+  s.q.fill(0);
+  s.dq.fill(0);
+  s.tau.fill(0);
   s.q[18] = 1.2;   // left elbow bent
   s.q[25] = 1.2;   // right elbow bent
   return s;

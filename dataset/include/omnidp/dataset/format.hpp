@@ -33,6 +33,7 @@ inline constexpr const char* kAction = "/action";
 inline constexpr const char* kLocoCommand = "/loco_command";
 inline constexpr const char* kActionWeight = "/action_weight";           // [M], extra
 inline constexpr const char* kCommandArmWeight = "/raw/command/arm_weight";  // [K], extra
+inline constexpr const char* kProprioReceiveTime = "/raw/proprio/receive_t_ns";  // [N], extra
 inline constexpr const char* kMeta = "/meta";
 inline constexpr const char* kJointNames = "/meta/joint_names";
 inline constexpr const char* kActionNames = "/meta/action_names";

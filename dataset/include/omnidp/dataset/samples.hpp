@@ -17,7 +17,9 @@ using Pose7 = std::array<double, kPoseDim>;           // x, y, z [m], qw, qx, qy
 
 /// Robot state as received (rt/lowstate + both hand states), one row of /raw/proprio.
 struct ProprioSample {
-  int64_t t_ns = 0;                               // receipt time [ns]
+  int64_t t_ns = 0;                               // when the robot sent it (its tick on the
+                                                  // host clock) [ns]
+  int64_t receive_t_ns = 0;                       // receipt [ns]; 0: not known (older files)
   JointVector q{};                                // joint positions [rad]
   JointVector dq{};                               // joint velocities [rad/s]
   JointVector tau{};                              // estimated joint torques [N·m]

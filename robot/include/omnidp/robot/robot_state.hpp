@@ -28,7 +28,9 @@ constexpr std::array<double, kNumJoints> unheard_joints() {
 
 /// Latest measured state, episode joint order. Times are host CLOCK_REALTIME at receipt [ns].
 struct RobotState {
-  int64_t t_ns = 0;                 // receipt of the rt/lowstate sample; 0: none yet
+  int64_t t_ns = 0;                 // when the robot sent the rt/lowstate sample: its tick mapped
+                                    // to the host clock (robot/tick_clock.hpp); 0: none yet
+  int64_t receive_t_ns = 0;         // its receipt
   int64_t left_hand_t_ns = 0;       // 0: no hand state yet (joints 29..35 are NaN)
   int64_t right_hand_t_ns = 0;
   std::array<double, kNumJoints> q = unheard_joints();    // [rad]
