@@ -123,6 +123,10 @@ ImportResult import_xr_teleoperate(const std::filesystem::path& dir, const std::
     dataset::CommandSample c;
     c.t_ns = t;
     std::copy(a.begin(), a.end(), c.q_target.begin());
+    for (int i = 0; i < dataset::kNumActions; ++i) {  // the upper body was told; waist and legs not
+      c.q_target_all[dataset::kFirstActionJoint + i] = a[i];
+      c.set_mask[dataset::kFirstActionJoint + i] = 1;
+    }
     try {
       w.append(p);
       w.append(c);

@@ -456,11 +456,20 @@ std::vector<CommandSample> EpisodeReader::read_commands(int64_t first, int64_t c
   // The weight is an extra: files from before it was recorded leave it NaN (unknown).
   std::vector<double> w;
   if (h5::exists(impl_->file, path::kCommandArmWeight)) w = read_doubles(path::kCommandArmWeight, first, count);
+  std::vector<double> all, mask;
+  if (h5::exists(impl_->file, path::kCommandAllTargets) && h5::exists(impl_->file, path::kCommandSetMask)) {
+    all = read_doubles(path::kCommandAllTargets, first, count);
+    mask = read_doubles(path::kCommandSetMask, first, count);
+  }
   for (int64_t i = 0; i < count; ++i) {
     out[i].t_ns = t[i];
     std::copy_n(q.begin() + i * kNumActions, kNumActions, out[i].q_target.begin());
     std::copy_n(l.begin() + i * kLocoDim, kLocoDim, out[i].loco.begin());
     if (!w.empty()) out[i].arm_weight = w[i];
+    if (!all.empty()) {
+      std::copy_n(all.begin() + i * kNumJoints, kNumJoints, out[i].q_target_all.begin());
+      for (int j = 0; j < kNumJoints; ++j) out[i].set_mask[j] = mask[i * kNumJoints + j] != 0;
+    }
   }
   return out;
 }

@@ -39,6 +39,7 @@ int64_t steady_ns() {
 constexpr int64_t kFillTime = std::numeric_limits<int64_t>::min();
 constexpr int32_t kFillCount = std::numeric_limits<int32_t>::min();
 constexpr int8_t kFillFlag = -1;
+constexpr uint8_t kFillMask = 0;
 const double kFillDouble = std::numeric_limits<double>::quiet_NaN();
 const float kFillFloat = std::numeric_limits<float>::quiet_NaN();
 
@@ -155,7 +156,7 @@ struct EpisodeWriter::Impl {
   Column p_t, p_q, p_dq, p_tau, p_quat, p_gyro, p_acc, p_receive;
   int64_t last_proprio_t = std::numeric_limits<int64_t>::min();
   // /raw/command
-  Column c_t, c_q, c_loco, c_weight;
+  Column c_t, c_q, c_loco, c_weight, c_all, c_mask;
   int64_t last_command_t = std::numeric_limits<int64_t>::min();
   // /raw/teleop
   Column t_t, t_head, t_left, t_right, t_ik, t_ok, t_latency;
@@ -177,7 +178,7 @@ struct EpisodeWriter::Impl {
 std::vector<Column*> EpisodeWriter::Impl::all_columns() {
   return {&frame_t, &point_cloud, &num_raw, &num_cropped, &qpos,   &action, &loco,
           &action_weight, &p_t, &p_q, &p_dq, &p_tau, &p_quat, &p_gyro, &p_acc, &p_receive,
-          &c_t,     &c_q,         &c_loco,  &c_weight, &t_t,  &t_head, &t_left, &t_right,
+          &c_t,     &c_q,         &c_loco,  &c_weight, &c_all, &c_mask, &t_t,  &t_head, &t_left, &t_right,
           &t_ik,    &t_ok, &t_latency};
 }
 
@@ -271,6 +272,8 @@ void EpisodeWriter::Impl::create(const std::filesystem::path& path) {
     c_q = Column(command, "q_target", f64, {kNumActions}, kStreamChunk, z, level, &kFillDouble);
     c_loco = Column(command, "loco", f64, {kLocoDim}, kStreamChunk, z, level, &kFillDouble);
     c_weight = Column(file, path::kCommandArmWeight, f64, {}, kStreamChunk, z, level, &kFillDouble);
+    c_all = Column(file, path::kCommandAllTargets, f64, {kNumJoints}, kStreamChunk, z, level, &kFillDouble);
+    c_mask = Column(file, path::kCommandSetMask, H5T_NATIVE_UINT8, {kNumJoints}, kStreamChunk, z, level, &kFillMask);
 
     t_t = Column(teleop, "t_ns", i64, {}, kStreamChunk, z, level, &kFillTime);
     t_head = Column(teleop, "head_pose", f64, {kPoseDim}, kStreamChunk, z, level, &kFillDouble);
@@ -542,6 +545,8 @@ void EpisodeWriter::append(const CommandSample& s) {
   m.c_q.push(s.q_target.data());
   m.c_loco.push(s.loco.data());
   m.c_weight.push(&s.arm_weight);
+  m.c_all.push(s.q_target_all.data());
+  m.c_mask.push(s.set_mask.data());
   m.note_time(s.t_ns);
   poll();
 }

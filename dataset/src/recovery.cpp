@@ -302,18 +302,26 @@ RecoveryResult recover_episode(const std::filesystem::path& partial) {
     // Extras: copied when there (a file from before them has none); rows past the last complete
     // row of the contract streams are left out like theirs.
     const bool weights = h5::exists(src, path::kCommandArmWeight) && rows_of(src, path::kCommandArmWeight) >= nc;
+    const bool all = h5::exists(src, path::kCommandAllTargets) && rows_of(src, path::kCommandAllTargets) >= nc &&
+                     h5::exists(src, path::kCommandSetMask) && rows_of(src, path::kCommandSetMask) >= nc;
     for (hsize_t r0 = 0; r0 < nc; r0 += kBlock) {
       const hsize_t n = std::min<hsize_t>(kBlock, nc - r0);
       const auto t = read_ints(src, C + "/t_ns", r0, n);
       const auto q = read_block(src, C + "/q_target", r0, n, kNumActions);
       const auto l = read_block(src, C + "/loco", r0, n, kLocoDim);
       const auto w = weights ? read_block(src, path::kCommandArmWeight, r0, n, 1) : std::vector<double>();
+      const auto qa = all ? read_block(src, path::kCommandAllTargets, r0, n, kNumJoints) : std::vector<double>();
+      const auto mask = all ? read_block(src, path::kCommandSetMask, r0, n, kNumJoints) : std::vector<double>();
       for (hsize_t r = 0; r < n; ++r) {
         CommandSample s;
         s.t_ns = t[r];
         copy_row(q, r, s.q_target);
         copy_row(l, r, s.loco);
         if (weights) s.arm_weight = w[r];
+        if (all) {
+          copy_row(qa, r, s.q_target_all);
+          for (int j = 0; j < kNumJoints; ++j) s.set_mask[j] = mask[r * kNumJoints + j] != 0;
+        }
         writer->append(s);
       }
     }

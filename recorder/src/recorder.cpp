@@ -307,6 +307,8 @@ Recorder::Recorder(const RecorderOptions& options) : impl_(std::make_unique<Impl
     s.q_target = c.q_target;
     s.loco = c.loco;
     s.arm_weight = c.arm_weight;
+    s.q_target_all = c.q_target_all;
+    s.set_mask = c.set_mask;
     impl_->push(s);
   });
   if (options.lidar_input == LidarInput::kLivoxUdp) {

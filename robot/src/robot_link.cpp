@@ -12,6 +12,7 @@
 namespace omnidp::robot {
 namespace {
 constexpr int kFirstArmJoint = 15;
+constexpr int kFirstArmSdkSlot = 12;  // waist yaw: rt/arm_sdk covers the waist and both arms
 constexpr uint8_t kDex3Enabled = 0x01;  // status bits 4..6 of the Dex3 motor mode byte
 
 uint8_t dex3_mode(int motor) { return static_cast<uint8_t>((motor & 0x0F) | (kDex3Enabled << 4)); }
@@ -154,6 +155,7 @@ struct RobotLink::Impl {
           for (int i = 0; i < kHandJoints; ++i)
             observed.q_target[14 + h * 7 + i] = state.q[kFirstLeftHand + h * 7 + i];
       c = observed;
+      observed.set_mask = {};  // the next row says what was set after this one
       cb = command_cb;
     }
     if (cb) cb(c);
@@ -194,6 +196,13 @@ RobotLink::RobotLink(const RobotLinkOptions& options) : impl_(std::make_unique<I
         {
           std::lock_guard lock(impl_->mutex);
           for (int i = 0; i < 14; ++i) impl_->observed.q_target[i] = c.motor_cmd[kFirstArmJoint + i].q;
+          // The G1 applies rt/arm_sdk's waist and arm slots whatever their mode, rt/lowcmd's
+          // slots with mode 1.
+          for (int j = 0; j < kBodyJoints; ++j)
+            if (arm_sdk ? j >= kFirstArmSdkSlot : c.motor_cmd[j].mode == 1) {
+              impl_->observed.q_target_all[j] = c.motor_cmd[j].q;
+              impl_->observed.set_mask[j] = 1;
+            }
           // rt/lowcmd has the motors outright; rt/arm_sdk only as much as its weight (as sent).
           impl_->observed.arm_weight = arm_sdk ? c.motor_cmd[kArmSdkWeightSlot].q : 1.0;
           impl_->last_arm_command_ns = t_ns;
@@ -206,8 +215,11 @@ RobotLink::RobotLink(const RobotLinkOptions& options) : impl_(std::make_unique<I
                               [this, h](const HandCommand& c, int64_t t_ns) {
                                 {
                                   std::lock_guard lock(impl_->mutex);
-                                  for (int i = 0; i < kHandJoints; ++i)
+                                  for (int i = 0; i < kHandJoints; ++i) {
                                     impl_->observed.q_target[14 + h * 7 + i] = c.motor_cmd[i].q;
+                                    impl_->observed.q_target_all[kFirstLeftHand + h * 7 + i] = c.motor_cmd[i].q;
+                                    impl_->observed.set_mask[kFirstLeftHand + h * 7 + i] = 1;
+                                  }
                                   impl_->observed_hands[h] = true;
                                 }
                                 impl_->emit_if_arm_quiet(t_ns);

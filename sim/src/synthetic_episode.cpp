@@ -153,6 +153,10 @@ void write_synthetic_episode(EpisodeWriter& writer, const SyntheticEpisodeOption
       CommandSample c;
       c.t_ns = t;
       std::copy(target.begin() + kFirstActionJoint, target.end(), c.q_target.begin());
+      for (int j = kFirstActionJoint; j < dataset::kNumJoints; ++j) {  // the arms and hands are told
+        c.q_target_all[j] = target[j];
+        c.set_mask[j] = 1;
+      }
       c.loco = {0.2 * std::sin(0.2 * t_s), 0.0, 0.1 * std::cos(0.3 * t_s), 0.75};
       writer.append(c);
       TeleopSample tp;

@@ -131,6 +131,20 @@ TEST(UnitreeExamples, ArmSdkExampleMovesTheSimulatorAndIsRecorded) {
   EXPECT_GT(full, 200);
   EXPECT_GT(ramp, 50);
   EXPECT_GT(zero, 50);
+  // Every body slot the example set is kept, the waist included, with the mask of what was set:
+  // rt/arm_sdk's 12..28, never the legs (NaN: never commanded) nor the hands (not sent).
+  double waist_yaw_max = 0;
+  for (const auto& c : rows) {
+    for (int k = 0; k < 43; ++k) {
+      ASSERT_EQ(c.set_mask[k], k >= 12 && k <= 28 ? 1 : 0) << "joint " << k;
+      if (k < 12 || k > 28) {
+        ASSERT_TRUE(std::isnan(c.q_target_all[k])) << "joint " << k;
+      }
+    }
+    for (int i = 0; i < 14; ++i) ASSERT_EQ(c.q_target_all[15 + i], c.q_target[i]);
+    waist_yaw_max = std::max(waist_yaw_max, c.q_target_all[12]);
+  }
+  EXPECT_NEAR(waist_yaw_max, 0.3, 1e-6);
   const auto weights = r.read_doubles(dataset::path::kActionWeight, 0, r.num_frames());
   EXPECT_TRUE(std::any_of(weights.begin(), weights.end(), [](double w) { return w < 1; }));
 }

@@ -412,7 +412,7 @@ static int loco_client(dds_domainid_t domain, double walk_s, int readers) {
     dds_subscription_matched_status_t sm;
     dds_get_publication_matched_status(w, &pm);
     dds_get_subscription_matched_status(r, &sm);
-    if (pm.current_count >= readers && sm.current_count > 0) break;
+    if ((int)pm.current_count >= readers && sm.current_count > 0) break;
     if (now_s() - t_wait > 5) {
       fprintf(stderr, "cyclone_peer: no loco service on rt/api/sport within 5 s\n");
       return 3;

@@ -28,6 +28,12 @@ struct ProprioSample {
   std::array<double, 3> imu_acc{};                // [m/s²]
 };
 
+inline JointVector nan_joints() {
+  JointVector v;
+  v.fill(std::numeric_limits<double>::quiet_NaN());
+  return v;
+}
+
 /// Upper-body targets and locomotion command sent to the robot, one row of /raw/command.
 struct CommandSample {
   int64_t t_ns = 0;        // send time [ns]
@@ -36,6 +42,12 @@ struct CommandSample {
   // How much of q_target the robot applied: the rt/arm_sdk blend weight (0..1) of the arm
   // message in force, 1 for rt/lowcmd (full control); NaN: no arm message yet.
   double arm_weight = std::numeric_limits<double>::quiet_NaN();
+  // Every joint the robot was told, episode order (body 0..28 — waist and legs included —, then
+  // the hands), in force at this row; NaN for a joint never commanded.
+  JointVector q_target_all = nan_joints();
+  // 1 for the joints a message since the previous row set (rt/arm_sdk: 12..28 whatever each
+  // motor's mode, as the G1 applies them; rt/lowcmd: its slots with mode 1; rt/dex3/*/cmd: 7).
+  std::array<uint8_t, kNumJoints> set_mask{};
 };
 
 /// One teleop control step, one row of /raw/teleop. Poses in torso_link coordinates.

@@ -66,6 +66,12 @@ struct ObservedCommand {
   /// vx, vy, dyaw, height, from rt/omnidp/loco_cmd or the loco service's requests (SetVelocity:
   /// zero once its duration has passed; SetStandHeight). The height is NaN until one was sent.
   std::array<double, 4> loco{0, 0, 0, std::numeric_limits<double>::quiet_NaN()};
+  /// Every joint told (episode order: body 0..28 — waist and legs too —, hands 29..42), in
+  /// force; NaN for a joint never commanded.
+  std::array<double, kNumJoints> q_target_all = unheard_joints();
+  /// 1 for the joints set by a message since the previous call (rt/arm_sdk: 12..28, whatever
+  /// each motor's mode, as the G1 applies them; rt/lowcmd: the slots with mode 1; hands: 7).
+  std::array<uint8_t, kNumJoints> set_mask{};
   double arm_weight = std::numeric_limits<double>::quiet_NaN();  // of the arm message in force:
                                                  // rt/arm_sdk's motor_cmd[29].q, 1 for rt/lowcmd;
                                                  // NaN before the first arm message
