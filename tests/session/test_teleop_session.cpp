@@ -11,6 +11,7 @@
 
 #include "omnidp/dataset/episode_reader.hpp"
 #include "omnidp/robot/dds_wire.hpp"
+#include "omnidp/robot/loco_api.hpp"
 #include "omnidp/session/teleop_session.hpp"
 #include "omnidp/sim/sim_runner.hpp"
 #include "recorder_loopback.hpp"
@@ -156,4 +157,86 @@ TEST(TeleopSession, WarnsWhileAnotherProgramCommandsTheArms) {
   EXPECT_EQ(session.status().other_command_writers, 0);
   loop.join();
   sim_thread.join();
+}
+
+namespace {
+// An operator holding the left grip (the dead-man) with the left stick pushed forward while
+// `walking`, hands resting otherwise; a fresh frame at every ask.
+class StickOperator final : public xr::XrSource {
+ public:
+  std::atomic<bool> walking{false};
+  std::optional<teleop::XrFrame> latest(int64_t now_ns) override {
+    teleop::XrFrame f;
+    f.t_ns = now_ns;
+    f.world_T_head.valid = true;
+    f.world_T_head.position = {0, 1.6, 0};
+    for (int a = 0; a < 2; ++a) {
+      teleop::XrController& c = a == 0 ? f.left : f.right;
+      c.head_T_controller.valid = true;
+      c.head_T_controller.position = {a == 0 ? -0.2 : 0.2, -0.35, -0.3};
+    }
+    f.left.grip = walking ? 1.0 : 0.0;
+    f.left.stick = {0, walking ? 1.0 : 0.0};
+    return f;
+  }
+  bool finished(int64_t) const override { return false; }
+};
+}  // namespace
+
+// Walking from teleop on a G1 goes through its own locomotion service (rt/api/sport): the
+// simulator serves it as the robot does, the pelvis walks, and releasing the dead-man sends a
+// zero velocity with the very next request.
+TEST(TeleopSession, WalksThroughTheLocoServiceAndStopsAtOnceOnRelease) {
+  constexpr int kDomain = 177;
+  sim::SimOptions so;
+  so.dds.domain_id = kDomain;
+  so.lidar_udp = false;
+  sim::SimRunner runner(so);
+  Background sim_thread([&](const std::atomic<bool>& stop) { runner.run(stop); });
+  robot::DdsOptions oo;
+  oo.domain_id = kDomain;
+  oo.iface = "lo";
+  robot::DdsWire observer(oo);
+  std::mutex mu;
+  std::vector<std::array<double, 3>> requests;  // SetVelocity as sent
+  observer.on_api_request(robot::topic::kSportRequest, [&](const robot::ApiRequest& r, int64_t) {
+    if (r.api_id != 7105) return;
+    const auto p = robot::loco::parse_velocity_parameter(r.parameter);
+    ASSERT_TRUE(p) << r.parameter;
+    std::lock_guard lock(mu);
+    requests.push_back(p->velocity);
+  });
+  StickOperator op;
+  session::TeleopSession session(session_options(kDomain), op, nullptr);
+  Messages messages(session);
+  Background loop([&](const std::atomic<bool>& stop) { session.run(stop); });
+  ASSERT_TRUE(wait_for([&] { return session.status().steps > 10; }));
+  EXPECT_EQ(messages.count("locomotion service"), 0) << "the simulator's service answers";
+  op.walking = true;
+  ASSERT_TRUE(wait_for([&] { return runner.world().base_pose()[0] > 0.3; }));
+  size_t before_release;
+  {
+    std::lock_guard lock(mu);
+    before_release = requests.size();
+    ASSERT_GT(before_release, 3u);
+    EXPECT_GT(requests.back()[0], 0.2);
+  }
+  op.walking = false;
+  ASSERT_TRUE(wait_for([&] {
+    std::lock_guard lock(mu);
+    return requests.size() > before_release + 2;
+  }));
+  const double x_stop = runner.world().base_pose()[0];
+  loop.join();
+  std::lock_guard lock(mu);
+  // The first request after the release and every one after it: zero.
+  for (size_t k = before_release + 1; k < requests.size(); ++k)
+    if (requests[k] == std::array<double, 3>{0, 0, 0}) {
+      for (size_t m = k; m < requests.size(); ++m)
+        EXPECT_EQ(requests[m], (std::array<double, 3>{0, 0, 0})) << "request " << m;
+      break;
+    }
+  EXPECT_EQ(requests[before_release + 1], (std::array<double, 3>{0, 0, 0}))
+      << "the release did not send a zero velocity with its next request";
+  EXPECT_NEAR(runner.world().base_pose()[0], x_stop, 1e-9) << "the pelvis still moves after the zero velocity";
 }
