@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "omnidp/robot/loco_api.hpp"
 #include "omnidp/robot/link_check.hpp"
 #include "omnidp/robot/net_interfaces.hpp"
 
@@ -108,6 +109,9 @@ Run add_doctor(CLI::App& app) {
       j["mode_machine"] = r.mode_machine;
       j["lowcmd_writers"] = r.lowcmd_writers;
       j["arm_sdk_writers"] = r.arm_sdk_writers;
+      j["loco_service"] = {{"answered", r.loco_answered},
+                           {"fsm_id", r.loco_fsm_id},
+                           {"answer_ms", r.loco_answered ? nlohmann::json(r.loco_answer_ms) : nlohmann::json()}};
       j["problems"] = r.problems;
       j["warnings"] = r.warnings;
       j["ok"] = r.ok();
@@ -141,6 +145,15 @@ Run add_doctor(CLI::App& app) {
               << (r.mode_machine == 0 ? " (simulator)" : "") << "\n";
     std::cout << "  other writers: rt/lowcmd " << r.lowcmd_writers << ", rt/arm_sdk "
               << r.arm_sdk_writers << "\n";
+    if (r.loco_answered) {
+      char line[160];
+      const std::string name = robot::loco::fsm_name(r.loco_fsm_id);
+      std::snprintf(line, sizeof line, "  locomotion service (rt/api/sport): FSM id %d%s%s%s, answered in %.1f ms\n",
+                    r.loco_fsm_id, name.empty() ? "" : " (", name.c_str(), name.empty() ? "" : ")", r.loco_answer_ms);
+      std::cout << line;
+    } else {
+      std::cout << "  locomotion service (rt/api/sport): no answer\n";
+    }
     for (const auto& w : r.warnings) std::cout << "warning: " << w << "\n";
     for (const auto& p : r.problems) std::cout << "problem: " << p << "\n";
     std::cout << (r.ok() ? "result: OK\n" : "result: NOT READY\n");

@@ -5,6 +5,8 @@
 #include <mutex>
 #include <thread>
 
+#include "omnidp/robot/loco_client.hpp"
+
 namespace omnidp::robot {
 namespace {
 
@@ -42,8 +44,19 @@ LinkReport check_link(const DdsOptions& options, double listen_s) {
   for (int i = 0; i < 2; ++i)
     wire.on_low_command(command_topics[i], [&, i](const LowCommand&, int64_t t) { command_arrivals[i].add(t); });
   // Other programs' command writers come from discovery (TopicStats::other_writers): no reader needed.
+  LocoClient loco(wire);  // discovered during the listening
   std::this_thread::sleep_for(std::chrono::duration<double>(listen_s));
   report.listened_s = listen_s;
+  if (loco.wait_for_service(500'000'000)) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const LocoReply r = loco.call(loco::kGetFsmId, "");
+    if (r.ok())
+      if (auto v = loco::parse_data_number(r.data)) {
+        report.loco_answered = true;
+        report.loco_fsm_id = static_cast<int>(*v);
+        report.loco_answer_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      }
+  }
 
   auto arrival = [&](const char* name, Arrivals& from) {
     TopicArrival a;
@@ -105,6 +118,13 @@ LinkReport check_link(const DdsOptions& options, double listen_s) {
     report.warnings.push_back("rt/lowcmd: " + std::to_string(low.stats.dropped_crc) +
                               " samples with no or a wrong CRC (" + low.stats.last_problem +
                               "): the G1 ignores them; compute it as unitree_sdk2's crc32_core does");
+  if (!report.loco_answered)
+    report.warnings.push_back("the locomotion service (rt/api/sport) does not answer GetFsmId: walking from teleop "
+                              "will not work (the G1 serves it in its sport mode; `omnidp sim` serves it too)");
+  else if (!loco::is_walking_fsm(report.loco_fsm_id))
+    report.warnings.push_back("the locomotion service says FSM id " + std::to_string(report.loco_fsm_id) +
+                              (loco::fsm_name(report.loco_fsm_id).empty() ? "" : " (" + loco::fsm_name(report.loco_fsm_id) + ")") +
+                              ": not a walking mode, walking commands are refused; use the remote to enter it");
   if (report.lowcmd_writers > 0)
     report.warnings.push_back(std::to_string(report.lowcmd_writers) +
                               " other program(s) already publish rt/lowcmd: two writers fight "

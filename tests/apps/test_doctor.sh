@@ -20,6 +20,9 @@ grep -q "DDS: domain $domain on lo" "$tmp/ok.txt" || fail "domain/interface not 
 grep -Eq "rt/lowstate +[0-9]+ samples +4[0-9]{2}\.[0-9] Hz" "$tmp/ok.txt" || fail "lowstate rate"
 grep -q "mode_machine 5" "$tmp/ok.txt" || fail "mode_machine"
 grep -q "samples dropped (CRC mismatch)" "$tmp/ok.txt" || fail "CRC drops not reported"
+# The peer plays the robot's low level only: no locomotion service, said as a warning.
+grep -q "locomotion service (rt/api/sport): no answer" "$tmp/ok.txt" || fail "loco service line"
+grep -q "warning: the locomotion service (rt/api/sport) does not answer" "$tmp/ok.txt" || fail "loco service warning"
 $omnidp doctor --domain $domain --iface lo --wait 2 --json >"$tmp/ok.json" || { cat "$tmp/ok.json"; fail "doctor --json"; }
 /usr/bin/python3 -c "import json,sys; j=json.load(open(sys.argv[1])); assert j['ok'] and j['mode_machine']==5, j" "$tmp/ok.json" || { cat "$tmp/ok.json"; fail "json"; }
 

@@ -117,6 +117,10 @@ TEST(UnitreeExamples, ArmSdkExampleMovesTheSimulatorAndIsRecorded) {
     told |=
         w.find("rt/arm_sdk:") != std::string::npos && w.find("without a CRC") != std::string::npos;
   EXPECT_TRUE(told) << "doctor does not say the arm commands come without a CRC";
+  // The simulator's locomotion service answered doctor's GetFsmId: walking.
+  EXPECT_TRUE(doctor.loco_answered);
+  EXPECT_EQ(doctor.loco_fsm_id, 500);
+  EXPECT_GT(doctor.loco_answer_ms, 0);
   ASSERT_TRUE(path);
   dataset::EpisodeReader r(*path);
   EXPECT_GT(r.num_rows(dataset::Stream::kCommand), 400);

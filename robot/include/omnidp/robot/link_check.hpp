@@ -2,6 +2,7 @@
 // The start-up self-check behind `omnidp doctor`: is the robot (or simulator) on the wire?
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,10 @@ struct LinkReport {
   int mode_machine = -1;              // from the last rt/lowstate; -1: none
   int lowcmd_writers = 0;             // other programs publishing rt/lowcmd
   int arm_sdk_writers = 0;            // ... and rt/arm_sdk
+  // The locomotion service (rt/api/sport): asked GetFsmId at the end of the listening.
+  bool loco_answered = false;
+  int loco_fsm_id = -1;               // -1: no answer
+  double loco_answer_ms = std::numeric_limits<double>::quiet_NaN();  // GetFsmId round trip
   std::vector<std::string> problems;  // each a sentence with what to check
   std::vector<std::string> warnings;
   bool ok() const { return problems.empty(); }
