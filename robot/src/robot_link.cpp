@@ -26,6 +26,7 @@ struct RobotLink::Impl {
   // nullopt (and no command copies a mode_machine of 0) until the body is heard.
   RobotState state;
   TickClock tick_clock;
+  std::optional<std::array<double, 3>> waist_hold;  // rt/arm_sdk waist targets (first send)
   bool body_heard = false;
   std::function<void(const RobotState&)> state_cb;
   std::function<void(const ObservedCommand&)> command_cb;
@@ -315,6 +316,21 @@ bool RobotLink::send(const UpperBodyCommand& c) {
       low.mode_machine = m.state.mode_machine;
       low.mode_pr = m.state.mode_pr;
     }
+    if (!m.waist_hold) {
+      m.waist_hold.emplace();
+      for (int j = 0; j < 3; ++j) {
+        const double q = m.body_heard ? m.state.q[kFirstArmSdkSlot + j] : 0.0;
+        (*m.waist_hold)[j] = std::isfinite(q) ? q : 0.0;
+      }
+    }
+    if (m.options.arm_topic == ArmTopic::kArmSdk)
+      for (int j = 0; j < 3; ++j) {
+        MotorCommand& mc = low.motor_cmd[kFirstArmSdkSlot + j];
+        mc.mode = 1;
+        mc.q = static_cast<float>((*m.waist_hold)[j]);
+        mc.kp = static_cast<float>(m.options.waist_kp);
+        mc.kd = static_cast<float>(m.options.waist_kd);
+      }
   }
   for (int i = 0; i < 14; ++i) {
     MotorCommand& mc = low.motor_cmd[kFirstArmJoint + i];

@@ -137,6 +137,13 @@ TEST(RobotLink, SendsArmSdkAndHandTargetsWithCrcAndBlendWeight) {
   EXPECT_FLOAT_EQ(got.motor_cmd[28].q, 0.13f);
   EXPECT_EQ(got.motor_cmd[28].mode, 1);
   EXPECT_EQ(got.motor_cmd[3].mode, 0);  // legs untouched
+  // The waist (applied by the G1 from rt/arm_sdk too) held where it was measured, stiff.
+  for (int j = 12; j <= 14; ++j) {
+    EXPECT_EQ(got.motor_cmd[j].mode, 1);
+    EXPECT_EQ(got.motor_cmd[j].kp, 60.0f);
+    EXPECT_EQ(got.motor_cmd[j].kd, 1.5f);
+    EXPECT_FLOAT_EQ(got.motor_cmd[j].q, 0.01f * j);  // FakeRobot's measured q
+  }
   EXPECT_FLOAT_EQ(got.motor_cmd[kArmSdkWeightSlot].q, 0.5f);
   ASSERT_EQ(left.back().motor_cmd.size(), 7u);
   EXPECT_FLOAT_EQ(left.back().motor_cmd[0].q, 0.14f);

@@ -37,6 +37,12 @@ struct RobotLinkOptions {
                                            // this long after the last command [s]
   double loco_keepalive_s = 0.1;           // SetVelocity resent at least this often while moving
   double loco_timeout_s = 1.0;             // an unanswered loco request fails after this
+  // rt/arm_sdk carries the waist (slots 12..14) too, and the G1 applies those slots by the same
+  // weight: left at kp 0 the waist would go limp. They hold the waist where it was measured at
+  // the first send (0 before any state), at the gains Unitree's own arm example gives it
+  // (unitree_sdk2 example/g1/high_level/g1_arm7_sdk_dds_example.cpp, 21d0a3b: kp 60, kd 1.5;
+  // xr_teleoperate's 300 / 3 rings in the simulator, whose waist has no motor friction).
+  double waist_kp = 60.0, waist_kd = 1.5;
   int64_t stale_after_ns = 100'000'000;  // a stream older than this is stale [ns]
   bool observe_commands = false;  // also deliver the commands on the wire (any sender)
 };
