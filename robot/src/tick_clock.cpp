@@ -26,7 +26,17 @@ int64_t TickClock::stamp(uint32_t tick, int64_t receive_ns) {
     while (!recent_.empty() && recent_.front().first < receive_ns - options_.window_ns) recent_.pop_front();
     while (!recent_.empty() && recent_.back().second >= offset) recent_.pop_back();
     recent_.emplace_back(receive_ns, offset);
-    const int64_t mapped = tick_ns + recent_.front().second;
+    // The deque's offsets increase: the first one inside the recent stretch is its minimum.
+    int64_t offset_used = recent_.front().second;
+    for (const auto& [host, off] : recent_)
+      if (host >= receive_ns - options_.recent_ns) {
+        if (off - offset_used > options_.drift_ns) {
+          offset_used = off;
+          ++drifting_;
+        }
+        break;
+      }
+    const int64_t mapped = tick_ns + offset_used;
     if (receive_ns - mapped > options_.max_lag_ns) {
       reset(tick);  // the tick runs slower than the host (a simulator below real time)
     } else {

@@ -207,7 +207,10 @@ SimStats SimRunner::run(const std::atomic<bool>& stop, const std::function<void(
 
     robot::LowState low;
     low.mode_machine = o.mode_machine;
-    low.tick = static_cast<uint32_t>(std::llround(st.sim_time_s * 1000));  // [ms], the robot's clock
+    // The robot's clock [ms] runs in real time whatever the simulation's pace: the host's
+    // monotonic clock when the state is sent.
+    low.tick = static_cast<uint32_t>(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                         Clock::now().time_since_epoch()).count());
     const auto q = s.world->q(), dq = s.world->dq(), tau = s.world->tau();
     for (int j = 0; j < robot::kBodyJoints; ++j) {
       auto& m = low.motor_state[j];

@@ -68,14 +68,17 @@ TEST(TickClock, FallsBackToReceiptWhenTheTickDoesNotRun) {
     prev = t;
   }
   EXPECT_EQ(c2.resets(), 1u);
-  // A tick at half the host's rate (a simulator below real time): bounded lag, restarts.
+  // A tick at 90 % of the host's rate (a simulator below real time): the lag stays that of the
+  // last second, not of the window.
   TickClock c3;
-  for (int64_t k = 0; k < 2000; ++k) {
+  for (int64_t k = 0; k < 10'000; ++k) {
     const int64_t receipt = 1'000'000'000 + k * 2'000'000;
-    const int64_t t = c3.stamp(static_cast<uint32_t>(k + 1), receipt);
-    EXPECT_LE(receipt - t, 1'000'000'000 + 2'000'000);
+    const int64_t t = c3.stamp(static_cast<uint32_t>(k * 2 * 9 / 10 + 1), receipt);
+    if (k > 1000) {
+      EXPECT_LE(receipt - t, 110'000'000) << k;
+    }
   }
-  EXPECT_GT(c3.resets(), 0u);
+  EXPECT_GT(c3.drifting(), 0u);
 }
 
 // The CycloneDDS peer playing the robot at 500 Hz, tick = its monotonic clock in ms, the send

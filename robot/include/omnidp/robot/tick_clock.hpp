@@ -14,6 +14,9 @@ struct TickClockOptions {
   int64_t window_ns = 10'000'000'000;  // the minimum is taken over this much recent receipt time
   int64_t max_lag_ns = 1'000'000'000;  // a mapped stamp this far behind receipt means the tick
                                        // does not run at the host's rate: start over
+  int64_t recent_ns = 1'000'000'000;   // when the smallest offset of this last stretch exceeds the
+  int64_t drift_ns = 5'000'000;        // window's by drift_ns, the tick runs slow (a simulator
+                                       // below real time): the stretch's minimum is used
 };
 
 class TickClock {
@@ -26,6 +29,7 @@ class TickClock {
   int64_t stamp(uint32_t tick, int64_t receive_ns);
   bool mapped() const { return mapped_; }  // the last stamp came from the tick
   uint64_t resets() const { return resets_; }
+  uint64_t drifting() const { return drifting_; }  // stamps mapped with the short stretch
 
  private:
   void reset(uint32_t tick);
@@ -35,6 +39,7 @@ class TickClock {
   int64_t tick_ms_ = 0;          // unwrapped
   int64_t last_stamp_ = INT64_MIN;
   std::deque<std::pair<int64_t, int64_t>> recent_;  // (receive_ns, receive − tick), increasing offsets
+  uint64_t drifting_ = 0;
   uint64_t resets_ = 0;
 };
 
