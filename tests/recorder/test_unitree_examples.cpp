@@ -190,6 +190,8 @@ TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
   EXPECT_EQ(calls["start"]["code"], 0);
   // 0.4 m/s turning at 0.2 rad/s for 1.5 s: 0.6 m along an arc, 0.3 rad of yaw.
   const auto pose = world.end_stats.base_pose;
+  std::printf("pelvis after the walk: x %.4f m, y %.4f m (%.4f m from the start), z %.4f m, yaw %.4f rad\n", pose[0],
+              pose[1], std::hypot(pose[0], pose[1]), pose[2], pose[3]);
   EXPECT_NEAR(std::hypot(pose[0], pose[1]), 0.4 * walk_s, 0.05) << pose[0] << ", " << pose[1];
   EXPECT_NEAR(pose[3], 0.2 * walk_s, 0.02);
   EXPECT_NEAR(pose[2], 0.7, 1e-6);

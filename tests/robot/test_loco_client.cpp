@@ -179,6 +179,7 @@ TEST(RobotLink, StreamsVelocityToTheLocoServiceAndStopsAtOnce) {
   }
   ASSERT_TRUE(wait_for([&] { return service.count(loco::kSetVelocity) >= 9; }));
   const size_t moving = service.count(loco::kSetVelocity);
+  std::printf("100 control steps over 1 s at 0.3 m/s: %zu SetVelocity requests\n", moving);
   EXPECT_LE(moving, 15u);
   EXPECT_EQ(service.count(loco::kSetStandHeight), 0u);  // the first height is the robot's own
   // Release: zero goes out with the very next call.
