@@ -67,9 +67,12 @@ struct LocoClient::Impl {
   }
 };
 
-LocoClient::LocoClient(DdsWire& wire, const LocoClientOptions& options) : impl_(std::make_shared<Impl>()) {
-  if (options.service.empty()) throw std::invalid_argument("LocoClientOptions::service must not be empty");
-  if (options.timeout_ns <= 0) throw std::invalid_argument("LocoClientOptions::timeout_ns must be > 0");
+LocoClient::LocoClient(DdsWire& wire, const LocoClientOptions& options)
+    : impl_(std::make_shared<Impl>()) {
+  if (options.service.empty())
+    throw std::invalid_argument("LocoClientOptions::service must not be empty");
+  if (options.timeout_ns <= 0)
+    throw std::invalid_argument("LocoClientOptions::timeout_ns must be > 0");
   Impl& m = *impl_;
   m.wire = &wire;
   m.options = options;
@@ -106,8 +109,11 @@ bool LocoClient::wait_for_service(int64_t timeout_ns) {
   for (;;) {
     const int64_t left = end - monotonic_ns();
     if (left <= 0) return false;
-    if (m.wire->stats(m.request_topic).matched_readers > 0 && m.wire->stats(m.response_topic).matched_writers > 0) {
-      if (call(loco::kGetFsmId, "", std::min<int64_t>(left, 100'000'000)).code != loco::kErrClientTimeout) return true;
+    if (m.wire->stats(m.request_topic).matched_readers > 0 &&
+        m.wire->stats(m.response_topic).matched_writers > 0) {
+      if (call(loco::kGetFsmId, "", std::min<int64_t>(left, 100'000'000)).code !=
+          loco::kErrClientTimeout)
+        return true;
     } else {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
@@ -146,20 +152,23 @@ std::vector<LocoReply> LocoClient::poll(int64_t now_ns) {
   out.swap(m.ready);
   for (auto it = m.pending.begin(); it != m.pending.end();) {
     if (!it->second.waited && now_ns - it->second.sent_ns > m.options.timeout_ns) {
-      out.push_back({it->first, it->second.api_id, loco::kErrClientTimeout, "", it->second.sent_ns});
+      out.push_back(
+          {it->first, it->second.api_id, loco::kErrClientTimeout, "", it->second.sent_ns});
       ++m.stats.timed_out;
       it = m.pending.erase(it);
     } else {
       ++it;
     }
   }
-  std::sort(out.begin(), out.end(), [](const LocoReply& a, const LocoReply& b) { return a.id < b.id; });
+  std::sort(out.begin(), out.end(),
+            [](const LocoReply& a, const LocoReply& b) { return a.id < b.id; });
   return out;
 }
 
 std::string LocoClient::describe(const LocoReply& reply) {
   std::optional<int> fsm;
-  const bool walking_call = reply.api_id == loco::kSetVelocity || reply.api_id == loco::kSetStandHeight;
+  const bool walking_call =
+      reply.api_id == loco::kSetVelocity || reply.api_id == loco::kSetStandHeight;
   if (!reply.ok() && reply.code != loco::kErrClientTimeout && walking_call) {
     const LocoReply f = call(loco::kGetFsmId, "");
     if (f.ok())
@@ -176,8 +185,9 @@ double number(LocoClient& c, const LocoReply& r) {
   check(c, r);
   const auto v = loco::parse_data_number(r.data);
   if (!v)
-    throw LocoError(loco::api_name(r.api_id) + ": the answer has no number in \"data\": '" + r.data + "'",
-                    loco::kErrClientData);
+    throw LocoError(
+        loco::api_name(r.api_id) + ": the answer has no number in \"data\": '" + r.data + "'",
+        loco::kErrClientData);
   return *v;
 }
 }  // namespace
@@ -185,8 +195,12 @@ double number(LocoClient& c, const LocoReply& r) {
 void LocoClient::set_velocity(double vx, double vy, double omega, double duration_s) {
   check(*this, call(loco::kSetVelocity, loco::velocity_parameter({{vx, vy, omega}, duration_s})));
 }
-void LocoClient::set_stand_height(double h) { check(*this, call(loco::kSetStandHeight, loco::data_parameter(h))); }
-void LocoClient::set_fsm_id(int id) { check(*this, call(loco::kSetFsmId, loco::data_parameter(id))); }
+void LocoClient::set_stand_height(double h) {
+  check(*this, call(loco::kSetStandHeight, loco::data_parameter(h)));
+}
+void LocoClient::set_fsm_id(int id) {
+  check(*this, call(loco::kSetFsmId, loco::data_parameter(id)));
+}
 int LocoClient::fsm_id() { return static_cast<int>(number(*this, call(loco::kGetFsmId, ""))); }
 double LocoClient::stand_height() { return number(*this, call(loco::kGetStandHeight, "")); }
 

@@ -15,15 +15,18 @@ void TickClock::reset(uint32_t tick) {
 int64_t TickClock::stamp(uint32_t tick, int64_t receive_ns) {
   if (!started_) reset(tick);
   const auto delta = static_cast<int32_t>(tick - last_tick_);  // wraps at 2^32 ms (49.7 days)
-  if (delta < 0) reset(tick);                                   // went back: a new clock
-  else tick_ms_ += delta;
+  if (delta < 0)
+    reset(tick);  // went back: a new clock
+  else
+    tick_ms_ += delta;
   last_tick_ = tick;
   int64_t out = receive_ns;
   mapped_ = false;
   if (tick_ms_ > 0) {  // the tick advances: map it
     const int64_t tick_ns = tick_ms_ * 1'000'000;
     const int64_t offset = receive_ns - tick_ns;
-    while (!recent_.empty() && recent_.front().first < receive_ns - options_.window_ns) recent_.pop_front();
+    while (!recent_.empty() && recent_.front().first < receive_ns - options_.window_ns)
+      recent_.pop_front();
     while (!recent_.empty() && recent_.back().second >= offset) recent_.pop_back();
     recent_.emplace_back(receive_ns, offset);
     // The deque's offsets increase: the first one inside the recent stretch is its minimum.

@@ -12,11 +12,14 @@ namespace loco = robot::loco;
 
 void LocoServiceOptions::validate() const {
   if (!(stand_height_min_m > 0 && stand_height_min_m <= stand_height_max_m))
-    throw std::invalid_argument("loco service: stand_height_min_m must be in (0, stand_height_max_m]");
+    throw std::invalid_argument(
+        "loco service: stand_height_min_m must be in (0, stand_height_max_m]");
 }
 
 LocoService::LocoService(const LocoServiceOptions& options)
-    : options_(options), fsm_id_(options.initial_fsm_id), stand_height_m_(options.stand_height_max_m) {
+    : options_(options),
+      fsm_id_(options.initial_fsm_id),
+      stand_height_m_(options.stand_height_max_m) {
   options.validate();
 }
 
@@ -32,12 +35,20 @@ std::optional<robot::ApiResponse> LocoService::handle(const robot::ApiRequest& r
     return v;
   };
   switch (r.api_id) {
-    case loco::kGetFsmId: data(fsm_id_); break;
-    case loco::kGetBalanceMode: data(balance_mode_); break;
-    case loco::kGetStandHeight: data(stand_height_m_); break;
+    case loco::kGetFsmId:
+      data(fsm_id_);
+      break;
+    case loco::kGetBalanceMode:
+      data(balance_mode_);
+      break;
+    case loco::kGetStandHeight:
+      data(stand_height_m_);
+      break;
     case loco::kGetSwingHeight:
-      if (swing_height_m_) data(*swing_height_m_);
-      else a.code = loco::kErrServerNotImplemented;
+      if (swing_height_m_)
+        data(*swing_height_m_);
+      else
+        a.code = loco::kErrServerNotImplemented;
       break;
     case loco::kSetFsmId:
       if (auto v = number()) {
@@ -72,8 +83,10 @@ std::optional<robot::ApiResponse> LocoService::handle(const robot::ApiRequest& r
       break;
     case loco::kSetBalanceMode:
       if (auto v = number()) {
-        if (*v == 0 || *v == 1) balance_mode_ = static_cast<int>(*v);
-        else a.code = loco::kErrServerParameter;
+        if (*v == 0 || *v == 1)
+          balance_mode_ = static_cast<int>(*v);
+        else
+          a.code = loco::kErrServerParameter;
       }
       break;
     case loco::kSetSwingHeight:
@@ -82,7 +95,9 @@ std::optional<robot::ApiResponse> LocoService::handle(const robot::ApiRequest& r
     case loco::kSetSpeedMode:
       if (auto v = number()) speed_mode_ = static_cast<int>(*v);
       break;
-    default: a.code = loco::kErrServerNotImplemented; break;
+    default:
+      a.code = loco::kErrServerNotImplemented;
+      break;
   }
   if (a.code != loco::kOk) ++stats_.refused;
   if (r.noreply) return std::nullopt;

@@ -45,16 +45,19 @@ TEST(LocoApi, ParametersAsTheSdkWritesThem) {
 }
 
 TEST(LocoApi, FailuresAreOneClearLine) {
-  const std::string s = loco::describe_failure(loco::kSetVelocity, loco::kErrLocoStateNotAvailable, 1);
+  const std::string s =
+      loco::describe_failure(loco::kSetVelocity, loco::kErrLocoStateNotAvailable, 1);
   EXPECT_NE(s.find("SetVelocity (7105)"), std::string::npos) << s;
   EXPECT_NE(s.find("7301"), std::string::npos) << s;
   EXPECT_NE(s.find("not in a walking mode (FSM id 1, damp)"), std::string::npos) << s;
   EXPECT_NE(s.find("use the remote"), std::string::npos) << s;
   EXPECT_EQ(s.find('\n'), std::string::npos);
   // In a walking mode no FSM hint; a time-out names the topic.
-  EXPECT_EQ(loco::describe_failure(loco::kSetVelocity, loco::kErrServerParameter, 500).find("walking mode"),
+  EXPECT_EQ(loco::describe_failure(loco::kSetVelocity, loco::kErrServerParameter, 500)
+                .find("walking mode"),
             std::string::npos);
-  EXPECT_NE(loco::describe_failure(loco::kGetFsmId, loco::kErrClientTimeout).find("rt/api/sport/response"),
+  EXPECT_NE(loco::describe_failure(loco::kGetFsmId, loco::kErrClientTimeout)
+                .find("rt/api/sport/response"),
             std::string::npos);
   EXPECT_EQ(loco::code_text(loco::kErrInvalidFsmId), "Invalid fsm id.");
   EXPECT_TRUE(loco::is_walking_fsm(500));
@@ -82,7 +85,8 @@ struct FakeService {
       wire.publish(topic::kSportResponse, decoy);
       ApiResponse a{r.id, r.api_id, 0, "", {}};
       if (r.api_id == loco::kGetFsmId) a.data = loco::data_parameter(fsm.load());
-      if (r.api_id == loco::kSetVelocity && !loco::is_walking_fsm(fsm)) a.code = loco::kErrLocoStateNotAvailable;
+      if (r.api_id == loco::kSetVelocity && !loco::is_walking_fsm(fsm))
+        a.code = loco::kErrLocoStateNotAvailable;
       wire.publish(topic::kSportResponse, a);
     });
   }
@@ -111,7 +115,8 @@ TEST(LocoClient, MatchesAnswersByIdAndSaysWhyWalkingIsRefused) {
     FAIL() << "a refused SetVelocity must throw";
   } catch (const LocoError& e) {
     EXPECT_EQ(e.code, loco::kErrLocoStateNotAvailable);
-    EXPECT_NE(std::string(e.what()).find("not in a walking mode (FSM id 1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not in a walking mode (FSM id 1"), std::string::npos)
+        << e.what();
   }
   // Non-blocking sends: the replies come from poll(), oldest first.
   const int64_t a = client.send(loco::kSetVelocity, loco::velocity_parameter({{0.1, 0, 0}, 0.3}));
@@ -138,7 +143,8 @@ TEST(LocoClient, AnUnansweredRequestTimesOutWithOneLine) {
   LocoClient client(wire, o);
   // There (discovery on both sides), but silent: wait_for_service gives up.
   ASSERT_TRUE(wait_for([&] {
-    return wire.stats(topic::kSportRequest).matched_readers > 0 && wire.stats(topic::kSportResponse).matched_writers > 0;
+    return wire.stats(topic::kSportRequest).matched_readers > 0 &&
+           wire.stats(topic::kSportResponse).matched_writers > 0;
   }));
   EXPECT_FALSE(client.wait_for_service(300'000'000));
   const LocoReply r = client.call(loco::kGetFsmId, "");
@@ -148,7 +154,8 @@ TEST(LocoClient, AnUnansweredRequestTimesOutWithOneLine) {
     FAIL() << "an unanswered call must throw";
   } catch (const LocoError& e) {
     EXPECT_EQ(e.code, loco::kErrClientTimeout);
-    EXPECT_NE(std::string(e.what()).find("no answer on rt/api/sport/response"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no answer on rt/api/sport/response"), std::string::npos)
+        << e.what();
   }
   // A sent request nobody answers comes back from poll() once its time is up.
   const int64_t id = client.send(loco::kSetVelocity, loco::velocity_parameter({{0, 0, 0}, 0.3}));
@@ -203,7 +210,8 @@ TEST(RobotLink, StreamsVelocityToTheLocoServiceAndStopsAtOnce) {
     for (auto& p : link.take_loco_problems()) problems.push_back(p);
     return !problems.empty();
   }));
-  EXPECT_NE(problems[0].find("not in a walking mode (FSM id 1, damp)"), std::string::npos) << problems[0];
+  EXPECT_NE(problems[0].find("not in a walking mode (FSM id 1, damp)"), std::string::npos)
+      << problems[0];
   EXPECT_NE(link.check_loco_service(), std::nullopt);
   EXPECT_FALSE(link.send(LocoCommand{NAN, 0, 0, 0.7}));
 }

@@ -30,7 +30,7 @@ TEST(TickClock, UndoesReceiptDelaysOfABusyHost) {
   const int64_t host0 = 1'765'000'000'000'000'000;
   const uint32_t tick0 = 4'294'960'000u;  // wraps after 7.3 s
   std::vector<double> err_stamp, err_receipt;
-  for (int64_t k = 0; k < 10'000; ++k) {  // 20 s at 500 Hz
+  for (int64_t k = 0; k < 10'000; ++k) {                   // 20 s at 500 Hz
     const int64_t sent = host0 + k * 2'000'000 + 300'000;  // 0.3 ms into its tick
     const uint32_t tick = tick0 + static_cast<uint32_t>(k * 2);
     const double delay = (k % 97 < 10 ? big(rng) : 0) + 50e3 + small(rng);
@@ -44,7 +44,8 @@ TEST(TickClock, UndoesReceiptDelaysOfABusyHost) {
   }
   EXPECT_TRUE(clock.mapped());
   EXPECT_EQ(clock.resets(), 0u) << "the wrap is not a reset";
-  std::printf("stamp error p99 %.3f ms, receipt delay p99 %.1f ms\n", p99(err_stamp) * 1e-6, p99(err_receipt) * 1e-6);
+  std::printf("stamp error p99 %.3f ms, receipt delay p99 %.1f ms\n", p99(err_stamp) * 1e-6,
+              p99(err_receipt) * 1e-6);
   EXPECT_LT(p99(err_stamp), 2e6);
   EXPECT_GT(p99(err_receipt), 50e6);  // the delays were there to undo
 }
@@ -90,7 +91,8 @@ TEST(TickClock, StampsOfACycloneRobotUnderLoad) {
   TickClock clock;
   std::vector<double> err_stamp, err_receipt;
   wire.on_low_state(topic::kLowState, [&](const LowState& s, int64_t receipt) {
-    const int64_t sent = static_cast<int64_t>((static_cast<uint64_t>(s.reserve[3]) << 32) | s.reserve[2]);
+    const int64_t sent =
+        static_cast<int64_t>((static_cast<uint64_t>(s.reserve[3]) << 32) | s.reserve[2]);
     std::lock_guard lock(mu);
     const int64_t t = clock.stamp(s.tick, receipt);
     err_stamp.push_back(std::abs(static_cast<double>(t - sent)));
@@ -103,8 +105,9 @@ TEST(TickClock, StampsOfACycloneRobotUnderLoad) {
       volatile uint64_t x = 0;
       while (!stop) x = x + 1;
     });
-  omnidp::test::ChildProcess peer({OMNIDP_CYCLONE_PEER, std::to_string(domain), "4", "--stamp", "--no-hands"},
-                                  omnidp::test::cyclone_environment());
+  omnidp::test::ChildProcess peer(
+      {OMNIDP_CYCLONE_PEER, std::to_string(domain), "4", "--stamp", "--no-hands"},
+      omnidp::test::cyclone_environment());
   peer.wait_output();
   stop = true;
   for (auto& t : busy) t.join();
@@ -112,8 +115,11 @@ TEST(TickClock, StampsOfACycloneRobotUnderLoad) {
   ASSERT_GT(err_stamp.size(), 500u);
   // The first second is the mapping settling: judged after it.
   const size_t skip = std::min<size_t>(500, err_stamp.size() / 4);
-  std::vector<double> s(err_stamp.begin() + skip, err_stamp.end()), r(err_receipt.begin() + skip, err_receipt.end());
-  std::printf("%zu states under load: tick stamp error p99 %.3f ms, receipt delay p99 %.3f ms, max %.1f ms\n",
-              s.size(), p99(s) * 1e-6, p99(r) * 1e-6, *std::max_element(r.begin(), r.end()) * 1e-6);
+  std::vector<double> s(err_stamp.begin() + skip, err_stamp.end()),
+      r(err_receipt.begin() + skip, err_receipt.end());
+  std::printf(
+      "%zu states under load: tick stamp error p99 %.3f ms, receipt delay p99 %.3f ms, max %.1f "
+      "ms\n",
+      s.size(), p99(s) * 1e-6, p99(r) * 1e-6, *std::max_element(r.begin(), r.end()) * 1e-6);
   EXPECT_LT(p99(s), 2e6);
 }

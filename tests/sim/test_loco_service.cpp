@@ -8,7 +8,8 @@ using namespace omnidp;
 namespace loco = robot::loco;
 
 namespace {
-robot::ApiResponse ask(sim::LocoService& s, int64_t api, const std::string& parameter, int64_t now = 0) {
+robot::ApiResponse ask(sim::LocoService& s, int64_t api, const std::string& parameter,
+                       int64_t now = 0) {
   static int64_t id = 0;
   robot::ApiRequest r;
   r.id = ++id;
@@ -28,8 +29,10 @@ TEST(LocoService, WalksForTheDurationOnlyInAWalkingMode) {
   const int64_t t0 = 1'000'000'000;
   EXPECT_EQ(ask(s, loco::kSetVelocity, R"({"velocity":[0.4,0.1,0.2],"duration":0.3})", t0).code, 0);
   EXPECT_EQ(s.velocity(t0 + 100'000'000), (std::array<double, 3>{0.4, 0.1, 0.2}));
-  EXPECT_EQ(s.velocity(t0 + 300'000'000), (std::array<double, 3>{0, 0, 0}));  // its duration is over
-  EXPECT_EQ(ask(s, loco::kSetVelocity, R"({"velocity":[0.4,0.1],"duration":0.3})").code, loco::kErrServerParameter);
+  EXPECT_EQ(s.velocity(t0 + 300'000'000),
+            (std::array<double, 3>{0, 0, 0}));  // its duration is over
+  EXPECT_EQ(ask(s, loco::kSetVelocity, R"({"velocity":[0.4,0.1],"duration":0.3})").code,
+            loco::kErrServerParameter);
   // Damp: walking refused, the velocity in force dropped.
   EXPECT_EQ(ask(s, loco::kSetVelocity, R"({"velocity":[0.4,0,0],"duration":10})", t0).code, 0);
   EXPECT_EQ(ask(s, loco::kSetFsmId, loco::data_parameter(1)).code, 0);
@@ -56,7 +59,8 @@ TEST(LocoService, StandHeightIsClampedAndOtherCallsAreNamed) {
   ask(s, loco::kSetSwingHeight, loco::data_parameter(0.1));
   EXPECT_EQ(loco::parse_data_number(ask(s, loco::kGetSwingHeight, "").data), 0.1);
   EXPECT_EQ(ask(s, loco::kGetFsmMode, "").code, loco::kErrServerNotImplemented);
-  EXPECT_EQ(ask(s, loco::kSetArmTask, loco::data_parameter(1)).code, loco::kErrServerNotImplemented);
+  EXPECT_EQ(ask(s, loco::kSetArmTask, loco::data_parameter(1)).code,
+            loco::kErrServerNotImplemented);
   robot::ApiRequest quiet;
   quiet.api_id = loco::kGetFsmId;
   quiet.noreply = true;

@@ -76,7 +76,8 @@ struct VelocityParameter {
 std::string velocity_parameter(const VelocityParameter& p);
 /// nullopt (and `why`) unless the JSON has a 3-number "velocity" and a number "duration", all
 /// finite, duration >= 0.
-std::optional<VelocityParameter> parse_velocity_parameter(const std::string& json, std::string* why = nullptr);
+std::optional<VelocityParameter> parse_velocity_parameter(const std::string& json,
+                                                          std::string* why = nullptr);
 /// {"data": value} as the SDK's JsonizeDataInt / JsonizeDataFloat write it.
 std::string data_parameter(int value);
 std::string data_parameter(double value);

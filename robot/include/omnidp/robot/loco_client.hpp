@@ -34,8 +34,8 @@ struct LocoReply {
 
 struct LocoClientStats {
   uint64_t sent = 0;
-  uint64_t answered = 0;       // answers to our requests
-  uint64_t failed = 0;         // answered with a non-zero code
+  uint64_t answered = 0;  // answers to our requests
+  uint64_t failed = 0;    // answered with a non-zero code
   uint64_t timed_out = 0;
   uint64_t other_answers = 0;  // answers to other clients' requests (ignored)
 };

@@ -36,9 +36,10 @@ class TickClock {
   TickClockOptions options_;
   bool started_ = false, mapped_ = false;
   uint32_t last_tick_ = 0;
-  int64_t tick_ms_ = 0;          // unwrapped
+  int64_t tick_ms_ = 0;  // unwrapped
   int64_t last_stamp_ = INT64_MIN;
-  std::deque<std::pair<int64_t, int64_t>> recent_;  // (receive_ns, receive − tick), increasing offsets
+  std::deque<std::pair<int64_t, int64_t>>
+      recent_;  // (receive_ns, receive − tick), increasing offsets
   uint64_t drifting_ = 0;
   uint64_t resets_ = 0;
 };

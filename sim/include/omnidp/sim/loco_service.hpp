@@ -12,17 +12,17 @@
 namespace omnidp::sim {
 
 struct LocoServiceOptions {
-  int initial_fsm_id = 500;          // walking: a G1 its operator started with the remote
-  double stand_height_min_m = 0.55;  // pelvis height range [m] a SetStandHeight is clamped to
-  double stand_height_max_m = 0.793; // (the SDK's LowStand sends 0, HighStand UINT32_MAX)
+  int initial_fsm_id = 500;           // walking: a G1 its operator started with the remote
+  double stand_height_min_m = 0.55;   // pelvis height range [m] a SetStandHeight is clamped to
+  double stand_height_max_m = 0.793;  // (the SDK's LowStand sends 0, HighStand UINT32_MAX)
   void validate() const;
 };
 
 struct LocoServiceStats {
   uint64_t requests = 0;
-  uint64_t refused = 0;       // answered with a non-zero code
-  uint64_t velocities = 0;    // SetVelocity accepted
-  uint64_t heights = 0;       // SetStandHeight accepted
+  uint64_t refused = 0;     // answered with a non-zero code
+  uint64_t velocities = 0;  // SetVelocity accepted
+  uint64_t heights = 0;     // SetStandHeight accepted
 };
 
 class LocoService {
