@@ -47,7 +47,9 @@ LinkReport check_link(const DdsOptions& options, double listen_s) {
   LocoClient loco(wire);  // discovered during the listening
   std::this_thread::sleep_for(std::chrono::duration<double>(listen_s));
   report.listened_s = listen_s;
-  if (loco.wait_for_service(500'000'000)) {
+  // Found and answering: one more GetFsmId timed on its own (the first answer may include
+  // the end of discovery).
+  if (loco.wait_for_service(500'000'000).code != loco::kErrClientTimeout) {
     const auto t0 = std::chrono::steady_clock::now();
     const LocoReply r = loco.call(loco::kGetFsmId, "");
     if (r.ok())

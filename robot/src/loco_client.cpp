@@ -103,17 +103,16 @@ LocoClient::LocoClient(DdsWire& wire, const LocoClientOptions& options)
 
 LocoClient::~LocoClient() = default;
 
-bool LocoClient::wait_for_service(int64_t timeout_ns) {
+LocoReply LocoClient::wait_for_service(int64_t timeout_ns) {
   Impl& m = *impl_;
   const int64_t end = monotonic_ns() + timeout_ns;
   for (;;) {
     const int64_t left = end - monotonic_ns();
-    if (left <= 0) return false;
+    if (left <= 0) return {0, loco::kGetFsmId, loco::kErrClientTimeout, "", 0};
     if (m.wire->stats(m.request_topic).matched_readers > 0 &&
         m.wire->stats(m.response_topic).matched_writers > 0) {
-      if (call(loco::kGetFsmId, "", std::min<int64_t>(left, 100'000'000)).code !=
-          loco::kErrClientTimeout)
-        return true;
+      LocoReply r = call(loco::kGetFsmId, "", std::min<int64_t>(left, 100'000'000));
+      if (r.code != loco::kErrClientTimeout) return r;
     } else {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }

@@ -387,8 +387,7 @@ std::optional<std::string> RobotLink::check_loco_service() {
   Impl& m = *impl_;
   if (!m.loco_client) return std::nullopt;
   const auto timeout = static_cast<int64_t>(m.options.loco_timeout_s * 1e9);
-  const LocoReply r = m.loco_client->wait_for_service(timeout) ? m.loco_client->call(loco::kGetFsmId, "")
-                                                               : LocoReply{0, loco::kGetFsmId, loco::kErrClientTimeout, "", 0};
+  const LocoReply r = m.loco_client->wait_for_service(timeout);
   if (r.code == loco::kErrClientTimeout)
     return "the locomotion service does not answer (nothing on " + std::string(topic::kSportResponse) + " within " +
            std::to_string(static_cast<int>(std::lround(m.options.loco_timeout_s * 1000))) +

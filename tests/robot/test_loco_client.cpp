@@ -105,7 +105,7 @@ TEST(LocoClient, MatchesAnswersByIdAndSaysWhyWalkingIsRefused) {
   FakeService service(domain);
   DdsWire wire(loopback_options(domain));
   LocoClient client(wire);
-  ASSERT_TRUE(client.wait_for_service(5'000'000'000));
+  ASSERT_EQ(client.wait_for_service(5'000'000'000).code, loco::kOk);
   EXPECT_EQ(client.fsm_id(), 500);  // the decoy (another id, data -1) is not taken
   EXPECT_GT(client.stats().other_answers, 0u);
   client.set_velocity(0.3, 0, 0, 0.3);
@@ -146,7 +146,7 @@ TEST(LocoClient, AnUnansweredRequestTimesOutWithOneLine) {
     return wire.stats(topic::kSportRequest).matched_readers > 0 &&
            wire.stats(topic::kSportResponse).matched_writers > 0;
   }));
-  EXPECT_FALSE(client.wait_for_service(300'000'000));
+  EXPECT_EQ(client.wait_for_service(300'000'000).code, loco::kErrClientTimeout);
   const LocoReply r = client.call(loco::kGetFsmId, "");
   EXPECT_EQ(r.code, loco::kErrClientTimeout);
   try {

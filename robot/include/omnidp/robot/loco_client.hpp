@@ -56,8 +56,8 @@ class LocoClient {
   LocoClient& operator=(const LocoClient&) = delete;
 
   /// Waits (up to `timeout_ns`) until the service answers: discovery on both sides (we see only
-  /// ours), then GetFsmId asked every 0.1 s until answered; false if it never was.
-  bool wait_for_service(int64_t timeout_ns);
+  /// ours), then GetFsmId asked every 0.1 s. Returns that answer, or a time-out (code 3104).
+  LocoReply wait_for_service(int64_t timeout_ns);
   /// Sends and waits for the answer (or the time-out). Never throws for the robot's answer.
   LocoReply call(int32_t api_id, const std::string& parameter);
   LocoReply call(int32_t api_id, const std::string& parameter, int64_t timeout_ns);
