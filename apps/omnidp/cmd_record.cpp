@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "omnidp/lidar/livox_packet.hpp"
 #include "terminal.hpp"
 #include "omnidp/recorder/recorder.hpp"
 
@@ -18,6 +19,7 @@ struct RecordConfig {
   recorder::RecorderOptions options;
   double duration_s = 0;
   std::string lidar_udp = "0.0.0.0:56301";
+  bool verify_crc = false;
   std::string lidar_topic;
   std::string precision = "float32";
   int success = -1;
@@ -36,6 +38,8 @@ Run add_record(CLI::App& app) {
   cmd->add_flag("--robot", cfg->robot, "Record the G1: DDS domain 0 on the interface with a 192.168.123.x address "
                                        "(unless --domain / --iface)");
   add_dds_options(*cmd, cfg->options.dds);
+  cmd->add_flag("--lidar-verify-crc", cfg->verify_crc,
+                "Check each Livox packet's CRC-32 and reject mismatches (off by default, as in Livox's SDK)");
   cmd->add_option("--lidar-udp", cfg->lidar_udp, "[HOST:]PORT to receive Livox packets on (IMU: PORT+100)")
       ->capture_default_str();
   cmd->add_option("--lidar-topic", cfg->lidar_topic,
@@ -58,6 +62,7 @@ Run add_record(CLI::App& app) {
     } else {
       parse_endpoint(cfg->lidar_udp, "--lidar-udp", o.udp.bind_address, o.udp.point_port, false, 1, 65435);
       o.udp.imu_port = static_cast<uint16_t>(o.udp.point_port + 100);
+      o.udp.decoder.verify_crc = cfg->verify_crc;
     }
     if (cfg->precision == "mm") o.writer.lidar_precision = dataset::LidarPrecision::kMillimetre;
     const std::atomic<bool>& stop = stop_on_signals();
@@ -106,6 +111,13 @@ Run add_record(CLI::App& app) {
                 << " with a wrong one: accepted, as the G1 does)";
     if (s.commands_dropped) std::cerr << ", " << s.commands_dropped << " commands DROPPED (no CRC on rt/lowcmd, or invalid)";
     if (s.sparse_frames) std::cerr << ", " << s.sparse_frames << " sparse LiDAR frames";
+    for (size_t e = 1; e < s.lidar_rejected.size(); ++e)
+      if (s.lidar_rejected[e])
+        std::cerr << ", " << s.lidar_rejected[e] << " Livox packets rejected ("
+                  << lidar::to_string(static_cast<lidar::PacketError>(e)) << ")";
+    if (s.lidar_absurd_points) std::cerr << ", " << s.lidar_absurd_points << " absurd LiDAR points dropped";
+    if (s.lidar_late_points) std::cerr << ", " << s.lidar_late_points << " late LiDAR points dropped";
+    if (s.lidar_lost_packets) std::cerr << ", " << s.lidar_lost_packets << " Livox packets lost (udp_cnt gaps)";
     for (int h = 0; h < 2; ++h)
       if (s.hand_unheard_rows[h])
         std::cerr << ", " << s.hand_unheard_rows[h] << " rows without the " << (h ? "right" : "left") << " hand (NaN)";

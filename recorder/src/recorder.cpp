@@ -199,7 +199,14 @@ struct Recorder::Impl {
   // What comes from elsewhere (the LiDAR source, the file system), taken without `mutex` held:
   // the source's own lock is never nested inside ours, and no disk call stalls the producers.
   void add_unlocked_stats(RecorderStats& s) const {
-    if (udp) s.lidar_invalid += udp->stats().decode.skipped_total();
+    if (udp) {
+      const lidar::LivoxUdpStats u = udp->stats();
+      s.lidar_invalid += u.decode.skipped_total();
+      s.lidar_rejected = u.decode.skipped;
+      s.lidar_absurd_points = u.decode.absurd_points;
+      s.lidar_late_points = u.assembly.late_points;
+      s.lidar_lost_packets = u.assembly.lost_packets;
+    }
     const robot::TopicStats arm = link->stats(robot::topic::kArmSdk), low = link->stats(robot::topic::kLowCmd);
     s.arm_sdk_crc_absent = arm.crc_absent;
     s.arm_sdk_crc_bad = arm.crc_bad;

@@ -69,4 +69,19 @@ grep -q "no rt/lowstate" "$tmp/badout.err" && fail "bad --out was reported only 
 path=$($omnidp record --out "$tmp/empty" --duration 0.5 --domain 136 --lidar-udp 127.0.0.1:$((port + 1)) 2>"$tmp/empty.err") || fail "record without robot"
 grep -q "no rt/lowstate arrived" "$tmp/empty.err" || { cat "$tmp/empty.err"; fail "missing-robot hint"; }
 $omnidp info "$path" >/dev/null || fail "empty episode unreadable"
+
+# Junk on the LiDAR port (a 10-byte datagram every 10 ms while it records): counted by kind
+# and named in the summary.
+/usr/bin/python3 -c "
+import socket, sys, time
+s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+end = time.monotonic() + 4
+while time.monotonic() < end:
+    s.sendto(b'0123456789', ('127.0.0.1', int(sys.argv[1])))
+    time.sleep(0.01)
+" $((port + 3)) &
+junk=$!
+$omnidp record --out "$tmp/junk" --duration 1 --domain 136 --lidar-udp 127.0.0.1:$((port + 3)) >/dev/null 2>"$tmp/junk.err"
+kill $junk 2>/dev/null
+grep -Eq "[0-9]+ Livox packets rejected \(shorter than the 36-byte header\)" "$tmp/junk.err" || { cat "$tmp/junk.err"; fail "rejected packets not in the summary"; }
 echo "record: all checks passed"
