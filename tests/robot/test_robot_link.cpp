@@ -81,9 +81,11 @@ TEST(RobotLink, AssemblesThe43JointStateAndTracksStaleness) {
   RobotLink link(o);
   std::atomic<int> callbacks{0};
   link.on_state([&](const RobotState&) { ++callbacks; });
+  // The callback was set after the link began to listen: the first states may predate it.
   ASSERT_TRUE(wait_for([&] {
     auto s = link.state();
-    return s && s->left_hand_t_ns && s->right_hand_t_ns && !link.staleness(realtime_ns()).any();
+    return s && s->left_hand_t_ns && s->right_hand_t_ns && !link.staleness(realtime_ns()).any() &&
+           callbacks.load() > 0;
   }));
   const RobotState s = *link.state();
   EXPECT_FLOAT_EQ(s.q[28], 0.28f);
