@@ -312,7 +312,10 @@ void EpisodeWriter::Impl::flush_now() {
     write_failure = "flush: " + h5::take_error_text();
     throw EpisodeError(label() + ": " + write_failure);
   }
-  if (options.sync_to_disk && lock.fd() >= 0) ::fdatasync(lock.fd());
+  if (options.sync_to_disk && lock.fd() >= 0 && ::fdatasync(lock.fd()) != 0) {
+    write_failure = std::string("fdatasync: ") + std::strerror(errno);  // the data may not be on disk
+    throw EpisodeError(label() + ": " + write_failure);
+  }
   last_flush_steady_ns = steady_ns();
 }
 
@@ -325,12 +328,14 @@ void sync_file(const std::filesystem::path& file) {
   if (!ok) throw EpisodeError(file.string() + ": fsync: " + std::strerror(err));
 }
 
-void sync_directory(const std::filesystem::path& dir) {
-  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
-  }
+// "" when the directory's entries are on disk, else why not.
+std::string sync_directory(const std::filesystem::path& dir) {
+  const std::string name = dir.empty() ? "." : dir.string();
+  const int fd = ::open(name.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  const bool ok = fd >= 0 && ::fsync(fd) == 0;
+  const int err = errno;
+  if (fd >= 0) ::close(fd);
+  return ok ? "" : name + ": fsync of the directory: " + std::strerror(err);
 }
 }  // namespace
 
@@ -604,7 +609,8 @@ std::filesystem::path EpisodeWriter::finalize(const std::string& status) {
   for (Column* c : m.all_columns()) c->close();
   if (!m.file.close()) h5::fail(where + ": close");
   m.finalized = true;
-  if (m.options.sync_to_disk && m.lock.fd() >= 0) ::fsync(m.lock.fd());
+  if (m.options.sync_to_disk && m.lock.fd() >= 0 && ::fsync(m.lock.fd()) != 0)
+    throw EpisodeError(where + ": fsync: " + std::strerror(errno) + " (the episode may not be on disk; the .partial stays)");
   // The writer lock stays until the .partial is gone: recovery must not start on it meanwhile.
 
   const auto final_path = m.file_path.parent_path() / episode_file_name(m.index);
@@ -638,10 +644,15 @@ std::filesystem::path EpisodeWriter::finalize(const std::string& status) {
                        std::strerror(err));
   }
   if (finished != m.file_path) {
-    // The new name must be on disk before the only other copy goes.
-    if (m.options.sync_to_disk) sync_directory(final_path.parent_path());
-    std::error_code ec;
-    std::filesystem::remove(m.file_path, ec);
+    // The new name must be on disk before the only other copy goes: if that cannot be made
+    // sure, the uncompacted copy stays (reported like a failed compaction).
+    const std::string sync_error = m.options.sync_to_disk ? sync_directory(final_path.parent_path()) : "";
+    if (sync_error.empty()) {
+      std::error_code ec;
+      std::filesystem::remove(m.file_path, ec);
+    } else {
+      m.compaction_error = sync_error + "; the uncompacted " + m.file_path.filename().string() + " is kept";
+    }
   }
   m.lock = detail::WriterLock();
   m.file_path = final_path;
