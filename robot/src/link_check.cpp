@@ -124,9 +124,8 @@ LinkReport check_link(const DdsOptions& options, double listen_s) {
     report.warnings.push_back("the locomotion service (rt/api/sport) does not answer GetFsmId: walking from teleop "
                               "will not work (the G1 serves it in its sport mode; `omnidp sim` serves it too)");
   else if (!loco::is_walking_fsm(report.loco_fsm_id))
-    report.warnings.push_back("the locomotion service says FSM id " + std::to_string(report.loco_fsm_id) +
-                              (loco::fsm_name(report.loco_fsm_id).empty() ? "" : " (" + loco::fsm_name(report.loco_fsm_id) + ")") +
-                              ": not a walking mode, walking commands are refused; use the remote to enter it");
+    report.warnings.push_back("the locomotion service says the robot is " + loco::not_walking_text(report.loco_fsm_id) +
+                              ": walking commands are refused; use the remote to enter it");
   if (report.lowcmd_writers > 0)
     report.warnings.push_back(std::to_string(report.lowcmd_writers) +
                               " other program(s) already publish rt/lowcmd: two writers fight "

@@ -243,7 +243,7 @@ RobotLink::RobotLink(const RobotLinkOptions& options) : impl_(std::make_unique<I
           const auto p = loco::parse_velocity_parameter(r.parameter);
           if (!p) return;
           for (int i = 0; i < 3; ++i) impl_->observed.loco[i] = p->velocity[i];
-          impl_->observed_velocity_until_ns = t_ns + static_cast<int64_t>(std::min(p->duration_s, 1e6) * 1e9);
+          impl_->observed_velocity_until_ns = loco::velocity_end_ns(*p, t_ns);
         } else if (r.api_id == loco::kSetStandHeight) {
           const auto h = loco::parse_data_number(r.parameter);
           if (!h) return;
@@ -398,9 +398,7 @@ std::optional<std::string> RobotLink::check_loco_service() {
   if (!fsm) return "GetFsmId (7001): the answer has no number in \"data\": '" + r.data + "'";
   const int id = static_cast<int>(*fsm);
   if (loco::is_walking_fsm(id)) return std::nullopt;
-  const std::string name = loco::fsm_name(id);
-  return "the robot is not in a walking mode (FSM id " + std::to_string(id) + (name.empty() ? "" : ", " + name) +
-         "): use the remote to enter it, or walking commands are refused";
+  return "the robot is " + loco::not_walking_text(id) + ": use the remote to enter it, or walking commands are refused";
 }
 
 const char* RobotLink::arm_topic_name() const { return impl_->arm_topic(); }

@@ -70,7 +70,7 @@ std::optional<robot::ApiResponse> LocoService::handle(const robot::ApiRequest& r
         a.code = loco::kErrLocoStateNotAvailable;
       } else {
         velocity_ = p->velocity;
-        velocity_until_ns_ = now + static_cast<int64_t>(std::min(p->duration_s, 1e6) * 1e9);
+        velocity_until_ns_ = loco::velocity_end_ns(*p, now);
         ++stats_.velocities;
       }
       break;

@@ -68,12 +68,18 @@ std::string fsm_name(int fsm_id);
 /// g1_arm_action_example names these as its controller's walking states).
 bool is_walking_fsm(int fsm_id);
 
+/// "not in a walking mode (FSM id 1, damp)": the one wording every message about it uses.
+std::string not_walking_text(int fsm_id);
+
 /// The SDK's SetVelocity parameter: {"velocity":[vx,vy,omega],"duration":d}.
 struct VelocityParameter {
   std::array<double, 3> velocity{};  // vx, vy [m/s] in the pelvis frame, omega [rad/s]
   double duration_s = 1.0;           // how long the robot keeps walking at it [s]
 };
 std::string velocity_parameter(const VelocityParameter& p);
+/// When a SetVelocity received at `received_ns` stops being in force [ns] (durations capped at
+/// 10^6 s, so the SDK's "continuous" 864000 s fits int64).
+int64_t velocity_end_ns(const VelocityParameter& p, int64_t received_ns);
 /// nullopt (and `why`) unless the JSON has a 3-number "velocity" and a number "duration", all
 /// finite, duration >= 0.
 std::optional<VelocityParameter> parse_velocity_parameter(const std::string& json,
