@@ -189,13 +189,15 @@ std::string describe_failure(int64_t api_id, int32_t code, std::optional<int> fs
   const std::string text = code_text(code);
   s += " refused by the robot: code " + std::to_string(code) +
        (text.empty() ? "" : " (" + text + ")");
-  if (fsm_id && !is_walking_fsm(*fsm_id)) s += "; the robot is " + not_walking_text(*fsm_id) + ": use the remote to enter it";
+  if (fsm_id && !is_walking_fsm(*fsm_id))
+    s += "; the robot is " + not_walking_text(*fsm_id) + ": use the remote to enter it";
   return s;
 }
 
 std::string not_walking_text(int fsm_id) {
   const std::string name = fsm_name(fsm_id);
-  return "not in a walking mode (FSM id " + std::to_string(fsm_id) + (name.empty() ? "" : ", " + name) + ")";
+  return "not in a walking mode (FSM id " + std::to_string(fsm_id) +
+         (name.empty() ? "" : ", " + name) + ")";
 }
 
 int64_t velocity_end_ns(const VelocityParameter& p, int64_t received_ns) {
