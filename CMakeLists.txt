@@ -21,6 +21,29 @@ if(OMNIDP_NATIVE AND OMNIDP_HAS_MARCH_NATIVE)
   add_compile_options(-march=native -mno-avx512f)
 endif()
 
+# Sanitizer and fuzzing builds (make test-asan, test-tsan, fuzz), each in its own build folder.
+# OMNIDP_SANITIZE applies to every target; the HDF5 plugin stays uninstrumented (it is loaded into
+# Debian's h5py and h5dump, which are not). OMNIDP_FUZZ adds libFuzzer's coverage to every target
+# and builds the fuzz_<parser> targets (clang only).
+set(OMNIDP_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined or thread (empty: none)")
+option(OMNIDP_FUZZ "Build the libFuzzer targets fuzz_<parser> (clang)" OFF)
+if(OMNIDP_SANITIZE)
+  add_compile_options(-fsanitize=${OMNIDP_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${OMNIDP_SANITIZE})
+  add_compile_definitions(OMNIDP_SANITIZED=1)  # tests may run fewer repetitions and judge real-time pace more loosely (never other checks)
+endif()
+if(OMNIDP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "OMNIDP_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+# For targets loaded by programs that are not instrumented (the HDF5 plugin).
+set(OMNIDP_NO_SANITIZE_FLAGS "")
+if(OMNIDP_SANITIZE OR OMNIDP_FUZZ)
+  set(OMNIDP_NO_SANITIZE_FLAGS -fno-sanitize=all)
+endif()
+
 # Build against the serial HDF5: libpcl-dev pulls the OpenMPI variant, which pkg-config may then prefer.
 set(HDF5_PREFER_PARALLEL FALSE)
 set(HDF5_ROOT /usr/lib/x86_64-linux-gnu/hdf5/serial)

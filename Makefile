@@ -4,7 +4,11 @@ BUILD_TYPE ?= Release
 JOBS ?= $(shell nproc)
 DEMO_DIR ?= demo_data
 
-.PHONY: deps test-deps configure build test demo bench clean
+ASAN_DIR ?= build-asan
+TSAN_DIR ?= build-tsan
+FUZZ_SECONDS ?= 60
+
+.PHONY: deps test-deps configure build test test-asan test-tsan fuzz demo bench clean
 
 deps:
 	@bash scripts/install-deps.sh
@@ -21,6 +25,17 @@ build: configure
 
 test: test-deps build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+# The whole suite under ASan + UBSan (leak check on), the threaded suites under TSan, and each
+# fuzz_<parser> for FUZZ_SECONDS: clang builds in their own folders (scripts/sanitize.sh).
+test-asan: test-deps
+	@bash scripts/sanitize.sh asan $(ASAN_DIR) $(JOBS)
+
+test-tsan: test-deps
+	@bash scripts/sanitize.sh tsan $(TSAN_DIR) $(JOBS)
+
+fuzz: test-deps
+	@bash scripts/sanitize.sh fuzz $(ASAN_DIR) $(FUZZ_SECONDS)
 
 demo: build
 	@$(BUILD_DIR)/apps/omnidp/omnidp demo --out $(DEMO_DIR)
@@ -39,4 +54,4 @@ bench: build
 	@$(BUILD_DIR)/apps/omnidp/omnidp sim --speed 0 --duration 10 --domain 199 --no-lidar-udp
 
 clean:
-	rm -rf $(BUILD_DIR)
+	rm -rf $(BUILD_DIR) $(ASAN_DIR) $(TSAN_DIR)

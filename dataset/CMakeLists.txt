@@ -6,6 +6,10 @@ add_library(omnidp_zstd_codec OBJECT src/zstd_codec.cpp)
 target_include_directories(omnidp_zstd_codec PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(omnidp_zstd_codec PRIVATE zstd::libzstd_shared)
 
+# The step-free host clock of every stamp (its own library: the LiDAR and DDS sources use it too).
+add_library(omnidp_host_clock STATIC src/host_clock.cpp)
+target_include_directories(omnidp_host_clock PUBLIC include)
+
 add_library(omnidp_dataset
   src/episode_reader.cpp
   src/episode_summary.cpp
@@ -21,10 +25,13 @@ add_library(omnidp::dataset ALIAS omnidp_dataset)
 target_include_directories(omnidp_dataset
   PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/generated
   PRIVATE ${HDF5_C_INCLUDE_DIRS})
-target_link_libraries(omnidp_dataset PRIVATE ${HDF5_C_LIBRARIES} zstd::libzstd_shared)
+target_link_libraries(omnidp_dataset PUBLIC omnidp_host_clock PRIVATE ${HDF5_C_LIBRARIES} zstd::libzstd_shared)
 
 # The same codec as a loadable HDF5 plugin: HDF5_PLUGIN_PATH=<dir of this library>.
-add_library(omnidp_h5zstd MODULE src/zstd_plugin.cpp $<TARGET_OBJECTS:omnidp_zstd_codec>)
+# Its own copy of the codec: in a sanitizer build the plugin alone stays uninstrumented.
+add_library(omnidp_h5zstd MODULE src/zstd_plugin.cpp src/zstd_codec.cpp)
+target_compile_options(omnidp_h5zstd PRIVATE ${OMNIDP_NO_SANITIZE_FLAGS})
+target_link_options(omnidp_h5zstd PRIVATE ${OMNIDP_NO_SANITIZE_FLAGS})
 set_target_properties(omnidp_h5zstd PROPERTIES
   OUTPUT_NAME h5zstd PREFIX lib
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/hdf5-plugins)

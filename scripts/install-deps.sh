@@ -3,8 +3,10 @@
 # Runs `apt-get update` only when something must be installed. Safe to run again.
 #   install-deps.sh          what building and running omnidp needs (make build, make demo)
 #   install-deps.sh --test   also what only the tests need (make test): Debian's chromium for the
-#                            browser tests, and the pinned npm test tools in tests/web (iwer,
-#                            Meta's WebXR emulation runtime: no Debian package emulates a headset)
+#                            browser tests, clang with its sanitizer runtimes and libFuzzer,
+#                            libfaketime for the wall-clock step test, and the pinned npm test
+#                            tools in tests/web (iwer, Meta's WebXR emulation runtime: no Debian
+#                            package emulates a headset)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 test_deps=0
@@ -32,6 +34,9 @@ if [ $test_deps = 1 ]; then
     chromium                    # headless browser for the WebXR page tests (driven over DevTools)
     nodejs npm                  # runs the page test driver and installs its pinned npm tools
     node-ws                     # the driver's DevTools WebSocket client
+    clang libclang-rt-14-dev    # sanitizer builds (make test-asan, test-tsan): ASan, UBSan, TSan, LSan
+    libfuzzer-14-dev            # the fuzz_<parser> targets (make fuzz)
+    libfaketime                 # steps the wall clock of one process (apps.record_clock), not the machine's
   )
 fi
 

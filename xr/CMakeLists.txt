@@ -18,7 +18,7 @@ file(READ ${webxr_page} OMNIDP_WEBXR_PAGE)
 configure_file(web/embed.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/webxr_page.cpp @ONLY)
 find_package(OpenSSL REQUIRED)
 find_package(Threads REQUIRED)
-target_sources(omnidp_xr PRIVATE src/websocket.cpp src/webxr_server.cpp ${CMAKE_CURRENT_BINARY_DIR}/webxr_page.cpp)
+target_sources(omnidp_xr PRIVATE src/http_request.cpp src/websocket.cpp src/webxr_server.cpp ${CMAKE_CURRENT_BINARY_DIR}/webxr_page.cpp)
 target_link_libraries(omnidp_xr PRIVATE OpenSSL::SSL OpenSSL::Crypto Threads::Threads)
 
 # Regenerates the bundled trace from its script (a maintainer's tool, not installed).

@@ -102,6 +102,10 @@ Run add_export(CLI::App& app) {
                                             " below it in the middle of episodes (the sequences are not cut)").c_str()
                                          : "");
     for (const auto& s : r.skipped) std::fprintf(stderr, "omnidp export: skipped %s\n", s.c_str());
+    for (const auto& s : r.split) std::fprintf(stderr, "omnidp export: %s\n", s.c_str());
+    if (r.frames_unmeasured > 0)
+      std::fprintf(stderr, "omnidp export: %lld frame%s without a measured joint state left out (see omnidp validate, rule qpos.gap)\n",
+                   static_cast<long long>(r.frames_unmeasured), r.frames_unmeasured == 1 ? "" : "s");
     std::cout << r.output.string() << "\n";
     return 0;
   };

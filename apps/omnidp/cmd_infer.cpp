@@ -40,7 +40,7 @@ Run add_infer(CLI::App& app) {
     for (const auto& e : cfg->episodes) {
       const auto r = inference::evaluate_episode(policy, e, cfg->options);
       if (cfg->json) {
-        out.push_back({{"episode", e}, {"steps", r.steps}, {"rms_rad", r.rms_rad}, {"first_rms_rad", r.first_rms_rad},
+        out.push_back({{"episode", e}, {"steps", r.steps}, {"steps_unmeasured", r.steps_unmeasured}, {"rms_rad", r.rms_rad}, {"first_rms_rad", r.first_rms_rad},
                        {"arms_rms_rad", r.arms_rms_rad}, {"hands_rms_rad", r.hands_rms_rad}, {"hold_rms_rad", r.hold_rms_rad},
                        {"per_joint_rms_rad", r.per_joint_rms}, {"step_ms_median", r.step_ms_median},
                        {"step_ms_p90", r.step_ms_p90}});
@@ -50,6 +50,9 @@ Run add_infer(CLI::App& app) {
                   "holding the current pose instead: %.4f rad; step %.1f ms median, %.1f ms p90\n",
                   std::filesystem::path(e).filename().c_str(), static_cast<long long>(r.steps), r.rms_rad,
                   r.first_rms_rad, r.arms_rms_rad, r.hands_rms_rad, r.hold_rms_rad, r.step_ms_median, r.step_ms_p90);
+      if (r.steps_unmeasured > 0)
+        std::printf("  %lld steps left out: their frames lie in a joint-state silence over 100 ms (no qpos)\n",
+                    static_cast<long long>(r.steps_unmeasured));
       for (int j = 0; j < 28; ++j) std::printf("  %-28s %.4f\n", joints[15 + j].name.c_str(), r.per_joint_rms[j]);
     }
     if (cfg->json) std::cout << out.dump(2) << "\n";

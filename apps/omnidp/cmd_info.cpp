@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -39,6 +40,34 @@ double ratio(uint64_t stored, uint64_t logical) {
   return logical ? static_cast<double>(stored) / static_cast<double>(logical) : 0.0;
 }
 
+// "12034 packets; 3 rejected (2 crc mismatch, 1 too short); 5 absurd points, 0 late, 0 lost packets"
+std::string lidar_input_line(const std::string& text) {
+  try {
+    const json j = json::parse(text);
+    std::ostringstream out;
+    out << j.value("packets", uint64_t{0}) << " packets";
+    uint64_t rejected = 0;
+    std::string kinds;
+    const json by_kind = j.value("packets_rejected", json::object());  // items() of a temporary would dangle
+    for (const auto& [kind, n] : by_kind.items()) {
+      if (!n.is_number_unsigned() || n.get<uint64_t>() == 0) continue;
+      rejected += n.get<uint64_t>();
+      std::string k = kind;
+      std::replace(k.begin(), k.end(), '_', ' ');
+      kinds += (kinds.empty() ? "" : ", ") + std::to_string(n.get<uint64_t>()) + " " + k;
+    }
+    out << ", " << rejected << " rejected" << (kinds.empty() ? "" : " (" + kinds + ")");
+    out << (j.value("crc_checked", 0) ? " (CRC checked)" : " (CRC not checked)");
+    out << "; " << j.value("absurd_points", uint64_t{0}) << " absurd points, " << j.value("late_points", uint64_t{0})
+        << " late points, " << j.value("lost_packets", uint64_t{0}) << " lost packets";
+    if (j.value("sensor_clock_restarts", uint64_t{0}))
+      out << "; the sensor's clock started again " << j.value("sensor_clock_restarts", uint64_t{0}) << " time(s)";
+    return out.str();
+  } catch (const json::exception&) {
+    return text;
+  }
+}
+
 json to_json(const dataset::EpisodeSummary& s) {
   const auto& a = s.attributes;
   json j;
@@ -60,6 +89,15 @@ json to_json(const dataset::EpisodeSummary& s) {
                      {"points_per_frame", a.points_per_frame},
                      {"created_by", a.created_by},
                      {"lidar_precision", a.lidar_precision}};
+  // The Livox input's counters as the recorder stored them; null when not measured.
+  j["lidar_input"] = nullptr;
+  if (!a.lidar_input.empty()) {
+    try {
+      j["lidar_input"] = json::parse(a.lidar_input);
+    } catch (const json::exception&) {
+      j["lidar_input"] = a.lidar_input;  // shown as stored
+    }
+  }
   j["num_frames"] = s.num_frames;
   j["duration_s"] = s.duration_s;
   for (const auto& st : s.streams)
@@ -88,6 +126,7 @@ void print_episode(const dataset::EpisodeSummary& s) {
             << "  success=" << a.success << "  sim=" << (a.sim ? 1 : 0) << "\n";
   std::cout << "  task: \"" << a.task << "\"  operator: \"" << a.operator_name << "\"\n";
   if (!a.notes.empty()) std::cout << "  notes: \"" << a.notes << "\"\n";
+  if (!a.lidar_input.empty()) std::cout << "  LiDAR input: " << lidar_input_line(a.lidar_input) << "\n";
   std::cout << "  robot " << a.robot << ", " << a.lidar_model << ", crop " << a.crop_radius_m
             << " m, " << a.points_per_frame << " points/frame ("
             << (a.lidar_precision.empty() ? "float32" : a.lidar_precision) << "), "

@@ -118,11 +118,17 @@ Run add_record(CLI::App& app) {
     if (s.lidar_absurd_points) std::cerr << ", " << s.lidar_absurd_points << " absurd LiDAR points dropped";
     if (s.lidar_late_points) std::cerr << ", " << s.lidar_late_points << " late LiDAR points dropped";
     if (s.lidar_lost_packets) std::cerr << ", " << s.lidar_lost_packets << " Livox packets lost (udp_cnt gaps)";
+    if (s.lidar_clock_restarts)
+      std::cerr << ", the LiDAR's clock started again " << s.lidar_clock_restarts << " time(s) (power cycle; re-synchronised)";
     for (int h = 0; h < 2; ++h)
       if (s.hand_unheard_rows[h])
         std::cerr << ", " << s.hand_unheard_rows[h] << " rows without the " << (h ? "right" : "left") << " hand (NaN)";
     if (s.proprio_gaps)
       std::cerr << ", " << s.proprio_gaps << " joint-state gaps (longest " << s.max_proprio_gap_ns / 1'000'000 << " ms)";
+    if (s.frames_out_of_order)
+      std::cerr << ", " << s.frames_out_of_order << " LiDAR frames LEFT OUT (not after the previous one)";
+    if (s.frame_gaps)
+      std::cerr << ", " << s.frame_gaps << " LiDAR frame gaps (longest " << s.max_frame_gap_ns / 1'000'000 << " ms)";
     if (s.proprio == 0) std::cerr << "; no rt/lowstate arrived: is the robot or `omnidp sim` running? (try omnidp doctor)";
     if (s.frames == 0) std::cerr << "; no LiDAR frames arrived";
     std::cerr << "\n";

@@ -30,6 +30,7 @@ struct RunPolicyConfig {
   robot::DdsOptions dds;
   std::string lidar_udp = "0.0.0.0:56301";
   double duration_s = 0, ramp_s = 2.0;
+  double chunk_timeout_s = 0.5;  // abort when the newest chunk's frame is older than this
   int execute_steps = 8;  // rows of each chunk executed before the next chunk takes over
   uint64_t seed = 1;
   replay::ReplayOptions options;
@@ -55,6 +56,11 @@ Run add_run_policy(CLI::App& app) {
   cmd->add_option("--duration", cfg->duration_s, "Run this long [s] (0: until Ctrl-C)")->check(CLI::Range(0.0, 86400.0))->capture_default_str();
   cmd->add_option("--execute", cfg->execute_steps, "Rows of each action chunk executed (10 Hz) before the next")
       ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  cmd->add_option("--chunk-timeout", cfg->chunk_timeout_s,
+                  "Abort when the newest action chunk comes from a frame older than this [s] (LiDAR frames stopped, "
+                  "or the policy is too slow for this machine)")
+      ->check(CLI::Range(0.1, 10.0))
       ->capture_default_str();
   cmd->add_option("--ramp", cfg->ramp_s, "Ramp in and out [s]")->check(CLI::Range(0.2, 20.0))->capture_default_str();
   cmd->add_option("--max-error", cfg->options.max_tracking_error_rad, "Abort when an arm joint trails its target by more [rad]")
@@ -190,8 +196,11 @@ Run add_run_policy(CLI::App& app) {
               }
               return replay::SourceStatus::kPlay;
             }
-            if (robot::realtime_ns() - ch->t_ns > 500'000'000) {
-              why = "no new action chunk for 0.5 s (LiDAR frames stopped or the policy is too slow)";
+            if (robot::realtime_ns() - ch->t_ns > static_cast<int64_t>(cfg->chunk_timeout_s * 1e9)) {
+              char limit[32];
+              std::snprintf(limit, sizeof limit, "%g", cfg->chunk_timeout_s);
+              why = std::string("no new action chunk for ") + limit +
+                    " s (LiDAR frames stopped or the policy is too slow: --chunk-timeout)";
               return replay::SourceStatus::kAbort;
             }
             const int64_t now = robot::realtime_ns();

@@ -154,7 +154,8 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
     std::ostringstream web;
     web << "WebXR: " << w->sessions << " page sessions, " << w->messages << " XR frames, " << w->bad_messages
         << " bad messages, " << w->refused << " refused (token), " << w->timed_out << " timed out, " << w->evicted
-        << " slow connections closed, " << w->take_overs << " take-overs";
+        << " slow connections closed, " << w->bad_requests << " bad HTTP requests, " << w->protocol_errors
+        << " WebSocket protocol errors, " << w->take_overs << " take-overs";
     if (w->bad_messages > 0) web << "; last bad message: " << w->last_error;
     printer.line(web.str());
   }

@@ -1,5 +1,8 @@
 #include "teleop_run.hpp"
 
+#include <sys/stat.h>
+
+#include <fstream>
 #include <iostream>
 
 #include "omnidp/robot/robot_model.hpp"
@@ -15,7 +18,11 @@ void add_teleop_options(CLI::App& cmd, TeleopRunConfig& cfg) {
       ->capture_default_str();
   cmd.add_option("--cert-dir", cfg.cert_dir,
                  "Where the self-signed TLS certificate lives (made on first run); default ~/.config/omnidp/webxr");
-  cmd.add_option("--token", cfg.token, "Session token required on the URL (default: random per run)");
+  cmd.add_option("--token-file", cfg.token_file,
+                 "Read the session token the URL needs from this file (>= 128 bits; default: random per run, or "
+                 "$OMNIDP_WEBXR_TOKEN)");
+  // On the command line a token shows in ps to every user of the machine: refused, with the way out.
+  cmd.add_option("--token", cfg.token_on_command_line)->group("");
   cmd.add_option("--save-xr-trace", cfg.save_xr_trace, "Save the XR session to this trace file");
   cmd.add_flag("--robot", cfg.robot,
                "The G1 on the wire instead of the embedded simulator: DDS domain 0 on the interface with a "
@@ -51,6 +58,8 @@ void add_teleop_options(CLI::App& cmd, TeleopRunConfig& cfg) {
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   cmd.add_option("--lidar-udp", cfg.lidar_udp, "With --robot: [HOST:]PORT of the MID-360 packets")->capture_default_str();
+  cmd.add_flag("--lidar-verify-crc", cfg.lidar_verify_crc,
+               "With --robot: check each Livox packet's CRC-32 and reject mismatches (off by default, as in Livox's SDK)");
   cmd.add_option("--lidar-topic", cfg.lidar_topic, "With --robot: take LiDAR frames from this PointCloud2 topic");
   cmd.add_option("--lidar-precision", cfg.precision, "float32 (lossless) or mm (scale-offset)")
       ->check(CLI::IsMember({"float32", "mm"}))
@@ -59,17 +68,44 @@ void add_teleop_options(CLI::App& cmd, TeleopRunConfig& cfg) {
   cmd.add_flag("!--no-keyboard", cfg.keyboard, "Do not read episode keys from the terminal");
 }
 
+// The WebXR session token: --token-file, else $OMNIDP_WEBXR_TOKEN, else "" (a random one).
+std::string session_token(const TeleopRunConfig& cfg) {
+  if (!cfg.token_on_command_line.empty())
+    throw std::invalid_argument("--token: a token on the command line shows in ps to every user; put it in a file "
+                                "(--token-file FILE, mode 600) or in $OMNIDP_WEBXR_TOKEN");
+  std::string token;
+  if (!cfg.token_file.empty()) {
+    std::ifstream f(cfg.token_file);
+    if (!f) throw std::runtime_error(cfg.token_file + ": cannot read the token file");
+    std::getline(f, token);
+    while (!token.empty() && std::isspace(static_cast<unsigned char>(token.back()))) token.pop_back();
+    if (token.empty()) throw std::runtime_error(cfg.token_file + ": the token file is empty");
+    struct stat st {};
+    if (::stat(cfg.token_file.c_str(), &st) == 0 && (st.st_mode & 077))
+      std::cerr << "omnidp teleop: warning: " << cfg.token_file << " is readable by others (chmod 600 it)\n";
+  } else if (const char* env = std::getenv("OMNIDP_WEBXR_TOKEN"); env && *env) {
+    token = env;
+  } else {
+    return "";
+  }
+  try {
+    xr::check_token(token);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string(cfg.token_file.empty() ? "$OMNIDP_WEBXR_TOKEN" : cfg.token_file) + ": " +
+                                e.what());
+  }
+  return token;
+}
+
 std::unique_ptr<xr::XrSource> make_xr_source(const TeleopRunConfig& cfg) {
   if (!cfg.xr_trace.empty())
     return std::make_unique<xr::XrTracePlayer>(xr::load_xr_trace(cfg.xr_trace), robot::realtime_ns(), cfg.plays);
   xr::WebXrServerOptions wo;
   parse_endpoint(cfg.listen, "--listen", wo.host, wo.port, true, 0);
   if (!cfg.cert_dir.empty()) wo.cert_dir = cfg.cert_dir;
-  wo.token = cfg.token;
-  const auto cert_dir = wo.cert_dir.empty() ? xr::default_cert_dir() : wo.cert_dir;
-  const bool fresh = !std::filesystem::exists(cert_dir / "cert.pem");
+  wo.token = session_token(cfg);
   auto server = std::make_unique<xr::WebXrServer>(wo);
-  if (fresh) std::cerr << "omnidp teleop: made a self-signed TLS certificate in " << cert_dir.string() << "\n";
+  if (!server->certificate().note.empty()) std::cerr << "omnidp teleop: " << server->certificate().note << "\n";
   std::cerr << "omnidp teleop: open " << server->url()
             << " in the Quest browser (accept the certificate warning once), then Enter VR\n";
   if (wo.host == "127.0.0.1")
@@ -115,6 +151,7 @@ std::unique_ptr<recorder::Recorder> EmbeddedRobot::make_recorder(const TeleopRun
     ro.pointcloud2_topic = cfg.lidar_topic;
   } else {
     parse_endpoint(cfg.lidar_udp, "--lidar-udp", ro.udp.bind_address, ro.udp.point_port, false, 1, 65435);
+    ro.udp.decoder.verify_crc = cfg.lidar_verify_crc;
     ro.udp.imu_port = static_cast<uint16_t>(ro.udp.point_port + 100);
   }
   auto rec = std::make_unique<recorder::Recorder>(ro);

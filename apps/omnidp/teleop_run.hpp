@@ -23,7 +23,8 @@ struct TeleopRunConfig {
   int plays = 1;                        // replay the trace this many times
   std::string listen = "127.0.0.1:8443";
   std::string cert_dir;                 // empty: $XDG_CONFIG_HOME/omnidp/webxr (or ~/.config/...)
-  std::string token;                    // empty: a random one per run
+  std::string token_file;               // --token-file; neither it nor $OMNIDP_WEBXR_TOKEN: random per run
+  std::string token_on_command_line;    // --token: refused (it shows in ps)
   std::string save_xr_trace;
   bool robot = false;                   // true: the G1 on the wire; false: the embedded simulator
   robot::DdsOptions dds;
@@ -32,6 +33,7 @@ struct TeleopRunConfig {
   std::filesystem::path record_dir;     // empty: do not record
   std::string task, operator_name, notes;
   std::string lidar_udp = "0.0.0.0:56301";
+  bool lidar_verify_crc = false;  // --lidar-verify-crc
   std::string lidar_topic;
   std::string precision = "float32";
   bool keyboard = true;

@@ -8,6 +8,7 @@
 #include <condition_variable>
 #include <deque>
 #include <exception>
+#include <limits>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -73,16 +74,17 @@ std::vector<double> assemble(const std::vector<Part>& parts, const std::vector<d
   return out;
 }
 
-// Velocities at frame time: raw dq interpolated like qpos.
+// Velocities at frame time: raw dq interpolated like qpos (NaN where qpos is: never exported).
 std::vector<double> qvel_at_frames(const dataset::EpisodeReader& r) {
   const auto& ft = r.frame_times();
   const auto pt = r.stream_times(dataset::Stream::kProprio);
-  std::vector<double> out(ft.size() * 43, 0.0);
+  std::vector<double> out(ft.size() * 43, std::numeric_limits<double>::quiet_NaN());
   if (pt.empty()) return out;
-  const auto brackets = dataset::interpolation_brackets(pt, ft);
+  const auto brackets = dataset::interpolation_brackets(pt, ft, dataset::kMaxQposGapNs);
   dataset::RowBlocks dq(r, "/raw/proprio/dq", static_cast<int64_t>(pt.size()), 4096);
   for (size_t k = 0; k < ft.size(); ++k) {
     const auto& b = brackets[k];
+    if (b.i0 < 0) continue;
     std::array<double, 43> d0;
     std::copy_n(dq.row(b.i0), 43, d0.begin());  // before row(i1) may load the next block
     const double* d1 = dq.row(b.i1);
@@ -260,6 +262,33 @@ struct Span {
   int64_t first = 0, count = 0;
 };
 
+// The frames whose joints were measured: a joint-state row within kMaxQposGapNs on both sides
+// (docs/format.md; files written before that rule interpolated across such silences, and are
+// judged by the raw times, not by their qpos).
+std::vector<bool> measured_frames(const dataset::EpisodeReader& r) {
+  const auto pt = r.stream_times(dataset::Stream::kProprio);
+  const auto b = dataset::interpolation_brackets(pt, r.frame_times(), dataset::kMaxQposGapNs);
+  std::vector<bool> out(b.size());
+  for (size_t k = 0; k < b.size(); ++k) out[k] = b[k].i0 >= 0;
+  return out;
+}
+
+// `span` cut at its unmeasured frames into the runs of measured ones: each run is exported as an
+// episode of its own, so that no sequence jumps across a silence of the robot.
+std::vector<Span> measured_runs(Span span, const std::vector<bool>& measured) {
+  std::vector<Span> runs;
+  for (int64_t k = span.first; k < span.first + span.count;) {
+    if (!measured[k]) {
+      ++k;
+      continue;
+    }
+    const int64_t first = k;
+    while (k < span.first + span.count && measured[k]) ++k;
+    runs.push_back({first, k - first});
+  }
+  return runs;
+}
+
 // Rows `span` of a row-major matrix `width` wide.
 template <typename T>
 std::vector<T> rows(const std::vector<T>& v, Span span, size_t width) {
@@ -303,25 +332,28 @@ struct LowDim {
   std::vector<double> qpos, state, action;
 };
 LowDim low_dim(const dataset::EpisodeReader& r, const std::vector<Part>& state_parts,
-               const std::vector<Part>& action_parts) {
+               const std::vector<Part>& action_parts, const std::vector<Span>& exported) {
   LowDim d;
   d.qpos = doubles(r, dataset::path::kQpos);
   const auto a = doubles(r, dataset::path::kAction), l = doubles(r, dataset::path::kLocoCommand);
   d.state = assemble(state_parts, d.qpos, a, l, r.num_frames());
   d.action = assemble(action_parts, d.qpos, a, l, r.num_frames());
   // A trainer must never see a NaN: the loco height is NaN where none was ever commanded.
-  for (const auto* v : {&d.state, &d.action})
-    for (size_t i = 0; i < v->size(); ++i)
-      if (!std::isfinite((*v)[i])) {
-        const size_t width = v->size() / static_cast<size_t>(std::max<int64_t>(1, r.num_frames()));
-        throw std::runtime_error(r.path().string() + ": the " + (v == &d.state ? "state" : "action") +
-                                 " of frame " + std::to_string(i / width) + " has a non-finite value in column " +
-                                 std::to_string(i % width) +
-                                 (std::isnan((*v)[i]) ? " (NaN: never heard or commanded — a Dex3 hand that sent no "
-                                                        "state, or a loco height never set; choose parts without it, "
-                                                        "e.g. arms, loco_velocity)"
-                                                      : ""));
-      }
+  for (const auto* v : {&d.state, &d.action}) {
+    const size_t width = v->size() / static_cast<size_t>(std::max<int64_t>(1, r.num_frames()));
+    for (const Span& span : exported) {
+      for (size_t i = static_cast<size_t>(span.first) * width; i < static_cast<size_t>(span.first + span.count) * width; ++i)
+        if (!std::isfinite((*v)[i])) {
+          throw std::runtime_error(r.path().string() + ": the " + (v == &d.state ? "state" : "action") +
+                                   " of frame " + std::to_string(i / width) + " has a non-finite value in column " +
+                                   std::to_string(i % width) +
+                                   (std::isnan((*v)[i]) ? " (NaN: never heard or commanded — a Dex3 hand that sent no "
+                                                          "state, or a loco height never set; choose parts without it, "
+                                                          "e.g. arms, loco_velocity)"
+                                                        : ""));
+        }
+    }
+  }
   return d;
 }
 
@@ -399,7 +431,7 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
   // anything is written.
   struct Item {
     std::filesystem::path path;
-    Span span;
+    std::vector<Span> runs;  // each exported as an episode
   };
   std::vector<Item> readers;
   int64_t total_frames = 0;
@@ -428,10 +460,26 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
           continue;
         }
       }
-      total_frames += span.count;
+      const auto measured = measured_frames(r);
+      auto runs = measured_runs(span, measured);
+      int64_t kept = 0;
+      for (const Span& s : runs) kept += s.count;
+      if (kept < span.count) {
+        res.frames_unmeasured += span.count - kept;
+        res.split.push_back(f.filename().string() + ": " + std::to_string(span.count - kept) + " of " +
+                            std::to_string(span.count) +
+                            " frames lie in a joint-state silence over 100 ms (no qpos), left out; " +
+                            (runs.size() == 1 ? std::string("1 sequence") : std::to_string(runs.size()) + " sequences") +
+                            " exported");
+      }
+      if (runs.empty()) {
+        res.skipped.push_back(f.filename().string() + ": no frame has a measured joint state (qpos NaN throughout)");
+        continue;
+      }
+      total_frames += kept;
       std::error_code ec;
       res.bytes_read += std::filesystem::file_size(f, ec);
-      readers.push_back({f, span});
+      readers.push_back({f, std::move(runs)});
     } catch (const std::exception& e) {
       if (!o.skip_invalid) throw std::runtime_error(std::string(e.what()) + " (use --skip-invalid to leave it out)");
       res.skipped.push_back(e.what());
@@ -440,7 +488,9 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
   if (readers.empty()) throw std::runtime_error("no episode left to export (--success-only and the labels?)");
   const int jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   PartialOutput out(output, o.force);
-  ExportProgress prog{0, static_cast<int>(readers.size()), 0, total_frames};
+  int total_runs = 0;
+  for (const auto& item : readers) total_runs += static_cast<int>(item.runs.size());
+  ExportProgress prog{0, total_runs, 0, total_frames};
   const int P = o.points;
 
   if (format == ExportFormat::kDp3Zarr) {
@@ -499,35 +549,36 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
     std::vector<float> xyz;
     for (const auto& item : readers) {
       const dataset::EpisodeReader r(item.path);
-      const Span span = item.span;
-      const int64_t m = span.count;
       const bool fast = r.fast_point_chunks() && r.attributes().points_per_frame == ppf_max;
       xyz.resize(static_cast<size_t>(r.attributes().points_per_frame) * 3);
-      for (int64_t k = span.first; k < span.first + m; ++k) {
-        if (fast) {
-          batch->stored.push_back(r.read_point_chunk(k));
-          batch->is_stored.push_back(true);
-          batch->offset.push_back(0);
-        } else {
-          r.read_points(k, xyz);
-          batch->offset.push_back(batch->decoded.size());
-          batch->decoded.insert(batch->decoded.end(), xyz.begin(), xyz.begin() + static_cast<long>(P) * 3);
-          batch->is_stored.push_back(false);
+      const LowDim all = low_dim(r, state_parts, action_parts, item.runs);
+      for (const Span& span : item.runs) {
+        const int64_t m = span.count;
+        for (int64_t k = span.first; k < span.first + m; ++k) {
+          if (fast) {
+            batch->stored.push_back(r.read_point_chunk(k));
+            batch->is_stored.push_back(true);
+            batch->offset.push_back(0);
+          } else {
+            r.read_points(k, xyz);
+            batch->offset.push_back(batch->decoded.size());
+            batch->decoded.insert(batch->decoded.end(), xyz.begin(), xyz.begin() + static_cast<long>(P) * 3);
+            batch->is_stored.push_back(false);
+          }
+          if (++frames_in_batch == chunk) flush();
         }
-        if (++frames_in_batch == chunk) flush();
+        const auto st = rows(all.state, span, res.state_dim), ac = rows(all.action, span, res.action_dim);
+        const std::vector<float> s32(st.begin(), st.end()), a32(ac.begin(), ac.end());
+        state.append(s32.data(), static_cast<uint64_t>(m));
+        action.append(a32.data(), static_cast<uint64_t>(m));
+        end += m;
+        ends.append(&end, 1);
+        res.frames += m;
+        ++res.episodes;
+        prog.episode = res.episodes;
+        prog.frames = res.frames;
+        if (o.progress) o.progress(prog);
       }
-      const LowDim all = low_dim(r, state_parts, action_parts);
-      const auto st = rows(all.state, span, res.state_dim), ac = rows(all.action, span, res.action_dim);
-      const std::vector<float> s32(st.begin(), st.end()), a32(ac.begin(), ac.end());
-      state.append(s32.data(), static_cast<uint64_t>(m));
-      action.append(a32.data(), static_cast<uint64_t>(m));
-      end += m;
-      ends.append(&end, 1);
-      res.frames += m;
-      ++res.episodes;
-      prog.episode = res.episodes;
-      prog.frames = res.frames;
-      if (o.progress) o.progress(prog);
     }
     flush();
     workers.wait();
@@ -541,27 +592,30 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
     int n = 0;
     for (const auto& item : readers) {
       const dataset::EpisodeReader r(item.path);
-      const Span span = item.span;
-      const auto path = out.path() / ("episode_" + std::to_string(n++) + ".hdf5");
-      H5 file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create " + path.string());
-      const hsize_t m = static_cast<hsize_t>(span.count);
-      const LowDim all = low_dim(r, state_parts, action_parts);
-      const auto state = rows(all.state, span, res.state_dim), action = rows(all.action, span, res.action_dim);
-      const auto qvel = rows(qvel_at_frames(r), span, 43);
-      write_matrix(file, "/observations/qpos", H5T_NATIVE_DOUBLE, state.data(), {m, static_cast<hsize_t>(res.state_dim)});
-      if (o.state == "qpos") write_matrix(file, "/observations/qvel", H5T_NATIVE_DOUBLE, qvel.data(), {m, 43});
-      write_points(file, "/observations/point_cloud", r, P, span);
-      write_matrix(file, "/action", H5T_NATIVE_DOUBLE, action.data(), {m, static_cast<hsize_t>(res.action_dim)});
-      write_bool_attr(file, "sim", r.attributes().sim);
-      write_string_attr(file, "source_episode", r.path().filename().string());
-      H5Fflush(file, H5F_SCOPE_GLOBAL);
-      res.frames += span.count;
-      ++res.episodes;
-      std::error_code ec;
-      res.bytes_written += std::filesystem::file_size(path, ec);
-      prog.episode = res.episodes;
-      prog.frames = res.frames;
-      if (o.progress) o.progress(prog);
+      const LowDim all = low_dim(r, state_parts, action_parts, item.runs);
+      const auto qvel_all = qvel_at_frames(r);
+      for (const Span& span : item.runs) {
+        const auto path = out.path() / ("episode_" + std::to_string(n++) + ".hdf5");
+        H5 file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create " + path.string());
+        const hsize_t m = static_cast<hsize_t>(span.count);
+        const auto state = rows(all.state, span, res.state_dim), action = rows(all.action, span, res.action_dim);
+        const auto qvel = rows(qvel_all, span, 43);
+        write_matrix(file, "/observations/qpos", H5T_NATIVE_DOUBLE, state.data(), {m, static_cast<hsize_t>(res.state_dim)});
+        if (o.state == "qpos") write_matrix(file, "/observations/qvel", H5T_NATIVE_DOUBLE, qvel.data(), {m, 43});
+        write_points(file, "/observations/point_cloud", r, P, span);
+        write_matrix(file, "/action", H5T_NATIVE_DOUBLE, action.data(), {m, static_cast<hsize_t>(res.action_dim)});
+        write_bool_attr(file, "sim", r.attributes().sim);
+        write_string_attr(file, "source_episode", r.path().filename().string());
+        write_attr<int64_t>(file, "source_first_frame", H5T_NATIVE_INT64, span.first);
+        H5Fflush(file, H5F_SCOPE_GLOBAL);
+        res.frames += span.count;
+        ++res.episodes;
+        std::error_code ec;
+        res.bytes_written += std::filesystem::file_size(path, ec);
+        prog.episode = res.episodes;
+        prog.frames = res.frames;
+        if (o.progress) o.progress(prog);
+      }
     }
   } else {
     {
@@ -570,33 +624,38 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
       int n = 0;
       for (const auto& item : readers) {
         const dataset::EpisodeReader r(item.path);
-        const Span span = item.span;
-        const std::string demo = "demo_" + std::to_string(n++);
-        H5 g = group(data, demo);
-        const hsize_t m = static_cast<hsize_t>(span.count);
-        const LowDim all = low_dim(r, state_parts, action_parts);
-        const auto state = rows(all.state, span, res.state_dim), action = rows(all.action, span, res.action_dim);
-        const auto qpos = rows(all.qpos, span, 43), qvel = rows(qvel_at_frames(r), span, 43);
-        write_matrix(g, "obs/state", H5T_NATIVE_DOUBLE, state.data(), {m, static_cast<hsize_t>(res.state_dim)});
-        write_matrix(g, "obs/qpos", H5T_NATIVE_DOUBLE, qpos.data(), {m, 43});
-        write_matrix(g, "obs/qvel", H5T_NATIVE_DOUBLE, qvel.data(), {m, 43});
-        write_points(g, "obs/point_cloud", r, P, span);
-        write_matrix(g, "actions", H5T_NATIVE_DOUBLE, action.data(), {m, static_cast<hsize_t>(res.action_dim)});
-        std::vector<double> rewards(m, 0.0);
-        std::vector<int64_t> dones(m, 0);
-        if (m > 0) {
-          dones.back() = 1;
-          rewards.back() = r.attributes().success == 1 ? 1.0 : 0.0;
+        const LowDim all = low_dim(r, state_parts, action_parts, item.runs);
+        const auto qvel_all = qvel_at_frames(r);
+        for (const Span& span : item.runs) {
+          const std::string demo = "demo_" + std::to_string(n++);
+          H5 g = group(data, demo);
+          const hsize_t m = static_cast<hsize_t>(span.count);
+          const auto state = rows(all.state, span, res.state_dim), action = rows(all.action, span, res.action_dim);
+          const auto qpos = rows(all.qpos, span, 43), qvel = rows(qvel_all, span, 43);
+          write_matrix(g, "obs/state", H5T_NATIVE_DOUBLE, state.data(), {m, static_cast<hsize_t>(res.state_dim)});
+          write_matrix(g, "obs/qpos", H5T_NATIVE_DOUBLE, qpos.data(), {m, 43});
+          write_matrix(g, "obs/qvel", H5T_NATIVE_DOUBLE, qvel.data(), {m, 43});
+          write_points(g, "obs/point_cloud", r, P, span);
+          write_matrix(g, "actions", H5T_NATIVE_DOUBLE, action.data(), {m, static_cast<hsize_t>(res.action_dim)});
+          std::vector<double> rewards(m, 0.0);
+          std::vector<int64_t> dones(m, 0);
+          if (m > 0) {
+            dones.back() = 1;
+            // Only the sequence that ends the episode ends in its success.
+            const bool last = &span == &item.runs.back();
+            rewards.back() = last && r.attributes().success == 1 ? 1.0 : 0.0;
+          }
+          write_matrix(g, "rewards", H5T_NATIVE_DOUBLE, rewards.data(), {m});
+          write_matrix(g, "dones", H5T_NATIVE_INT64, dones.data(), {m});
+          write_attr<int64_t>(g, "num_samples", H5T_NATIVE_INT64, static_cast<int64_t>(m));
+          write_string_attr(g, "source_episode", r.path().filename().string());
+          write_attr<int64_t>(g, "source_first_frame", H5T_NATIVE_INT64, span.first);
+          res.frames += span.count;
+          ++res.episodes;
+          prog.episode = res.episodes;
+          prog.frames = res.frames;
+          if (o.progress) o.progress(prog);
         }
-        write_matrix(g, "rewards", H5T_NATIVE_DOUBLE, rewards.data(), {m});
-        write_matrix(g, "dones", H5T_NATIVE_INT64, dones.data(), {m});
-        write_attr<int64_t>(g, "num_samples", H5T_NATIVE_INT64, static_cast<int64_t>(m));
-        write_string_attr(g, "source_episode", r.path().filename().string());
-        res.frames += span.count;
-        ++res.episodes;
-        prog.episode = res.episodes;
-        prog.frames = res.frames;
-        if (o.progress) o.progress(prog);
       }
       write_attr<int64_t>(data, "total", H5T_NATIVE_INT64, res.frames);
       const nlohmann::json env = {

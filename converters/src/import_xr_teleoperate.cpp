@@ -53,6 +53,10 @@ int64_t date_start_ns(const json& info) {  // "YYYY-MM-DD" -> midnight UTC
   std::istringstream ss(info["date"].get<std::string>());
   ss >> std::get_time(&tm, "%Y-%m-%d");
   if (ss.fail()) return 0;
+  // Beyond these the nanoseconds overflow int64 (found by fuzz_xr_teleoperate_import).
+  if (tm.tm_year + 1900 < 1970 || tm.tm_year + 1900 > 2200)
+    throw std::runtime_error("info.date: \"" + info["date"].get<std::string>() +
+                             "\" is not a date between 1970 and 2200");
   return static_cast<int64_t>(timegm(&tm)) * 1'000'000'000;
 }
 }  // namespace
@@ -84,12 +88,21 @@ ImportResult import_xr_teleoperate(const std::filesystem::path& dir, const std::
   if (doc.contains("text") && doc["text"].is_object()) wo.task = doc["text"].value("goal", "");
   wo.operator_name = options.operator_name;
   wo.sim = info.contains("sim_state") && info["sim_state"].is_string() && !info["sim_state"].get<std::string>().empty();
-  wo.notes = "imported from xr_teleoperate " + dir.filename().string() + " (" + info.value("version", "?") +
-             ", " + info.value("date", "?") + "); no LiDAR: point clouds are zeros";
+  auto text_of = [&](const char* key) {  // a string field for the notes; "?" when absent or not a string
+    const auto it = info.find(key);
+    return it != info.end() && it->is_string() ? it->get<std::string>() : std::string("?");
+  };
+  wo.notes = "imported from xr_teleoperate " + dir.filename().string() + " (" + text_of("version") + ", " +
+             text_of("date") + "); no LiDAR: point clouds are zeros";
   wo.extra_attributes = {{"imported_from", "xr_teleoperate"},
                          {"source", std::filesystem::absolute(dir).string()},
                          {"missing", "point_cloud, legs and waist (joints 0-14), dq, tau, imu, loco_command, teleop"}};
-  const int64_t start = date_start_ns(info);
+  int64_t start = 0;
+  try {
+    start = date_start_ns(info);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(file.string() + ": " + e.what());
+  }
   wo.start_time_ns = start;
   wo.sync_to_disk = false;
   auto writer = std::make_unique<dataset::EpisodeWriter>(out_dir, wo);

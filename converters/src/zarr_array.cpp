@@ -41,9 +41,27 @@ void write_zarr_group(const std::filesystem::path& dir) {
 
 ZarrArrayWriter::ZarrArrayWriter(std::filesystem::path dir, ZarrArrayOptions options)
     : dir_(std::move(dir)), options_(std::move(options)) {
+  // Everything Blosc would refuse (or overflow on) is refused here, naming the option (found by
+  // fuzz_zarr_metadata: a bad shuffle failed only at the first chunk, with a garbled message).
   if (options_.chunk_rows == 0) throw std::invalid_argument("zarr: chunk_rows must be > 0");
-  row_bytes_ = dtype_size(options_.dtype);
-  for (uint64_t d : options_.row_shape) row_bytes_ *= d;
+  if (options_.clevel < 0 || options_.clevel > 9) throw std::invalid_argument("zarr: clevel must be 0..9");
+  if (options_.shuffle < 0 || options_.shuffle > 2)
+    throw std::invalid_argument("zarr: shuffle must be 0 (none), 1 (byte) or 2 (bit)");
+  int code = -1;
+  for (const char* known : {"blosclz", "lz4", "lz4hc", "zlib", "zstd"})
+    if (options_.cname == known) code = blosc_compname_to_compcode(known);
+  if (code < 0) throw std::invalid_argument("zarr: compressor '" + options_.cname + "' is not one Blosc has here (blosclz, lz4, lz4hc, zlib, zstd)");
+  // One chunk must fit Blosc's buffer limit (2 GiB less its overhead), without overflow on the way.
+  const uint64_t limit = static_cast<uint64_t>(BLOSC_MAX_BUFFERSIZE);
+  uint64_t bytes = dtype_size(options_.dtype);
+  for (uint64_t d : options_.row_shape) {
+    if (d == 0) throw std::invalid_argument("zarr: a row dimension of 0 (nothing to store)");
+    if (bytes > limit / d) throw std::invalid_argument("zarr: one row would exceed Blosc's 2 GiB chunk limit");
+    bytes *= d;
+  }
+  if (options_.chunk_rows > limit / bytes)
+    throw std::invalid_argument("zarr: chunk_rows x row size exceeds Blosc's 2 GiB chunk limit");
+  row_bytes_ = static_cast<size_t>(bytes);
   std::error_code ec;
   std::filesystem::create_directories(dir_, ec);
   if (ec) throw std::runtime_error(dir_.string() + ": cannot create: " + ec.message());

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "h5.hpp"
+#include "zstd_codec.hpp"
 #include "omnidp/dataset/errors.hpp"
 #include "omnidp/dataset/format.hpp"
 #include "omnidp/dataset/zstd_filter.hpp"
@@ -205,6 +206,7 @@ void EpisodeReader::Impl::read_attributes() {
   attrs.task = need_string("task");
   attrs.operator_name = need_string("operator");
   attrs.notes = h5::read_attr_string(root, "notes").value_or("");
+  attrs.lidar_input = h5::read_attr_string(root, "lidar_input").value_or("");
   attrs.episode_index = static_cast<int>(need_int("episode_index"));
   attrs.start_time_ns = need_int("start_time_ns");
   attrs.end_time_ns = need_int("end_time_ns");
@@ -343,7 +345,9 @@ void decode_point_chunk(const StoredPointChunk& c, std::span<float> xyz) {
   const bool zstd_applied = (c.filter_mask & 2u) == 0, shuffle_applied = (c.filter_mask & 1u) == 0;
   const uint8_t* src = c.bytes.data();
   if (zstd_applied) {
-    thread_local ZSTD_DCtx* dctx = ZSTD_createDCtx();
+    // The filter's per-thread context, freed with the thread (export workers come and go).
+    ZSTD_DCtx* dctx = detail::thread_dctx();
+    if (!dctx) throw FormatError("point chunk: zstd: no memory for a decompression context");
     shuffled.resize(nbytes);
     const size_t n = ZSTD_decompressDCtx(dctx, shuffled.data(), nbytes, c.bytes.data(), c.bytes.size());
     if (ZSTD_isError(n) || n != nbytes)

@@ -18,16 +18,12 @@
 #include "omnidp/dataset/episode_reader.hpp"
 #include "omnidp/dataset/errors.hpp"
 #include "omnidp/dataset/frame_alignment.hpp"
+#include "omnidp/dataset/host_clock.hpp"
 #include "omnidp/dataset/zstd_filter.hpp"
 
 namespace omnidp::dataset {
 namespace {
 
-int64_t realtime_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 int64_t steady_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(
@@ -100,13 +96,19 @@ std::string path_string(const std::filesystem::path& p) { return p.string(); }
 
 }  // namespace
 
+namespace {
+// Root attributes the format defines itself: not free for extra use.
+void check_extra_key(const std::string& key, const char* what) {
+  for (const char* own : {"format", "format_version", "robot", "status", "success", "sim", "task", "operator",
+                          "notes", "episode_index", "start_time_ns", "end_time_ns", "lidar_model", "crop_radius_m",
+                          "points_per_frame", "created_by", "lidar_precision"})
+    if (key == own || key.empty()) throw std::invalid_argument(std::string(what) + ": '" + key + "' is not free for extra use");
+}
+}  // namespace
+
 void EpisodeWriterOptions::validate() const {
   auto bad = [](const std::string& what) { throw std::invalid_argument(what); };
-  for (const auto& [key, value] : extra_attributes)
-    for (const char* own : {"format", "format_version", "robot", "status", "success", "sim", "task", "operator",
-                            "notes", "episode_index", "start_time_ns", "end_time_ns", "lidar_model", "crop_radius_m",
-                            "points_per_frame", "created_by", "lidar_precision"})
-      if (key == own || key.empty()) bad("extra_attributes: '" + key + "' is not free for extra use");
+  for (const auto& [key, value] : extra_attributes) check_extra_key(key, "extra_attributes");
   if (joint_names.size() != kNumJoints)
     bad("joint_names must hold the " + std::to_string(kNumJoints) + " joint names, has " +
         std::to_string(joint_names.size()));
@@ -143,6 +145,7 @@ struct EpisodeWriter::Impl {
     lock = detail::WriterLock();
   }
   int success = -1;
+  std::map<std::string, std::string> final_attributes;  // set_final_attribute(), written by finalize()
   int64_t start_time_ns = 0;
   int64_t last_sample_ns = std::numeric_limits<int64_t>::min();
   int64_t last_flush_steady_ns = 0;
@@ -375,7 +378,7 @@ void EpisodeWriter::Impl::fill_frame_aligned() {
   const std::vector<int64_t> frames = read_times(frame_t.id());
   const std::vector<int64_t> proprio_t = read_times(p_t.id());
   const std::vector<int64_t> command_t = read_times(c_t.id());
-  const auto brackets = interpolation_brackets(proprio_t, frames);
+  const auto brackets = interpolation_brackets(proprio_t, frames, kMaxQposGapNs);
   const auto commands = latest_at_or_before(command_t, frames);
 
   RowCursor q_rows(p_q.id(), kNumJoints, kProprioChunk);
@@ -389,7 +392,7 @@ void EpisodeWriter::Impl::fill_frame_aligned() {
   for (size_t k = 0; k < frames.size(); ++k) {
     const auto& b = brackets[k];
     if (b.i0 < 0) {
-      q_frame.fill(std::numeric_limits<double>::quiet_NaN());  // no proprio in this episode
+      q_frame.fill(std::numeric_limits<double>::quiet_NaN());  // no joint state near this frame
     } else {
       // Copy row i0 first: fetching i1 may load the next block over it.
       JointVector q0;
@@ -435,7 +438,7 @@ EpisodeWriter::EpisodeWriter(const std::filesystem::path& dir, const EpisodeWrit
     : impl_(std::make_unique<Impl>()) {
   options.validate();
   impl_->options = options;
-  impl_->start_time_ns = options.start_time_ns.value_or(realtime_ns());
+  impl_->start_time_ns = options.start_time_ns.value_or(host_time_ns());
   prepare_dataset_directory(dir);
   // Another writer may take the same index between the scan and the create: try the next one.
   for (int attempt = 0;; ++attempt) {
@@ -460,7 +463,7 @@ std::unique_ptr<EpisodeWriter> EpisodeWriter::create_at(const std::filesystem::p
   auto impl = std::make_unique<Impl>();
   impl->options = options;
   impl->index = *options.episode_index;
-  impl->start_time_ns = options.start_time_ns.value_or(realtime_ns());
+  impl->start_time_ns = options.start_time_ns.value_or(host_time_ns());
   impl->create(file);
   return std::unique_ptr<EpisodeWriter>(new EpisodeWriter(std::move(impl)));
 }
@@ -572,6 +575,11 @@ void EpisodeWriter::append(const TeleopSample& s) {
   poll();
 }
 
+void EpisodeWriter::set_final_attribute(const std::string& key, const std::string& value) {
+  check_extra_key(key, "set_final_attribute");
+  impl_->final_attributes[key] = value;
+}
+
 void EpisodeWriter::set_success(int success) {
   if (success < -1 || success > 1) throw std::invalid_argument("success must be -1, 0 or 1");
   impl_->success = success;
@@ -605,6 +613,7 @@ std::filesystem::path EpisodeWriter::finalize(const std::string& status) {
   h5::write_attr(m.file, "end_time_ns", end_ns);
   h5::write_attr(m.file, "success", static_cast<int64_t>(m.success));
   h5::write_attr(m.file, "status", status);
+  for (const auto& [key, value] : m.final_attributes) h5::write_attr(m.file, key.c_str(), value);
   m.flush_now();
   for (Column* c : m.all_columns()) c->close();
   if (!m.file.close()) h5::fail(where + ": close");

@@ -7,6 +7,8 @@
 #include <stdexcept>
 
 #include "omnidp/dataset/episode_reader.hpp"
+#include "omnidp/dataset/format.hpp"
+#include "omnidp/dataset/frame_alignment.hpp"
 
 namespace omnidp::inference {
 
@@ -43,8 +45,19 @@ EvaluateReport evaluate_episode(const Policy& policy, const std::filesystem::pat
   Matrix points(static_cast<Eigen::Index>(c.frames) * c.points, 3), noise(c.horizon, c.action_dim);
   std::vector<float> state(43);
   std::normal_distribution<float> n01;
+  // Frames in a joint-state silence over 100 ms have no qpos (docs/format.md): no step sees one,
+  // and a chunk is compared only up to the next.
+  const auto brackets = dataset::interpolation_brackets(r.stream_times(dataset::Stream::kProprio), r.frame_times(),
+                                                        dataset::kMaxQposGapNs);
+  auto measured = [&](int64_t k) { return brackets[k].i0 >= 0; };
   for (int64_t k = c.frames - 1; k < m; k += std::max(1, o.every)) {
     if (o.max_steps > 0 && rep.steps >= o.max_steps) break;
+    bool window = true;
+    for (int f = 0; f < c.frames; ++f) window &= measured(k - f);
+    if (!window) {
+      ++rep.steps_unmeasured;
+      continue;
+    }
     for (int f = 0; f < c.frames; ++f) {  // oldest first
       const auto& pts = frame(k - (c.frames - 1) + f);
       std::copy(pts.begin(), pts.end(), points.data() + static_cast<size_t>(f) * c.points * 3);
@@ -55,7 +68,7 @@ EvaluateReport evaluate_episode(const Policy& policy, const std::filesystem::pat
     const auto t0 = std::chrono::steady_clock::now();
     const Matrix chunk = policy.sample(points, state, noise);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    for (int h = 0; h < c.horizon && k + h < m; ++h)
+    for (int h = 0; h < c.horizon && k + h < m && measured(k + h); ++h)
       for (int j = 0; j < 28; ++j) {
         const double e = chunk(h, j) - action[(k + h) * 28 + j];
         const double hold = qpos[k * 43 + 15 + j] - action[(k + h) * 28 + j];

@@ -117,6 +117,12 @@ std::vector<AssembledFrame> FrameAssembler::take_ready() {
 }
 
 void ClockMapper::observe(uint64_t sensor_ns, int64_t host_ns) {
+  if (restarts_at(sensor_ns)) {
+    recent_.clear();  // the sensor's clock started again
+    max_sensor_ns_ = 0;
+    ++restarts_;
+  }
+  max_sensor_ns_ = std::max(max_sensor_ns_, sensor_ns);
   const int64_t offset = host_ns - static_cast<int64_t>(sensor_ns);
   while (!recent_.empty() && recent_.front().first < host_ns - window_ns_) recent_.pop_front();
   // Keep a monotone deque of candidates: the minimum is at the front.

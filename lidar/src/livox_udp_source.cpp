@@ -15,14 +15,12 @@
 #include <system_error>
 #include <thread>
 
+#include "omnidp/dataset/host_clock.hpp"
+
 namespace omnidp::lidar {
 namespace {
 
-int64_t host_now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+int64_t host_now_ns() { return dataset::host_time_ns(); }  // the stamps' host clock
 
 int open_udp(const std::string& address, uint16_t port, int buffer_bytes, uint16_t& bound) {
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
@@ -102,6 +100,12 @@ struct LivoxUdpSource::Impl {
       std::optional<LivoxImuSample> imu;
       scratch.clear();
       if (decoder.decode(datagram, h, scratch, imu) != PacketError::kNone) return;
+      // The sensor's clock started again: the frames still pending are on the old clock, mapped
+      // with the old offset before the new one is taken.
+      if (clock.restarts_at(imu ? imu->t_ns : scratch.size() ? scratch.t_ns.back() : 0) && (imu || scratch.size())) {
+        assembler.flush();
+        take_ready(ready);
+      }
       if (imu) {
         clock.observe(imu->t_ns, host_ns);
         ready.imu.emplace(*imu, clock.to_host(imu->t_ns));
@@ -181,6 +185,7 @@ LivoxUdpStats LivoxUdpSource::stats() const {
   s.decode = impl_->decoder.stats();
   s.assembly = impl_->assembler.stats();
   s.clock_offset_ns = impl_->clock.offset_ns();
+  s.clock_restarts = impl_->clock.restarts();
   return s;
 }
 

@@ -1,7 +1,10 @@
 #include "omnidp/recorder/recorder.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <condition_variable>
 #include <deque>
@@ -14,6 +17,7 @@
 #include <thread>
 #include <variant>
 
+#include "omnidp/dataset/host_clock.hpp"
 #include "omnidp/lidar/pointcloud2.hpp"
 #include "omnidp/robot/robot_model.hpp"
 
@@ -59,6 +63,12 @@ struct Recorder::Impl {
   uint64_t n_proprio = 0, n_commands = 0, n_frames = 0, n_teleop = 0;
   uint64_t sparse_frames = 0, proprio_gaps = 0;
   int64_t max_gap_ns = 0, last_proprio_ns = 0;
+  bool silence_warned = false;                    // writer thread: this silence was told
+  static constexpr int64_t kSilenceWarnNs = 500'000'000;  // no joint state (or frame) this long: say so
+  uint64_t frame_gaps = 0, frames_out_of_order = 0;
+  int64_t max_frame_gap_ns = 0, last_frame_ns = 0;
+  bool frame_silence_warned = false;                   // writer thread
+  static constexpr int64_t kFrameGapNs = 300'000'000;  // three LiDAR periods
   std::array<uint64_t, 2> hand_unheard_rows{};
   std::array<bool, 2> hand_unheard{};  // as of the last row (writer thread)
   uint64_t dropped_warned = 0;
@@ -76,6 +86,7 @@ struct Recorder::Impl {
   // constructor throws half-way).
   std::unique_ptr<robot::RobotLink> link;
   std::unique_ptr<lidar::LivoxUdpSource> udp;
+  std::optional<lidar::LivoxUdpStats> udp_at_start;  // the LiDAR input's counters when the episode began
 
   void push(Item&& item, int64_t not_before_ns = std::numeric_limits<int64_t>::min()) {
     std::lock_guard lock(mutex);
@@ -101,6 +112,10 @@ struct Recorder::Impl {
     push(FrameItem{t_ns, scratch.xyz, scratch.num_raw_points, scratch.num_cropped_points}, t_ns);
   }
 
+  // Writer thread: the wall clock's step (wall_clock_step_ns) last said.
+  int64_t wall_step_told_ns = 0;
+  static constexpr int64_t kWallStepTellNs = 500'000'000;
+
   // Writer thread: rate-limited warnings, one per kind per second.
   void warning(const std::string& kind, const std::string& text, int64_t t_ns) {
     auto [it, fresh] = last_warning_ns.try_emplace(kind, t_ns);
@@ -125,21 +140,27 @@ struct Recorder::Impl {
       tell(w.path().filename().string() + " is saved complete but not compacted (" + w.compaction_error() + ")");
   }
 
-  void check_proprio(const dataset::ProprioSample& p) {
-    if (last_proprio_ns != 0) {
-      const int64_t gap = p.t_ns - last_proprio_ns;
-      if (gap > options.proprio_gap_ns) {
-        int64_t max_gap;
-        {
-          std::lock_guard lock(mutex);
-          ++proprio_gaps;
-          max_gap = max_gap_ns = std::max(max_gap_ns, gap);
-        }
-        warning("gap", "joint-state gap of " + std::to_string(gap / 1'000'000) + " ms (longest " +
-                           std::to_string(max_gap / 1'000'000) + " ms) on rt/lowstate", p.t_ns);
-      }
+  // A stream's interval from `last_ns` to `t_ns` over `limit_ns`: counted in `gaps` and
+  // `max_gap` (read by stats()) and said as "<what> gap of N ms (longest M ms)<where>".
+  void check_gap(int64_t last_ns, int64_t t_ns, int64_t limit_ns, uint64_t& gaps, int64_t& max_gap,
+                 const char* kind, const std::string& what, const std::string& where) {
+    const int64_t gap = t_ns - last_ns;
+    if (last_ns == 0 || gap <= limit_ns) return;
+    int64_t longest;
+    {
+      std::lock_guard lock(mutex);
+      ++gaps;
+      longest = max_gap = std::max(max_gap, gap);
     }
+    warning(kind, what + " gap of " + std::to_string(gap / 1'000'000) + " ms (longest " +
+                      std::to_string(longest / 1'000'000) + " ms)" + where, t_ns);
+  }
+
+  void check_proprio(const dataset::ProprioSample& p) {
+    check_gap(last_proprio_ns, p.t_ns, options.proprio_gap_ns, proprio_gaps, max_gap_ns, "gap", "joint-state",
+              " on rt/lowstate");
     last_proprio_ns = p.t_ns;
+    silence_warned = false;
     // A hand not heard is NaN in the row (RobotLink): said when it goes and when it comes back.
     for (int h = 0; h < 2; ++h) {
       const bool unheard = std::isnan(p.q[robot::kFirstLeftHand + 7 * h]);
@@ -157,7 +178,29 @@ struct Recorder::Impl {
     }
   }
 
-  void check_frame(const FrameItem& f) {
+  // False for a frame that is not after the previous one (a sensor clock gone wrong): left out
+  // and said, rather than ending the episode.
+  bool check_frame(const FrameItem& f) {
+    if (last_frame_ns != 0 && f.t_ns <= last_frame_ns) {
+      {
+        std::lock_guard lock(mutex);
+        ++frames_out_of_order;
+      }
+      warning("frame_order", "LiDAR frame at " + std::to_string(f.t_ns) + " ns is not after the previous one (" +
+                                 std::to_string(last_frame_ns) + " ns): left out (the sensor's clock?)",
+              last_frame_ns);
+      return false;
+    }
+    // The LiDAR stopped and came back (cable, power, its driver): said, nothing filled in.
+    check_gap(last_frame_ns, f.t_ns, kFrameGapNs, frame_gaps, max_frame_gap_ns, "frame_gap", "LiDAR frame",
+              ": frames resumed");
+    last_frame_ns = f.t_ns;
+    frame_silence_warned = false;
+    check_sparse(f);
+    return true;
+  }
+
+  void check_sparse(const FrameItem& f) {
     const int32_t min_points = options.min_cropped_points > 0 ? options.min_cropped_points
                                                               : options.prepare.points_per_frame;
     if (f.cropped >= min_points) return;
@@ -184,6 +227,7 @@ struct Recorder::Impl {
     if (w) {
       try {
         w->set_success(success);
+        store_lidar_input(*w);
         result.path = w->finalize();
         report_compaction(*w);
       } catch (const std::exception& e) {
@@ -193,6 +237,26 @@ struct Recorder::Impl {
     if (done) done(result);
     lock.lock();
     save_requested = false;
+  }
+
+  // The Livox input's counters over this episode as the `lidar_input` attribute (JSON); nothing
+  // when the frames come another way (not measured). Called without `mutex` held.
+  void store_lidar_input(dataset::EpisodeWriter& w) const {
+    if (!udp || !udp_at_start) return;
+    const lidar::LivoxUdpStats now = udp->stats(), &then = *udp_at_start;
+    static constexpr const char* kinds[] = {"none", "too_short", "length_mismatch", "dot_num_mismatch",
+                                            "unknown_type", "absurd", "crc_mismatch"};
+    nlohmann::json rejected = nlohmann::json::object();
+    for (size_t e = 1; e < now.decode.skipped.size(); ++e)
+      rejected[kinds[e]] = now.decode.skipped[e] - then.decode.skipped[e];
+    const nlohmann::json j = {{"packets", now.decode.packets - then.decode.packets},
+                              {"packets_rejected", rejected},
+                              {"absurd_points", now.decode.absurd_points - then.decode.absurd_points},
+                              {"late_points", now.assembly.late_points - then.assembly.late_points},
+                              {"lost_packets", now.assembly.lost_packets - then.assembly.lost_packets},
+                              {"sensor_clock_restarts", now.clock_restarts - then.clock_restarts},
+                              {"crc_checked", options.udp.decoder.verify_crc ? 1 : 0}};
+    w.set_final_attribute("lidar_input", j.dump());
   }
 
   RecorderStats snapshot() const;  // mutex held; only this recorder's own counters
@@ -206,6 +270,7 @@ struct Recorder::Impl {
       s.lidar_absurd_points = u.decode.absurd_points;
       s.lidar_late_points = u.assembly.late_points;
       s.lidar_lost_packets = u.assembly.lost_packets;
+      s.lidar_clock_restarts = u.clock_restarts;
     }
     const robot::TopicStats arm = link->stats(robot::topic::kArmSdk), low = link->stats(robot::topic::kLowCmd);
     s.arm_sdk_crc_absent = arm.crc_absent;
@@ -227,6 +292,15 @@ struct Recorder::Impl {
       dataset::EpisodeWriter* w = writer.get();
       busy = true;
       lock.unlock();
+      // The wall clock stepped (NTP, `date -s`): said at once. The stamps do not follow it.
+      const int64_t step = dataset::wall_clock_step_ns();
+      if (std::llabs(step - wall_step_told_ns) > kWallStepTellNs) {
+        char by[32];
+        std::snprintf(by, sizeof by, "%+.1f", static_cast<double>(step - wall_step_told_ns) * 1e-9);
+        tell(std::string("the wall clock stepped by ") + by +
+             " s; time stamps stay on the host clock of the start (monotonic), nothing is moved or reordered");
+        wall_step_told_ns = step;
+      }
       if (w) {
         uint64_t np = 0, nt = 0, nc = 0, nf = 0;
         try {
@@ -243,13 +317,28 @@ struct Recorder::Impl {
               ++nc;
             } else {
               auto& f = std::get<FrameItem>(item);
-              check_frame(f);
+              if (!check_frame(f)) continue;
               dataset::LidarFrame lf{f.t_ns, f.xyz, f.raw, f.cropped};
               w->append(lf);
               ++nf;
             }
           }
           w->poll();
+          // The robot gone silent (unplugged, its program killed): said now, not when it returns.
+          if (last_proprio_ns != 0 && !silence_warned && robot::realtime_ns() - last_proprio_ns > kSilenceWarnNs) {
+            silence_warned = true;
+            warning("silent",
+                    "no rt/lowstate for " + std::to_string(kSilenceWarnNs / 1'000'000) +
+                        " ms: the robot or simulator went silent; the episode goes on, nothing is filled in",
+                    robot::realtime_ns());
+          }
+          if (last_frame_ns != 0 && !frame_silence_warned && robot::realtime_ns() - last_frame_ns > kSilenceWarnNs) {
+            frame_silence_warned = true;
+            warning("frames_silent",
+                    "no LiDAR frame for " + std::to_string(kSilenceWarnNs / 1'000'000) +
+                        " ms: the LiDAR went silent (power, cable, driver); the episode goes on, nothing is filled in",
+                    robot::realtime_ns());
+          }
           uint64_t dropped_now;
           {
             std::lock_guard guard(mutex);
@@ -369,6 +458,9 @@ bool Recorder::wait_for_robot(double timeout_s) const {
 void Recorder::start_episode() {
   Impl& m = *impl_;
   dataset::EpisodeWriterOptions wo = m.options.writer;
+  // Taken before our lock: the source's lock is never nested inside it.
+  std::optional<lidar::LivoxUdpStats> udp_now;
+  if (m.udp) udp_now = m.udp->stats();
   {
     std::unique_lock lock(m.mutex);
     m.idle.wait(lock, [&] { return !m.save_requested && !m.starting; });  // a save still finalizing
@@ -379,8 +471,13 @@ void Recorder::start_episode() {
     m.n_proprio = m.n_commands = m.n_frames = m.n_teleop = 0;
     m.sparse_frames = m.proprio_gaps = 0;
     m.max_gap_ns = m.last_proprio_ns = 0;
+    m.silence_warned = false;
+    m.frame_gaps = m.frames_out_of_order = 0;
+    m.max_frame_gap_ns = m.last_frame_ns = 0;
+    m.frame_silence_warned = false;
     m.hand_unheard_rows = {};
     m.hand_unheard = {};
+    m.udp_at_start = udp_now;
     m.dropped_warned = m.dropped;
     m.error.clear();
     m.queue.clear();
@@ -422,6 +519,7 @@ std::optional<std::filesystem::path> Recorder::stop_episode(int success) {
     w = std::move(m.writer);
   }
   w->set_success(success);
+  m.store_lidar_input(*w);
   auto path = w->finalize();
   m.report_compaction(*w);
   return path;
@@ -468,6 +566,9 @@ RecorderStats Recorder::Impl::snapshot() const {
   s.proprio_gaps = m.proprio_gaps;
   s.hand_unheard_rows = m.hand_unheard_rows;
   s.max_proprio_gap_ns = m.max_gap_ns;
+  s.frame_gaps = m.frame_gaps;
+  s.frames_out_of_order = m.frames_out_of_order;
+  s.max_frame_gap_ns = m.max_frame_gap_ns;
   s.dropped = m.dropped;
   s.lidar_invalid = m.lidar_invalid;
   if (s.episode_s > 0) {

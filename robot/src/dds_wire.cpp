@@ -24,6 +24,7 @@
 #include <set>
 
 #include "dds_convert.hpp"
+#include "omnidp/dataset/host_clock.hpp"
 #include "omnidp/robot/crc.hpp"
 #include "omnidp/robot/net_interfaces.hpp"
 #include "omnidp/robot/robot_state.hpp"
@@ -37,11 +38,7 @@ namespace omnidp::robot {
 namespace dds = eprosima::fastdds::dds;
 using eprosima::fastrtps::types::ReturnCode_t;
 
-int64_t realtime_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+int64_t realtime_ns() { return dataset::host_time_ns(); }
 
 void DdsOptions::validate() const {
   if (domain_id < 0 || domain_id > 232) throw std::invalid_argument("domain_id must be in 0..232");

@@ -36,6 +36,8 @@ void SimOptions::validate() const {
 }
 
 struct SimRunner::Impl {
+  mutable std::mutex pose_mutex;             // guards latest_base_pose (read by base_pose())
+  std::array<double, 4> latest_base_pose{};  // after the latest step
   SimOptions options;
   std::unique_ptr<World> world;
   std::unique_ptr<robot::DdsWire> wire;
@@ -49,6 +51,7 @@ struct SimRunner::Impl {
   uint64_t lowcmd_refused_mode_pr = 0;
   std::unique_ptr<LocoService> loco_service;
   double height_target_m = 0;  // pelvis height the base moves to
+  bool service_velocity = false;  // the latest apply_commands() took a SetVelocity in force
 
   ~Impl() {
     wire.reset();  // no DDS callback may run once the command slots below are gone
@@ -107,12 +110,15 @@ struct SimRunner::Impl {
         if (t.active != world->target(j).active || t.active) world->set_target(j, t);
       }
     }
+    service_velocity = false;
     if (fresh(loco, now, to)) {
       height_target_m = std::clamp(loco->first.height, options.loco.stand_height_min_m, options.loco.stand_height_max_m);
       return {loco->first.vx, loco->first.vy, loco->first.dyaw};
     }
     height_target_m = loco_service->stand_height_m();
-    return loco_service->velocity(now);
+    const auto v = loco_service->velocity(now);
+    service_velocity = v != std::array<double, 3>{0, 0, 0};
+    return v;
   }
 };
 
@@ -121,6 +127,7 @@ SimRunner::SimRunner(const SimOptions& options) : impl_(std::make_unique<Impl>()
   Impl& s = *impl_;
   s.options = options;
   s.world = std::make_unique<World>(options.world);
+  s.latest_base_pose = s.world->base_pose();
   s.wire = std::make_unique<robot::DdsWire>(options.dds);
   s.loco_service = std::make_unique<LocoService>(options.loco);
   s.height_target_m = s.world->base_pose()[2];
@@ -179,6 +186,11 @@ SimRunner::SimRunner(const SimOptions& options) : impl_(std::make_unique<Impl>()
 SimRunner::~SimRunner() = default;
 World& SimRunner::world() { return *impl_->world; }
 
+std::array<double, 4> SimRunner::base_pose() const {
+  std::lock_guard lock(impl_->pose_mutex);
+  return impl_->latest_base_pose;
+}
+
 SimStats SimRunner::run(const std::atomic<bool>& stop, const std::function<void(const SimStats&)>& progress) {
   Impl& s = *impl_;
   const SimOptions& o = s.options;
@@ -201,6 +213,11 @@ SimStats SimRunner::run(const std::atomic<bool>& stop, const std::function<void(
       if (z != s.height_target_m) s.world->set_base_height(z + std::clamp(s.height_target_m - z, -step_m, step_m));
     }
     s.world->step(base);
+    if (s.service_velocity) st.loco_velocity_sim_s += dt;
+    {
+      std::lock_guard lock(s.pose_mutex);
+      s.latest_base_pose = s.world->base_pose();
+    }
     ++st.steps;
     st.sim_time_s = s.world->time_s();
     const uint64_t sensor_ns = static_cast<uint64_t>(sensor0) + static_cast<uint64_t>(st.sim_time_s * 1e9);

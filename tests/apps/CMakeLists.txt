@@ -21,3 +21,17 @@ add_test(NAME apps.pty_soak
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pty_soak.sh $<TARGET_FILE:omnidp> ${PROJECT_BINARY_DIR}/hdf5-plugins)
 # A simulator at full rate and two recorders: alone, so the watchdog judges omnidp, not the neighbours.
 set_tests_properties(apps.pty_soak PROPERTIES TIMEOUT 400 PROCESSORS 2)
+add_test(NAME apps.webxr_security
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_webxr_security.sh $<TARGET_FILE:omnidp>
+          ${PROJECT_SOURCE_DIR}/tests/xr/webxr_probe.py ${PROJECT_BINARY_DIR}/hdf5-plugins)
+set_tests_properties(apps.webxr_security PROPERTIES TIMEOUT 180)
+add_test(NAME apps.record_faults
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_record_faults.sh $<TARGET_FILE:omnidp> ${PROJECT_BINARY_DIR}/hdf5-plugins)
+set_tests_properties(apps.record_faults PROPERTIES TIMEOUT 120)
+add_test(NAME apps.record_clock
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_record_clock.sh $<TARGET_FILE:omnidp> ${PROJECT_BINARY_DIR}/hdf5-plugins)
+set_tests_properties(apps.record_clock PROPERTIES TIMEOUT 120)
+# End-to-end runs of the real-time loop: a sanitizer build (2-5x slower) runs them one at a time
+# after the rest (scripts/sanitize.sh), so their rates are not also starved by a neighbour.
+set_tests_properties(apps.doctor apps.record apps.record_faults apps.record_clock apps.teleop apps.webxr apps.webxr_page
+                     apps.webxr_security apps.pty_soak PROPERTIES LABELS realtime)

@@ -18,8 +18,14 @@ cat "$tmp/record.err"
 [ "$path" = "$tmp/ds/episode_000000.h5" ] || fail "record printed '$path'"
 $omnidp info "$path" >"$tmp/info.txt" || fail "info of the recorded episode"
 # 2 s at 10 Hz and 500 Hz; discovery and a loaded machine may cost the first few hundred ms.
-grep -Eq "frames +(1[4-9]|2[0-2]) +" "$tmp/info.txt" || { cat "$tmp/info.txt"; fail "frames"; }
-grep -Eq "proprio +([7-9][0-9]{2}|10[0-9]{2}) +" "$tmp/info.txt" || { cat "$tmp/info.txt"; fail "proprio"; }
+# (A sanitizer build, OMNIDP_SANITIZED, is slower: only that something came is judged there.)
+if [ -z "${OMNIDP_SANITIZED:-}" ]; then
+  grep -Eq "frames +(1[4-9]|2[0-2]) +" "$tmp/info.txt" || { cat "$tmp/info.txt"; fail "frames"; }
+  grep -Eq "proprio +([7-9][0-9]{2}|10[0-9]{2}) +" "$tmp/info.txt" || { cat "$tmp/info.txt"; fail "proprio"; }
+else
+  grep -Eq "frames +[1-9][0-9]* +" "$tmp/info.txt" || { cat "$tmp/info.txt"; fail "frames"; }
+  grep -Eq "proprio +[1-9][0-9]{2,} +" "$tmp/info.txt" || { cat "$tmp/info.txt"; fail "proprio"; }
+fi
 grep -q 'task: "record test"' "$tmp/info.txt" || fail "task"
 # kill -9 in the middle of an episode, then recover it.
 $omnidp record --out "$tmp/crash" --domain 135 --lidar-udp 127.0.0.1:$port --sim \
@@ -84,4 +90,14 @@ junk=$!
 $omnidp record --out "$tmp/junk" --duration 1 --domain 136 --lidar-udp 127.0.0.1:$((port + 3)) >/dev/null 2>"$tmp/junk.err"
 kill $junk 2>/dev/null
 grep -Eq "[0-9]+ Livox packets rejected \(shorter than the 36-byte header\)" "$tmp/junk.err" || { cat "$tmp/junk.err"; fail "rejected packets not in the summary"; }
+# ... and stored with the episode: omnidp info shows them, --json has the counts.
+$omnidp info "$tmp/junk/episode_000000.h5" >"$tmp/junk_info.txt" || fail "info of the junk episode"
+grep -Eq "LiDAR input: 0 packets, [1-9][0-9]* rejected \([1-9][0-9]* too short\) \(CRC not checked\)" "$tmp/junk_info.txt" \
+  || { cat "$tmp/junk_info.txt"; fail "LiDAR counters not in omnidp info"; }
+$omnidp info --json "$tmp/junk/episode_000000.h5" | /usr/bin/python3 -c "
+import json, sys
+d = json.load(sys.stdin)
+j = (d[0] if isinstance(d, list) else d)['lidar_input']
+assert j['packets_rejected']['too_short'] > 10 and j['packets'] == 0 and j['crc_checked'] == 0, j
+" || fail "LiDAR counters in info --json"
 echo "record: all checks passed"

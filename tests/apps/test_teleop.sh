@@ -16,7 +16,9 @@ grep -q "episode_000000.h5: valid (0 errors" "$tmp/demo.err" || { cat "$tmp/demo
 [ -s "$tmp/demo/episode_000000.png" ] || fail "no preview PNG"
 # 10 Hz of simulated time: a simulator slowed below real time by a busy 2-core machine (tests
 # run in parallel) sends fewer frames in the same wall-clock episode, seen down to 78.
-grep -Eq "episode_000000.h5 +complete +1 +(7[0-9]|8[0-9]|9[0-2]) " "$tmp/demo.txt" || { cat "$tmp/demo.txt"; fail "demo episode row"; }
+frames_re="(7[0-9]|8[0-9]|9[0-2])"
+[ -n "${OMNIDP_SANITIZED:-}" ] && frames_re="([5-8][0-9]|9[0-2])"  # a sanitizer build's slower loop
+grep -Eq "episode_000000.h5 +complete +1 +$frames_re " "$tmp/demo.txt" || { cat "$tmp/demo.txt"; fail "demo episode row"; }
 
 # An independent reader checks the episode: the frame count matches the trace's X presses
 # (0.3 s .. 9.0 s = 8.7 s at 10 Hz), streams are on one clock, the right arm followed the reach.
@@ -24,7 +26,9 @@ $py - "$tmp/demo/episode_000000.h5" "$tmp/demo/episode_000000.png" <<'PY' || fai
 import sys, zlib, struct, h5py, numpy as np
 f = h5py.File(sys.argv[1], "r")
 t = f["observations/t_ns"][:]
-assert 80 <= len(t) <= 92, len(t)
+import os
+sanitized = bool(os.environ.get("OMNIDP_SANITIZED"))  # make test-asan: the loop runs 2-5x slower
+assert (60 if sanitized else 80) <= len(t) <= 92, len(t)
 dt = np.diff(t) / 1e9
 assert abs(np.median(dt) - 0.1) < 0.01, np.median(dt)
 pt = f["raw/proprio/t_ns"][:]; ct = f["raw/command/t_ns"][:]; tt = f["raw/teleop/t_ns"][:]
@@ -32,8 +36,10 @@ for name, s in (("proprio", pt), ("command", ct), ("teleop", tt)):
     assert len(s) > 0 and np.all(np.diff(s) >= 0), name
     # every frame lies within the stream's span: one clock
     assert s[0] - 0.2e9 <= t[0] and t[-1] <= s[-1] + 0.2e9, (name, s[0], s[-1], t[0], t[-1])
-assert 80 <= len(tt) / (len(t) / 10) <= 110, "teleop rows are not ~100 Hz"
-assert abs(len(ct) - len(tt)) <= 5, ("one command row per teleop step", len(ct), len(tt))
+# Rates are judged in the normal build only.
+assert sanitized or 80 <= len(tt) / (len(t) / 10) <= 110, "teleop rows are not ~100 Hz"
+# (Rows near the episode's ends fall either side of it: more of them in a slower sanitizer build.)
+assert abs(len(ct) - len(tt)) <= (20 if sanitized else 5), ("one command row per teleop step", len(ct), len(tt))
 q = f["observations/qpos"][:]; a = f["action"][:]
 assert np.ptp(q[:, 25]) > 0.3, "right elbow did not move"
 # The measured elbow follows its target (PD tracking lags a little, more on a loaded machine).
@@ -78,7 +84,9 @@ $omnidp teleop --xr-trace pick-and-place --record "$tmp/ds" --task "trace test" 
   || { cat "$tmp/teleop.err"; fail "teleop"; }
 [ "$(cat "$tmp/teleop.out")" = "$tmp/ds/episode_000000.h5" ] || fail "teleop printed '$(cat "$tmp/teleop.out")'"
 lines=$(wc -l <"$tmp/session.xrtrace")
-[ "$lines" -gt 600 ] || fail "saved trace has $lines lines"
+min_lines=600  # one per control step of the ~9 s trace; fewer in a slower sanitizer build
+[ -n "${OMNIDP_SANITIZED:-}" ] && min_lines=200
+[ "$lines" -gt $min_lines ] || fail "saved trace has $lines lines"
 $omnidp teleop --xr-trace "$tmp/session.xrtrace" --record "$tmp/ds" --domain 138 --no-keyboard \
   >"$tmp/replay.out" 2>"$tmp/replay.err" || { cat "$tmp/replay.err"; fail "replay of the saved trace"; }
 grep -q "episode_000001.h5" "$tmp/replay.out" || { cat "$tmp/replay.err"; fail "saved trace made no episode"; }

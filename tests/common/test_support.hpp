@@ -32,7 +32,8 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-/// Host CLOCK_REALTIME [UNIX ns], the clock every omnidp time stamp uses.
+/// Host CLOCK_REALTIME [UNIX ns]: omnidp's stamps (dataset::host_time_ns) equal it to within
+/// microseconds while nobody steps the wall clock.
 inline int64_t now_ns() {
   timespec ts{};
   clock_gettime(CLOCK_REALTIME, &ts);

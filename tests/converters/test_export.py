@@ -166,7 +166,6 @@ json.dump(doc, open(f"{bad}/data.json", "w"))
 p = run("import", "--from", "xr-teleoperate", bad, "--out", f"{tmp}/imported_bad", ok=False)
 check(p.returncode != 0 and "data[5].states.right_ee.qpos: expected 7 numbers" in p.stderr, "bad import: " + p.stderr)
 
-shutil.rmtree(tmp)
 # --min-weight: each episode's leading and trailing frames sent below the weight are left out, in
 # every format, with the frames between them unchanged; one below it in the middle stays.
 wsrc = f"{tmp}/wsrc"
@@ -205,6 +204,58 @@ with h5py.File(f"{wsrc}/episode_000000.h5", "r+") as f:
 p = run("export", "--to", "dp3-zarr", wsrc, f"{tmp}/w2.zarr", "--min-weight", "1", ok=False)
 check(p.returncode != 0 and "has no /action_weight" in p.stderr, f"--min-weight without weights: {p.stderr}")
 
+# A joint-state silence of 1 s (the robot or simulator fell silent): the frames in it have no
+# measured joints; every format leaves them out, exports the runs around them as sequences of
+# their own, and says so. The rule (docs/format.md) judged here from the raw times.
+gsrc = f"{tmp}/gsrc"
+run("demo", "--synthetic", "--out", gsrc, "--duration", "3", "--seed", "5")
+with h5py.File(f"{gsrc}/episode_000000.h5", "r+") as f:
+    pt = f["raw/proprio/t_ns"][...]
+    cut = np.searchsorted(pt, pt[0] + 1_000_000_000)
+    pt[cut:] += 1_000_000_000
+    f["raw/proprio/t_ns"][...] = pt
+    ft = f["observations/t_ns"][...]
+    g0 = {k: f[k][...] for k in ("observations/point_cloud", "observations/qpos", "action")}
+bound = 100_000_000
+hi = np.searchsorted(pt, ft, side="right")
+measured = np.array([(h == 0 and pt[0] - t <= bound) or (h == len(pt) and t - pt[-1] <= bound) or
+                     (0 < h < len(pt) and (pt[h] - pt[h - 1] <= bound or pt[h - 1] == t))
+                     for h, t in zip(hi, ft)])
+runs, k = [], 0
+while k < len(ft):
+    if measured[k]:
+        j = k
+        while j < len(ft) and measured[j]:
+            j += 1
+        runs.append((k, j))
+        k = j
+    else:
+        k += 1
+check(len(runs) == 2 and (~measured).sum() >= 8, f"silence test set-up: runs {runs}, {(~measured).sum()} unmeasured")
+left = int((~measured).sum())
+for fmt, path in (("dp3-zarr", f"{tmp}/gap.zarr"), ("act-hdf5", f"{tmp}/gap_act"), ("robomimic", f"{tmp}/gap.hdf5")):
+    p = run("export", "--to", fmt, gsrc, path)
+    check(f"{left} of {len(ft)} frames lie in a joint-state silence over 100 ms" in p.stderr and
+          "2 sequences exported" in p.stderr, f"{fmt} silence summary: {p.stderr}")
+    if fmt == "dp3-zarr":
+        zg = zarr.open(path, "r")
+        check(zg["meta/episode_ends"][:].tolist() == np.cumsum([b - a for a, b in runs]).tolist(),
+              f"silence dp3 ends {zg['meta/episode_ends'][:]}")
+        check(np.array_equal(zg["data/point_cloud"][:], g0["observations/point_cloud"][measured]), "silence dp3 clouds")
+        check(np.array_equal(zg["data/state"][:], g0["observations/qpos"][measured].astype(np.float32)), "silence dp3 state")
+    elif fmt == "act-hdf5":
+        for i, (a, b) in enumerate(runs):
+            with h5py.File(f"{path}/episode_{i}.hdf5", "r") as e:
+                check(np.array_equal(e["action"][:], g0["action"][a:b]) and e.attrs["source_first_frame"] == a,
+                      f"silence act sequence {i}")
+    else:
+        with h5py.File(path, "r") as r:
+            d0, d1 = r["data/demo_0"], r["data/demo_1"]
+            check(d0.attrs["num_samples"] == runs[0][1] - runs[0][0] and np.array_equal(d1["actions"][:], g0["action"][runs[1][0]:runs[1][1]]),
+                  "silence robomimic demos")
+            check(d0["rewards"][-1] == 0 and d0["dones"][-1] == 1, "silence robomimic: the first sequence does not end in success")
+
+shutil.rmtree(tmp)
 if failures:
     print("FAIL:\n  " + "\n  ".join(failures))
     sys.exit(1)

@@ -146,6 +146,49 @@ TEST(EpisodeWriter, InterpolatesQposAcrossReadBlockBoundaries) {
   }
 }
 
+TEST(EpisodeWriter, QposIsNaNWhereTheJointStateFellSilent) {
+  // Joint states every 2 ms, except a 1 s silence from 100 ms on; frames every 50 ms.
+  TempDir dir;
+  EpisodeWriter w(dir.path(), small_options());
+  ProprioSample s;
+  std::vector<int64_t> proprio_t;
+  for (int64_t t = 0; t <= 1'500'000'000; t += 2'000'000) {
+    if (t > 100'000'000 && t < 1'100'000'000) continue;
+    s.t_ns = t;
+    for (int j = 0; j < kNumJoints; ++j) s.q[j] = j + 1e-9 * static_cast<double>(t);
+    w.append(s);
+    proprio_t.push_back(t);
+  }
+  std::vector<int64_t> frame_t;
+  for (int64_t t = 25'000'000; t < 1'600'000'000; t += 50'000'000) {
+    append_frame(w, t, cloud(8, 0.1f));
+    frame_t.push_back(t);
+  }
+  EpisodeReader r(w.finalize());
+  ASSERT_EQ(r.num_frames(), static_cast<int64_t>(frame_t.size()));
+  int silent = 0, held_after_end = 0;
+  for (size_t k = 0; k < frame_t.size(); ++k) {
+    const Frame f = r.frame(static_cast<int64_t>(k));
+    const int64_t t = frame_t[k];
+    const bool in_silence = t > 100'000'000 && t < 1'100'000'000;
+    const bool beyond_end = t > 1'500'000'000 + kMaxQposGapNs;
+    for (int j = 0; j < kNumJoints; ++j) {
+      if (in_silence || beyond_end) {
+        ASSERT_TRUE(std::isnan(f.qpos[j])) << "frame " << k << " at " << t << " ns joint " << j;
+      } else {
+        ASSERT_NEAR(f.qpos[j], j + 1e-9 * static_cast<double>(std::min<int64_t>(t, 1'500'000'000)), 1e-9)
+            << "frame " << k << " joint " << j;
+      }
+    }
+    // No command was sent: the action is the measured pose, and there is none in a silence.
+    EXPECT_EQ(std::isnan(f.action[0]), in_silence || beyond_end) << "frame " << k;
+    silent += in_silence;
+    held_after_end += t > 1'500'000'000 && !beyond_end;
+  }
+  EXPECT_EQ(silent, 20);         // 125 .. 1075 ms
+  EXPECT_EQ(held_after_end, 2);  // 1525 and 1575 ms: within 100 ms of the last joint state, held
+}
+
 namespace {
 // Four seconds of joint states and LiDAR frames flushed every 100 ms, as a recorder does.
 std::filesystem::path write_flushed_episode(const std::filesystem::path& dir, bool compact,

@@ -8,3 +8,4 @@ add_test(NAME inference.train_infer
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_train_infer.sh $<TARGET_FILE:omnidp>
           ${PROJECT_SOURCE_DIR}/inference/python/train.py ${PROJECT_BINARY_DIR}/hdf5-plugins)
 set_tests_properties(inference.train_infer PROPERTIES TIMEOUT 300)
+set_tests_properties(inference.train_infer PROPERTIES LABELS realtime)  # run-policy: see tests/apps

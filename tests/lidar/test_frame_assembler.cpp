@@ -124,3 +124,34 @@ TEST(ClockMapper, TracksTheLeastDelayedPacket) {
   c.observe(3'000'000'000ull, 3'000'004'000 + 200);
   EXPECT_EQ(c.offset_ns(), 4200);
 }
+
+TEST(ClockMapper, APowerCycledSensorIsMappedAtOnce) {
+  // A sensor whose clock ran 1000 s ahead of the host clock's start, then restarts near 0 after
+  // 2 s of silence. Network delay 100 us.
+  const int64_t host0 = 1'800'000'000'000'000'000;
+  ClockMapper c;  // 10 s window
+  for (int i = 0; i < 100; ++i)
+    c.observe(1'000'000'000'000ull + i * 10'000'000ull, host0 + i * 10'000'000 + 100'000);
+  const int64_t before = c.offset_ns();
+  EXPECT_EQ(before, host0 - 1'000'000'000'000 + 100'000);
+  const int64_t host1 = host0 + 3'000'000'000;  // 2 s silent after 1 s
+  c.observe(5'000'000ull, host1 + 100'000);
+  EXPECT_EQ(c.restarts(), 1u);
+  EXPECT_EQ(c.to_host(5'000'000ull), host1 + 100'000);  // not 1000 s in the past
+  c.observe(15'000'000ull, host1 + 10'000'000 + 50'000);
+  EXPECT_EQ(c.to_host(15'000'000ull), host1 + 10'000'000 + 50'000);
+}
+
+TEST(ClockMapper, AStalledReceiverKeepsTheOffset) {
+  // The receiver stops reading for 2 s and then takes the queued packets: they only look late.
+  ClockMapper c;
+  for (int i = 0; i < 100; ++i) c.observe(1'000'000'000ull + i * 1'000'000ull, 5'000'000'000 + i * 1'000'000);
+  const int64_t offset = c.offset_ns();
+  for (int i = 100; i < 200; ++i) c.observe(1'000'000'000ull + i * 1'000'000ull, 7'100'000'000 + i * 10'000);
+  EXPECT_EQ(c.offset_ns(), offset);
+  EXPECT_EQ(c.restarts(), 0u);
+  // A clock set forward (time sync): its smaller offset holds from the first packet.
+  c.observe(9'000'000'000ull, 7'200'000'000);
+  EXPECT_EQ(c.offset_ns(), 7'200'000'000 - 9'000'000'000);
+  EXPECT_EQ(c.restarts(), 0u);
+}

@@ -169,7 +169,7 @@ TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
                           test::cyclone_environment());
   const std::string report = peer.wait_output();
   // The height target is reached at 0.2 m/s: wait for it rather than for a time.
-  ASSERT_TRUE(test::wait_for([&] { return std::abs(runner.world().base_pose()[2] - 0.7) < 1e-6; }));
+  ASSERT_TRUE(test::wait_for([&] { return std::abs(runner.base_pose()[2] - 0.7) < 1e-6; }));
   const auto path = rec.stop_episode(-1);
   world.finish();
   SCOPED_TRACE("peer: " + report);
@@ -192,8 +192,18 @@ TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
   const auto pose = world.end_stats.base_pose;
   std::printf("pelvis after the walk: x %.4f m, y %.4f m (%.4f m from the start), z %.4f m, yaw %.4f rad\n", pose[0],
               pose[1], std::hypot(pose[0], pose[1]), pose[2], pose[3]);
-  EXPECT_NEAR(std::hypot(pose[0], pose[1]), 0.4 * walk_s, 0.05) << pose[0] << ", " << pose[1];
-  EXPECT_NEAR(pose[3], 0.2 * walk_s, 0.02);
+  // The duration runs on the host's clock: a simulation that lags and catches up steps more or
+  // less simulated time under it. The path is judged against the simulated time it was in
+  // force, and that time against the request.
+  const double walked_s = world.end_stats.loco_velocity_sim_s;
+  std::printf("velocity in force for %.3f s of simulated time (requested %.3f s)\n", walked_s, walk_s);
+#ifdef OMNIDP_SANITIZED
+  EXPECT_NEAR(walked_s, walk_s, 0.3);
+#else
+  EXPECT_NEAR(walked_s, walk_s, 0.1);
+#endif
+  EXPECT_NEAR(std::hypot(pose[0], pose[1]), 0.4 * walked_s, 0.02) << pose[0] << ", " << pose[1];
+  EXPECT_NEAR(pose[3], 0.2 * walked_s, 0.005);
   EXPECT_NEAR(pose[2], 0.7, 1e-6);
   EXPECT_EQ(world.end_stats.loco.velocities, 1u);
   EXPECT_EQ(world.end_stats.loco.refused, 2u);

@@ -13,6 +13,12 @@ add_executable(cyclone_peer cyclone_peer.c ${peer_gen}/unitree_hg.c ${peer_gen}/
 target_include_directories(cyclone_peer PRIVATE ${peer_gen} ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(cyclone_peer PRIVATE CycloneDDS::ddsc m)
 target_compile_options(cyclone_peer PRIVATE -Wno-missing-field-initializers)
+# Under TSan the peer stays uninstrumented: TSan reports races inside the (uninstrumented)
+# CycloneDDS library it calls, between Cyclone's own threads. ASan and UBSan check it as ours.
+if(OMNIDP_SANITIZE MATCHES "thread")
+  target_compile_options(cyclone_peer PRIVATE -fno-sanitize=thread)
+  target_link_options(cyclone_peer PRIVATE -fno-sanitize=thread)
+endif()
 
 add_executable(test_robot test_crc.cpp test_robot_state.cpp test_robot_link.cpp
                           test_interop_cyclone.cpp test_robot_model.cpp

@@ -213,7 +213,7 @@ TEST(TeleopSession, WalksThroughTheLocoServiceAndStopsAtOnceOnRelease) {
   ASSERT_TRUE(wait_for([&] { return session.status().steps > 10; }));
   EXPECT_EQ(messages.count("locomotion service"), 0) << "the simulator's service answers";
   op.walking = true;
-  ASSERT_TRUE(wait_for([&] { return runner.world().base_pose()[0] > 0.3; }));
+  ASSERT_TRUE(wait_for([&] { return runner.base_pose()[0] > 0.3; }));
   size_t before_release;
   {
     std::lock_guard lock(mu);
@@ -226,7 +226,7 @@ TEST(TeleopSession, WalksThroughTheLocoServiceAndStopsAtOnceOnRelease) {
     std::lock_guard lock(mu);
     return requests.size() > before_release + 2;
   }));
-  const double x_stop = runner.world().base_pose()[0];
+  const double x_stop = runner.base_pose()[0];
   loop.join();
   std::lock_guard lock(mu);
   // The first request after the release and every one after it: zero.
@@ -238,5 +238,5 @@ TEST(TeleopSession, WalksThroughTheLocoServiceAndStopsAtOnceOnRelease) {
     }
   EXPECT_EQ(requests[before_release + 1], (std::array<double, 3>{0, 0, 0}))
       << "the release did not send a zero velocity with its next request";
-  EXPECT_NEAR(runner.world().base_pose()[0], x_stop, 1e-9) << "the pelvis still moves after the zero velocity";
+  EXPECT_NEAR(runner.base_pose()[0], x_stop, 1e-9) << "the pelvis still moves after the zero velocity";
 }

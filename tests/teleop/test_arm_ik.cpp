@@ -24,10 +24,21 @@ bool within_limits(const ArmChain& c, const ArmVector& q) {
 }
 
 // Tracking weights: reach the pose; barely any pull to q_rest, no smoothing.
+#ifdef OMNIDP_SANITIZED
+// A sanitizer build solves ~20x slower: the solver's time cap grows alike (these tests judge
+// convergence, not speed: bench_teleop does), and the random-target test takes fewer targets.
+constexpr double kSlowdown = 20;
+constexpr int kRepetitionDivisor = 10;
+#else
+constexpr double kSlowdown = 1;
+constexpr int kRepetitionDivisor = 1;
+#endif
+
 ArmIkOptions tracking() {
   ArmIkOptions o;
   o.w_regularization = 1e-6;
   o.w_smoothness = 0;
+  o.max_cpu_time_s *= kSlowdown;
   return o;
 }
 
@@ -61,7 +72,7 @@ TEST(ArmIk, ReachesAtLeast99PercentOfRandomReachableTargets) {
     ArmIk ik(c, tracking());
     std::mt19937 rng(arm == robot::Arm::kLeft ? 10 : 11);
     int reached = 0;
-    const int n = arm == robot::Arm::kLeft ? 1000 : 300;
+    const int n = (arm == robot::Arm::kLeft ? 1000 : 300) / kRepetitionDivisor;
     for (int t = 0; t < n; ++t) {
       Eigen::Isometry3d target;
       robot::arm_forward(c, random_in_limits(c, rng), target);

@@ -47,10 +47,17 @@ Eigen::Vector3d left_wrist(const robot::UpperBodyCommand& c) {
   robot::arm_forward(chain, q, T);
   return T.translation();
 }
+#ifdef OMNIDP_SANITIZED
+constexpr double kIkSlowdown = 20;  // a sanitizer build solves ~20x slower: the time cap grows alike
+#else
+constexpr double kIkSlowdown = 1;
+#endif
+
 }  // namespace
 
 TEST(TeleopController, TakesOverFromTheMeasuredPoseThenFollowsTheEngagedController) {
   TeleopOptions o;
+  o.ik.max_cpu_time_s *= kIkSlowdown;
   o.filter.ramp_up_s = 0.2;
   // Tracking weights (the default regularisation makes the wrist trail by design).
   o.ik.w_regularization = 1e-6;
@@ -113,6 +120,7 @@ TEST(TeleopController, TakesOverFromTheMeasuredPoseThenFollowsTheEngagedControll
 
 TEST(TeleopController, WalksOnlyWithTheDeadManHeldAndFreshXr) {
   TeleopOptions o;
+  o.ik.max_cpu_time_s *= kIkSlowdown;
   o.filter.ramp_up_s = 0;
   TeleopController tc(robot::RobotModel::g1(), o);
   const auto s = measured_state();
@@ -172,6 +180,7 @@ TEST(EpisodeButtons, PressEdgesAreEventsDebounced) {
 // the engaged arm holds instead of being dragged to its reach limit, and resumes without a jump.
 TEST(TeleopController, ImplausiblePosesHoldTheArm) {
   TeleopOptions o;
+  o.ik.max_cpu_time_s *= kIkSlowdown;
   o.filter.ramp_up_s = 0.1;
   TeleopController tc(robot::RobotModel::g1(), o);
   const auto s = measured_state();

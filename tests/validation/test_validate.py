@@ -98,6 +98,37 @@ def pgap(f):
 case("proprio_gap", "proprio.gap", 2, h5edit(pgap))
 
 
+# A joint-state silence of 1 s: frames in it have no measured joints. qpos recomputed here by the
+# rule of docs/format.md (interpolated only between rows at most 100 ms apart), independently.
+def silence(fill):
+    def edit(f):
+        pt = f["raw/proprio/t_ns"][...]
+        cut = np.searchsorted(pt, pt[0] + 1_000_000_000)
+        pt[cut:] += 1_000_000_000
+        f["raw/proprio/t_ns"][...] = pt
+        ft = f["observations/t_ns"][...]
+        q_raw = f["raw/proprio/q"][...]
+        q = np.stack([np.interp(ft, pt, q_raw[:, j]) for j in range(43)], axis=1)
+        hi = np.searchsorted(pt, ft, side="right")
+        unmeasured = (hi > 0) & (hi < len(pt)) & (pt[np.minimum(hi, len(pt) - 1)] - pt[np.maximum(hi - 1, 0)] > 100_000_000)
+        assert unmeasured.sum() >= 8, unmeasured.sum()
+        if fill == "nan":
+            q[unmeasured] = np.nan
+        elif fill == "made_up":
+            q[unmeasured] = 0.0
+        f["observations/qpos"][...] = q  # fill "old": interpolated across, as files before the rule
+    return h5edit(edit)
+for fill, rule, rc_expected, says in (("nan", "qpos.gap", 0, "qpos NaN, exporters leave them out"),
+                                      ("old", "qpos.gap", 0, "written before this rule"),
+                                      ("made_up", "align.qpos", 2, "qpos must be NaN")):
+    rep = case(f"silence_{fill}", rule, rc_expected, silence(fill))
+    msgs = [x["message"] for e in rep["episodes"] for x in e["findings"] if x["rule"] == rule]
+    if not any(says in m for m in msgs):
+        failures.append(f"silence_{fill}: no {rule} finding saying '{says}': {msgs}")
+    if fill == "nan" and not any("joint-state silence of 10" in m for m in msgs):
+        failures.append(f"silence_nan: the silence is not measured in the finding: {msgs}")
+
+
 def names(f):
     n = f["meta/joint_names"][...]
     n[0], n[1] = n[1], n[0]

@@ -75,6 +75,13 @@ TEST(XrMessage, ErrorsNameTheField) {
   EXPECT_NE(message_of("[1, 2]").find("object"), std::string::npos);
   EXPECT_NE(message_of("{not json").find("not JSON"), std::string::npos);
   EXPECT_NE(message_of("{\"left\": {\"lower\": 1}}").find("left.lower"), std::string::npos);
+  // Huge positions would overflow the head-relative transform into inf / NaN (found by
+  // fuzz_xr_message's finite-pose check): refused, naming the field.
+  EXPECT_NE(message_of("{\"head\": {\"p\": [1e308, 0, 0], \"q\": [0, 0, 0, 1]}}").find("head.p[0]"),
+            std::string::npos);
+  EXPECT_NE(message_of("{\"right\": {\"p\": [0, -101, 0], \"q\": [0, 0, 0, 1]}}").find("beyond 100 m"),
+            std::string::npos);
+  EXPECT_EQ(message_of("{\"right\": {\"p\": [0, -99, 4.9e-324], \"q\": [0, 0, 0, 1]}}"), "no error");  // denormal
 }
 
 TEST(XrTrace, WriteReadAndReplayInRealTime) {

@@ -56,7 +56,7 @@ def client_hello():
 hello = client_hello()
 check(len(hello) > 100, "no ClientHello")
 slow = []
-for _ in range(8):
+for _ in range(32):  # as many as may be pending at once: each page load below closes the oldest
     s = socket.create_connection((host, port), timeout=10)
     slow.append(s)
 closed_at = [None] * len(slow)
@@ -89,7 +89,7 @@ def trickle(i, s):
 threads = [threading.Thread(target=trickle, args=(i, s)) for i, s in enumerate(slow)]
 for t in threads:
     t.start()
-time.sleep(1.0)  # all eight are in their handshake now
+time.sleep(1.0)  # all 32 are in their handshake now
 ok = 0
 for _ in range(7):
     try:
@@ -98,7 +98,7 @@ for _ in range(7):
     except OSError as e:
         print("page attempt failed:", e)
     time.sleep(0.2)
-check(ok == 7, f"the page with the token loaded {ok} of 7 times while 8 slow clients trickled")
+check(ok == 7, f"the page with the token loaded {ok} of 7 times while 32 slow clients trickled")
 for t in threads:
     t.join(timeout=12)
 stop_trickle.set()
@@ -282,7 +282,7 @@ check(t.closed, "a page trickling an unfinished frame was never dropped")
 print("dead link: a trickling page dropped after %.1f s" % (time.monotonic() - t0), flush=True)
 
 # --- 4. implausible pose and bad messages (the headset drives) --------------------------------
-far = Streamer(a, lambda: frame(right_p=(1e6, 1e6, 1e6), grip=1.0))
+far = Streamer(a, lambda: frame(right_p=(50, 50, 50), grip=1.0))  # tracked, but a glitch for the arm
 far.start()
 time.sleep(0.8)
 far.stop.set()

@@ -38,6 +38,7 @@ const std::vector<Rule>& rules() {
       {"qpos.limits", Severity::kWarning, "measured joints within the URDF limits (+- tolerance)"},
       {"action.limits", Severity::kError, "joint targets within the URDF limits (+- tolerance)"},
       {"align.qpos", Severity::kError, "qpos at frame time equals raw q interpolated at that time"},
+      {"qpos.gap", Severity::kWarning, "no frame in a joint-state silence over 100 ms (its qpos is NaN, exporters leave it out)"},
       {"align.action", Severity::kError, "action and loco_command equal the command in force at frame time"},
       {"action.weight", Severity::kWarning, "every frame's action was sent at full weight (rt/arm_sdk weight 1): ramps are not demonstrations"},
       {"sync.proprio", Severity::kWarning, "a joint-state sample within 20 ms of every frame"},
@@ -105,8 +106,11 @@ void check_times(Findings& f, const std::vector<int64_t>& t, const std::string& 
 // Columns [nan_first, nan_last] may hold NaN, which means "never heard / never commanded" (a
 // Dex3 hand that sends no state, the loco height): not an error there, but `nan_rows` counts the
 // rows with one. Infinities are errors everywhere.
+// NaN is allowed in columns nan_first..nan_last (rows with one are counted in nan_rows), and in
+// every column of the rows where nan_row[row] is set (frames without a measured joint state).
 void check_finite(Findings& f, const dataset::EpisodeReader& r, const std::string& path, int64_t rows,
-                  int nan_first = -1, int nan_last = -1, int64_t* nan_rows = nullptr) {
+                  int nan_first = -1, int nan_last = -1, int64_t* nan_rows = nullptr,
+                  const std::vector<bool>* nan_row = nullptr) {
   if (rows == 0) return;
   const auto shape = r.shape(path);
   const size_t width = shape.size() > 1 ? shape[1] : 1;
@@ -117,6 +121,8 @@ void check_finite(Findings& f, const dataset::EpisodeReader& r, const std::strin
     int64_t last_nan_row = -1;
     for (size_t i = 0; i < v.size(); ++i) {
       const int column = static_cast<int>(i % width);
+      const int64_t row = first + static_cast<int64_t>(i / width);
+      if (nan_row && (*nan_row)[row] && std::isnan(v[i])) continue;
       const bool allowed = column >= nan_first && column <= nan_last && std::isnan(v[i]);
       if (allowed && nan_rows && static_cast<int64_t>(i / width) != last_nan_row) {
         last_nan_row = static_cast<int64_t>(i / width);
@@ -229,8 +235,13 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
   // Hands not heard are NaN (joints 29..42; action and targets columns 14..27): said once.
   constexpr int kHand0 = dataset::kNumJoints - 14, kHandAction0 = dataset::kNumActions - 14;
   int64_t unheard_frames = 0, unheard_rows = 0;
-  check_finite(f, r, dataset::path::kQpos, rep.frames, kHand0, dataset::kNumJoints - 1, &unheard_frames);
-  check_finite(f, r, dataset::path::kAction, rep.frames, kHandAction0, dataset::kNumActions - 1);
+  // Frames with no joint state within kMaxQposGapNs around them: qpos NaN by the writer's rule.
+  const auto brackets = dataset::interpolation_brackets(pt, ft, dataset::kMaxQposGapNs);
+  std::vector<bool> unmeasured(ft.size(), false);
+  if (!pt.empty())
+    for (size_t k = 0; k < ft.size(); ++k) unmeasured[k] = brackets[k].i0 < 0;
+  check_finite(f, r, dataset::path::kQpos, rep.frames, kHand0, dataset::kNumJoints - 1, &unheard_frames, &unmeasured);
+  check_finite(f, r, dataset::path::kAction, rep.frames, kHandAction0, dataset::kNumActions - 1, nullptr, &unmeasured);
   check_finite(f, r, dataset::path::kLocoCommand, rep.frames, 3, 3);
   check_finite(f, r, "/raw/proprio/q", rep.proprio, kHand0, dataset::kNumJoints - 1, &unheard_rows);
   for (const char* p : {"/raw/proprio/dq", "/raw/proprio/tau"})
@@ -297,8 +308,24 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
     dataset::RowBlocks raw_q(r, "/raw/proprio/q", rep.proprio);
     dataset::RowBlocks target(r, "/raw/command/q_target", rep.commands);
     dataset::RowBlocks raw_loco(r, "/raw/command/loco", rep.commands);
-    const auto brackets = dataset::interpolation_brackets(pt, ft);
+    const auto unbounded = dataset::interpolation_brackets(pt, ft);  // files written before the gap rule
     const auto latest = dataset::latest_at_or_before(ct, ft);
+    int64_t run_first = -1, old_rule = 0;  // the current run of unmeasured frames
+    auto end_run = [&](int64_t end) {
+      if (run_first < 0) return;
+      const int64_t i = unbounded[run_first].i0, j = unbounded[end - 1].i1;
+      const double silence_ms = (i >= 0 ? static_cast<double>(pt[j] - pt[i]) : 0.0) * 1e-6;
+      std::string what = j > i ? "lie in a joint-state silence of " + fmt("%.0f", silence_ms) + " ms"
+                               : (ft[run_first] < pt.front() ? "lie over 100 ms before the first joint state"
+                                                             : "lie over 100 ms after the last joint state");
+      f.add("qpos.gap", dataset::path::kQpos, run_first,
+            std::to_string(end - run_first) + " frame(s) (rows " + std::to_string(run_first) + "-" +
+                std::to_string(end - 1) + ") " + what +
+                (old_rule > 0 ? ": interpolated across it (written before this rule; now NaN), exporters leave them out"
+                              : ": qpos NaN, exporters leave them out"));
+      run_first = -1;
+      old_rule = 0;
+    };
     for (int64_t k = 0; k < rep.frames; ++k) {
       const double* q = qpos.row(k);
       const double* act = action.row(k);
@@ -317,6 +344,26 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
       }
       std::array<double, dataset::kNumJoints> q_expected{};
       const auto& b = brackets[k];
+      if (unmeasured[k]) {
+        if (run_first < 0) run_first = k;
+        // NaN, the rule; or, in a file written before it, interpolated across the silence.
+        const auto& u = unbounded[k];
+        const double* r0 = raw_q.row(u.i0);
+        const std::vector<double> q0(r0, r0 + dataset::kNumJoints);
+        const double* q1 = raw_q.row(u.i1);
+        bool all_nan = true, interpolated = true;
+        for (int j = 0; j < dataset::kNumJoints; ++j) {
+          all_nan &= std::isnan(q[j]);
+          const double e = (1.0 - u.w) * q0[j] + u.w * q1[j];
+          interpolated &= std::abs(q[j] - e) <= o.alignment_tolerance || (std::isnan(q[j]) && std::isnan(e));
+        }
+        if (interpolated && !all_nan) ++old_rule;
+        if (!all_nan && !interpolated)
+          f.add("align.qpos", dataset::path::kQpos, k,
+                "no joint state within 100 ms of this frame: qpos must be NaN (or, in older files, interpolated)");
+      } else {
+        end_run(k);
+      }
       if (b.i0 >= 0) {
         const double* r0 = raw_q.row(b.i0);
         const std::vector<double> q0(r0, r0 + dataset::kNumJoints);  // before row(i1) may load over it
@@ -351,6 +398,7 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
                 "before the first command the action must be the measured pose and loco_command zero (height NaN)");
       }
     }
+    end_run(rep.frames);
   }
   check_action_weight(r, rep, f);
   if (rep.teleop > 0) {

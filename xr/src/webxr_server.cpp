@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -32,6 +33,7 @@
 
 #include "omnidp/robot/dds_wire.hpp"
 #include "omnidp/robot/net_interfaces.hpp"
+#include "omnidp/xr/http_request.hpp"
 #include "omnidp/xr/websocket.hpp"
 #include "omnidp/xr/xr_message.hpp"
 
@@ -75,22 +77,6 @@ std::string lower(std::string s) {
   return s;
 }
 
-std::string query_param(const std::string& target, const std::string& key) {
-  const size_t q = target.find('?');
-  if (q == std::string::npos) return "";
-  std::string rest = target.substr(q + 1);
-  size_t pos = 0;
-  while (pos <= rest.size()) {
-    size_t amp = rest.find('&', pos);
-    if (amp == std::string::npos) amp = rest.size();
-    const std::string kv = rest.substr(pos, amp - pos);
-    const size_t eq = kv.find('=');
-    if (eq != std::string::npos && kv.substr(0, eq) == key) return kv.substr(eq + 1);
-    pos = amp + 1;
-  }
-  return "";
-}
-
 }  // namespace
 
 std::filesystem::path default_cert_dir() {
@@ -99,9 +85,89 @@ std::filesystem::path default_cert_dir() {
   return std::filesystem::path(".omnidp-webxr");
 }
 
-bool ensure_self_signed_certificate(const std::filesystem::path& dir, const std::string& host) {
+namespace {
+
+constexpr const char* kSelfSignedCn = "omnidp WebXR (self-signed)";
+
+// The addresses a certificate for `host` must name: localhost, 127.0.0.1 and the listen address
+// (for 0.0.0.0: every IPv4 address of this host).
+std::set<std::string> certificate_addresses(const std::string& host) {
+  std::set<std::string> out{"localhost", "127.0.0.1"};
+  if (host == "0.0.0.0") {
+    for (const auto& i : robot::list_interfaces())
+      if (!i.loopback && !i.ipv4.empty()) out.insert(i.ipv4);
+  } else {
+    out.insert(host);
+  }
+  return out;
+}
+
+struct ExistingCertificate {
+  bool ours = false;                 // made by us (self-signed, our CN)
+  std::set<std::string> addresses;   // its subjectAltName DNS names and IPv4 addresses
+};
+
+ExistingCertificate read_certificate(const std::filesystem::path& path) {
+  FILE* f = std::fopen(path.c_str(), "r");
+  if (!f) throw std::runtime_error(path.string() + ": cannot read (" + std::strerror(errno) + ")");
+  Owned<X509, X509_free> x(PEM_read_X509(f, nullptr, nullptr, nullptr));
+  std::fclose(f);
+  if (!x.get()) throw std::runtime_error(path.string() + ": not a PEM certificate; delete cert.pem and key.pem to make a new pair");
+  ExistingCertificate out;
+  char cn[256] = "";
+  X509_NAME_get_text_by_NID(X509_get_subject_name(x.get()), NID_commonName, cn, sizeof cn);
+  out.ours = std::string(cn) == kSelfSignedCn;
+  auto* names = static_cast<GENERAL_NAMES*>(X509_get_ext_d2i(x.get(), NID_subject_alt_name, nullptr, nullptr));
+  for (int i = 0; names && i < sk_GENERAL_NAME_num(names); ++i) {
+    const GENERAL_NAME* g = sk_GENERAL_NAME_value(names, i);
+    if (g->type == GEN_DNS) {
+      out.addresses.insert(std::string(reinterpret_cast<const char*>(ASN1_STRING_get0_data(g->d.dNSName)),
+                                       static_cast<size_t>(ASN1_STRING_length(g->d.dNSName))));
+    } else if (g->type == GEN_IPADD && ASN1_STRING_length(g->d.iPAddress) == 4) {
+      char ip[INET_ADDRSTRLEN];
+      inet_ntop(AF_INET, ASN1_STRING_get0_data(g->d.iPAddress), ip, sizeof ip);
+      out.addresses.insert(ip);
+    }
+  }
+  GENERAL_NAMES_free(names);
+  return out;
+}
+
+}  // namespace
+
+CertificateResult ensure_self_signed_certificate(const std::filesystem::path& dir, const std::string& host) {
   const auto cert_path = dir / "cert.pem", key_path = dir / "key.pem";
-  if (std::filesystem::exists(cert_path) && std::filesystem::exists(key_path)) return false;
+  const auto wanted = certificate_addresses(host);
+  CertificateResult result;
+  if (std::filesystem::exists(cert_path) && std::filesystem::exists(key_path)) {
+    struct stat st {};
+    if (::stat(key_path.c_str(), &st) != 0)
+      throw std::runtime_error(key_path.string() + ": cannot read (" + std::strerror(errno) + ")");
+    if (st.st_mode & 077) {
+      char mode[8];
+      std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
+      throw std::runtime_error(key_path.string() + ": the private key is readable by others (mode " + mode +
+                               "): anyone who reads it can pose as this server; chmod 600 it, or delete cert.pem and "
+                               "key.pem to make a new pair");
+    }
+    const auto existing = read_certificate(cert_path);
+    std::vector<std::string> missing;
+    for (const auto& a : wanted)
+      if (!existing.addresses.count(a)) missing.push_back(a);
+    if (missing.empty()) return result;
+    std::string list;
+    for (const auto& a : missing) list += (list.empty() ? "" : ", ") + a;
+    if (!existing.ours) {
+      result.note = cert_path.string() + " does not name " + list +
+                    ": the headset's browser will refuse it on that address (it is not ours, so it is kept)";
+      return result;
+    }
+    result.note = "remade the self-signed TLS certificate in " + dir.string() + ": the old one did not name " + list +
+                  " (the headset asks once more to accept it)";
+  } else {
+    result.note = "made a self-signed TLS certificate in " + dir.string();
+  }
+  result.made = true;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir.string() + ": cannot create the certificate directory: " + ec.message());
@@ -119,17 +185,12 @@ bool ensure_self_signed_certificate(const std::filesystem::path& dir, const std:
   X509_set_pubkey(x.get(), key.get());
   X509_NAME* name = X509_get_subject_name(x.get());
   X509_NAME_add_entry_by_txt(name, "CN", MBSTRING_ASC,
-                             reinterpret_cast<const unsigned char*>("omnidp WebXR (self-signed)"), -1, -1, 0);
+                             reinterpret_cast<const unsigned char*>(kSelfSignedCn), -1, -1, 0);
   X509_set_issuer_name(x.get(), name);
-  std::string san = "DNS:localhost,IP:127.0.0.1";
-  std::set<std::string> ips;
-  if (host != "0.0.0.0" && host != "127.0.0.1") ips.insert(host);
-  if (host == "0.0.0.0")
-    for (const auto& i : robot::list_interfaces())
-      if (!i.loopback && !i.ipv4.empty()) ips.insert(i.ipv4);
-  for (const auto& ip : ips) {
-    in_addr a{};
-    san += (inet_pton(AF_INET, ip.c_str(), &a) == 1 ? ",IP:" : ",DNS:") + ip;
+  std::string san;
+  for (const auto& a : wanted) {
+    in_addr ip{};
+    san += (san.empty() ? "" : ",") + std::string(inet_pton(AF_INET, a.c_str(), &ip) == 1 ? "IP:" : "DNS:") + a;
   }
   X509V3_CTX ctx;
   X509V3_set_ctx_nodb(&ctx);
@@ -152,7 +213,7 @@ bool ensure_self_signed_certificate(const std::filesystem::path& dir, const std:
   const bool cert_ok = PEM_write_X509(cf, x.get()) == 1;
   std::fclose(cf);
   if (!key_ok || !cert_ok) throw std::runtime_error(dir.string() + ": writing the certificate failed");
-  return true;
+  return result;
 }
 
 namespace {
@@ -172,7 +233,34 @@ constexpr int64_t kMsNs = 1'000'000;
 // its SSL object; what other threads have for it (role changes, eviction, shutdown) goes
 // through its outbox and its eventfd. `mutex` guards the shared state below; it is never held
 // across I/O or while the event callback runs.
+double token_bits(std::string_view token) {
+  bool digit = false, lower = false, upper = false, other = false, hex_only = true;
+  for (char c : token) {
+    const auto u = static_cast<unsigned char>(c);
+    digit |= std::isdigit(u) != 0;
+    lower |= std::islower(u) != 0;
+    upper |= std::isupper(u) != 0;
+    other |= !std::isalnum(u);
+    hex_only &= std::isxdigit(u) != 0;
+  }
+  const bool one_case_hex = hex_only && !(lower && upper);
+  const double alphabet = one_case_hex ? 16 : 10.0 * digit + 26.0 * lower + 26.0 * upper + 2.0 * other;
+  return alphabet < 2 ? 0 : static_cast<double>(token.size()) * std::log2(alphabet);
+}
+
+void check_token(const std::string& token) {
+  for (char c : token)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_')
+      throw std::invalid_argument("WebXR token: use letters, digits, '-' and '_' only");
+  const double bits = token_bits(token);
+  if (bits < kMinTokenBits)
+    throw std::invalid_argument("WebXR token: " + std::to_string(token.size()) + " characters give about " +
+                                std::to_string(static_cast<int>(bits)) +
+                                " bits; at least 128 are needed (e.g. 32 hex digits: openssl rand -hex 16)");
+}
+
 struct WebXrServer::Impl {
+  CertificateResult certificate;
   WebXrServerOptions options;
   SSL_CTX* ctx = nullptr;
   int listen_fd = -1;
@@ -200,6 +288,7 @@ struct WebXrServer::Impl {
   std::optional<teleop::XrFrame> latest;
   WebXrStats stats;
   std::function<void(const std::string&)> event_cb;
+  std::vector<std::string> early_events;  // told before a callback was set
   std::list<Connection> connections;
   int next_id = 0, active_session = -1;
   struct Limited {
@@ -240,8 +329,13 @@ struct WebXrServer::Impl {
     {
       std::lock_guard lock(mutex);
       cb = event_cb;
+      // Before on_event() (a page may connect while the program still starts up): kept for it.
+      if (!cb) {
+        if (early_events.size() < 100) early_events.push_back(text);
+        return;
+      }
     }
-    if (cb) cb(text);
+    cb(text);
   }
 
   // The same, at most once per options.repeat_interval_ms for one `kind` (a page retrying
@@ -464,17 +558,18 @@ struct WebXrServer::Impl {
 
   // --- Serving --------------------------------------------------------------------------------
 
-  struct Request {
-    std::string method, path, target;
-    std::map<std::string, std::string> headers;
+  struct Request : http::Request {
     std::string rest;  // bytes after the header (the first WebSocket frames)
   };
 
-  // Reads the request header; throws naming what went wrong.
+  // Reads the request header; throws naming what went wrong (http::HttpError: answer it).
   Request read_request(Connection& c, SSL* ssl, int64_t deadline_ns) {
     std::string req;
     char buf[4096];
-    while (req.find("\r\n\r\n") == std::string::npos) {
+    size_t head = 0;
+    while ((head = http::header_size(req)) == 0) {
+      if (req.size() > http::kMaxHeaderBytes)
+        throw http::HttpError("431 Request Header Fields Too Large", "HTTP request header over 16 KiB");
       std::string why;
       const int n = ssl_call(c, ssl, deadline_ns, [&] { return SSL_read(ssl, buf, sizeof buf); }, why);
       if (n <= 0) {
@@ -484,29 +579,10 @@ struct WebXrServer::Impl {
         throw std::runtime_error("connection " + why + " before a full HTTP request");
       }
       req.append(buf, static_cast<size_t>(n));
-      if (req.size() > 16384) throw std::runtime_error("HTTP request header over 16 KiB");
     }
     Request r;
-    const size_t head_end = req.find("\r\n\r\n");
-    r.rest = req.substr(head_end + 4);
-    const size_t line_end = req.find("\r\n");
-    const std::string request_line = req.substr(0, line_end);
-    const size_t sp1 = request_line.find(' '), sp2 = request_line.rfind(' ');
-    if (sp1 == std::string::npos || sp2 <= sp1) throw std::runtime_error("malformed HTTP request line");
-    r.method = request_line.substr(0, sp1);
-    r.target = request_line.substr(sp1 + 1, sp2 - sp1 - 1);
-    r.path = r.target.substr(0, r.target.find('?'));
-    size_t pos = line_end + 2;
-    while (pos < head_end) {
-      const size_t e = req.find("\r\n", pos);
-      const std::string h = req.substr(pos, e - pos);
-      pos = e + 2;
-      const size_t colon = h.find(':');
-      if (colon == std::string::npos) continue;
-      std::string v = h.substr(colon + 1);
-      v.erase(0, v.find_first_not_of(" \t"));
-      r.headers[lower(h.substr(0, colon))] = v;
-    }
+    static_cast<http::Request&>(r) = http::parse_request(std::string_view(req).substr(0, head));
+    r.rest = req.substr(head);
     return r;
   }
 
@@ -556,7 +632,7 @@ struct WebXrServer::Impl {
     SSL_set_mode(ssl, SSL_MODE_ACCEPT_MOVING_WRITE_BUFFER);
     // One deadline from accept to a complete request: the TLS handshake and the header share it.
     const int64_t deadline = c.accepted_ns + options.handshake_timeout_ms * kMsNs;
-    bool session = false;
+    bool session = false, tls = false;
     try {
       std::string why;
       if (ssl_call(c, ssl, deadline, [&] { return SSL_accept(ssl); }, why) <= 0) {
@@ -565,19 +641,20 @@ struct WebXrServer::Impl {
           throw DeadlineError("no TLS handshake within " + std::to_string(options.handshake_timeout_ms) + " ms");
         throw std::runtime_error("TLS handshake failed (" + why + ")");
       }
+      tls = true;
       {
         std::lock_guard lock(mutex);
         ++stats.connections;
       }
       Request r = read_request(c, ssl, deadline);
-      const bool token = token_ok(query_param(r.target, "token"));
+      const bool token = token_ok(http::query_param(r.target, "token"));
       if (token) {
         std::lock_guard lock(mutex);
         if (c.evict) throw std::runtime_error("evicted");
         c.authenticated = true;  // the token holder's request is never evicted
       }
       if (r.method != "GET") {
-        respond(c, ssl, "405 Method Not Allowed", "text/plain", "GET only\n");
+        respond(c, ssl, "405 Method Not Allowed", "text/plain", "omnidp: GET only\n");
       } else if (r.path == "/favicon.ico") {
         respond(c, ssl, "204 No Content", "image/x-icon", "");
       } else if (r.path == "/" || r.path == "/index.html") {
@@ -653,6 +730,13 @@ struct WebXrServer::Impl {
       } else {
         respond(c, ssl, "404 Not Found", "text/plain", "not found\n");
       }
+    } catch (const http::HttpError& e) {
+      {
+        std::lock_guard lock(mutex);
+        ++stats.bad_requests;
+      }
+      respond(c, ssl, e.status(), "text/plain", std::string("omnidp: ") + e.what() + "\n");
+      if (!quit) limited_event("bad request", c.peer + ": " + e.what() + " (answered " + e.status() + ")");
     } catch (const IdleError&) {
       std::lock_guard lock(mutex);
       ++stats.idle_closed;
@@ -665,17 +749,41 @@ struct WebXrServer::Impl {
     } catch (const std::exception& e) {
       if (!quit && !c.evict) limited_event(session ? "session" : "connection", c.peer + ": " + e.what());
     }
-    if (c.evict) limited_event("evicted", "closed a slow connection from " + c.peer +
-                                               " to make room (pending connections are full)");
+    if (c.evict) {
+      // A browser shows an answer, not a reset: one non-blocking try (the socket's buffer takes it).
+      if (tls && !session) {
+        static constexpr std::string_view busy =
+            "HTTP/1.1 503 Service Unavailable\r\nContent-Type: text/plain\r\nContent-Length: 62\r\nRetry-After: 1\r\n"
+            "Connection: close\r\n\r\nomnidp: too many connections are opening at once: reload soon\n";
+        ERR_clear_error();
+        SSL_write(ssl, busy.data(), static_cast<int>(busy.size()));
+      }
+      limited_event("evicted", "closed a slow connection from " + c.peer +
+                                   " to make room (pending connections are full)");
+    }
     if (!c.evict && !quit) SSL_shutdown(ssl);  // best effort, non-blocking
     SSL_free(ssl);
     release(c);
   }
 
+  // After our close frame: read and drop what the peer still sends (the rest of an oversized
+  // frame, its own close) for up to 1 s or 1 MiB. Closing a socket with unread bytes resets the
+  // connection, and a reset can discard our close frame before the peer has read it.
+  void linger(Connection& c, SSL* ssl) {
+    char buf[16384];
+    size_t dropped = 0;
+    const int64_t deadline = steady_ns() + 1000 * kMsNs;
+    std::string why;
+    while (dropped < (1u << 20)) {
+      const int n = ssl_call(c, ssl, deadline, [&] { return SSL_read(ssl, buf, sizeof buf); }, why);
+      if (n <= 0) return;
+      dropped += static_cast<size_t>(n);
+    }
+  }
+
   void websocket_loop(Connection& c, SSL* ssl, std::string pending) {
     std::vector<uint8_t> in(pending.begin(), pending.end());
-    std::string message;
-    bool in_message = false;
+    ws::MessageAssembler assembler(options.max_message_bytes);
     char buf[16384];
     int64_t last_heard = steady_ns(), next_ping = last_heard + options.ping_interval_ms * kMsNs;
     for (;;) {
@@ -688,38 +796,39 @@ struct WebXrServer::Impl {
       for (const auto& m : out)
         if (!send_text(c, ssl, m)) throw std::runtime_error("the page stopped reading (write timed out)");
       size_t used = 0;
-      for (;;) {
-        const auto frame = ws::parse_frame(std::span<const uint8_t>(in).subspan(used), options.max_message_bytes);
-        if (!frame) break;
-        used += frame->size;
-        last_heard = steady_ns();  // a complete frame (a message, a pong): the page is alive
-        switch (frame->opcode) {
-          case ws::Opcode::kPing: {
-            const auto pong = ws::encode_frame(ws::Opcode::kPong, frame->payload);
-            if (!write_all(c, ssl, pong.data(), pong.size(), steady_ns() + options.write_timeout_ms * kMsNs)) return;
-            break;
-          }
-          case ws::Opcode::kClose: {
-            const auto close = ws::encode_frame(ws::Opcode::kClose, frame->payload.substr(0, 2));
-            write_all(c, ssl, close.data(), close.size(), steady_ns() + options.write_timeout_ms * kMsNs);
-            return;
-          }
-          case ws::Opcode::kText:
-          case ws::Opcode::kContinuation:
-            if (frame->opcode == ws::Opcode::kText) {
-              message = frame->payload;
-              in_message = true;
-            } else if (in_message) {
-              message += frame->payload;
+      try {
+        for (;;) {
+          const auto frame = ws::parse_frame(std::span<const uint8_t>(in).subspan(used), options.max_message_bytes);
+          if (!frame) break;
+          used += frame->size;
+          last_heard = steady_ns();  // a complete frame (a message, a pong): the page is alive
+          const auto ev = assembler.add(*frame);
+          if (!ev) continue;
+          switch (ev->kind) {
+            case ws::Event::Kind::kPing: {
+              const auto pong = ws::encode_frame(ws::Opcode::kPong, ev->payload);
+              if (!write_all(c, ssl, pong.data(), pong.size(), steady_ns() + options.write_timeout_ms * kMsNs)) return;
+              break;
             }
-            if (message.size() > options.max_message_bytes) throw std::runtime_error("XR message too large");
-            if (frame->fin && in_message) {
-              in_message = false;
-              receive(c, message);
+            case ws::Event::Kind::kClose: {  // echo the code (none given: none echoed)
+              const auto close = ev->close_code == 1005 ? ws::encode_frame(ws::Opcode::kClose, "")
+                                                        : ws::encode_close(ev->close_code, "");
+              write_all(c, ssl, close.data(), close.size(), steady_ns() + options.write_timeout_ms * kMsNs);
+              return;
             }
-            break;
-          default: break;  // binary frames and pongs: only proof of life
+            case ws::Event::Kind::kText: receive(c, ev->payload); break;
+            case ws::Event::Kind::kPong: break;  // only proof of life
+          }
         }
+      } catch (const ws::ProtocolError& e) {
+        {
+          std::lock_guard lock(mutex);
+          ++stats.protocol_errors;
+        }
+        const auto close = ws::encode_close(e.code(), e.what());
+        if (write_all(c, ssl, close.data(), close.size(), steady_ns() + options.write_timeout_ms * kMsNs))
+          linger(c, ssl);
+        throw std::runtime_error(std::string(e.what()) + " (closed with " + std::to_string(e.code()) + ")");
       }
       in.erase(in.begin(), in.begin() + static_cast<long>(used));
       // Read what is there; then wait for more, a wake-up, or the next ping.
@@ -841,11 +950,9 @@ WebXrServer::WebXrServer(const WebXrServerOptions& options) : impl_(std::make_un
     for (int i = 0; i < 16; ++i) std::snprintf(hex + 2 * i, 3, "%02x", r[i]);
     m.options.token = hex;
   }
-  for (char c : m.options.token)
-    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_')
-      throw std::invalid_argument("WebXR token: use letters, digits, '-' and '_' only");
+  check_token(m.options.token);
   std::signal(SIGPIPE, SIG_IGN);  // a headset that vanishes must not kill the session
-  ensure_self_signed_certificate(m.options.cert_dir, m.options.host);
+  m.certificate = ensure_self_signed_certificate(m.options.cert_dir, m.options.host);
   m.ctx = SSL_CTX_new(TLS_server_method());
   if (!m.ctx) throw std::runtime_error("TLS: " + openssl_error());
   SSL_CTX_set_min_proto_version(m.ctx, TLS1_2_VERSION);
@@ -919,6 +1026,7 @@ std::string WebXrServer::url() const {
 
 uint16_t WebXrServer::port() const { return impl_->port; }
 const std::string& WebXrServer::token() const { return impl_->options.token; }
+const CertificateResult& WebXrServer::certificate() const { return impl_->certificate; }
 
 WebXrStats WebXrServer::stats() const {
   std::lock_guard lock(impl_->mutex);
@@ -928,8 +1036,14 @@ WebXrStats WebXrServer::stats() const {
 void WebXrServer::flush_events() { impl_->flush_limited(true); }
 
 void WebXrServer::on_event(std::function<void(const std::string&)> callback) {
-  std::lock_guard lock(impl_->mutex);
-  impl_->event_cb = std::move(callback);
+  std::vector<std::string> early;
+  {
+    std::lock_guard lock(impl_->mutex);
+    early.swap(impl_->early_events);
+    impl_->event_cb = callback;
+  }
+  if (callback)
+    for (const auto& e : early) callback(e);
 }
 
 }  // namespace omnidp::xr

@@ -11,6 +11,7 @@ using teleop::XrFrame;
 using teleop::XrPose;
 
 namespace {
+constexpr double kMaxTrackedPositionM = 100;
 
 double number(const json& j, const std::string& where) {
   if (!j.is_number()) throw XrError(where + ": expected a number, got " + std::string(j.type_name()));
@@ -35,6 +36,12 @@ XrPose pose_fields(const json& j, const std::string& where) {
   if (!has_p && !has_q) return out;
   if (!has_p || !has_q) throw XrError(where + ": needs both \"p\" and \"q\"");
   const auto p = numbers<3>(j["p"], where + ".p");
+  // A headset tracks a room: a position this far out is no pose (and 1e308 would overflow the
+  // head-relative transform into inf / NaN).
+  for (size_t i = 0; i < 3; ++i)
+    if (std::abs(p[i]) > kMaxTrackedPositionM)
+      throw XrError(where + ".p[" + std::to_string(i) + "]: " + std::to_string(p[i]) + " m is beyond " +
+                    std::to_string(static_cast<int>(kMaxTrackedPositionM)) + " m of the tracking origin");
   const auto q = numbers<4>(j["q"], where + ".q");
   const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
   if (n < 0.5 || n > 1.5) throw XrError(where + ".q: not a unit quaternion");

@@ -50,6 +50,10 @@ struct ExportResult {
   std::vector<std::string> skipped;  // "episode_000004.h5: why"
   int64_t frames_trimmed = 0;        // left out by min_weight
   int64_t frames_below_weight = 0;   // kept although below min_weight (in the middle)
+  // Frames in a joint-state silence over 100 ms (their qpos is NaN, docs/format.md): left out;
+  // the episode's runs of measured frames around them are exported as episodes of their own.
+  int64_t frames_unmeasured = 0;
+  std::vector<std::string> split;    // "episode_000004.h5: 20 of 80 frames ... left out; 2 sequences exported"
   int state_dim = 0, action_dim = 0;
 };
 

@@ -32,6 +32,7 @@ struct EpisodeAttributes {
   int points_per_frame = 0;
   std::string created_by;
   std::string lidar_precision;   // "float32" or "mm"; empty in files from other writers
+  std::string lidar_input;       // extra: JSON counters of the Livox input; empty when not measured
 };
 
 /// Everything stored for LiDAR frame k.

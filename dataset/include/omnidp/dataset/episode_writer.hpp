@@ -76,6 +76,10 @@ class EpisodeWriter {
 
   /// Label stored in the `success` attribute: 1 success, 0 failure, -1 not labelled.
   void set_success(int success);
+  /// An extra root string attribute known only at the end (e.g. `lidar_input`, the counters of
+  /// what the LiDAR input rejected during the episode), written by finalize(). Same key rules as
+  /// extra_attributes.
+  void set_final_attribute(const std::string& key, const std::string& value);
 
   /// Flushes if flush_interval_ns has passed since the last flush. Call it when idle.
   void poll();

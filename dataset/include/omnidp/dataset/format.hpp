@@ -2,6 +2,7 @@
 // Constants of the episode format, version 1 (docs/format.md).
 
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -22,6 +23,10 @@ inline constexpr int kPoseDim = 7;             // x, y, z [m], qw, qx, qy, qz
 inline constexpr int kIkDim = 14;              // left arm 15..21, right arm 22..28
 inline constexpr int kDefaultPointsPerFrame = 4096;
 inline constexpr double kDefaultCropRadiusM = 1.3;
+/// qpos at a frame is interpolated only between joint-state rows at most this far apart [ns]
+/// (one LiDAR period); inside a longer silence, or this far beyond either end of the joint-state
+/// stream, the frame's qpos row is NaN: the robot's joints were not measured then.
+inline constexpr int64_t kMaxQposGapNs = 100'000'000;
 
 /// Dataset and group paths inside an episode file.
 namespace path {

@@ -1,5 +1,5 @@
 #pragma once
-// One record of each stream an episode stores. Time is host CLOCK_REALTIME in UNIX nanoseconds.
+// One record of each stream an episode stores. Time is the host clock in UNIX nanoseconds (host_clock.hpp: a wall-clock step does not move it).
 
 #include <array>
 #include <limits>

@@ -19,6 +19,7 @@ struct EvaluateOptions {
 
 struct EvaluateReport {
   int64_t steps = 0;                   // policy evaluations
+  int64_t steps_unmeasured = 0;        // steps left out: a frame of the window without measured joints
   double rms_rad = 0;                  // over every predicted step that has a recorded action
   double first_rms_rad = 0;            // the chunk's first action only
   double arms_rms_rad = 0, hands_rms_rad = 0;

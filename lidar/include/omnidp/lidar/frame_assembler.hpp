@@ -65,19 +65,32 @@ class FrameAssembler {
 
 /// Maps a sensor clock onto the host clock: offset = the smallest (host receive − sensor time)
 /// seen recently, i.e. the least-delayed packet (network delay only adds).
+/// A sensor clock that goes back by more than `restart_ns` (a MID-360 powered off and on
+/// without time sync starts again near 0) restarts the estimate at once: the old offset would
+/// otherwise hold for the whole window and put the new frames decades in the past. A clock that
+/// jumps forward (time sync) needs nothing: its smaller offset wins at once. A receiver that
+/// stalls and then reads its backlog only sees larger offsets, which never win.
 class ClockMapper {
  public:
-  explicit ClockMapper(int64_t window_ns = 10'000'000'000) : window_ns_(window_ns) {}
+  explicit ClockMapper(int64_t window_ns = 10'000'000'000, int64_t restart_ns = 1'000'000'000)
+      : window_ns_(window_ns), restart_ns_(restart_ns) {}
   /// One observation: a packet whose last point has sensor time `sensor_ns` arrived at `host_ns`.
   void observe(uint64_t sensor_ns, int64_t host_ns);
+  /// Whether observing `sensor_ns` restarts the estimate: map what is pending first.
+  bool restarts_at(uint64_t sensor_ns) const {
+    return have_ && sensor_ns + static_cast<uint64_t>(restart_ns_) < max_sensor_ns_;
+  }
   bool ready() const { return have_; }
   int64_t to_host(uint64_t sensor_ns) const { return static_cast<int64_t>(sensor_ns) + offset_ns_; }
   int64_t offset_ns() const { return offset_ns_; }
+  uint64_t restarts() const { return restarts_; }  // sensor clock restarts seen
 
  private:
-  int64_t window_ns_;
+  int64_t window_ns_, restart_ns_;
   std::deque<std::pair<int64_t, int64_t>> recent_;  // (host_ns, host - sensor)
   int64_t offset_ns_ = 0;
+  uint64_t max_sensor_ns_ = 0;
+  uint64_t restarts_ = 0;
   bool have_ = false;
 };
 

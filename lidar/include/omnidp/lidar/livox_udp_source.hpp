@@ -23,7 +23,7 @@ struct LivoxUdpOptions {
 
 /// One frame: points of one period, with its time on the host clock.
 struct HostFrame {
-  int64_t t_ns = 0;  // host CLOCK_REALTIME of the frame's last point (sensor time + offset)
+  int64_t t_ns = 0;  // host clock (dataset::host_time_ns) of the frame's last point (sensor time + offset)
   AssembledFrame frame;
 };
 
@@ -32,6 +32,7 @@ struct LivoxUdpStats {
   LivoxDecodeStats decode;
   FrameAssemblerStats assembly;
   int64_t clock_offset_ns = 0;  // host − sensor
+  uint64_t clock_restarts = 0;  // the sensor's clock went back (power cycle): offset estimated anew
 };
 
 /// Owns the sockets and one receive thread. Callbacks run on that thread with no lock of this

@@ -45,12 +45,16 @@ struct RecorderStats {
   std::array<uint64_t, 2> hand_unheard_rows{};       // joint-state rows with the left / right Dex3
                                                      // hand not heard (its joints NaN)
   int64_t max_proprio_gap_ns = 0;
+  uint64_t frame_gaps = 0;                           // LiDAR frame intervals over 3 periods (300 ms)
+  int64_t max_frame_gap_ns = 0;
+  uint64_t frames_out_of_order = 0;                  // not after the previous frame: left out
   uint64_t dropped = 0;                              // queue overflow, all streams
   uint64_t lidar_invalid = 0;                        // skipped packets or malformed clouds
   std::array<uint64_t, 7> lidar_rejected{};          // Livox packets skipped, by lidar::PacketError
   uint64_t lidar_absurd_points = 0;                  // dropped inside otherwise valid packets
   uint64_t lidar_late_points = 0;                    // arrived after their frame was emitted
   uint64_t lidar_lost_packets = 0;                   // udp_cnt gaps
+  uint64_t lidar_clock_restarts = 0;                 // the sensor's clock went back (power cycle)
   uint64_t arm_sdk_crc_absent = 0, arm_sdk_crc_bad = 0;  // rt/arm_sdk commands recorded without
                                                      // a (right) CRC, as the G1 accepts them
   uint64_t commands_dropped = 0;                     // rt/arm_sdk / rt/lowcmd samples dropped

@@ -113,7 +113,8 @@ class DdsWire {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Host CLOCK_REALTIME [UNIX ns], the clock of every receive time stamp.
+/// The host clock [UNIX ns] of every receive time stamp: dataset::host_time_ns(), UNIX time
+/// that a wall-clock step does not move (omnidp/dataset/host_clock.hpp).
 int64_t realtime_ns();
 
 }  // namespace omnidp::robot

@@ -26,7 +26,7 @@ constexpr std::array<double, kNumJoints> unheard_joints() {
   return a;
 }
 
-/// Latest measured state, episode joint order. Times are host CLOCK_REALTIME at receipt [ns].
+/// Latest measured state, episode joint order. Times are the host clock at receipt [UNIX ns] (robot::realtime_ns).
 struct RobotState {
   int64_t t_ns = 0;                 // when the robot sent the rt/lowstate sample: its tick mapped
                                     // to the host clock (robot/tick_clock.hpp); 0: none yet

@@ -57,6 +57,10 @@ struct SimStats {
   uint64_t commands = 0;             // LowCmd/HandCmd/loco samples applied
   uint64_t lowcmd_refused_mode_pr = 0;  // rt/lowcmd with mode_pr 1 (ankle A/B motors): refused
   LocoServiceStats loco;                 // rt/api/sport requests
+  /// Simulated time [s] stepped while a SetVelocity of the locomotion service was in force. Its
+  /// duration runs on the host's clock, as on the robot; when the simulation lags behind real
+  /// time and catches up, this differs from the requested duration.
+  double loco_velocity_sim_s = 0;
   std::array<double, 4> base_pose{};     // x, y, z [m], yaw [rad] at the end
 };
 
@@ -67,7 +71,11 @@ class SimRunner {
   /// Runs until duration_s or until `stop` becomes true. `progress` is called about once a second.
   SimStats run(const std::atomic<bool>& stop,
                const std::function<void(const SimStats&)>& progress = {});
+  /// The world itself: not thread-safe, for use while run() is not running.
   World& world();
+  /// The pelvis pose after the latest step (x, y, z [m], yaw [rad]); any thread, also while run()
+  /// runs on another.
+  std::array<double, 4> base_pose() const;
 
  private:
   struct Impl;

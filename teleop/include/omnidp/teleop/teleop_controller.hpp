@@ -60,7 +60,7 @@ class TeleopController {
   void start(const robot::RobotState& measured, int64_t steady_ns);
   /// Begins the ramp-down (targets held, blend weight to 0).
   void stop(int64_t steady_ns);
-  /// One step. `t_ns` (host CLOCK_REALTIME, like the XR frame's receipt time) judges the XR
+  /// One step. `t_ns` (host clock, like the XR frame's receipt time) judges the XR
   /// frame's age and stamps the teleop row; `steady_ns` paces the filter. `xr` may be null or
   /// stale (then arms and hands hold, walking stops).
   TeleopStep step(const XrFrame* xr, const robot::RobotState& measured, int64_t t_ns, int64_t steady_ns);

@@ -12,6 +12,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "omnidp/xr/xr_trace.hpp"
 
@@ -21,7 +22,7 @@ struct WebXrServerOptions {
   std::string host = "127.0.0.1";    // 0.0.0.0 lets the headset in over the network
   uint16_t port = 8443;              // 0: any free port
   std::filesystem::path cert_dir;    // cert.pem + key.pem; made here if missing
-  std::string token;                 // empty: 128 random bits, hex
+  std::string token;                 // empty: 128 random bits, hex; else >= 128 bits (check_token)
   size_t max_message_bytes = 65536;
   // Every connection has one deadline from accept to a complete request (TLS handshake + HTTP
   // header), however the peer trickles its bytes; then it is closed.
@@ -30,7 +31,7 @@ struct WebXrServerOptions {
   int64_t ping_interval_ms = 1000;   // the server pings each page; the browser answers
   int64_t dead_link_ms = 3000;       // nothing heard (frames, pongs) for this long: dead link
   int64_t owner_idle_ms = 1000;      // the driving page silent this long: another streaming page drives
-  size_t max_pending = 8;            // connections that have not shown the token yet; a new one
+  size_t max_pending = 32;           // connections that have not shown the token yet; a new one
                                      // closes the oldest of them (slow peers cannot lock out the headset)
   size_t max_sessions = 4;           // open pages (WebSocket sessions), kept apart from the above
   int64_t repeat_interval_ms = 10000;  // one terminal line per kind of repeated event this often
@@ -42,6 +43,8 @@ struct WebXrStats {
   uint64_t refused = 0;          // wrong or missing token
   uint64_t messages = 0;         // XR frames received
   uint64_t bad_messages = 0;     // unparseable frames (the last error is kept)
+  uint64_t bad_requests = 0;     // malformed HTTP requests (answered 400, 414, 431 or 505)
+  uint64_t protocol_errors = 0;  // WebSocket sessions closed for breaking RFC 6455 (1002, 1003, 1007, 1009)
   uint64_t timed_out = 0;        // closed at the handshake/request deadline part-way through
   uint64_t idle_closed = 0;      // closed at the deadline without a byte of a request (spare sockets)
   uint64_t evicted = 0;          // pending connections closed to make room for a newer one
@@ -53,9 +56,25 @@ struct WebXrStats {
 /// Where the certificate lives by default: $XDG_CONFIG_HOME/omnidp/webxr or ~/.config/omnidp/webxr.
 std::filesystem::path default_cert_dir();
 
-/// Makes cert.pem (self-signed, EC P-256, SAN localhost/127.0.0.1/`host`) and key.pem (0600) in
-/// `dir` unless both exist. Returns true if it made them. Throws std::runtime_error.
-bool ensure_self_signed_certificate(const std::filesystem::path& dir, const std::string& host);
+struct CertificateResult {
+  bool made = false;   // made now (first run, or remade: the old one lacked an address)
+  std::string note;    // what happened, for the operator ("" when an existing pair was fine)
+};
+
+/// Makes cert.pem (self-signed, EC P-256, SAN localhost, 127.0.0.1 and `host`, or every IPv4
+/// address of this host for 0.0.0.0) and key.pem (0600) in `dir` unless both exist. An existing
+/// self-signed one of ours that lacks one of those addresses is remade; a certificate of the
+/// user's is kept (the note says what it lacks). Throws std::runtime_error, also for a key.pem
+/// that group or others may read.
+CertificateResult ensure_self_signed_certificate(const std::filesystem::path& dir, const std::string& host);
+
+/// Estimated entropy of a token [bits]: its length times log2 of the alphabet its characters
+/// come from (hex, digits, letters, '-' and '_').
+double token_bits(std::string_view token);
+inline constexpr double kMinTokenBits = 128;
+/// Throws std::invalid_argument for characters other than letters, digits, '-', '_' or fewer
+/// than kMinTokenBits bits.
+void check_token(const std::string& token);
 
 class WebXrServer final : public XrSource {
  public:
@@ -72,10 +91,13 @@ class WebXrServer final : public XrSource {
   std::string url() const;
   uint16_t port() const;
   const std::string& token() const;
+  /// Whether the certificate was made or remade at start, and why.
+  const CertificateResult& certificate() const;
   WebXrStats stats() const;
   /// Called on a connection thread for events worth telling the operator (connects, errors).
   /// Repeated events of one kind come once per repeat_interval_ms, then a count of those left out.
-  /// The callback runs with no lock of the server held.
+  /// The callback runs with no lock of the server held. Events from before it was set (up to 100)
+  /// are told to it at once.
   void on_event(std::function<void(const std::string&)> callback);
   /// Says now how many repeated events were left out (before a summary).
   void flush_events();
