@@ -9,6 +9,10 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 add_compile_options(-Wall -Wextra -Wshadow)
+option(OMNIDP_WERROR "Treat compiler warnings as errors (the CI build: make test WERROR=ON)" OFF)
+if(OMNIDP_WERROR)
+  add_compile_options(-Werror)
+endif()
 # omnidp is built where it runs (make on the robot's or the lab's computer): use the CPU's vector
 # units (the policy step is ~1.5x faster with AVX2/FMA). One flag for every target: Eigen's
 # alignment is part of its ABI. -DOMNIDP_NATIVE=OFF for binaries meant for other machines.
@@ -73,6 +77,7 @@ find_program(IDLC idlc REQUIRED)
 set(OMNIDP_VERSION ${PROJECT_VERSION})
 
 enable_testing()
+add_subdirectory(core)
 add_subdirectory(dataset)
 add_subdirectory(robot)
 add_subdirectory(lidar)

@@ -7,8 +7,9 @@ DEMO_DIR ?= demo_data
 ASAN_DIR ?= build-asan
 TSAN_DIR ?= build-tsan
 FUZZ_SECONDS ?= 60
+WERROR ?= OFF
 
-.PHONY: deps test-deps configure build test test-asan test-tsan fuzz demo bench clean
+.PHONY: deps test-deps configure build test test-asan test-tsan fuzz format format-check demo bench clean
 
 deps:
 	@bash scripts/install-deps.sh
@@ -18,7 +19,7 @@ test-deps:
 	@bash scripts/install-deps.sh --test
 
 configure: deps
-	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) >/dev/null
+	@cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -DOMNIDP_WERROR=$(WERROR) >/dev/null
 
 build: configure
 	@cmake --build $(BUILD_DIR) -j $(JOBS)
@@ -36,6 +37,13 @@ test-tsan: test-deps
 
 fuzz: test-deps
 	@bash scripts/sanitize.sh fuzz $(ASAN_DIR) $(FUZZ_SECONDS)
+
+# Every tracked C++ file as .clang-format has it: format rewrites them, format-check fails on a diff.
+format: test-deps
+	@bash scripts/format.sh
+
+format-check: test-deps
+	@bash scripts/format.sh --check
 
 demo: build
 	@$(BUILD_DIR)/apps/omnidp/omnidp demo --out $(DEMO_DIR)

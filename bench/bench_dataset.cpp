@@ -2,10 +2,10 @@
 // EpisodeWriter with realistic streams. Numbers: frames/s, MB/s of raw float32, stored/raw.
 //   bench_dataset [--frames-out FILE] [google benchmark flags]
 // --frames-out writes the benchmark frames as raw float32 for bench_h5py_write.py.
-#include <chrono>
 #include <benchmark/benchmark.h>
 #include <hdf5.h>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
+#include "bench_main.hpp"
 #include "omnidp/dataset/episode_writer.hpp"
-#include "omnidp/sim/synthetic_episode.hpp"
 #include "omnidp/dataset/zstd_filter.hpp"
 #include "omnidp/robot/robot_model.hpp"
-#include "bench_main.hpp"
+#include "omnidp/sim/synthetic_episode.hpp"
 
 namespace fs = std::filesystem;
 using namespace omnidp::dataset;
@@ -65,12 +65,24 @@ void BM_PointCloudCodec(benchmark::State& state) {
     H5Pset_chunk(dcpl, 3, chunk);
     unsigned level = 0;
     switch (codec) {
-      case Codec::kNone: break;
-      case Codec::kDeflate4: H5Pset_shuffle(dcpl); H5Pset_deflate(dcpl, 4); break;
-      case Codec::kZstd1: level = 1; break;
-      case Codec::kZstd3: level = 3; break;
-      case Codec::kZstd9: level = 9; break;
-      case Codec::kScaleOffsetMm: H5Pset_scaleoffset(dcpl, H5Z_SO_FLOAT_DSCALE, 3); break;
+      case Codec::kNone:
+        break;
+      case Codec::kDeflate4:
+        H5Pset_shuffle(dcpl);
+        H5Pset_deflate(dcpl, 4);
+        break;
+      case Codec::kZstd1:
+        level = 1;
+        break;
+      case Codec::kZstd3:
+        level = 3;
+        break;
+      case Codec::kZstd9:
+        level = 9;
+        break;
+      case Codec::kScaleOffsetMm:
+        H5Pset_scaleoffset(dcpl, H5Z_SO_FLOAT_DSCALE, 3);
+        break;
     }
     if (level) {
       H5Pset_shuffle(dcpl);
@@ -154,7 +166,8 @@ void BM_EpisodeWriter(benchmark::State& state) {
     }
     const auto t_finalize = std::chrono::steady_clock::now();
     const auto path = w.finalize();
-    finalize_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_finalize).count();
+    finalize_s +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_finalize).count();
     file_bytes = static_cast<double>(fs::file_size(path));
   }
   state.SetItemsProcessed(state.iterations() * kFrames);
@@ -162,8 +175,8 @@ void BM_EpisodeWriter(benchmark::State& state) {
   state.counters["file_MB"] = file_bytes / 1e6;
   state.counters["file/raw_cloud"] = file_bytes / (kFrames * kRawFrameBytes);
   state.counters["finalize_ms"] = 1e3 * finalize_s / static_cast<double>(state.iterations());
-  state.counters["x_realtime"] = benchmark::Counter(
-      static_cast<double>(kFrames) / 10.0, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["x_realtime"] = benchmark::Counter(static_cast<double>(kFrames) / 10.0,
+                                                    benchmark::Counter::kIsIterationInvariantRate);
   fs::remove_all(dir);
 }
 BENCHMARK(BM_EpisodeWriter)

@@ -7,10 +7,10 @@
 #include <random>
 #include <vector>
 
+#include "bench_main.hpp"
 #include "omnidp/lidar/livox_packet.hpp"
 #include "omnidp/lidar/prepare_frame.hpp"
 #include "omnidp/sim/synthetic_episode.hpp"
-#include "bench_main.hpp"
 
 using namespace omnidp;
 
@@ -54,8 +54,8 @@ void BM_LivoxDecode(benchmark::State& state) {
     benchmark::DoNotOptimize(points.xyz.data());
   }
   state.SetItemsProcessed(state.iterations() * 200 * 96);
-  state.counters["x_sensor_rate"] = benchmark::Counter(
-      200 * 96 / 200000.0, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["x_sensor_rate"] =
+      benchmark::Counter(200 * 96 / 200000.0, benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_LivoxDecode)->ArgName("type")->Arg(1)->Arg(2)->Arg(3);
 

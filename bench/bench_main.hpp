@@ -32,7 +32,8 @@ inline int run_benchmarks(int argc, char** argv, const char* dump_flag,
 
 /// Writes floats as raw float32.
 inline void write_floats(std::ofstream& out, const std::vector<float>& v) {
-  out.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(float)));
+  out.write(reinterpret_cast<const char*>(v.data()),
+            static_cast<std::streamsize>(v.size() * sizeof(float)));
 }
 
 }  // namespace omnidp::bench

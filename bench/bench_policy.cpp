@@ -45,9 +45,11 @@ int main(int argc, char** argv) {
       if (std::sscanf(line, "VmHWM: %lf kB", &hwm_kb) == 1) break;
     std::fclose(f);
   }
-  std::printf("C++ policy step (%d frames x %d points, %d DDIM steps, %zu parameters), one core: median %.2f ms "
-              "(encoder %.2f ms), p90 %.2f ms; peak RSS %.0f MB\n",
-              c.frames, c.points, c.inference_steps, policy.parameters(), ms[ms.size() / 2], enc[enc.size() / 2],
-              ms[ms.size() * 9 / 10], hwm_kb / 1024.0);
+  std::printf(
+      "C++ policy step (%d frames x %d points, %d DDIM steps, %zu parameters), one core: median "
+      "%.2f ms "
+      "(encoder %.2f ms), p90 %.2f ms; peak RSS %.0f MB\n",
+      c.frames, c.points, c.inference_steps, policy.parameters(), ms[ms.size() / 2],
+      enc[enc.size() / 2], ms[ms.size() * 9 / 10], hwm_kb / 1024.0);
   return 0;
 }

@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "omnidp/clock.hpp"
 #include "omnidp/robot/dds_wire.hpp"
 
 using namespace omnidp::robot;
@@ -37,7 +38,7 @@ int send_states(int domain, double seconds) {
   LowState s;
   for (uint32_t k = 0; steady_clock::now() - start < duration<double>(seconds); ++k) {
     s.tick = k;
-    const int64_t t = realtime_ns();
+    const int64_t t = omnidp::host_time_ns();
     s.reserve[2] = static_cast<uint32_t>(t);
     s.reserve[3] = static_cast<uint32_t>(static_cast<uint64_t>(t) >> 32);
     wire.publish(topic::kLowState, s);
@@ -60,7 +61,7 @@ int send_clouds(int domain, double seconds) {
   std::this_thread::sleep_for(milliseconds(800));  // let the reader match first
   const auto start = steady_clock::now();
   while (steady_clock::now() - start < duration<double>(seconds)) {
-    const int64_t t = realtime_ns();
+    const int64_t t = omnidp::host_time_ns();
     c.stamp_sec = static_cast<int32_t>(t / 1'000'000'000);
     c.stamp_nanosec = static_cast<uint32_t>(t % 1'000'000'000);
     wire.publish(topic::kLivoxLidar, c);
@@ -90,14 +91,13 @@ double pct(std::vector<double> v, double p) {
   return v[std::min(v.size() - 1, static_cast<size_t>(p * (v.size() - 1) + 0.5))];
 }
 
-void latency(const char* label, int domain, const std::vector<std::string>& args,
-             const char* env) {
+void latency(const char* label, int domain, const std::vector<std::string>& args, const char* env) {
   // Before the wire: its callback uses them until the wire is gone.
   std::mutex mu;
   std::vector<double> us;
   int64_t first = 0, last = 0;
   uint64_t n = 0;
-  const int64_t warmup_until = realtime_ns() + 1'000'000'000;
+  const int64_t warmup_until = omnidp::host_time_ns() + 1'000'000'000;
   DdsWire wire(lo(domain));
   wire.on_low_state(topic::kLowState, [&](const LowState& s, int64_t t) {
     const int64_t sent = static_cast<int64_t>(s.reserve[2] | (uint64_t(s.reserve[3]) << 32));
@@ -112,8 +112,9 @@ void latency(const char* label, int domain, const std::vector<std::string>& args
   std::this_thread::sleep_for(milliseconds(100));
   std::lock_guard lock(mu);
   const double rate = n > 1 ? (n - 1) / ((last - first) * 1e-9) : 0;
-  std::printf("%-34s samples %6zu  rate %6.1f Hz  latency p50 %6.0f us  p99 %6.0f us  max %7.0f us\n",
-              label, us.size(), rate, pct(us, 0.5), pct(us, 0.99), pct(us, 1.0));
+  std::printf(
+      "%-34s samples %6zu  rate %6.1f Hz  latency p50 %6.0f us  p99 %6.0f us  max %7.0f us\n",
+      label, us.size(), rate, pct(us, 0.5), pct(us, 0.99), pct(us, 1.0));
 }
 
 void throughput(const char* self, int domain, double seconds) {
@@ -128,14 +129,15 @@ void throughput(const char* self, int domain, double seconds) {
     ms.push_back((t - (int64_t(c.stamp_sec) * 1'000'000'000 + c.stamp_nanosec)) * 1e-6);
   });
   const auto start = steady_clock::now();
-  const pid_t pid = spawn({self, "--send-clouds", std::to_string(domain), std::to_string(seconds)},
-                          nullptr);
+  const pid_t pid =
+      spawn({self, "--send-clouds", std::to_string(domain), std::to_string(seconds)}, nullptr);
   waitpid(pid, nullptr, 0);
   const double wall = duration<double>(steady_clock::now() - start).count() - 0.8;
   std::lock_guard lock(mu);
-  std::printf("%-34s %6.1f msgs/s  %6.2f Mpoints/s  %7.1f MB/s  latency p50 %5.2f ms  p99 %5.2f ms\n",
-              "PointCloud2 20k pts Fast->Fast", msgs / wall, msgs * 20000.0 / wall / 1e6,
-              bytes / wall / 1e6, pct(ms, 0.5), pct(ms, 0.99));
+  std::printf(
+      "%-34s %6.1f msgs/s  %6.2f Mpoints/s  %7.1f MB/s  latency p50 %5.2f ms  p99 %5.2f ms\n",
+      "PointCloud2 20k pts Fast->Fast", msgs / wall, msgs * 20000.0 / wall / 1e6,
+      bytes / wall / 1e6, pct(ms, 0.5), pct(ms, 0.99));
 }
 
 }  // namespace

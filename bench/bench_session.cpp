@@ -11,6 +11,7 @@
 #include <thread>
 #include <vector>
 
+#include "omnidp/clock.hpp"
 #include "omnidp/robot/robot_link.hpp"
 #include "omnidp/session/teleop_session.hpp"
 #include "omnidp/sim/sim_runner.hpp"
@@ -22,10 +23,10 @@ namespace {
 // The trace's frames, each one re-stamped "received now" at the moment the session asks.
 class FreshSource final : public xr::XrSource {
  public:
-  explicit FreshSource(xr::XrTrace t) : player_(std::move(t), robot::realtime_ns()) {}
+  explicit FreshSource(xr::XrTrace t) : player_(std::move(t), omnidp::host_time_ns()) {}
   std::optional<teleop::XrFrame> latest(int64_t now_ns) override {
     auto f = player_.latest(now_ns);
-    if (f) f->t_ns = robot::realtime_ns();
+    if (f) f->t_ns = omnidp::host_time_ns();
     return f;
   }
   bool finished(int64_t now_ns) const override { return player_.finished(now_ns); }
@@ -84,17 +85,20 @@ void run(const char* name, xr::XrSource& source, int domain) {
     std::sort(v.begin(), v.end());
     return v[std::min(v.size() - 1, static_cast<size_t>(p * v.size()))];
   };
-  std::printf("%-6s  steps %5zu  XR sample -> on the wire: p50 %6.2f ms  p99 %6.2f ms  max %6.2f ms"
-              "  | step start -> on the wire p50 %.2f ms  | IK p50 %.2f ms p99 %.2f ms  | loop %.1f Hz, %llu overruns\n",
-              name, total.size(), pct(total, 0.5), pct(total, 0.99), pct(total, 1.0), pct(wire, 0.5),
-              status.latency.ik_p50, status.latency.ik_p99, status.latency.loop_hz_average,
-              static_cast<unsigned long long>(status.overruns));
+  std::printf(
+      "%-6s  steps %5zu  XR sample -> on the wire: p50 %6.2f ms  p99 %6.2f ms  max %6.2f ms"
+      "  | step start -> on the wire p50 %.2f ms  | IK p50 %.2f ms p99 %.2f ms  | loop %.1f Hz, "
+      "%llu overruns\n",
+      name, total.size(), pct(total, 0.5), pct(total, 0.99), pct(total, 1.0), pct(wire, 0.5),
+      status.latency.ik_p50, status.latency.ik_p99, status.latency.loop_hz_average,
+      static_cast<unsigned long long>(status.overruns));
 }
 }  // namespace
 
 int main() {
-  std::printf("teleop pipeline latency, 100 Hz control loop, simulator + observer on loopback DDS\n");
-  xr::XrTracePlayer trace(xr::bundled_trace("pick-and-place"), robot::realtime_ns());
+  std::printf(
+      "teleop pipeline latency, 100 Hz control loop, simulator + observer on loopback DDS\n");
+  xr::XrTracePlayer trace(xr::bundled_trace("pick-and-place"), omnidp::host_time_ns());
   run("trace", trace, 160);
   FreshSource fresh(xr::bundled_trace("pick-and-place"));
   run("fresh", fresh, 161);

@@ -24,9 +24,12 @@ double pct(std::vector<double> v, double p) {
 
 const char* name(IkHessian h) {
   switch (h) {
-    case IkHessian::kGaussNewton: return "Gauss-Newton";
-    case IkHessian::kFiniteDifference: return "exact (FD of gradient)";
-    case IkHessian::kLimitedMemory: return "L-BFGS";
+    case IkHessian::kGaussNewton:
+      return "Gauss-Newton";
+    case IkHessian::kFiniteDifference:
+      return "exact (FD of gradient)";
+    case IkHessian::kLimitedMemory:
+      return "L-BFGS";
   }
   return "?";
 }
@@ -37,10 +40,12 @@ int main(int argc, char** argv) {
   const int cold_targets = argc > 1 ? std::atoi(argv[1]) : 300;
   const auto chain = robot::ArmChain::make(robot::RobotModel::g1(), robot::Arm::kLeft);
 
-  std::printf("warm-started tracking, smooth wrist trajectory at 60 Hz, 1200 steps, default weights\n");
+  std::printf(
+      "warm-started tracking, smooth wrist trajectory at 60 Hz, 1200 steps, default weights\n");
   std::printf("%-24s %9s %9s %7s %9s %12s %12s\n", "Hessian", "median", "p99", "iters", "converged",
               "pos err p99", "rot err p99");
-  for (IkHessian h : {IkHessian::kFiniteDifference, IkHessian::kGaussNewton, IkHessian::kLimitedMemory}) {
+  for (IkHessian h :
+       {IkHessian::kFiniteDifference, IkHessian::kGaussNewton, IkHessian::kLimitedMemory}) {
     ArmIkOptions o;
     o.hessian = h;
     ArmIk ik(chain, o);
@@ -66,12 +71,15 @@ int main(int argc, char** argv) {
       rot.push_back(r.rotation_error_rad * 180 / M_PI);
       converged += r.status == teleop::IkStatus::kConverged;
     }
-    std::printf("%-24s %6.3f ms %6.3f ms %7.1f %5d/%zu %9.3f mm %10.3f deg\n", name(h), pct(ms, 0.5),
-                pct(ms, 0.99), pct(iters, 0.5), converged, ms.size(), pct(pos, 0.99), pct(rot, 0.99));
+    std::printf("%-24s %6.3f ms %6.3f ms %7.1f %5d/%zu %9.3f mm %10.3f deg\n", name(h),
+                pct(ms, 0.5), pct(ms, 0.99), pct(iters, 0.5), converged, ms.size(), pct(pos, 0.99),
+                pct(rot, 0.99));
   }
 
-  std::printf("\ncold start (q_rest, then random restarts), %d random reachable targets, tracking "
-              "weights (w_reg 1e-6, w_s 0)\n", cold_targets);
+  std::printf(
+      "\ncold start (q_rest, then random restarts), %d random reachable targets, tracking "
+      "weights (w_reg 1e-6, w_s 0)\n",
+      cold_targets);
   ArmIkOptions o;
   o.w_regularization = 1e-6;
   o.w_smoothness = 0;
@@ -80,7 +88,8 @@ int main(int argc, char** argv) {
   std::vector<double> ms, pos_mm, rot_deg;
   for (int t = 0; t < cold_targets; ++t) {
     robot::ArmVector q;
-    for (int i = 0; i < 7; ++i) q[i] = std::uniform_real_distribution<>(chain.lower[i], chain.upper[i])(rng);
+    for (int i = 0; i < 7; ++i)
+      q[i] = std::uniform_real_distribution<>(chain.lower[i], chain.upper[i])(rng);
     Eigen::Isometry3d target;
     robot::arm_forward(chain, q, target);
     const auto r = ik.solve_from_anywhere(target, 16, static_cast<uint64_t>(t));

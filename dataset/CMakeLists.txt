@@ -6,10 +6,6 @@ add_library(omnidp_zstd_codec OBJECT src/zstd_codec.cpp)
 target_include_directories(omnidp_zstd_codec PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(omnidp_zstd_codec PRIVATE zstd::libzstd_shared)
 
-# The step-free host clock of every stamp (its own library: the LiDAR and DDS sources use it too).
-add_library(omnidp_host_clock STATIC src/host_clock.cpp)
-target_include_directories(omnidp_host_clock PUBLIC include)
-
 add_library(omnidp_dataset
   src/episode_reader.cpp
   src/episode_summary.cpp
@@ -19,13 +15,14 @@ add_library(omnidp_dataset
   src/frame_alignment.cpp
   src/h5.cpp
   src/recovery.cpp
+  src/schema.cpp
   src/zstd_filter.cpp
   $<TARGET_OBJECTS:omnidp_zstd_codec>)
 add_library(omnidp::dataset ALIAS omnidp_dataset)
 target_include_directories(omnidp_dataset
   PUBLIC include ${CMAKE_CURRENT_BINARY_DIR}/generated
   PRIVATE ${HDF5_C_INCLUDE_DIRS})
-target_link_libraries(omnidp_dataset PUBLIC omnidp_host_clock PRIVATE ${HDF5_C_LIBRARIES} zstd::libzstd_shared)
+target_link_libraries(omnidp_dataset PUBLIC omnidp::core PRIVATE ${HDF5_C_LIBRARIES} zstd::libzstd_shared)
 
 # The same codec as a loadable HDF5 plugin: HDF5_PLUGIN_PATH=<dir of this library>.
 # Its own copy of the codec: in a sanitizer build the plugin alone stays uninstrumented.

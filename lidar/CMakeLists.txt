@@ -8,4 +8,4 @@ add_library(omnidp_lidar
 add_library(omnidp::lidar ALIAS omnidp_lidar)
 target_include_directories(omnidp_lidar PUBLIC include)
 find_package(Threads REQUIRED)
-target_link_libraries(omnidp_lidar PRIVATE Threads::Threads omnidp_host_clock)
+target_link_libraries(omnidp_lidar PRIVATE Threads::Threads omnidp::core)

@@ -48,4 +48,4 @@ add_library(omnidp_robot
   src/tick_clock.cpp)
 add_library(omnidp::robot ALIAS omnidp_robot)
 target_include_directories(omnidp_robot PUBLIC include)
-target_link_libraries(omnidp_robot PUBLIC Eigen3::Eigen PRIVATE omnidp_host_clock omnidp_robot_msgs urdfdom::urdfdom_model nlohmann_json::nlohmann_json)
+target_link_libraries(omnidp_robot PUBLIC Eigen3::Eigen omnidp::core PRIVATE omnidp_robot_msgs urdfdom::urdfdom_model nlohmann_json::nlohmann_json)

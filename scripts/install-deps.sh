@@ -37,6 +37,7 @@ if [ $test_deps = 1 ]; then
     clang libclang-rt-14-dev    # sanitizer builds (make test-asan, test-tsan): ASan, UBSan, TSan, LSan
     libfuzzer-14-dev            # the fuzz_<parser> targets (make fuzz)
     libfaketime                 # steps the wall clock of one process (apps.record_clock), not the machine's
+    clang-format                # make format-check (CI fails on a file .clang-format would change)
   )
 fi
 

@@ -47,10 +47,12 @@ int synthetic_demo(const DemoConfig& cfg, dataset::LidarPrecision precision) {
 Run add_demo(CLI::App& app) {
   auto cfg = std::make_shared<DemoConfig>();
   auto* cmd = app.add_subcommand(
-      "demo", "The main job in the simulator: the bundled pick-and-place XR trace drives the "
-              "simulated G1 through the teleop loop while the recorder writes one episode per "
-              "play; then validates them, prints their info and writes a preview PNG of each");
-  cmd->add_option("--out", cfg->out, "Dataset directory (created if missing)")->capture_default_str();
+      "demo",
+      "The main job in the simulator: the bundled pick-and-place XR trace drives the "
+      "simulated G1 through the teleop loop while the recorder writes one episode per "
+      "play; then validates them, prints their info and writes a preview PNG of each");
+  cmd->add_option("--out", cfg->out, "Dataset directory (created if missing)")
+      ->capture_default_str();
   cmd->add_option("--episodes", cfg->episodes, "How many episodes (plays of the trace)")
       ->check(CLI::Range(1, 100))
       ->capture_default_str();
@@ -58,8 +60,11 @@ Run add_demo(CLI::App& app) {
                   "float32: lossless (default); mm: HDF5 scale-offset, 1 mm steps, ~3x smaller")
       ->check(CLI::IsMember({"float32", "mm"}))
       ->capture_default_str();
-  cmd->add_option("--seed", cfg->seed, "Random seed (LiDAR noise, sampling)")->capture_default_str();
-  cmd->add_option("--domain", cfg->domain, "DDS domain of the simulator")->check(CLI::Range(0, 232))->capture_default_str();
+  cmd->add_option("--seed", cfg->seed, "Random seed (LiDAR noise, sampling)")
+      ->capture_default_str();
+  cmd->add_option("--domain", cfg->domain, "DDS domain of the simulator")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
   cmd->add_flag("--synthetic", cfg->synthetic,
                 "Write one synthetic episode without simulator and DDS (fast, deterministic)");
   cmd->add_option("--duration", cfg->duration_s, "With --synthetic: episode length [s]")

@@ -1,12 +1,12 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
-#include <stdexcept>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 
 #include "commands.hpp"
-#include "omnidp/robot/loco_api.hpp"
 #include "omnidp/robot/link_check.hpp"
+#include "omnidp/robot/loco_api.hpp"
 #include "omnidp/robot/net_interfaces.hpp"
 
 namespace omnidp::app {
@@ -34,8 +34,10 @@ void apply_robot_defaults(const CLI::App& cmd, robot::DdsOptions& dds) {
     const auto nic = robot::robot_network_interface(robot::list_interfaces());
     if (!nic)
       throw std::invalid_argument(
-          "--robot: no network interface on the G1's network (an address in 192.168.123.0/24): connect "
-          "this computer to the robot, or name the interface with --iface (omnidp doctor lists them)");
+          "--robot: no network interface on the G1's network (an address in 192.168.123.0/24): "
+          "connect "
+          "this computer to the robot, or name the interface with --iface (omnidp doctor lists "
+          "them)");
     dds.iface = nic->name;
   }
 }
@@ -43,10 +45,12 @@ void apply_robot_defaults(const CLI::App& cmd, robot::DdsOptions& dds) {
 Run add_doctor(CLI::App& app) {
   auto cfg = std::make_shared<DoctorConfig>();
   auto* cmd = app.add_subcommand(
-      "doctor", "Check the robot link before a session: interfaces, rt/lowstate and hand states, "
-                "mode_machine, competing command writers");
-  cmd->add_flag("--robot", cfg->robot, "Check the G1: DDS domain 0 on the interface with a 192.168.123.x address "
-                                       "(unless --domain / --iface)");
+      "doctor",
+      "Check the robot link before a session: interfaces, rt/lowstate and hand states, "
+      "mode_machine, competing command writers");
+  cmd->add_flag("--robot", cfg->robot,
+                "Check the G1: DDS domain 0 on the interface with a 192.168.123.x address "
+                "(unless --domain / --iface)");
   add_dds_options(*cmd, cfg->dds);
   cmd->add_option("--wait", cfg->wait_s, "How long to listen [s]")
       ->check(CLI::Range(0.2, 60.0))
@@ -66,15 +70,16 @@ Run add_doctor(CLI::App& app) {
       std::cout << "interfaces:\n";
       for (const auto& n : interfaces) {
         char line[160];
-        std::snprintf(line, sizeof line, "  %-10s %-16s %s%s%s\n", n.name.c_str(),
-                      n.ipv4.c_str(), n.up ? "up" : "down", n.loopback ? " loopback" : "",
+        std::snprintf(line, sizeof line, "  %-10s %-16s %s%s%s\n", n.name.c_str(), n.ipv4.c_str(),
+                      n.up ? "up" : "down", n.loopback ? " loopback" : "",
                       n.multicast ? " multicast" : "");
         std::cout << line;
       }
     }
     if (!no_robot_network.empty()) {
       if (cfg->json)
-        std::cout << nlohmann::json{{"ok", false}, {"problems", {no_robot_network}}}.dump(2) << "\n";
+        std::cout << nlohmann::json{{"ok", false}, {"problems", {no_robot_network}}}.dump(2)
+                  << "\n";
       else
         std::cout << "problem: " << no_robot_network << "\nresult: NOT READY\n";
       return 1;
@@ -91,8 +96,11 @@ Run add_doctor(CLI::App& app) {
       j["domain"] = r.domain_id;
       j["interface_address"] = r.interface_address;
       for (const auto& n : interfaces)
-        j["interfaces"].push_back({{"name", n.name}, {"ipv4", n.ipv4}, {"up", n.up},
-                                   {"loopback", n.loopback}, {"multicast", n.multicast}});
+        j["interfaces"].push_back({{"name", n.name},
+                                   {"ipv4", n.ipv4},
+                                   {"up", n.up},
+                                   {"loopback", n.loopback},
+                                   {"multicast", n.multicast}});
       for (const auto& a : r.states)
         j["topics"][a.topic] = {{"samples", a.samples},
                                 {"rate_hz", a.rate_hz},
@@ -109,9 +117,10 @@ Run add_doctor(CLI::App& app) {
       j["mode_machine"] = r.mode_machine;
       j["lowcmd_writers"] = r.lowcmd_writers;
       j["arm_sdk_writers"] = r.arm_sdk_writers;
-      j["loco_service"] = {{"answered", r.loco_answered},
-                           {"fsm_id", r.loco_fsm_id},
-                           {"answer_ms", r.loco_answered ? nlohmann::json(r.loco_answer_ms) : nlohmann::json()}};
+      j["loco_service"] = {
+          {"answered", r.loco_answered},
+          {"fsm_id", r.loco_fsm_id},
+          {"answer_ms", r.loco_answered ? nlohmann::json(r.loco_answer_ms) : nlohmann::json()}};
       j["problems"] = r.problems;
       j["warnings"] = r.warnings;
       j["ok"] = r.ok();
@@ -133,9 +142,11 @@ Run add_doctor(CLI::App& app) {
     for (const auto& a : r.commands) {
       char line[240];
       std::snprintf(line, sizeof line,
-                    "  %-22s %7llu samples %8.1f Hz  no crc %llu  wrong crc %llu  dropped %llu  invalid %llu\n",
+                    "  %-22s %7llu samples %8.1f Hz  no crc %llu  wrong crc %llu  dropped %llu  "
+                    "invalid %llu\n",
                     a.topic.c_str(), static_cast<unsigned long long>(a.samples), a.rate_hz,
-                    static_cast<unsigned long long>(a.stats.crc_absent), static_cast<unsigned long long>(a.stats.crc_bad),
+                    static_cast<unsigned long long>(a.stats.crc_absent),
+                    static_cast<unsigned long long>(a.stats.crc_bad),
                     static_cast<unsigned long long>(a.stats.dropped_crc),
                     static_cast<unsigned long long>(a.stats.dropped_invalid));
       std::cout << line;
@@ -148,8 +159,10 @@ Run add_doctor(CLI::App& app) {
     if (r.loco_answered) {
       char line[160];
       const std::string name = robot::loco::fsm_name(r.loco_fsm_id);
-      std::snprintf(line, sizeof line, "  locomotion service (rt/api/sport): FSM id %d%s%s%s, answered in %.1f ms\n",
-                    r.loco_fsm_id, name.empty() ? "" : " (", name.c_str(), name.empty() ? "" : ")", r.loco_answer_ms);
+      std::snprintf(line, sizeof line,
+                    "  locomotion service (rt/api/sport): FSM id %d%s%s%s, answered in %.1f ms\n",
+                    r.loco_fsm_id, name.empty() ? "" : " (", name.c_str(), name.empty() ? "" : ")",
+                    r.loco_answer_ms);
       std::cout << line;
     } else {
       std::cout << "  locomotion service (rt/api/sport): no answer\n";

@@ -44,37 +44,50 @@ std::vector<int> parse_indices(const std::string& text) {  // "0,2-5"
 Run add_export(CLI::App& app) {
   auto cfg = std::make_shared<ExportConfig>();
   auto* cmd = app.add_subcommand(
-      "export", "Convert episodes to a training format: dp3-zarr (DP3 / iDP3 ReplayBuffer), act-hdf5 "
-                "(one episode_N.hdf5 each), robomimic (one HDF5 file)");
-  cmd->add_option("--to", cfg->to, "Target format")->required()->check(CLI::IsMember({"dp3-zarr", "act-hdf5", "robomimic"}));
-  cmd->add_option("paths", cfg->paths, "Episode files or dataset directories, then the output (unless --out)")
+      "export",
+      "Convert episodes to a training format: dp3-zarr (DP3 / iDP3 ReplayBuffer), act-hdf5 "
+      "(one episode_N.hdf5 each), robomimic (one HDF5 file)");
+  cmd->add_option("--to", cfg->to, "Target format")
+      ->required()
+      ->check(CLI::IsMember({"dp3-zarr", "act-hdf5", "robomimic"}));
+  cmd->add_option("paths", cfg->paths,
+                  "Episode files or dataset directories, then the output (unless --out)")
       ->required()
       ->expected(1, -1);
   cmd->add_option("--out", cfg->out, "The output (instead of the last path)");
-  cmd->add_option("--points", cfg->options.points, "Points per frame to keep (1..4096; a prefix of the uniform sample)")
+  cmd->add_option("--points", cfg->options.points,
+                  "Points per frame to keep (1..4096; a prefix of the uniform sample)")
       ->capture_default_str();
-  cmd->add_option("--state", cfg->options.state, "State parts, comma-separated: qpos (43), upper (28), arms, hands (14), loco (4)")
+  cmd->add_option("--state", cfg->options.state,
+                  "State parts, comma-separated: qpos (43), upper (28), arms, hands (14), loco (4)")
       ->capture_default_str();
-  cmd->add_option("--action", cfg->options.action, "Action parts, comma-separated: upper (28), arms, hands (14), loco (4)")
+  cmd->add_option("--action", cfg->options.action,
+                  "Action parts, comma-separated: upper (28), arms, hands (14), loco (4)")
       ->capture_default_str();
   cmd->add_flag("--success-only", cfg->options.success_only, "Only episodes labelled success");
   cmd->add_option("--episodes", cfg->episodes, "Only these episode indices, e.g. 0,2-5");
-  cmd->add_option("--jobs", cfg->options.jobs, "Worker threads (0: all cores)")->capture_default_str();
+  cmd->add_option("--jobs", cfg->options.jobs, "Worker threads (0: all cores)")
+      ->capture_default_str();
   cmd->add_flag("--force", cfg->options.force, "Replace an existing output");
   cmd->add_option("--compressor", cfg->options.compressor,
-                  "dp3-zarr Blosc compressor: zstd (as DP3's convert script), lz4 (ReplayBuffer's default, much faster), blosclz")
+                  "dp3-zarr Blosc compressor: zstd (as DP3's convert script), lz4 (ReplayBuffer's "
+                  "default, much faster), blosclz")
       ->capture_default_str();
-  cmd->add_option("--clevel", cfg->options.clevel, "dp3-zarr Blosc level 1..9")->capture_default_str();
-  cmd->add_flag("--skip-invalid", cfg->options.skip_invalid, "Leave out episodes that cannot be read (listed at the end)");
+  cmd->add_option("--clevel", cfg->options.clevel, "dp3-zarr Blosc level 1..9")
+      ->capture_default_str();
+  cmd->add_flag("--skip-invalid", cfg->options.skip_invalid,
+                "Leave out episodes that cannot be read (listed at the end)");
   cmd->add_option("--min-weight", cfg->options.min_weight,
-                  "Leave out each episode's leading and trailing frames whose action was sent below this rt/arm_sdk "
+                  "Leave out each episode's leading and trailing frames whose action was sent "
+                  "below this rt/arm_sdk "
                   "weight (take-over and hand-back ramps; e.g. 1)")
       ->check(CLI::Range(0.0, 1.0));
   return [cfg]() {
     if (cfg->out.empty() && cfg->paths.size() < 2)
       throw std::invalid_argument("export: no output given (the last path, or --out)");
     const bool last_is_output = cfg->out.empty();
-    std::vector<std::filesystem::path> inputs(cfg->paths.begin(), cfg->paths.end() - (last_is_output ? 1 : 0));
+    std::vector<std::filesystem::path> inputs(cfg->paths.begin(),
+                                              cfg->paths.end() - (last_is_output ? 1 : 0));
     const std::filesystem::path output = last_is_output ? cfg->paths.back() : cfg->out;
     if (!cfg->episodes.empty()) cfg->options.episode_indices = parse_indices(cfg->episodes);
     const auto format = cfg->to == "dp3-zarr"   ? converters::ExportFormat::kDp3Zarr
@@ -83,29 +96,38 @@ Run add_export(CLI::App& app) {
     if (stderr_is_tty())
       cfg->options.progress = [](const converters::ExportProgress& p) {
         const int width = 30;
-        const int filled = p.frames_total ? static_cast<int>(width * p.frames / p.frames_total) : width;
-        std::fprintf(stderr, "\r  [%-*s] %d/%d episodes, %lld/%lld frames", width, std::string(filled, '#').c_str(),
-                     p.episode, p.episodes, static_cast<long long>(p.frames), static_cast<long long>(p.frames_total));
+        const int filled =
+            p.frames_total ? static_cast<int>(width * p.frames / p.frames_total) : width;
+        std::fprintf(stderr, "\r  [%-*s] %d/%d episodes, %lld/%lld frames", width,
+                     std::string(filled, '#').c_str(), p.episode, p.episodes,
+                     static_cast<long long>(p.frames), static_cast<long long>(p.frames_total));
         if (p.episode == p.episodes) std::fprintf(stderr, "\r\033[K");
       };
     const auto r = converters::export_episodes(format, inputs, output, cfg->options);
-    std::fprintf(stderr, "omnidp export: %d episode%s, %lld frames -> %s (%s; state %d, action %d, %d points) in %.2f s: "
+    std::fprintf(stderr,
+                 "omnidp export: %d episode%s, %lld frames -> %s (%s; state %d, action %d, %d "
+                 "points) in %.2f s: "
                  "%.0f frames/s, %.1f MB read, %.1f MB written\n",
-                 r.episodes, r.episodes == 1 ? "" : "s", static_cast<long long>(r.frames), r.output.c_str(),
-                 cfg->to.c_str(), r.state_dim,
-                 r.action_dim, cfg->options.points, r.seconds, r.frames / std::max(1e-9, r.seconds), r.bytes_read / 1e6,
+                 r.episodes, r.episodes == 1 ? "" : "s", static_cast<long long>(r.frames),
+                 r.output.c_str(), cfg->to.c_str(), r.state_dim, r.action_dim, cfg->options.points,
+                 r.seconds, r.frames / std::max(1e-9, r.seconds), r.bytes_read / 1e6,
                  r.bytes_written / 1e6);
     if (cfg->options.min_weight)
-      std::fprintf(stderr, "omnidp export: --min-weight %.2f left out %lld ramp frames%s\n", *cfg->options.min_weight,
-                   static_cast<long long>(r.frames_trimmed),
-                   r.frames_below_weight ? (", kept " + std::to_string(r.frames_below_weight) +
-                                            " below it in the middle of episodes (the sequences are not cut)").c_str()
-                                         : "");
+      std::fprintf(stderr, "omnidp export: --min-weight %.2f left out %lld ramp frames%s\n",
+                   *cfg->options.min_weight, static_cast<long long>(r.frames_trimmed),
+                   r.frames_below_weight
+                       ? (", kept " + std::to_string(r.frames_below_weight) +
+                          " below it in the middle of episodes (the sequences are not cut)")
+                             .c_str()
+                       : "");
     for (const auto& s : r.skipped) std::fprintf(stderr, "omnidp export: skipped %s\n", s.c_str());
     for (const auto& s : r.split) std::fprintf(stderr, "omnidp export: %s\n", s.c_str());
     if (r.frames_unmeasured > 0)
-      std::fprintf(stderr, "omnidp export: %lld frame%s without a measured joint state left out (see omnidp validate, rule qpos.gap)\n",
-                   static_cast<long long>(r.frames_unmeasured), r.frames_unmeasured == 1 ? "" : "s");
+      std::fprintf(stderr,
+                   "omnidp export: %lld frame%s without a measured joint state left out (see "
+                   "omnidp validate, rule qpos.gap)\n",
+                   static_cast<long long>(r.frames_unmeasured),
+                   r.frames_unmeasured == 1 ? "" : "s");
     std::cout << r.output.string() << "\n";
     return 0;
   };

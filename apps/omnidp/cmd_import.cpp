@@ -18,19 +18,23 @@ struct ImportConfig {
 Run add_import(CLI::App& app) {
   auto cfg = std::make_shared<ImportConfig>();
   auto* cmd = app.add_subcommand(
-      "import", "Turn episodes of another recorder into omnidp episodes (xr-teleoperate: data.json "
-                "joint states and actions, no LiDAR; what is missing is marked in the file)");
-  cmd->add_option("--from", cfg->from, "Source format")->required()->check(CLI::IsMember({"xr-teleoperate"}));
+      "import",
+      "Turn episodes of another recorder into omnidp episodes (xr-teleoperate: data.json "
+      "joint states and actions, no LiDAR; what is missing is marked in the file)");
+  cmd->add_option("--from", cfg->from, "Source format")
+      ->required()
+      ->check(CLI::IsMember({"xr-teleoperate"}));
   cmd->add_option("episodes", cfg->dirs, "Episode directories (each with a data.json)")->required();
   cmd->add_option("--out", cfg->out, "Dataset directory to write into")->required();
-  cmd->add_option("--fps", cfg->options.fps, "Frame rate when data.json does not give one (default 30)");
+  cmd->add_option("--fps", cfg->options.fps,
+                  "Frame rate when data.json does not give one (default 30)");
   cmd->add_option("--operator", cfg->options.operator_name, "Operator stored in the episodes");
   return [cfg]() {
     int n = 0;
     for (const auto& d : cfg->dirs) {
       const auto r = converters::import_xr_teleoperate(d, cfg->out, cfg->options);
-      std::cerr << "omnidp import: " << d << " -> " << r.episode.filename().string() << " (" << r.frames
-                << " frames at " << r.fps << " Hz)\n";
+      std::cerr << "omnidp import: " << d << " -> " << r.episode.filename().string() << " ("
+                << r.frames << " frames at " << r.fps << " Hz)\n";
       std::cout << r.episode.string() << "\n";
       ++n;
     }

@@ -40,7 +40,8 @@ double ratio(uint64_t stored, uint64_t logical) {
   return logical ? static_cast<double>(stored) / static_cast<double>(logical) : 0.0;
 }
 
-// "12034 packets; 3 rejected (2 crc mismatch, 1 too short); 5 absurd points, 0 late, 0 lost packets"
+// "12034 packets; 3 rejected (2 crc mismatch, 1 too short); 5 absurd points, 0 late, 0 lost
+// packets"
 std::string lidar_input_line(const std::string& text) {
   try {
     const json j = json::parse(text);
@@ -48,7 +49,8 @@ std::string lidar_input_line(const std::string& text) {
     out << j.value("packets", uint64_t{0}) << " packets";
     uint64_t rejected = 0;
     std::string kinds;
-    const json by_kind = j.value("packets_rejected", json::object());  // items() of a temporary would dangle
+    const json by_kind =
+        j.value("packets_rejected", json::object());  // items() of a temporary would dangle
     for (const auto& [kind, n] : by_kind.items()) {
       if (!n.is_number_unsigned() || n.get<uint64_t>() == 0) continue;
       rejected += n.get<uint64_t>();
@@ -58,10 +60,12 @@ std::string lidar_input_line(const std::string& text) {
     }
     out << ", " << rejected << " rejected" << (kinds.empty() ? "" : " (" + kinds + ")");
     out << (j.value("crc_checked", 0) ? " (CRC checked)" : " (CRC not checked)");
-    out << "; " << j.value("absurd_points", uint64_t{0}) << " absurd points, " << j.value("late_points", uint64_t{0})
-        << " late points, " << j.value("lost_packets", uint64_t{0}) << " lost packets";
+    out << "; " << j.value("absurd_points", uint64_t{0}) << " absurd points, "
+        << j.value("late_points", uint64_t{0}) << " late points, "
+        << j.value("lost_packets", uint64_t{0}) << " lost packets";
     if (j.value("sensor_clock_restarts", uint64_t{0}))
-      out << "; the sensor's clock started again " << j.value("sensor_clock_restarts", uint64_t{0}) << " time(s)";
+      out << "; the sensor's clock started again " << j.value("sensor_clock_restarts", uint64_t{0})
+          << " time(s)";
     return out.str();
   } catch (const json::exception&) {
     return text;
@@ -101,8 +105,10 @@ json to_json(const dataset::EpisodeSummary& s) {
   j["num_frames"] = s.num_frames;
   j["duration_s"] = s.duration_s;
   for (const auto& st : s.streams)
-    j["streams"][st.name] = {{"count", st.count},       {"duration_s", st.duration_s},
-                             {"rate_hz", st.rate_hz},   {"max_gap_s", st.max_gap_s},
+    j["streams"][st.name] = {{"count", st.count},
+                             {"duration_s", st.duration_s},
+                             {"rate_hz", st.rate_hz},
+                             {"max_gap_s", st.max_gap_s},
                              {"gaps", st.gaps}};
   j["joints"] = json::array();
   for (const auto& jr : s.joints) {
@@ -126,11 +132,12 @@ void print_episode(const dataset::EpisodeSummary& s) {
             << "  success=" << a.success << "  sim=" << (a.sim ? 1 : 0) << "\n";
   std::cout << "  task: \"" << a.task << "\"  operator: \"" << a.operator_name << "\"\n";
   if (!a.notes.empty()) std::cout << "  notes: \"" << a.notes << "\"\n";
-  if (!a.lidar_input.empty()) std::cout << "  LiDAR input: " << lidar_input_line(a.lidar_input) << "\n";
+  if (!a.lidar_input.empty())
+    std::cout << "  LiDAR input: " << lidar_input_line(a.lidar_input) << "\n";
   std::cout << "  robot " << a.robot << ", " << a.lidar_model << ", crop " << a.crop_radius_m
             << " m, " << a.points_per_frame << " points/frame ("
-            << (a.lidar_precision.empty() ? "float32" : a.lidar_precision) << "), "
-            << a.created_by << "\n";
+            << (a.lidar_precision.empty() ? "float32" : a.lidar_precision) << "), " << a.created_by
+            << "\n";
   std::cout << "  start " << utc(a.start_time_ns) << "  duration " << fmt("%.2f s", s.duration_s)
             << "  frames " << s.num_frames << "\n";
   std::cout << "  stream       rows      rate    max gap   gaps(>2x median)\n";
@@ -141,11 +148,10 @@ void print_episode(const dataset::EpisodeSummary& s) {
                   static_cast<long long>(st.gaps));
     std::cout << line;
   }
-  std::cout << "  size " << mb(s.file_bytes) << "; datasets " << mb(s.logical_bytes)
-            << " raw -> " << mb(s.stored_bytes) << " stored (ratio "
+  std::cout << "  size " << mb(s.file_bytes) << "; datasets " << mb(s.logical_bytes) << " raw -> "
+            << mb(s.stored_bytes) << " stored (ratio "
             << fmt("%.3f", ratio(s.stored_bytes, s.logical_bytes)) << "); point cloud ratio "
-            << fmt("%.3f", ratio(s.point_cloud_stored_bytes, s.point_cloud_logical_bytes))
-            << "\n";
+            << fmt("%.3f", ratio(s.point_cloud_stored_bytes, s.point_cloud_logical_bytes)) << "\n";
   std::cout << "  joint range [rad] (from /raw/proprio/q):\n";
   for (const auto& j : s.joints) {
     char line[160];
@@ -179,8 +185,10 @@ int print_info(const std::vector<std::string>& targets, bool as_json) {
     if (!fs::is_directory(p)) {
       try {
         const auto s = dataset::summarize_episode(dataset::EpisodeReader(p));
-        if (as_json) all.push_back(to_json(s));
-        else print_episode(s);
+        if (as_json)
+          all.push_back(to_json(s));
+        else
+          print_episode(s);
       } catch (const std::exception& e) {
         std::cerr << "omnidp info: " << e.what() << "\n";
         if (as_json) all.push_back({{"file", p.string()}, {"error", e.what()}});
@@ -194,7 +202,8 @@ int print_info(const std::vector<std::string>& targets, bool as_json) {
     uint64_t bytes = 0;
     json dir = {{"directory", p.string()}, {"episodes", json::array()}};
     if (!as_json)
-      std::cout << "episode               status     success  frames  duration      size  ratio  task\n";
+      std::cout
+          << "episode               status     success  frames  duration      size  ratio  task\n";
     for (const auto& f : episode_files(p)) {
       try {
         const auto s = dataset::summarize_episode(dataset::EpisodeReader(f));
@@ -215,14 +224,19 @@ int print_info(const std::vector<std::string>& targets, bool as_json) {
         }
       } catch (const std::exception& e) {
         ++bad;
-        if (as_json) dir["episodes"].push_back({{"file", f.string()}, {"error", e.what()}});
-        else std::cout << f.filename().string() << "  UNREADABLE: " << e.what() << "\n";
+        if (as_json)
+          dir["episodes"].push_back({{"file", f.string()}, {"error", e.what()}});
+        else
+          std::cout << f.filename().string() << "  UNREADABLE: " << e.what() << "\n";
       }
     }
     unreadable += static_cast<int>(bad);
     if (as_json) {
-      dir["totals"] = {{"episodes", ok}, {"unreadable", bad}, {"frames", frames},
-                       {"duration_s", seconds}, {"file_bytes", bytes}};
+      dir["totals"] = {{"episodes", ok},
+                       {"unreadable", bad},
+                       {"frames", frames},
+                       {"duration_s", seconds},
+                       {"file_bytes", bytes}};
       all.push_back(dir);
     } else {
       std::cout << ok << " episodes, " << frames << " frames, " << fmt("%.1f s", seconds) << ", "

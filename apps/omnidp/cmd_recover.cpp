@@ -10,7 +10,8 @@ namespace omnidp::app {
 
 Run add_recover(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "recover", "Turn unfinished episode_NNNNNN.h5.partial files into episodes (status=recovered)");
+      "recover",
+      "Turn unfinished episode_NNNNNN.h5.partial files into episodes (status=recovered)");
   auto target = std::make_shared<std::string>();
   cmd->add_option("target", *target, "A .partial file, or a directory to recover all of them")
       ->required();

@@ -37,8 +37,9 @@ Run add_sim(CLI::App& app) {
       ->check(CLI::Range(0.0, 1e7))
       ->capture_default_str();
   cmd->add_option("--seed", cfg->options.seed, "Random seed (range noise)")->capture_default_str();
-  cmd->add_option("--loco-fsm-id", cfg->options.loco.initial_fsm_id,
-                  "FSM id the locomotion service starts in (500: walking; 1: damp, as a G1 after power-on)")
+  cmd->add_option(
+         "--loco-fsm-id", cfg->options.loco.initial_fsm_id,
+         "FSM id the locomotion service starts in (500: walking; 1: damp, as a G1 after power-on)")
       ->capture_default_str();
   cmd->add_option("--scene", cfg->scene, "Scene file (MJCF <scene> fragment); default: table scene")
       ->check(CLI::ExistingFile);
@@ -60,38 +61,47 @@ Run add_sim(CLI::App& app) {
     const sim::SimStats st = runner.run(stop, [tty, &refused_told](const sim::SimStats& s) {
       if (s.lowcmd_refused_mode_pr > refused_told) {
         if (refused_told == 0)
-          std::cerr << (tty ? "\r\033[K" : "") << "omnidp sim: warning: rt/lowcmd with mode_pr = 1 (ankle A/B motors) "
-                       "is refused: the simulated ankles are pitch/roll joints (mode_pr 0, as rt/lowstate says)\n";
+          std::cerr << (tty ? "\r\033[K" : "")
+                    << "omnidp sim: warning: rt/lowcmd with mode_pr = 1 (ankle A/B motors) "
+                       "is refused: the simulated ankles are pitch/roll joints (mode_pr 0, as "
+                       "rt/lowstate says)\n";
         refused_told = s.lowcmd_refused_mode_pr;
       }
       if (!tty) return;
       char line[200];
-      std::snprintf(line, sizeof line,
-                    "\r  t %.0f s  x%.2f real time  lowstate %llu  lidar packets %llu  commands %llu ",
-                    s.sim_time_s, s.wall_time_s > 0 ? s.sim_time_s / s.wall_time_s : 0.0,
-                    static_cast<unsigned long long>(s.lowstates),
-                    static_cast<unsigned long long>(s.lidar_packets),
-                    static_cast<unsigned long long>(s.commands));
+      std::snprintf(
+          line, sizeof line,
+          "\r  t %.0f s  x%.2f real time  lowstate %llu  lidar packets %llu  commands %llu ",
+          s.sim_time_s, s.wall_time_s > 0 ? s.sim_time_s / s.wall_time_s : 0.0,
+          static_cast<unsigned long long>(s.lowstates),
+          static_cast<unsigned long long>(s.lidar_packets),
+          static_cast<unsigned long long>(s.commands));
       std::cerr << line << std::flush;
     });
     if (tty) std::cerr << "\n";
-    std::printf("simulated %.2f s in %.2f s (%.2fx real time): %llu steps, %llu lowstate, %llu hand "
-                "states, %llu LiDAR packets (%llu points), %llu commands\n",
-                st.sim_time_s, st.wall_time_s, st.wall_time_s > 0 ? st.sim_time_s / st.wall_time_s : 0.0,
-                static_cast<unsigned long long>(st.steps), static_cast<unsigned long long>(st.lowstates),
-                static_cast<unsigned long long>(st.hand_states),
-                static_cast<unsigned long long>(st.lidar_packets),
-                static_cast<unsigned long long>(st.lidar_points),
-                static_cast<unsigned long long>(st.commands));
+    std::printf(
+        "simulated %.2f s in %.2f s (%.2fx real time): %llu steps, %llu lowstate, %llu hand "
+        "states, %llu LiDAR packets (%llu points), %llu commands\n",
+        st.sim_time_s, st.wall_time_s, st.wall_time_s > 0 ? st.sim_time_s / st.wall_time_s : 0.0,
+        static_cast<unsigned long long>(st.steps), static_cast<unsigned long long>(st.lowstates),
+        static_cast<unsigned long long>(st.hand_states),
+        static_cast<unsigned long long>(st.lidar_packets),
+        static_cast<unsigned long long>(st.lidar_points),
+        static_cast<unsigned long long>(st.commands));
     if (st.lowcmd_refused_mode_pr > 0)
-      std::printf("refused %llu rt/lowcmd messages with mode_pr = 1 (ankle A/B motors; the simulator's ankles are pitch/roll)\n",
-                  static_cast<unsigned long long>(st.lowcmd_refused_mode_pr));
+      std::printf(
+          "refused %llu rt/lowcmd messages with mode_pr = 1 (ankle A/B motors; the simulator's "
+          "ankles are pitch/roll)\n",
+          static_cast<unsigned long long>(st.lowcmd_refused_mode_pr));
     if (st.loco.requests > 0)
-      std::printf("locomotion service (rt/api/sport): %llu requests, %llu refused, %llu velocities, %llu "
-                  "stand heights; pelvis ended at x %.2f m, y %.2f m, height %.3f m, yaw %.2f rad\n",
-                  static_cast<unsigned long long>(st.loco.requests), static_cast<unsigned long long>(st.loco.refused),
-                  static_cast<unsigned long long>(st.loco.velocities), static_cast<unsigned long long>(st.loco.heights),
-                  st.base_pose[0], st.base_pose[1], st.base_pose[2], st.base_pose[3]);
+      std::printf(
+          "locomotion service (rt/api/sport): %llu requests, %llu refused, %llu velocities, %llu "
+          "stand heights; pelvis ended at x %.2f m, y %.2f m, height %.3f m, yaw %.2f rad\n",
+          static_cast<unsigned long long>(st.loco.requests),
+          static_cast<unsigned long long>(st.loco.refused),
+          static_cast<unsigned long long>(st.loco.velocities),
+          static_cast<unsigned long long>(st.loco.heights), st.base_pose[0], st.base_pose[1],
+          st.base_pose[2], st.base_pose[3]);
     return 0;
   };
 }

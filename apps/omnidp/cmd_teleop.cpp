@@ -64,14 +64,16 @@ std::string status_line(const session::SessionStatus& s, const std::optional<xr:
   char line[480];
   const auto& r = s.recorder;
   const auto& l = s.latency;
-  std::snprintf(line, sizeof line,
-                "\r%-9s %s%s xr %s grip %c%c | %s %5.1f s | proprio %3.0f Hz lidar %4.1f Hz cmd %3.0f Hz "
-                "drops %llu | xr age %.0f ms ik %.1f/%.1f ms pub %.2f ms loop %.0f Hz | disk %s ",
-                robot::to_string(s.phase), s.robot_ok ? "robot ok" : "ROBOT STALE",
-                s.other_command_writers ? " OTHER WRITER" : "", s.xr_fresh ? "ok" : "--", s.engaged[0] ? 'L' : '-', s.engaged[1] ? 'R' : '-',
-                r.recording ? "REC" : "   ", r.episode_s, r.proprio_hz, r.frames_hz, r.commands_hz,
-                static_cast<unsigned long long>(r.dropped), l.xr_age_p50, l.ik_p50, l.ik_p99,
-                l.publish_p50, l.loop_hz, gigabytes(r.disk_free_bytes).c_str());
+  std::snprintf(
+      line, sizeof line,
+      "\r%-9s %s%s xr %s grip %c%c | %s %5.1f s | proprio %3.0f Hz lidar %4.1f Hz cmd %3.0f Hz "
+      "drops %llu | xr age %.0f ms ik %.1f/%.1f ms pub %.2f ms loop %.0f Hz | disk %s ",
+      robot::to_string(s.phase), s.robot_ok ? "robot ok" : "ROBOT STALE",
+      s.other_command_writers ? " OTHER WRITER" : "", s.xr_fresh ? "ok" : "--",
+      s.engaged[0] ? 'L' : '-', s.engaged[1] ? 'R' : '-', r.recording ? "REC" : "   ", r.episode_s,
+      r.proprio_hz, r.frames_hz, r.commands_hz, static_cast<unsigned long long>(r.dropped),
+      l.xr_age_p50, l.ik_p50, l.ik_p99, l.publish_p50, l.loop_hz,
+      gigabytes(r.disk_free_bytes).c_str());
   std::string out = line;
   if (web && web->bad_messages > 0) out += "| xr bad " + std::to_string(web->bad_messages) + " ";
   if (s.implausible_steps > 0) out += "| glitch " + std::to_string(s.implausible_steps) + " ";
@@ -92,8 +94,10 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
   robot.start_sim();
   session::SessionOptions so = cfg.session;
   so.link.dds = robot.dds();
-  so.link.arm_topic = cfg.arm_topic == "lowcmd" ? robot::ArmTopic::kLowCmd : robot::ArmTopic::kArmSdk;
-  so.link.loco_output = cfg.loco_output == "topic" ? robot::LocoOutput::kTopic : robot::LocoOutput::kUnitree;
+  so.link.arm_topic =
+      cfg.arm_topic == "lowcmd" ? robot::ArmTopic::kLowCmd : robot::ArmTopic::kArmSdk;
+  so.link.loco_output =
+      cfg.loco_output == "topic" ? robot::LocoOutput::kTopic : robot::LocoOutput::kUnitree;
   so.teleop.filter.ramp_up_s = so.teleop.filter.ramp_down_s = cfg.ramp_s;
   if (!cfg.save_xr_trace.empty()) so.save_xr_trace = cfg.save_xr_trace;
   session::TeleopSession session(so, *source, rec.get());
@@ -118,11 +122,13 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
   std::unique_ptr<KeyReader> keys;
   if (cfg.keyboard) keys = std::make_unique<KeyReader>(session);
   std::cerr << prog << ": " << source_description(cfg, *source) << " -> " << robot.description()
-            << (rec ? ", recording into " + cfg.record_dir.string() : std::string(", not recording"))
+            << (rec ? ", recording into " + cfg.record_dir.string()
+                    : std::string(", not recording"))
             << "\n";
   if (keys && keys->active())
-    std::cerr << prog << ": keys: s start, y save success, n save failure, u save unlabelled, "
-                         "d discard, q quit\n";
+    std::cerr << prog
+              << ": keys: s start, y save success, n save failure, u save unlabelled, "
+                 "d discard, q quit\n";
   int rc = 0;
   try {
     session.run(stop);
@@ -146,15 +152,18 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
   std::ostringstream summary;
   summary << st.steps << " control steps (" << st.overruns << " overran), " << st.episodes_saved
           << " episodes saved, " << st.episodes_discarded << " discarded; "
-          << "XR->wire p50 " << ms(st.latency.xr_to_wire_p50) << " ms p99 " << ms(st.latency.xr_to_wire_p99)
-          << " ms, IK p50 " << ms(st.latency.ik_p50) << " ms p99 " << ms(st.latency.ik_p99) << " ms";
-  if (st.implausible_steps > 0) summary << "; " << st.implausible_steps << " steps held on implausible XR poses";
+          << "XR->wire p50 " << ms(st.latency.xr_to_wire_p50) << " ms p99 "
+          << ms(st.latency.xr_to_wire_p99) << " ms, IK p50 " << ms(st.latency.ik_p50) << " ms p99 "
+          << ms(st.latency.ik_p99) << " ms";
+  if (st.implausible_steps > 0)
+    summary << "; " << st.implausible_steps << " steps held on implausible XR poses";
   printer.line(summary.str());
   if (const auto w = web_stats()) {
     std::ostringstream web;
-    web << "WebXR: " << w->sessions << " page sessions, " << w->messages << " XR frames, " << w->bad_messages
-        << " bad messages, " << w->refused << " refused (token), " << w->timed_out << " timed out, " << w->evicted
-        << " slow connections closed, " << w->bad_requests << " bad HTTP requests, " << w->protocol_errors
+    web << "WebXR: " << w->sessions << " page sessions, " << w->messages << " XR frames, "
+        << w->bad_messages << " bad messages, " << w->refused << " refused (token), "
+        << w->timed_out << " timed out, " << w->evicted << " slow connections closed, "
+        << w->bad_requests << " bad HTTP requests, " << w->protocol_errors
         << " WebSocket protocol errors, " << w->take_overs << " take-overs";
     if (w->bad_messages > 0) web << "; last bad message: " << w->last_error;
     printer.line(web.str());
@@ -163,16 +172,18 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
   if (saved) *saved = session.saved();
   if ((rec && rec->failed()) || st.episodes_failed > 0) rc = 1;
   if (st.episodes_failed > 0)
-    printer.line(std::to_string(st.episodes_failed) + " episode(s) could not be saved: run omnidp recover " +
-                 cfg.record_dir.string() + " once there is space");
+    printer.line(std::to_string(st.episodes_failed) +
+                 " episode(s) could not be saved: run omnidp recover " + cfg.record_dir.string() +
+                 " once there is space");
   return rc;
 }
 
 Run add_teleop(CLI::App& app) {
   auto cfg = std::make_shared<TeleopRunConfig>();
   auto* cmd = app.add_subcommand(
-      "teleop", "Drive the G1 (default: the embedded simulator) from a Quest 3 (WebXR) or an XR "
-                "trace; record episodes with --record");
+      "teleop",
+      "Drive the G1 (default: the embedded simulator) from a Quest 3 (WebXR) or an XR "
+      "trace; record episodes with --record");
   add_teleop_options(*cmd, *cfg);
   return [cfg, cmd]() {
     if (cfg->robot) apply_robot_defaults(*cmd, cfg->dds);

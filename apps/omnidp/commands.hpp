@@ -2,7 +2,6 @@
 // Each subcommand registers itself on the app; its callback runs it and returns the exit code.
 
 #include <CLI/CLI.hpp>
-
 #include <atomic>
 #include <cstdint>
 #include <functional>

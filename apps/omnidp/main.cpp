@@ -1,8 +1,8 @@
 // omnidp: one binary, one subcommand per verb. It only wires the libraries together.
-#include <cstdio>
 #include <unistd.h>
 
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <iostream>
@@ -84,7 +84,8 @@ int main(int argc, char** argv) {
       if (sub->parsed()) name += " " + sub->get_name();
     const bool unknown_command = name == "omnidp" && argc > 1 && argv[1][0] != '-';
     std::cerr << name << ": error: "
-              << (unknown_command ? "'" + std::string(argv[1]) + "' is not a command" : std::string(e.what()))
+              << (unknown_command ? "'" + std::string(argv[1]) + "' is not a command"
+                                  : std::string(e.what()))
               << " (see " << name << " --help)\n";
     return e.get_exit_code();
   }

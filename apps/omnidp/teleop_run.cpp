@@ -5,39 +5,52 @@
 #include <fstream>
 #include <iostream>
 
+#include "omnidp/clock.hpp"
 #include "omnidp/robot/robot_model.hpp"
 
 namespace omnidp::app {
 
 void add_teleop_options(CLI::App& cmd, TeleopRunConfig& cfg) {
-  cmd.add_option("--xr-trace", cfg.xr_trace,
-                 "Replay an XR trace instead of serving WebXR: a file, or the bundled 'pick-and-place'");
-  cmd.add_option("--plays", cfg.plays, "Replay the trace this many times")->check(CLI::Range(1, 1000))->capture_default_str();
-  cmd.add_option("--listen", cfg.listen,
-                 "HOST:PORT of the WebXR page (HTTPS); 0.0.0.0:8443 to let the headset in over Wi-Fi")
+  cmd.add_option(
+      "--xr-trace", cfg.xr_trace,
+      "Replay an XR trace instead of serving WebXR: a file, or the bundled 'pick-and-place'");
+  cmd.add_option("--plays", cfg.plays, "Replay the trace this many times")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  cmd.add_option(
+         "--listen", cfg.listen,
+         "HOST:PORT of the WebXR page (HTTPS); 0.0.0.0:8443 to let the headset in over Wi-Fi")
       ->capture_default_str();
   cmd.add_option("--cert-dir", cfg.cert_dir,
-                 "Where the self-signed TLS certificate lives (made on first run); default ~/.config/omnidp/webxr");
+                 "Where the self-signed TLS certificate lives (made on first run); default "
+                 "~/.config/omnidp/webxr");
   cmd.add_option("--token-file", cfg.token_file,
-                 "Read the session token the URL needs from this file (>= 128 bits; default: random per run, or "
+                 "Read the session token the URL needs from this file (>= 128 bits; default: "
+                 "random per run, or "
                  "$OMNIDP_WEBXR_TOKEN)");
-  // On the command line a token shows in ps to every user of the machine: refused, with the way out.
+  // On the command line a token shows in ps to every user of the machine: refused, with the way
+  // out.
   cmd.add_option("--token", cfg.token_on_command_line)->group("");
   cmd.add_option("--save-xr-trace", cfg.save_xr_trace, "Save the XR session to this trace file");
-  cmd.add_flag("--robot", cfg.robot,
-               "The G1 on the wire instead of the embedded simulator: DDS domain 0 on the interface with a "
-               "192.168.123.x address (unless --domain / --iface)");
+  cmd.add_flag(
+      "--robot", cfg.robot,
+      "The G1 on the wire instead of the embedded simulator: DDS domain 0 on the interface with a "
+      "192.168.123.x address (unless --domain / --iface)");
   add_dds_options(cmd, cfg.dds);
-  cmd.add_option("--arm-topic", cfg.arm_topic,
-                 "arm_sdk: blend with the locomotion controller (weight ramps); lowcmd: low-level mode")
+  cmd.add_option(
+         "--arm-topic", cfg.arm_topic,
+         "arm_sdk: blend with the locomotion controller (weight ramps); lowcmd: low-level mode")
       ->check(CLI::IsMember({"arm_sdk", "lowcmd"}))
       ->capture_default_str();
   cmd.add_option("--loco-output", cfg.loco_output,
-                 "unitree: walk through the G1's own locomotion service (rt/api/sport, unitree_sdk2's LocoClient); "
+                 "unitree: walk through the G1's own locomotion service (rt/api/sport, "
+                 "unitree_sdk2's LocoClient); "
                  "topic: rt/omnidp/loco_cmd for a lower-body policy of your own (docs/dds.md)")
       ->check(CLI::IsMember({"unitree", "topic"}))
       ->capture_default_str();
-  cmd.add_option("--rate", cfg.session.rate_hz, "Control rate [Hz]")->check(CLI::Range(10.0, 1000.0))->capture_default_str();
+  cmd.add_option("--rate", cfg.session.rate_hz, "Control rate [Hz]")
+      ->check(CLI::Range(10.0, 1000.0))
+      ->capture_default_str();
   cmd.add_option("--ramp", cfg.ramp_s, "Blend-weight ramp up on start and down on stop [s]")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
@@ -45,7 +58,8 @@ void add_teleop_options(CLI::App& cmd, TeleopRunConfig& cfg) {
   cmd.add_option("--task", cfg.task, "Task description stored in each episode");
   cmd.add_option("--operator", cfg.operator_name, "Operator stored in each episode");
   cmd.add_option("--notes", cfg.notes, "Notes stored in each episode");
-  cmd.add_flag("--auto-start", cfg.session.auto_start, "Start an episode as soon as the robot is driven");
+  cmd.add_flag("--auto-start", cfg.session.auto_start,
+               "Start an episode as soon as the robot is driven");
   cmd.add_option("--episode-duration", cfg.session.episode_duration_s,
                  "Save each episode after this long [s] (0: by button/key only)")
       ->check(CLI::Range(0.0, 86400.0))
@@ -54,35 +68,43 @@ void add_teleop_options(CLI::App& cmd, TeleopRunConfig& cfg) {
                  "Label of episodes saved by --episode-duration: 1, 0 or -1 (none)")
       ->check(CLI::Range(-1, 1))
       ->capture_default_str();
-  cmd.add_option("--episodes", cfg.session.max_episodes, "End the session after this many saved episodes (0: no limit)")
+  cmd.add_option("--episodes", cfg.session.max_episodes,
+                 "End the session after this many saved episodes (0: no limit)")
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
-  cmd.add_option("--lidar-udp", cfg.lidar_udp, "With --robot: [HOST:]PORT of the MID-360 packets")->capture_default_str();
+  cmd.add_option("--lidar-udp", cfg.lidar_udp, "With --robot: [HOST:]PORT of the MID-360 packets")
+      ->capture_default_str();
   cmd.add_flag("--lidar-verify-crc", cfg.lidar_verify_crc,
-               "With --robot: check each Livox packet's CRC-32 and reject mismatches (off by default, as in Livox's SDK)");
-  cmd.add_option("--lidar-topic", cfg.lidar_topic, "With --robot: take LiDAR frames from this PointCloud2 topic");
+               "With --robot: check each Livox packet's CRC-32 and reject mismatches (off by "
+               "default, as in Livox's SDK)");
+  cmd.add_option("--lidar-topic", cfg.lidar_topic,
+                 "With --robot: take LiDAR frames from this PointCloud2 topic");
   cmd.add_option("--lidar-precision", cfg.precision, "float32 (lossless) or mm (scale-offset)")
       ->check(CLI::IsMember({"float32", "mm"}))
       ->capture_default_str();
-  cmd.add_option("--seed", cfg.seed, "Random seed (simulator noise, downsampling)")->capture_default_str();
+  cmd.add_option("--seed", cfg.seed, "Random seed (simulator noise, downsampling)")
+      ->capture_default_str();
   cmd.add_flag("!--no-keyboard", cfg.keyboard, "Do not read episode keys from the terminal");
 }
 
 // The WebXR session token: --token-file, else $OMNIDP_WEBXR_TOKEN, else "" (a random one).
 std::string session_token(const TeleopRunConfig& cfg) {
   if (!cfg.token_on_command_line.empty())
-    throw std::invalid_argument("--token: a token on the command line shows in ps to every user; put it in a file "
-                                "(--token-file FILE, mode 600) or in $OMNIDP_WEBXR_TOKEN");
+    throw std::invalid_argument(
+        "--token: a token on the command line shows in ps to every user; put it in a file "
+        "(--token-file FILE, mode 600) or in $OMNIDP_WEBXR_TOKEN");
   std::string token;
   if (!cfg.token_file.empty()) {
     std::ifstream f(cfg.token_file);
     if (!f) throw std::runtime_error(cfg.token_file + ": cannot read the token file");
     std::getline(f, token);
-    while (!token.empty() && std::isspace(static_cast<unsigned char>(token.back()))) token.pop_back();
+    while (!token.empty() && std::isspace(static_cast<unsigned char>(token.back())))
+      token.pop_back();
     if (token.empty()) throw std::runtime_error(cfg.token_file + ": the token file is empty");
     struct stat st {};
     if (::stat(cfg.token_file.c_str(), &st) == 0 && (st.st_mode & 077))
-      std::cerr << "omnidp teleop: warning: " << cfg.token_file << " is readable by others (chmod 600 it)\n";
+      std::cerr << "omnidp teleop: warning: " << cfg.token_file
+                << " is readable by others (chmod 600 it)\n";
   } else if (const char* env = std::getenv("OMNIDP_WEBXR_TOKEN"); env && *env) {
     token = env;
   } else {
@@ -91,26 +113,30 @@ std::string session_token(const TeleopRunConfig& cfg) {
   try {
     xr::check_token(token);
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(std::string(cfg.token_file.empty() ? "$OMNIDP_WEBXR_TOKEN" : cfg.token_file) + ": " +
-                                e.what());
+    throw std::invalid_argument(
+        std::string(cfg.token_file.empty() ? "$OMNIDP_WEBXR_TOKEN" : cfg.token_file) + ": " +
+        e.what());
   }
   return token;
 }
 
 std::unique_ptr<xr::XrSource> make_xr_source(const TeleopRunConfig& cfg) {
   if (!cfg.xr_trace.empty())
-    return std::make_unique<xr::XrTracePlayer>(xr::load_xr_trace(cfg.xr_trace), robot::realtime_ns(), cfg.plays);
+    return std::make_unique<xr::XrTracePlayer>(xr::load_xr_trace(cfg.xr_trace),
+                                               omnidp::host_time_ns(), cfg.plays);
   xr::WebXrServerOptions wo;
   parse_endpoint(cfg.listen, "--listen", wo.host, wo.port, true, 0);
   if (!cfg.cert_dir.empty()) wo.cert_dir = cfg.cert_dir;
   wo.token = session_token(cfg);
   auto server = std::make_unique<xr::WebXrServer>(wo);
-  if (!server->certificate().note.empty()) std::cerr << "omnidp teleop: " << server->certificate().note << "\n";
+  if (!server->certificate().note.empty())
+    std::cerr << "omnidp teleop: " << server->certificate().note << "\n";
   std::cerr << "omnidp teleop: open " << server->url()
             << " in the Quest browser (accept the certificate warning once), then Enter VR\n";
   if (wo.host == "127.0.0.1")
-    std::cerr << "omnidp teleop: (loopback only: for a headset on Wi-Fi use --listen 0.0.0.0:" << server->port()
-              << ", or adb reverse tcp:" << server->port() << " tcp:" << server->port() << " over USB)\n";
+    std::cerr << "omnidp teleop: (loopback only: for a headset on Wi-Fi use --listen 0.0.0.0:"
+              << server->port() << ", or adb reverse tcp:" << server->port()
+              << " tcp:" << server->port() << " over USB)\n";
   return server;
 }
 
@@ -118,11 +144,13 @@ std::string source_description(const TeleopRunConfig& cfg, xr::XrSource& source)
   if (!cfg.xr_trace.empty())
     return "XR trace " + cfg.xr_trace + (cfg.plays > 1 ? " x" + std::to_string(cfg.plays) : "");
   if (auto* server = dynamic_cast<xr::WebXrServer*>(&source))
-    return "WebXR on " + cfg.listen.substr(0, cfg.listen.rfind(':')) + ":" + std::to_string(server->port());
+    return "WebXR on " + cfg.listen.substr(0, cfg.listen.rfind(':')) + ":" +
+           std::to_string(server->port());
   return "XR";
 }
 
-EmbeddedRobot::EmbeddedRobot(const TeleopRunConfig& cfg) : sim_(!cfg.robot), dds_(cfg.dds), seed_(cfg.seed) {}
+EmbeddedRobot::EmbeddedRobot(const TeleopRunConfig& cfg)
+    : sim_(!cfg.robot), dds_(cfg.dds), seed_(cfg.seed) {}
 
 EmbeddedRobot::~EmbeddedRobot() { stop_sim(); }
 
@@ -150,7 +178,8 @@ std::unique_ptr<recorder::Recorder> EmbeddedRobot::make_recorder(const TeleopRun
     ro.lidar_input = recorder::LidarInput::kPointCloud2;
     ro.pointcloud2_topic = cfg.lidar_topic;
   } else {
-    parse_endpoint(cfg.lidar_udp, "--lidar-udp", ro.udp.bind_address, ro.udp.point_port, false, 1, 65435);
+    parse_endpoint(cfg.lidar_udp, "--lidar-udp", ro.udp.bind_address, ro.udp.point_port, false, 1,
+                   65435);
     ro.udp.decoder.verify_crc = cfg.lidar_verify_crc;
     ro.udp.imu_port = static_cast<uint16_t>(ro.udp.point_port + 100);
   }

@@ -19,18 +19,18 @@
 namespace omnidp::app {
 
 struct TeleopRunConfig {
-  std::string xr_trace;                 // bundled name or file; empty: the WebXR server
-  int plays = 1;                        // replay the trace this many times
+  std::string xr_trace;  // bundled name or file; empty: the WebXR server
+  int plays = 1;         // replay the trace this many times
   std::string listen = "127.0.0.1:8443";
-  std::string cert_dir;                 // empty: $XDG_CONFIG_HOME/omnidp/webxr (or ~/.config/...)
-  std::string token_file;               // --token-file; neither it nor $OMNIDP_WEBXR_TOKEN: random per run
-  std::string token_on_command_line;    // --token: refused (it shows in ps)
+  std::string cert_dir;    // empty: $XDG_CONFIG_HOME/omnidp/webxr (or ~/.config/...)
+  std::string token_file;  // --token-file; neither it nor $OMNIDP_WEBXR_TOKEN: random per run
+  std::string token_on_command_line;  // --token: refused (it shows in ps)
   std::string save_xr_trace;
-  bool robot = false;                   // true: the G1 on the wire; false: the embedded simulator
+  bool robot = false;  // true: the G1 on the wire; false: the embedded simulator
   robot::DdsOptions dds;
   std::string arm_topic = "arm_sdk";
   std::string loco_output = "unitree";
-  std::filesystem::path record_dir;     // empty: do not record
+  std::filesystem::path record_dir;  // empty: do not record
   std::string task, operator_name, notes;
   std::string lidar_udp = "0.0.0.0:56301";
   bool lidar_verify_crc = false;  // --lidar-verify-crc

@@ -38,26 +38,40 @@ std::vector<Part> parse_spec(const std::string& spec, bool action) {
   std::stringstream ss(spec);
   std::string p;
   while (std::getline(ss, p, ',')) {
-    if (p == "loco") parts.push_back({Source::kLoco, 0, 4});
-    else if (p == "loco_velocity") parts.push_back({Source::kLoco, 0, 3});
-    else if (!action && p == "qpos") parts.push_back({Source::kQpos, 0, 43});
-    else if (!action && p == "upper") parts.push_back({Source::kQpos, 15, 28});
-    else if (!action && p == "arms") parts.push_back({Source::kQpos, 15, 14});
-    else if (!action && p == "hands") parts.push_back({Source::kQpos, 29, 14});
-    else if (action && p == "upper") parts.push_back({Source::kAction, 0, 28});
-    else if (action && p == "arms") parts.push_back({Source::kAction, 0, 14});
-    else if (action && p == "hands") parts.push_back({Source::kAction, 14, 14});
+    if (p == "loco")
+      parts.push_back({Source::kLoco, 0, g1::kLocoDim});
+    else if (p == "loco_velocity")
+      parts.push_back({Source::kLoco, 0, 3});
+    else if (!action && p == "qpos")
+      parts.push_back({Source::kQpos, 0, g1::kNumJoints});
+    else if (!action && p == "upper")
+      parts.push_back({Source::kQpos, g1::kFirstUpperBodyJoint, g1::kNumUpperBody});
+    else if (!action && p == "arms")
+      parts.push_back({Source::kQpos, g1::kFirstLeftArm, g1::kNumArmTargets});
+    else if (!action && p == "hands")
+      parts.push_back({Source::kQpos, g1::kFirstLeftHand, g1::kNumHandTargets});
+    else if (action && p == "upper")
+      parts.push_back({Source::kAction, 0, g1::kNumUpperBody});
+    else if (action && p == "arms")
+      parts.push_back({Source::kAction, 0, g1::kNumArmTargets});
+    else if (action && p == "hands")
+      parts.push_back({Source::kAction, g1::kNumArmTargets, g1::kNumHandTargets});
     else
-      throw std::invalid_argument(std::string(action ? "--action" : "--state") + ": unknown part '" + p + "' (use " +
-                                  (action ? "upper, arms, hands, loco, loco_velocity" : "qpos, upper, arms, hands, loco, loco_velocity") + ")");
+      throw std::invalid_argument(std::string(action ? "--action" : "--state") +
+                                  ": unknown part '" + p + "' (use " +
+                                  (action ? "upper, arms, hands, loco, loco_velocity"
+                                          : "qpos, upper, arms, hands, loco, loco_velocity") +
+                                  ")");
   }
-  if (parts.empty()) throw std::invalid_argument(std::string(action ? "--action" : "--state") + " is empty");
+  if (parts.empty())
+    throw std::invalid_argument(std::string(action ? "--action" : "--state") + " is empty");
   return parts;
 }
 
 // Frame-aligned vectors of one episode, assembled from a spec.
 std::vector<double> assemble(const std::vector<Part>& parts, const std::vector<double>& qpos,
-                             const std::vector<double>& action, const std::vector<double>& loco, int64_t frames) {
+                             const std::vector<double>& action, const std::vector<double>& loco,
+                             int64_t frames) {
   int width = 0;
   for (const Part& p : parts) width += p.count;
   std::vector<double> out(static_cast<size_t>(frames) * width);
@@ -81,7 +95,7 @@ std::vector<double> qvel_at_frames(const dataset::EpisodeReader& r) {
   std::vector<double> out(ft.size() * 43, std::numeric_limits<double>::quiet_NaN());
   if (pt.empty()) return out;
   const auto brackets = dataset::interpolation_brackets(pt, ft, dataset::kMaxQposGapNs);
-  dataset::RowBlocks dq(r, "/raw/proprio/dq", static_cast<int64_t>(pt.size()), 4096);
+  dataset::RowBlocks dq(r, dataset::path::kProprioDq, static_cast<int64_t>(pt.size()), 4096);
   for (size_t k = 0; k < ft.size(); ++k) {
     const auto& b = brackets[k];
     if (b.i0 < 0) continue;
@@ -157,7 +171,8 @@ class Workers {
 class PartialOutput {
  public:
   PartialOutput(const std::filesystem::path& out, bool force)
-      : out_(normalized(out)), partial_(out_.parent_path() / (out_.filename().string() + ".partial")) {
+      : out_(normalized(out)),
+        partial_(out_.parent_path() / (out_.filename().string() + ".partial")) {
     std::error_code ec;
     if (std::filesystem::exists(out_, ec) && !force)
       throw std::runtime_error(out_.string() + " exists (use --force to replace it)");
@@ -181,7 +196,9 @@ class PartialOutput {
     std::error_code ec;
     std::filesystem::remove_all(out_, ec);
     std::filesystem::rename(partial_, out_, ec);
-    if (ec) throw std::runtime_error(out_.string() + ": cannot move the finished export into place: " + ec.message());
+    if (ec)
+      throw std::runtime_error(out_.string() +
+                               ": cannot move the finished export into place: " + ec.message());
     committed_ = true;
   }
 
@@ -194,47 +211,69 @@ class PartialOutput {
 struct H5 {
   hid_t id = -1;
   explicit H5(hid_t i, const std::string& what) : id(i) {
-    if (id < 0) throw std::runtime_error("HDF5: " + what + " failed: " + dataset::take_hdf5_error_text());
+    if (id < 0)
+      throw std::runtime_error("HDF5: " + what + " failed: " + dataset::take_hdf5_error_text());
   }
   H5(const H5&) = delete;
   ~H5() {
     if (id < 0) return;
     switch (H5Iget_type(id)) {
-      case H5I_FILE: H5Fclose(id); break;
-      case H5I_GROUP: H5Gclose(id); break;
-      case H5I_DATASET: H5Dclose(id); break;
-      case H5I_DATASPACE: H5Sclose(id); break;
-      case H5I_DATATYPE: H5Tclose(id); break;
-      case H5I_ATTR: H5Aclose(id); break;
-      case H5I_GENPROP_LST: H5Pclose(id); break;
-      default: break;
+      case H5I_FILE:
+        H5Fclose(id);
+        break;
+      case H5I_GROUP:
+        H5Gclose(id);
+        break;
+      case H5I_DATASET:
+        H5Dclose(id);
+        break;
+      case H5I_DATASPACE:
+        H5Sclose(id);
+        break;
+      case H5I_DATATYPE:
+        H5Tclose(id);
+        break;
+      case H5I_ATTR:
+        H5Aclose(id);
+        break;
+      case H5I_GENPROP_LST:
+        H5Pclose(id);
+        break;
+      default:
+        break;
     }
   }
   operator hid_t() const { return id; }
 };
 
 void h5_check(herr_t e, const std::string& what) {
-  if (e < 0) throw std::runtime_error("HDF5: " + what + " failed: " + dataset::take_hdf5_error_text());
+  if (e < 0)
+    throw std::runtime_error("HDF5: " + what + " failed: " + dataset::take_hdf5_error_text());
 }
 
 H5 group(hid_t parent, const std::string& name) {
   H5 lcpl(H5Pcreate(H5P_LINK_CREATE), "link plist");
   H5Pset_create_intermediate_group(lcpl, 1);
-  return H5(H5Gcreate2(parent, name.c_str(), lcpl, H5P_DEFAULT, H5P_DEFAULT), "create group " + name);
+  return H5(H5Gcreate2(parent, name.c_str(), lcpl, H5P_DEFAULT, H5P_DEFAULT),
+            "create group " + name);
 }
 
-void write_matrix(hid_t parent, const std::string& name, hid_t type, const void* data, std::vector<hsize_t> dims) {
+void write_matrix(hid_t parent, const std::string& name, hid_t type, const void* data,
+                  std::vector<hsize_t> dims) {
   H5 space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), "dataspace");
   H5 lcpl(H5Pcreate(H5P_LINK_CREATE), "link plist");
   H5Pset_create_intermediate_group(lcpl, 1);
-  H5 d(H5Dcreate2(parent, name.c_str(), type, space, lcpl, H5P_DEFAULT, H5P_DEFAULT), "create " + name);
-  if (dims.empty() || dims[0] > 0) h5_check(H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write " + name);
+  H5 d(H5Dcreate2(parent, name.c_str(), type, space, lcpl, H5P_DEFAULT, H5P_DEFAULT),
+       "create " + name);
+  if (dims.empty() || dims[0] > 0)
+    h5_check(H5Dwrite(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write " + name);
 }
 
 template <typename T>
 void write_attr(hid_t obj, const char* name, hid_t type, T value) {
   H5 space(H5Screate(H5S_SCALAR), "scalar");
-  H5 a(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), std::string("attribute ") + name);
+  H5 a(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT),
+       std::string("attribute ") + name);
   h5_check(H5Awrite(a, type, &value), std::string("write attribute ") + name);
 }
 
@@ -243,7 +282,8 @@ void write_string_attr(hid_t obj, const char* name, const std::string& value) {
   H5Tset_size(type, H5T_VARIABLE);
   H5Tset_cset(type, H5T_CSET_UTF8);
   H5 space(H5Screate(H5S_SCALAR), "scalar");
-  H5 a(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT), std::string("attribute ") + name);
+  H5 a(H5Acreate2(obj, name, type, space, H5P_DEFAULT, H5P_DEFAULT),
+       std::string("attribute ") + name);
   const char* p = value.c_str();
   h5_check(H5Awrite(a, type, &p), std::string("write attribute ") + name);
 }
@@ -296,8 +336,10 @@ std::vector<T> rows(const std::vector<T>& v, Span span, size_t width) {
                         v.begin() + static_cast<long>((span.first + span.count) * width));
 }
 
-// Points of the span's frames, `points` per frame, written frame by frame into a [M, points, 3] dataset.
-void write_points(hid_t parent, const std::string& name, const dataset::EpisodeReader& r, int points, Span span) {
+// Points of the span's frames, `points` per frame, written frame by frame into a [M, points, 3]
+// dataset.
+void write_points(hid_t parent, const std::string& name, const dataset::EpisodeReader& r,
+                  int points, Span span) {
   const hsize_t m = static_cast<hsize_t>(span.count), p = static_cast<hsize_t>(points);
   const hsize_t dims[3] = {m, p, 3};
   H5 space(H5Screate_simple(3, dims, nullptr), "dataspace");
@@ -308,18 +350,22 @@ void write_points(hid_t parent, const std::string& name, const dataset::EpisodeR
   }
   H5 lcpl(H5Pcreate(H5P_LINK_CREATE), "link plist");
   H5Pset_create_intermediate_group(lcpl, 1);
-  H5 d(H5Dcreate2(parent, name.c_str(), H5T_NATIVE_FLOAT, space, lcpl, dcpl, H5P_DEFAULT), "create " + name);
+  H5 d(H5Dcreate2(parent, name.c_str(), H5T_NATIVE_FLOAT, space, lcpl, dcpl, H5P_DEFAULT),
+       "create " + name);
   std::vector<float> xyz(static_cast<size_t>(r.attributes().points_per_frame) * 3);
   const hsize_t one[3] = {1, p, 3};
   H5 mem(H5Screate_simple(3, one, nullptr), "memory space");
   for (hsize_t k = 0; k < m; ++k) {
     const int64_t frame = span.first + static_cast<int64_t>(k);
-    if (r.fast_point_chunks()) dataset::decode_point_chunk(r.read_point_chunk(frame), xyz);
-    else r.read_points(frame, xyz);
+    if (r.fast_point_chunks())
+      dataset::decode_point_chunk(r.read_point_chunk(frame), xyz);
+    else
+      r.read_points(frame, xyz);
     const hsize_t start[3] = {k, 0, 0};
     H5 file_space(H5Dget_space(d), "file space");
     H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start, nullptr, one, nullptr);
-    h5_check(H5Dwrite(d, H5T_NATIVE_FLOAT, mem, file_space, H5P_DEFAULT, xyz.data()), "write " + name);
+    h5_check(H5Dwrite(d, H5T_NATIVE_FLOAT, mem, file_space, H5P_DEFAULT, xyz.data()),
+             "write " + name);
   }
 }
 
@@ -342,15 +388,17 @@ LowDim low_dim(const dataset::EpisodeReader& r, const std::vector<Part>& state_p
   for (const auto* v : {&d.state, &d.action}) {
     const size_t width = v->size() / static_cast<size_t>(std::max<int64_t>(1, r.num_frames()));
     for (const Span& span : exported) {
-      for (size_t i = static_cast<size_t>(span.first) * width; i < static_cast<size_t>(span.first + span.count) * width; ++i)
+      for (size_t i = static_cast<size_t>(span.first) * width;
+           i < static_cast<size_t>(span.first + span.count) * width; ++i)
         if (!std::isfinite((*v)[i])) {
-          throw std::runtime_error(r.path().string() + ": the " + (v == &d.state ? "state" : "action") +
-                                   " of frame " + std::to_string(i / width) + " has a non-finite value in column " +
-                                   std::to_string(i % width) +
-                                   (std::isnan((*v)[i]) ? " (NaN: never heard or commanded — a Dex3 hand that sent no "
-                                                          "state, or a loco height never set; choose parts without it, "
-                                                          "e.g. arms, loco_velocity)"
-                                                        : ""));
+          throw std::runtime_error(
+              r.path().string() + ": the " + (v == &d.state ? "state" : "action") + " of frame " +
+              std::to_string(i / width) + " has a non-finite value in column " +
+              std::to_string(i % width) +
+              (std::isnan((*v)[i]) ? " (NaN: never heard or commanded — a Dex3 hand that sent no "
+                                     "state, or a loco height never set; choose parts without it, "
+                                     "e.g. arms, loco_velocity)"
+                                   : ""));
         }
     }
   }
@@ -365,7 +413,8 @@ void ExportOptions::validate() const {
   if (compressor != "zstd" && compressor != "lz4" && compressor != "blosclz")
     throw std::invalid_argument("--compressor must be zstd, lz4 or blosclz");
   if (clevel < 1 || clevel > 9) throw std::invalid_argument("--clevel must be 1..9");
-  if (min_weight && !(*min_weight >= 0 && *min_weight <= 1)) throw std::invalid_argument("--min-weight must be within 0..1");
+  if (min_weight && !(*min_weight >= 0 && *min_weight <= 1))
+    throw std::invalid_argument("--min-weight must be within 0..1");
   parse_spec(state, false);
   parse_spec(action, true);
 }
@@ -385,10 +434,12 @@ std::vector<std::filesystem::path> list_episodes(const std::vector<std::filesyst
       std::vector<std::filesystem::path> here;
       for (const auto& e : std::filesystem::directory_iterator(in, ec)) {
         const std::string name = e.path().filename().string();
-        if (!dataset::is_partial_file_name(name) && dataset::parse_episode_index(name)) here.push_back(e.path());
+        if (!dataset::is_partial_file_name(name) && dataset::parse_episode_index(name))
+          here.push_back(e.path());
       }
       // Said, not skipped: a forgotten output path among the inputs is the usual cause.
-      if (here.empty()) throw std::runtime_error(in.string() + ": a directory without episode_NNNNNN.h5 files");
+      if (here.empty())
+        throw std::runtime_error(in.string() + ": a directory without episode_NNNNNN.h5 files");
       std::sort(here.begin(), here.end());
       files.insert(files.end(), here.begin(), here.end());
     } else if (std::filesystem::exists(in, ec)) {
@@ -423,7 +474,8 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
     const auto n = PartialOutput::normalized(in);
     const auto rel = n.lexically_relative(out_path);
     if (n == out_path || (!rel.empty() && *rel.begin() != ".."))
-      throw std::runtime_error(output.string() + ": the output would replace or contain the input " + in.string() +
+      throw std::runtime_error(output.string() +
+                               ": the output would replace or contain the input " + in.string() +
                                " (was the output argument forgotten?)");
   }
 
@@ -440,15 +492,19 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
       dataset::EpisodeReader r(f);
       if (o.success_only && r.attributes().success != 1) continue;
       if (r.attributes().points_per_frame < o.points)
-        throw dataset::FormatError(f.filename().string() + ": has " + std::to_string(r.attributes().points_per_frame) +
-                                   " points per frame, fewer than --points " + std::to_string(o.points));
+        throw dataset::FormatError(
+            f.filename().string() + ": has " + std::to_string(r.attributes().points_per_frame) +
+            " points per frame, fewer than --points " + std::to_string(o.points));
       Span span{0, r.num_frames()};
       if (o.min_weight) {
         if (!r.has_dataset(dataset::path::kActionWeight))
-          throw dataset::FormatError(f.filename().string() + ": has no /action_weight (recorded before the weight was "
+          throw dataset::FormatError(f.filename().string() +
+                                     ": has no /action_weight (recorded before the weight was "
                                      "kept): export it without --min-weight");
         const auto w = r.read_doubles(dataset::path::kActionWeight, 0, r.num_frames());
-        auto full = [&](int64_t k) { return w[k] >= *o.min_weight; };  // NaN (nothing sent yet): not
+        auto full = [&](int64_t k) {
+          return w[k] >= *o.min_weight;
+        };  // NaN (nothing sent yet): not
         int64_t first = 0, last = r.num_frames();
         while (first < last && !full(first)) ++first;
         while (last > first && !full(last - 1)) --last;
@@ -456,7 +512,8 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
         res.frames_trimmed += r.num_frames() - span.count;
         for (int64_t k = first; k < last; ++k) res.frames_below_weight += !full(k);
         if (span.count == 0) {
-          res.skipped.push_back(f.filename().string() + ": every frame was sent below --min-weight");
+          res.skipped.push_back(f.filename().string() +
+                                ": every frame was sent below --min-weight");
           continue;
         }
       }
@@ -466,14 +523,17 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
       for (const Span& s : runs) kept += s.count;
       if (kept < span.count) {
         res.frames_unmeasured += span.count - kept;
-        res.split.push_back(f.filename().string() + ": " + std::to_string(span.count - kept) + " of " +
-                            std::to_string(span.count) +
-                            " frames lie in a joint-state silence over 100 ms (no qpos), left out; " +
-                            (runs.size() == 1 ? std::string("1 sequence") : std::to_string(runs.size()) + " sequences") +
-                            " exported");
+        res.split.push_back(
+            f.filename().string() + ": " + std::to_string(span.count - kept) + " of " +
+            std::to_string(span.count) +
+            " frames lie in a joint-state silence over 100 ms (no qpos), left out; " +
+            (runs.size() == 1 ? std::string("1 sequence")
+                              : std::to_string(runs.size()) + " sequences") +
+            " exported");
       }
       if (runs.empty()) {
-        res.skipped.push_back(f.filename().string() + ": no frame has a measured joint state (qpos NaN throughout)");
+        res.skipped.push_back(f.filename().string() +
+                              ": no frame has a measured joint state (qpos NaN throughout)");
         continue;
       }
       total_frames += kept;
@@ -481,12 +541,15 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
       res.bytes_read += std::filesystem::file_size(f, ec);
       readers.push_back({f, std::move(runs)});
     } catch (const std::exception& e) {
-      if (!o.skip_invalid) throw std::runtime_error(std::string(e.what()) + " (use --skip-invalid to leave it out)");
+      if (!o.skip_invalid)
+        throw std::runtime_error(std::string(e.what()) + " (use --skip-invalid to leave it out)");
       res.skipped.push_back(e.what());
     }
   }
-  if (readers.empty()) throw std::runtime_error("no episode left to export (--success-only and the labels?)");
-  const int jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  if (readers.empty())
+    throw std::runtime_error("no episode left to export (--success-only and the labels?)");
+  const int jobs =
+      o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   PartialOutput out(output, o.force);
   int total_runs = 0;
   for (const auto& item : readers) total_runs += static_cast<int>(item.runs.size());
@@ -506,9 +569,12 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
       z.clevel = o.clevel;
       return z;
     };
-    ZarrArrayWriter pc(root / "data" / "point_cloud", opts(ZarrDtype::kFloat32, {static_cast<uint64_t>(P), 3}));
-    ZarrArrayWriter state(root / "data" / "state", opts(ZarrDtype::kFloat32, {static_cast<uint64_t>(res.state_dim)}));
-    ZarrArrayWriter action(root / "data" / "action", opts(ZarrDtype::kFloat32, {static_cast<uint64_t>(res.action_dim)}));
+    ZarrArrayWriter pc(root / "data" / "point_cloud",
+                       opts(ZarrDtype::kFloat32, {static_cast<uint64_t>(P), 3}));
+    ZarrArrayWriter state(root / "data" / "state",
+                          opts(ZarrDtype::kFloat32, {static_cast<uint64_t>(res.state_dim)}));
+    ZarrArrayWriter action(root / "data" / "action",
+                           opts(ZarrDtype::kFloat32, {static_cast<uint64_t>(res.action_dim)}));
     ZarrArrayWriter ends(root / "meta" / "episode_ends", opts(ZarrDtype::kInt64, {}));
     const uint64_t chunk = pc.chunk_rows();
     Workers workers(jobs);
@@ -562,12 +628,14 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
           } else {
             r.read_points(k, xyz);
             batch->offset.push_back(batch->decoded.size());
-            batch->decoded.insert(batch->decoded.end(), xyz.begin(), xyz.begin() + static_cast<long>(P) * 3);
+            batch->decoded.insert(batch->decoded.end(), xyz.begin(),
+                                  xyz.begin() + static_cast<long>(P) * 3);
             batch->is_stored.push_back(false);
           }
           if (++frames_in_batch == chunk) flush();
         }
-        const auto st = rows(all.state, span, res.state_dim), ac = rows(all.action, span, res.action_dim);
+        const auto st = rows(all.state, span, res.state_dim),
+                   ac = rows(all.action, span, res.action_dim);
         const std::vector<float> s32(st.begin(), st.end()), a32(ac.begin(), ac.end());
         state.append(s32.data(), static_cast<uint64_t>(m));
         action.append(a32.data(), static_cast<uint64_t>(m));
@@ -586,7 +654,8 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
     state.finish();
     action.finish();
     ends.finish();
-    res.bytes_written = pc.bytes_written() + state.bytes_written() + action.bytes_written() + ends.bytes_written();
+    res.bytes_written =
+        pc.bytes_written() + state.bytes_written() + action.bytes_written() + ends.bytes_written();
   } else if (format == ExportFormat::kActHdf5) {
     std::filesystem::create_directories(out.path());
     int n = 0;
@@ -596,14 +665,19 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
       const auto qvel_all = qvel_at_frames(r);
       for (const Span& span : item.runs) {
         const auto path = out.path() / ("episode_" + std::to_string(n++) + ".hdf5");
-        H5 file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create " + path.string());
+        H5 file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+                "create " + path.string());
         const hsize_t m = static_cast<hsize_t>(span.count);
-        const auto state = rows(all.state, span, res.state_dim), action = rows(all.action, span, res.action_dim);
+        const auto state = rows(all.state, span, res.state_dim),
+                   action = rows(all.action, span, res.action_dim);
         const auto qvel = rows(qvel_all, span, 43);
-        write_matrix(file, "/observations/qpos", H5T_NATIVE_DOUBLE, state.data(), {m, static_cast<hsize_t>(res.state_dim)});
-        if (o.state == "qpos") write_matrix(file, "/observations/qvel", H5T_NATIVE_DOUBLE, qvel.data(), {m, 43});
+        write_matrix(file, "/observations/qpos", H5T_NATIVE_DOUBLE, state.data(),
+                     {m, static_cast<hsize_t>(res.state_dim)});
+        if (o.state == "qpos")
+          write_matrix(file, "/observations/qvel", H5T_NATIVE_DOUBLE, qvel.data(), {m, 43});
         write_points(file, "/observations/point_cloud", r, P, span);
-        write_matrix(file, "/action", H5T_NATIVE_DOUBLE, action.data(), {m, static_cast<hsize_t>(res.action_dim)});
+        write_matrix(file, "/action", H5T_NATIVE_DOUBLE, action.data(),
+                     {m, static_cast<hsize_t>(res.action_dim)});
         write_bool_attr(file, "sim", r.attributes().sim);
         write_string_attr(file, "source_episode", r.path().filename().string());
         write_attr<int64_t>(file, "source_first_frame", H5T_NATIVE_INT64, span.first);
@@ -619,7 +693,8 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
     }
   } else {
     {
-      H5 file(H5Fcreate(out.path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "create " + out.path().string());
+      H5 file(H5Fcreate(out.path().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+              "create " + out.path().string());
       H5 data = group(file, "data");
       int n = 0;
       for (const auto& item : readers) {
@@ -630,13 +705,16 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
           const std::string demo = "demo_" + std::to_string(n++);
           H5 g = group(data, demo);
           const hsize_t m = static_cast<hsize_t>(span.count);
-          const auto state = rows(all.state, span, res.state_dim), action = rows(all.action, span, res.action_dim);
+          const auto state = rows(all.state, span, res.state_dim),
+                     action = rows(all.action, span, res.action_dim);
           const auto qpos = rows(all.qpos, span, 43), qvel = rows(qvel_all, span, 43);
-          write_matrix(g, "obs/state", H5T_NATIVE_DOUBLE, state.data(), {m, static_cast<hsize_t>(res.state_dim)});
+          write_matrix(g, "obs/state", H5T_NATIVE_DOUBLE, state.data(),
+                       {m, static_cast<hsize_t>(res.state_dim)});
           write_matrix(g, "obs/qpos", H5T_NATIVE_DOUBLE, qpos.data(), {m, 43});
           write_matrix(g, "obs/qvel", H5T_NATIVE_DOUBLE, qvel.data(), {m, 43});
           write_points(g, "obs/point_cloud", r, P, span);
-          write_matrix(g, "actions", H5T_NATIVE_DOUBLE, action.data(), {m, static_cast<hsize_t>(res.action_dim)});
+          write_matrix(g, "actions", H5T_NATIVE_DOUBLE, action.data(),
+                       {m, static_cast<hsize_t>(res.action_dim)});
           std::vector<double> rewards(m, 0.0);
           std::vector<int64_t> dones(m, 0);
           if (m > 0) {
@@ -658,11 +736,15 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
         }
       }
       write_attr<int64_t>(data, "total", H5T_NATIVE_INT64, res.frames);
-      const nlohmann::json env = {
-          {"env_name", "omnidp_unitree_g1_mid360"},
-          {"type", 2},
-          {"env_kwargs", {{"robot", "unitree_g1_29dof_dex3"}, {"lidar", "livox_mid360"}, {"state", o.state},
-                          {"action", o.action}, {"points", P}, {"frame_hz", 10}}}};
+      const nlohmann::json env = {{"env_name", "omnidp_unitree_g1_mid360"},
+                                  {"type", 2},
+                                  {"env_kwargs",
+                                   {{"robot", "unitree_g1_29dof_dex3"},
+                                    {"lidar", "livox_mid360"},
+                                    {"state", o.state},
+                                    {"action", o.action},
+                                    {"points", P},
+                                    {"frame_hz", 10}}}};
       write_string_attr(data, "env_args", env.dump());
     }
     std::error_code ec;

@@ -1,8 +1,8 @@
 #include <cmath>
 #include <ctime>
 #include <fstream>
-#include <memory>
 #include <iomanip>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -24,20 +24,26 @@ std::array<double, 7> limb(const json& group, const char* key, const std::string
     throw std::runtime_error(where + "." + key + ".qpos is missing");
   const json& q = (*it)["qpos"];
   if (!q.is_array() || q.size() != 7)
-    throw std::runtime_error(where + "." + key + ".qpos: expected 7 numbers (G1 arm / Dex3-1 hand), got " +
-                             (q.is_array() ? std::to_string(q.size()) : std::string(q.type_name())));
+    throw std::runtime_error(
+        where + "." + key + ".qpos: expected 7 numbers (G1 arm / Dex3-1 hand), got " +
+        (q.is_array() ? std::to_string(q.size()) : std::string(q.type_name())));
   std::array<double, 7> out{};
   for (size_t i = 0; i < 7; ++i) {
-    if (!q[i].is_number()) throw std::runtime_error(where + "." + key + ".qpos[" + std::to_string(i) + "] is not a number");
+    if (!q[i].is_number())
+      throw std::runtime_error(where + "." + key + ".qpos[" + std::to_string(i) +
+                               "] is not a number");
     out[i] = q[i].get<double>();
-    if (!std::isfinite(out[i])) throw std::runtime_error(where + "." + key + ".qpos[" + std::to_string(i) + "] is not finite");
+    if (!std::isfinite(out[i]))
+      throw std::runtime_error(where + "." + key + ".qpos[" + std::to_string(i) +
+                               "] is not finite");
   }
   return out;
 }
 
 std::array<double, 28> upper_body(const json& frame, const char* group, const std::string& where) {
   const auto it = frame.find(group);
-  if (it == frame.end() || !it->is_object()) throw std::runtime_error(where + "." + group + " is missing");
+  if (it == frame.end() || !it->is_object())
+    throw std::runtime_error(where + "." + group + " is missing");
   std::array<double, 28> q{};
   const char* keys[4] = {"left_arm", "right_arm", "left_ee", "right_ee"};
   for (int k = 0; k < 4; ++k) {
@@ -61,11 +67,14 @@ int64_t date_start_ns(const json& info) {  // "YYYY-MM-DD" -> midnight UTC
 }
 }  // namespace
 
-ImportResult import_xr_teleoperate(const std::filesystem::path& dir, const std::filesystem::path& out_dir,
+ImportResult import_xr_teleoperate(const std::filesystem::path& dir,
+                                   const std::filesystem::path& out_dir,
                                    const ImportOptions& options) {
   const auto file = dir / "data.json";
   std::ifstream in(file);
-  if (!in) throw std::runtime_error(file.string() + ": cannot open (is this an xr_teleoperate episode directory?)");
+  if (!in)
+    throw std::runtime_error(file.string() +
+                             ": cannot open (is this an xr_teleoperate episode directory?)");
   json doc;
   try {
     doc = json::parse(in);
@@ -79,7 +88,8 @@ ImportResult import_xr_teleoperate(const std::filesystem::path& dir, const std::
   if (frames.empty()) throw std::runtime_error(name + ": \"data\" has no frames");
   const json info = doc.value("info", json::object());
   double fps = options.fps;
-  if (fps <= 0 && info.contains("image") && info["image"].is_object() && info["image"].value("fps", 0.0) > 0)
+  if (fps <= 0 && info.contains("image") && info["image"].is_object() &&
+      info["image"].value("fps", 0.0) > 0)
     fps = info["image"]["fps"].get<double>();
   if (fps <= 0) fps = 30.0;
 
@@ -87,16 +97,19 @@ ImportResult import_xr_teleoperate(const std::filesystem::path& dir, const std::
   wo.joint_names = robot::RobotModel::g1().joint_names();
   if (doc.contains("text") && doc["text"].is_object()) wo.task = doc["text"].value("goal", "");
   wo.operator_name = options.operator_name;
-  wo.sim = info.contains("sim_state") && info["sim_state"].is_string() && !info["sim_state"].get<std::string>().empty();
-  auto text_of = [&](const char* key) {  // a string field for the notes; "?" when absent or not a string
-    const auto it = info.find(key);
-    return it != info.end() && it->is_string() ? it->get<std::string>() : std::string("?");
-  };
-  wo.notes = "imported from xr_teleoperate " + dir.filename().string() + " (" + text_of("version") + ", " +
-             text_of("date") + "); no LiDAR: point clouds are zeros";
-  wo.extra_attributes = {{"imported_from", "xr_teleoperate"},
-                         {"source", std::filesystem::absolute(dir).string()},
-                         {"missing", "point_cloud, legs and waist (joints 0-14), dq, tau, imu, loco_command, teleop"}};
+  wo.sim = info.contains("sim_state") && info["sim_state"].is_string() &&
+           !info["sim_state"].get<std::string>().empty();
+  auto text_of =
+      [&](const char* key) {  // a string field for the notes; "?" when absent or not a string
+        const auto it = info.find(key);
+        return it != info.end() && it->is_string() ? it->get<std::string>() : std::string("?");
+      };
+  wo.notes = "imported from xr_teleoperate " + dir.filename().string() + " (" + text_of("version") +
+             ", " + text_of("date") + "); no LiDAR: point clouds are zeros";
+  wo.extra_attributes = {
+      {"imported_from", "xr_teleoperate"},
+      {"source", std::filesystem::absolute(dir).string()},
+      {"missing", "point_cloud, legs and waist (joints 0-14), dq, tau, imu, loco_command, teleop"}};
   int64_t start = 0;
   try {
     start = date_start_ns(info);
@@ -126,7 +139,8 @@ ImportResult import_xr_teleoperate(const std::filesystem::path& dir, const std::
     const json& f = frames[k];
     const std::string where = name + ": data[" + std::to_string(k) + "]";
     if (!f.is_object()) throw std::runtime_error(where + " is not an object");
-    const int64_t idx = f.contains("idx") && f["idx"].is_number_integer() ? f["idx"].get<int64_t>() : static_cast<int64_t>(k);
+    const int64_t idx = f.contains("idx") && f["idx"].is_number_integer() ? f["idx"].get<int64_t>()
+                                                                          : static_cast<int64_t>(k);
     const int64_t t = start + idx * dt;
     const auto q = upper_body(f, "states", where);
     const auto a = upper_body(f, "actions", where);
@@ -148,8 +162,8 @@ ImportResult import_xr_teleoperate(const std::filesystem::path& dir, const std::
       throw std::runtime_error(where + ": " + e.what() + " (frames out of order? check idx)");
     }
   }
-  w.set_success(doc.contains("rewards") && doc["rewards"].is_object() && doc["rewards"].contains("success") &&
-                        doc["rewards"]["success"].is_boolean()
+  w.set_success(doc.contains("rewards") && doc["rewards"].is_object() &&
+                        doc["rewards"].contains("success") && doc["rewards"]["success"].is_boolean()
                     ? (doc["rewards"]["success"].get<bool>() ? 1 : 0)
                     : -1);
   ImportResult r;

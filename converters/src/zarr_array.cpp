@@ -15,9 +15,12 @@ size_t dtype_size(ZarrDtype t) { return t == ZarrDtype::kFloat32 ? 4 : 8; }
 namespace {
 const char* dtype_name(ZarrDtype t) {
   switch (t) {
-    case ZarrDtype::kFloat32: return "<f4";
-    case ZarrDtype::kFloat64: return "<f8";
-    case ZarrDtype::kInt64: return "<i8";
+    case ZarrDtype::kFloat32:
+      return "<f4";
+    case ZarrDtype::kFloat64:
+      return "<f8";
+    case ZarrDtype::kInt64:
+      return "<i8";
   }
   return "?";
 }
@@ -28,7 +31,8 @@ void write_text(const std::filesystem::path& path, const std::string& text) {
   if (!f) throw std::runtime_error(path.string() + ": write failed (disk full?)");
 }
 
-// zarr-python: json.dumps(meta, indent=4, sort_keys=True, ensure_ascii=True, separators=(",", ": "))
+// zarr-python: json.dumps(meta, indent=4, sort_keys=True, ensure_ascii=True, separators=(",", ":
+// "))
 std::string zarr_json(const nlohmann::json& j) { return j.dump(4, ' ', true); }
 }  // namespace
 
@@ -44,19 +48,23 @@ ZarrArrayWriter::ZarrArrayWriter(std::filesystem::path dir, ZarrArrayOptions opt
   // Everything Blosc would refuse (or overflow on) is refused here, naming the option (found by
   // fuzz_zarr_metadata: a bad shuffle failed only at the first chunk, with a garbled message).
   if (options_.chunk_rows == 0) throw std::invalid_argument("zarr: chunk_rows must be > 0");
-  if (options_.clevel < 0 || options_.clevel > 9) throw std::invalid_argument("zarr: clevel must be 0..9");
+  if (options_.clevel < 0 || options_.clevel > 9)
+    throw std::invalid_argument("zarr: clevel must be 0..9");
   if (options_.shuffle < 0 || options_.shuffle > 2)
     throw std::invalid_argument("zarr: shuffle must be 0 (none), 1 (byte) or 2 (bit)");
   int code = -1;
   for (const char* known : {"blosclz", "lz4", "lz4hc", "zlib", "zstd"})
     if (options_.cname == known) code = blosc_compname_to_compcode(known);
-  if (code < 0) throw std::invalid_argument("zarr: compressor '" + options_.cname + "' is not one Blosc has here (blosclz, lz4, lz4hc, zlib, zstd)");
+  if (code < 0)
+    throw std::invalid_argument("zarr: compressor '" + options_.cname +
+                                "' is not one Blosc has here (blosclz, lz4, lz4hc, zlib, zstd)");
   // One chunk must fit Blosc's buffer limit (2 GiB less its overhead), without overflow on the way.
   const uint64_t limit = static_cast<uint64_t>(BLOSC_MAX_BUFFERSIZE);
   uint64_t bytes = dtype_size(options_.dtype);
   for (uint64_t d : options_.row_shape) {
     if (d == 0) throw std::invalid_argument("zarr: a row dimension of 0 (nothing to store)");
-    if (bytes > limit / d) throw std::invalid_argument("zarr: one row would exceed Blosc's 2 GiB chunk limit");
+    if (bytes > limit / d)
+      throw std::invalid_argument("zarr: one row would exceed Blosc's 2 GiB chunk limit");
     bytes *= d;
   }
   if (options_.chunk_rows > limit / bytes)
@@ -77,9 +85,11 @@ void ZarrArrayWriter::write_chunk(uint64_t index, const void* data, uint64_t row
     src = padded.data();
   }
   std::vector<uint8_t> out(chunk_bytes + BLOSC_MAX_OVERHEAD);
-  const int n = blosc_compress_ctx(options_.clevel, options_.shuffle, dtype_size(options_.dtype), chunk_bytes, src,
-                                   out.data(), out.size(), options_.cname.c_str(), 0, 1);
-  if (n <= 0) throw std::runtime_error(dir_.string() + ": Blosc compression failed (" + options_.cname + ")");
+  const int n =
+      blosc_compress_ctx(options_.clevel, options_.shuffle, dtype_size(options_.dtype), chunk_bytes,
+                         src, out.data(), out.size(), options_.cname.c_str(), 0, 1);
+  if (n <= 0)
+    throw std::runtime_error(dir_.string() + ": Blosc compression failed (" + options_.cname + ")");
   std::string key = std::to_string(index);
   for (size_t i = 0; i < options_.row_shape.size(); ++i) key += ".0";
   const auto path = dir_ / key;
@@ -111,22 +121,28 @@ void ZarrArrayWriter::finish(int64_t total_rows) {
     pending_.clear();
   }
   const uint64_t n = total_rows >= 0 ? static_cast<uint64_t>(total_rows) : rows_;
-  nlohmann::json shape = nlohmann::json::array({n}), chunks = nlohmann::json::array({options_.chunk_rows});
+  nlohmann::json shape = nlohmann::json::array({n}),
+                 chunks = nlohmann::json::array({options_.chunk_rows});
   for (uint64_t d : options_.row_shape) {
     shape.push_back(d);
     chunks.push_back(d);
   }
-  nlohmann::json meta = {
-      {"chunks", chunks},
-      {"compressor", {{"blocksize", 0}, {"clevel", options_.clevel}, {"cname", options_.cname}, {"id", "blosc"},
-                      {"shuffle", options_.shuffle}}},
-      {"dtype", dtype_name(options_.dtype)},
-      {"filters", nullptr},
-      {"order", "C"},
-      {"shape", shape},
-      {"zarr_format", 2}};
-  if (options_.dtype == ZarrDtype::kInt64) meta["fill_value"] = 0;
-  else meta["fill_value"] = 0.0;
+  nlohmann::json meta = {{"chunks", chunks},
+                         {"compressor",
+                          {{"blocksize", 0},
+                           {"clevel", options_.clevel},
+                           {"cname", options_.cname},
+                           {"id", "blosc"},
+                           {"shuffle", options_.shuffle}}},
+                         {"dtype", dtype_name(options_.dtype)},
+                         {"filters", nullptr},
+                         {"order", "C"},
+                         {"shape", shape},
+                         {"zarr_format", 2}};
+  if (options_.dtype == ZarrDtype::kInt64)
+    meta["fill_value"] = 0;
+  else
+    meta["fill_value"] = 0.0;
   write_text(dir_ / ".zarray", zarr_json(meta));
 }
 

@@ -1,35 +1,24 @@
 #include "omnidp/dataset/episode_reader.hpp"
 
 #include <zstd.h>
-#include <cstring>
 
 #include <algorithm>
+#include <cstring>
 #include <map>
 #include <sstream>
 #include <stdexcept>
 
 #include "h5.hpp"
-#include "zstd_codec.hpp"
 #include "omnidp/dataset/errors.hpp"
 #include "omnidp/dataset/format.hpp"
+#include "omnidp/dataset/schema.hpp"
 #include "omnidp/dataset/zstd_filter.hpp"
+#include "zstd_codec.hpp"
 
 namespace omnidp::dataset {
 namespace {
 
-enum class Kind { kInt64, kInt32, kInt8, kFloat32, kFloat64, kString };
-
-const char* kind_name(Kind k) {
-  switch (k) {
-    case Kind::kInt64: return "int64";
-    case Kind::kInt32: return "int32";
-    case Kind::kInt8: return "int8";
-    case Kind::kFloat32: return "float32";
-    case Kind::kFloat64: return "float64";
-    case Kind::kString: return "string";
-  }
-  return "?";
-}
+using schema::DType;
 
 std::string describe_type(hid_t type) {
   const auto cls = H5Tget_class(type);
@@ -42,85 +31,51 @@ std::string describe_type(hid_t type) {
   return "class " + std::to_string(static_cast<int>(cls));
 }
 
-bool type_matches(hid_t type, Kind k) {
+bool type_matches(hid_t type, DType k) {
   const auto cls = H5Tget_class(type);
   const size_t size = H5Tget_size(type);
-  const bool is_signed = cls == H5T_INTEGER && H5Tget_sign(type) != H5T_SGN_NONE;
+  const bool is_integer = cls == H5T_INTEGER;
+  const bool is_signed = is_integer && H5Tget_sign(type) != H5T_SGN_NONE;
   switch (k) {
-    case Kind::kInt64: return is_signed && size == 8;
-    case Kind::kInt32: return is_signed && size == 4;
-    case Kind::kInt8: return is_signed && size == 1;
-    case Kind::kFloat32: return cls == H5T_FLOAT && size == 4;
-    case Kind::kFloat64: return cls == H5T_FLOAT && size == 8;
-    case Kind::kString: return cls == H5T_STRING;
+    case DType::kInt64:
+      return is_signed && size == 8;
+    case DType::kInt32:
+      return is_signed && size == 4;
+    case DType::kInt8:
+      return is_signed && size == 1;
+    case DType::kUInt8:
+      return is_integer && !is_signed && size == 1;
+    case DType::kFloat32:
+      return cls == H5T_FLOAT && size == 4;
+    case DType::kFloat64:
+      return cls == H5T_FLOAT && size == 8;
+    case DType::kString:
+      return cls == H5T_STRING;
   }
   return false;
 }
 
-// A dimension is a fixed size (>= 0) or a named length shared by a group of datasets.
-constexpr int64_t kM = -1, kN = -2, kK = -3, kJ = -4;
-std::string dim_name(int64_t d) {
-  switch (d) {
-    case kM: return "M";
-    case kN: return "N";
-    case kK: return "K";
-    case kJ: return "J";
-  }
-  return std::to_string(d);
-}
-
-template <typename T>
-std::string shape_text(const std::vector<T>& dims, bool symbolic) {
+std::string shape_text(const std::vector<hsize_t>& dims) {
   std::string s = "[";
-  for (size_t i = 0; i < dims.size(); ++i) {
-    if (i) s += ",";
-    s += symbolic ? dim_name(static_cast<int64_t>(dims[i])) : std::to_string(dims[i]);
-  }
+  for (size_t i = 0; i < dims.size(); ++i) s += (i ? "," : "") + std::to_string(dims[i]);
   return s + "]";
 }
 
-struct Spec {
-  std::string path;
-  Kind kind;
-  std::vector<int64_t> dims;
-};
-
-std::vector<Spec> contract(int64_t points_per_frame) {
-  const auto f64 = Kind::kFloat64, i64 = Kind::kInt64;
-  return {
-      {path::kFrameTime, i64, {kM}},
-      {path::kPointCloud, Kind::kFloat32, {kM, points_per_frame, 3}},
-      {path::kQpos, f64, {kM, kNumJoints}},
-      {path::kAction, f64, {kM, kNumActions}},
-      {path::kLocoCommand, f64, {kM, kLocoDim}},
-      {path::kJointNames, Kind::kString, {kNumJoints}},
-      {path::kActionNames, Kind::kString, {kNumActions}},
-      {"/raw/proprio/t_ns", i64, {kN}},
-      {"/raw/proprio/q", f64, {kN, kNumJoints}},
-      {"/raw/proprio/dq", f64, {kN, kNumJoints}},
-      {"/raw/proprio/tau", f64, {kN, kNumJoints}},
-      {"/raw/proprio/imu_quat", f64, {kN, 4}},
-      {"/raw/proprio/imu_gyro", f64, {kN, 3}},
-      {"/raw/proprio/imu_acc", f64, {kN, 3}},
-      {"/raw/command/t_ns", i64, {kK}},
-      {"/raw/command/q_target", f64, {kK, kNumActions}},
-      {"/raw/command/loco", f64, {kK, kLocoDim}},
-      {"/raw/teleop/t_ns", i64, {kJ}},
-      {"/raw/teleop/head_pose", f64, {kJ, kPoseDim}},
-      {"/raw/teleop/left_wrist_target", f64, {kJ, kPoseDim}},
-      {"/raw/teleop/right_wrist_target", f64, {kJ, kPoseDim}},
-      {"/raw/teleop/ik_solution", f64, {kJ, kIkDim}},
-      {"/raw/teleop/ik_ok", Kind::kInt8, {kJ}},
-      {"/raw/lidar/num_raw_points", Kind::kInt32, {kM}},
-      {"/raw/lidar/num_cropped_points", Kind::kInt32, {kM}},
-  };
+// "[M,4096,3]": the rows' symbol, then the row dimensions of this file.
+std::string expected_shape_text(const schema::Dataset& spec, const std::vector<uint64_t>& row) {
+  std::string s = "[" + std::string(schema::rows_symbol(spec.rows));
+  for (const uint64_t v : row) s += (s.size() > 1 ? "," : "") + std::to_string(v);
+  return s + "]";
 }
 
 const char* stream_group(Stream s) {
   switch (s) {
-    case Stream::kProprio: return path::kProprio;
-    case Stream::kCommand: return path::kCommand;
-    case Stream::kTeleop: return path::kTeleop;
+    case Stream::kProprio:
+      return path::kProprio;
+    case Stream::kCommand:
+      return path::kCommand;
+    case Stream::kTeleop:
+      return path::kTeleop;
   }
   return "";
 }
@@ -196,8 +151,9 @@ void EpisodeReader::Impl::read_attributes() {
   attrs.robot = need_string("robot");
   attrs.status = need_string("status");
   if (attrs.status != "complete" && attrs.status != "recovered")
-    format_error("root attribute 'status' is \"" + attrs.status +
-                 "\", expected \"complete\" or \"recovered\" (run 'omnidp recover' on partial files)");
+    format_error(
+        "root attribute 'status' is \"" + attrs.status +
+        "\", expected \"complete\" or \"recovered\" (run 'omnidp recover' on partial files)");
   attrs.success = static_cast<int>(need_int("success"));
   if (attrs.success < -1 || attrs.success > 1)
     format_error("root attribute 'success' is " + std::to_string(attrs.success) +
@@ -222,28 +178,31 @@ void EpisodeReader::Impl::read_attributes() {
 }
 
 void EpisodeReader::Impl::check_datasets() {
-  std::map<int64_t, std::pair<uint64_t, std::string>> lengths;  // symbol -> (value, first path)
-  for (const Spec& spec : contract(attrs.points_per_frame)) {
-    const hid_t d = dataset(spec.path);
+  // The row count of each symbol (M, N, K, J) -> (value, first path with it).
+  std::map<schema::Rows, std::pair<uint64_t, std::string>> lengths;
+  for (const schema::Dataset& spec : schema::datasets()) {
+    if (!spec.required) continue;  // extras: absent from older files
+    const std::string p = spec.path;
+    const hid_t d = dataset(p);
     h5::Handle type(H5Dget_type(d));
-    if (!type_matches(type, spec.kind))
-      format_error(spec.path + " has dtype " + describe_type(type) + ", expected " +
-                   kind_name(spec.kind));
+    if (!type_matches(type, spec.dtype))
+      format_error(p + " has dtype " + describe_type(type) + ", expected " +
+                   std::string(schema::dtype_name(spec.dtype)));
     const auto dims = h5::dims(d);
-    bool ok = dims.size() == spec.dims.size();
-    for (size_t i = 0; ok && i < dims.size(); ++i)
-      if (spec.dims[i] >= 0 && dims[i] != static_cast<hsize_t>(spec.dims[i])) ok = false;
+    const bool has_rows = spec.rows != schema::Rows::kFixed;
+    const auto row = schema::row_shape(spec, attrs.points_per_frame);
+    bool ok = dims.size() == row.size() + (has_rows ? 1 : 0);
+    for (size_t i = 0; ok && i < row.size(); ++i)
+      if (dims[i + (has_rows ? 1 : 0)] != row[i]) ok = false;
     if (!ok)
-      format_error(spec.path + " has shape " + shape_text(dims, false) + ", expected " +
-                   shape_text(spec.dims, true));
-    for (size_t i = 0; i < dims.size(); ++i) {
-      if (spec.dims[i] >= 0) continue;
-      auto [it, inserted] = lengths.emplace(spec.dims[i], std::make_pair(dims[i], spec.path));
-      if (!inserted && it->second.first != dims[i])
-        format_error(spec.path + " has " + std::to_string(dims[i]) + " rows but " +
-                     it->second.second + " has " + std::to_string(it->second.first) +
-                     " (both are " + dim_name(spec.dims[i]) + ")");
-    }
+      format_error(p + " has shape " + shape_text(dims) + ", expected " +
+                   expected_shape_text(spec, row));
+    if (!has_rows) continue;
+    auto [it, inserted] = lengths.emplace(spec.rows, std::make_pair(dims[0], p));
+    if (!inserted && it->second.first != dims[0])
+      format_error(p + " has " + std::to_string(dims[0]) + " rows but " + it->second.second +
+                   " has " + std::to_string(it->second.first) + " (both are " +
+                   std::string(schema::rows_symbol(spec.rows)) + ")");
   }
   joint_names = h5::read_strings(dataset(path::kJointNames));
   action_names = h5::read_strings(dataset(path::kActionNames));
@@ -277,7 +236,8 @@ EpisodeReader::EpisodeReader(const std::filesystem::path& file) : impl_(std::mak
   if (!m.file.valid()) {
     const std::string why = h5::take_error_text();
     std::string hint;
-    if (file.string().ends_with(".partial") || why.find("already open for write") != std::string::npos)
+    if (file.string().ends_with(".partial") ||
+        why.find("already open for write") != std::string::npos)
       hint = " (an unfinished episode: run 'omnidp recover' on it)";
     throw EpisodeError(m.label + ": cannot open: " + why + hint);
   }
@@ -326,16 +286,19 @@ bool EpisodeReader::fast_point_chunks() const {
 
 StoredPointChunk EpisodeReader::read_point_chunk(int64_t k) const {
   if (k < 0 || k >= num_frames())
-    throw std::out_of_range(impl_->label + ": frame " + std::to_string(k) + " of " + std::to_string(num_frames()));
+    throw std::out_of_range(impl_->label + ": frame " + std::to_string(k) + " of " +
+                            std::to_string(num_frames()));
   const hid_t d = impl_->dataset(path::kPointCloud);
   const hsize_t offset[3] = {static_cast<hsize_t>(k), 0, 0};
   hsize_t size = 0;
   if (H5Dget_chunk_storage_size(d, offset, &size) < 0 || size == 0)
-    throw FormatError(impl_->label + ": " + path::kPointCloud + " frame " + std::to_string(k) + ": chunk missing");
+    throw FormatError(impl_->label + ": " + path::kPointCloud + " frame " + std::to_string(k) +
+                      ": chunk missing");
   StoredPointChunk c;
   c.bytes.resize(size);
   if (H5Dread_chunk(d, H5P_DEFAULT, offset, &c.filter_mask, c.bytes.data()) < 0)
-    h5::fail(impl_->label + ": " + path::kPointCloud + " frame " + std::to_string(k) + ": read chunk");
+    h5::fail(impl_->label + ": " + path::kPointCloud + " frame " + std::to_string(k) +
+             ": read chunk");
   return c;
 }
 
@@ -349,12 +312,15 @@ void decode_point_chunk(const StoredPointChunk& c, std::span<float> xyz) {
     ZSTD_DCtx* dctx = detail::thread_dctx();
     if (!dctx) throw FormatError("point chunk: zstd: no memory for a decompression context");
     shuffled.resize(nbytes);
-    const size_t n = ZSTD_decompressDCtx(dctx, shuffled.data(), nbytes, c.bytes.data(), c.bytes.size());
+    const size_t n =
+        ZSTD_decompressDCtx(dctx, shuffled.data(), nbytes, c.bytes.data(), c.bytes.size());
     if (ZSTD_isError(n) || n != nbytes)
-      throw FormatError(std::string("point chunk: zstd: ") + (ZSTD_isError(n) ? ZSTD_getErrorName(n) : "wrong size"));
+      throw FormatError(std::string("point chunk: zstd: ") +
+                        (ZSTD_isError(n) ? ZSTD_getErrorName(n) : "wrong size"));
     src = shuffled.data();
   } else if (c.bytes.size() != nbytes) {
-    throw FormatError("point chunk: " + std::to_string(c.bytes.size()) + " bytes, expected " + std::to_string(nbytes));
+    throw FormatError("point chunk: " + std::to_string(c.bytes.size()) + " bytes, expected " +
+                      std::to_string(nbytes));
   }
   auto* out = reinterpret_cast<uint8_t*>(xyz.data());
   if (!shuffle_applied) {
@@ -365,7 +331,8 @@ void decode_point_chunk(const StoredPointChunk& c, std::span<float> xyz) {
   const size_t count = xyz.size();
   const uint8_t *p0 = src, *p1 = src + count, *p2 = src + 2 * count, *p3 = src + 3 * count;
   for (size_t i = 0; i < count; ++i) {
-    const uint32_t v = uint32_t{p0[i]} | uint32_t{p1[i]} << 8 | uint32_t{p2[i]} << 16 | uint32_t{p3[i]} << 24;
+    const uint32_t v =
+        uint32_t{p0[i]} | uint32_t{p1[i]} << 8 | uint32_t{p2[i]} << 16 | uint32_t{p3[i]} << 24;
     std::memcpy(out + 4 * i, &v, 4);
   }
 }
@@ -377,10 +344,11 @@ Frame EpisodeReader::frame(int64_t k) const {
   f.t_ns = impl_->frame_t[k];
   impl_->read_block(path::kQpos, H5T_NATIVE_DOUBLE, k, 1, f.qpos.data());
   impl_->read_block(path::kAction, H5T_NATIVE_DOUBLE, k, 1, f.action.data());
-  impl_->read_block(path::kLocoCommand, H5T_NATIVE_DOUBLE, k, 1, f.loco.data());
-  impl_->read_block("/raw/lidar/num_raw_points", H5T_NATIVE_INT32, k, 1, &f.num_raw_points);
-  impl_->read_block("/raw/lidar/num_cropped_points", H5T_NATIVE_INT32, k, 1,
-                    &f.num_cropped_points);
+  std::array<double, kLocoDim> loco;
+  impl_->read_block(path::kLocoCommand, H5T_NATIVE_DOUBLE, k, 1, loco.data());
+  f.loco = LocoCommand::from_array(loco);
+  impl_->read_block(path::kLidarRawPoints, H5T_NATIVE_INT32, k, 1, &f.num_raw_points);
+  impl_->read_block(path::kLidarCroppedPoints, H5T_NATIVE_INT32, k, 1, &f.num_cropped_points);
   return f;
 }
 
@@ -428,18 +396,18 @@ std::vector<ProprioSample> EpisodeReader::read_proprio(int64_t first, int64_t co
   std::vector<ProprioSample> out(count);
   if (count == 0) return out;
   std::vector<int64_t> t(count);
-  impl_->read_block("/raw/proprio/t_ns", H5T_NATIVE_INT64, first, count, t.data());
+  impl_->read_block(path::kProprioTime, H5T_NATIVE_INT64, first, count, t.data());
   auto fill = [&](const char* name, size_t width, auto member) {
-    const auto v = read_doubles(std::string("/raw/proprio/") + name, first, count);
+    const auto v = read_doubles(name, first, count);
     for (int64_t i = 0; i < count; ++i)
       std::copy_n(v.begin() + i * width, width, (out[i].*member).begin());
   };
-  fill("q", kNumJoints, &ProprioSample::q);
-  fill("dq", kNumJoints, &ProprioSample::dq);
-  fill("tau", kNumJoints, &ProprioSample::tau);
-  fill("imu_quat", 4, &ProprioSample::imu_quat);
-  fill("imu_gyro", 3, &ProprioSample::imu_gyro);
-  fill("imu_acc", 3, &ProprioSample::imu_acc);
+  fill(path::kProprioQ, kNumJoints, &ProprioSample::q);
+  fill(path::kProprioDq, kNumJoints, &ProprioSample::dq);
+  fill(path::kProprioTau, kNumJoints, &ProprioSample::tau);
+  fill(path::kProprioImuQuat, 4, &ProprioSample::imu_quat);
+  fill(path::kProprioImuGyro, 3, &ProprioSample::imu_gyro);
+  fill(path::kProprioImuAcc, 3, &ProprioSample::imu_acc);
   for (int64_t i = 0; i < count; ++i) out[i].t_ns = t[i];
   if (h5::exists(impl_->file, path::kProprioReceiveTime)) {
     std::vector<int64_t> rt(count);
@@ -454,21 +422,23 @@ std::vector<CommandSample> EpisodeReader::read_commands(int64_t first, int64_t c
   std::vector<CommandSample> out(count);
   if (count == 0) return out;
   std::vector<int64_t> t(count);
-  impl_->read_block("/raw/command/t_ns", H5T_NATIVE_INT64, first, count, t.data());
-  const auto q = read_doubles("/raw/command/q_target", first, count);
-  const auto l = read_doubles("/raw/command/loco", first, count);
+  impl_->read_block(path::kCommandTime, H5T_NATIVE_INT64, first, count, t.data());
+  const auto q = read_doubles(path::kCommandTarget, first, count);
+  const auto l = read_doubles(path::kCommandLoco, first, count);
   // The weight is an extra: files from before it was recorded leave it NaN (unknown).
   std::vector<double> w;
-  if (h5::exists(impl_->file, path::kCommandArmWeight)) w = read_doubles(path::kCommandArmWeight, first, count);
+  if (h5::exists(impl_->file, path::kCommandArmWeight))
+    w = read_doubles(path::kCommandArmWeight, first, count);
   std::vector<double> all, mask;
-  if (h5::exists(impl_->file, path::kCommandAllTargets) && h5::exists(impl_->file, path::kCommandSetMask)) {
+  if (h5::exists(impl_->file, path::kCommandAllTargets) &&
+      h5::exists(impl_->file, path::kCommandSetMask)) {
     all = read_doubles(path::kCommandAllTargets, first, count);
     mask = read_doubles(path::kCommandSetMask, first, count);
   }
   for (int64_t i = 0; i < count; ++i) {
     out[i].t_ns = t[i];
     std::copy_n(q.begin() + i * kNumActions, kNumActions, out[i].q_target.begin());
-    std::copy_n(l.begin() + i * kLocoDim, kLocoDim, out[i].loco.begin());
+    out[i].loco = {l[i * kLocoDim], l[i * kLocoDim + 1], l[i * kLocoDim + 2], l[i * kLocoDim + 3]};
     if (!w.empty()) out[i].arm_weight = w[i];
     if (!all.empty()) {
       std::copy_n(all.begin() + i * kNumJoints, kNumJoints, out[i].q_target_all.begin());
@@ -484,26 +454,27 @@ std::vector<TeleopSample> EpisodeReader::read_teleop(int64_t first, int64_t coun
   if (count == 0) return out;
   std::vector<int64_t> t(count);
   std::vector<int8_t> ok(count);
-  impl_->read_block("/raw/teleop/t_ns", H5T_NATIVE_INT64, first, count, t.data());
-  impl_->read_block("/raw/teleop/ik_ok", H5T_NATIVE_INT8, first, count, ok.data());
+  impl_->read_block(path::kTeleopTime, H5T_NATIVE_INT64, first, count, t.data());
+  impl_->read_block(path::kTeleopIkOk, H5T_NATIVE_INT8, first, count, ok.data());
   auto fill = [&](const char* name, size_t width, auto member) {
-    const auto v = read_doubles(std::string("/raw/teleop/") + name, first, count);
+    const auto v = read_doubles(name, first, count);
     for (int64_t i = 0; i < count; ++i)
       std::copy_n(v.begin() + i * width, width, (out[i].*member).begin());
   };
-  fill("head_pose", kPoseDim, &TeleopSample::head_pose);
-  fill("left_wrist_target", kPoseDim, &TeleopSample::left_wrist_target);
-  fill("right_wrist_target", kPoseDim, &TeleopSample::right_wrist_target);
-  fill("ik_solution", kIkDim, &TeleopSample::ik_solution);
+  fill(path::kTeleopHeadPose, kPoseDim, &TeleopSample::head_pose);
+  fill(path::kTeleopLeftWrist, kPoseDim, &TeleopSample::left_wrist_target);
+  fill(path::kTeleopRightWrist, kPoseDim, &TeleopSample::right_wrist_target);
+  fill(path::kTeleopIkSolution, kIkDim, &TeleopSample::ik_solution);
   for (int64_t i = 0; i < count; ++i) {
     out[i].t_ns = t[i];
     out[i].ik_ok = ok[i] == 1;
   }
   // Extra dataset, absent from files of other writers.
-  if (h5::exists(impl_->file, "/raw/teleop/latency_ns")) {
+  if (h5::exists(impl_->file, path::kTeleopLatency)) {
     std::vector<int64_t> lat(count * 3);
-    impl_->read_block("/raw/teleop/latency_ns", H5T_NATIVE_INT64, first, count, lat.data());
-    for (int64_t i = 0; i < count; ++i) std::copy_n(lat.begin() + i * 3, 3, out[i].latency_ns.begin());
+    impl_->read_block(path::kTeleopLatency, H5T_NATIVE_INT64, first, count, lat.data());
+    for (int64_t i = 0; i < count; ++i)
+      std::copy_n(lat.begin() + i * 3, 3, out[i].latency_ns.begin());
   }
   return out;
 }
@@ -547,7 +518,10 @@ std::vector<DatasetStorage> EpisodeReader::storage() const {
 }
 
 RowBlocks::RowBlocks(const EpisodeReader& reader, std::string dataset, int64_t rows, int64_t block)
-    : reader_(reader), dataset_(std::move(dataset)), rows_(rows), block_(std::max<int64_t>(1, block)) {
+    : reader_(reader),
+      dataset_(std::move(dataset)),
+      rows_(rows),
+      block_(std::max<int64_t>(1, block)) {
   const auto shape = reader_.shape(dataset_);
   for (size_t d = 1; d < shape.size(); ++d) width_ *= shape[d];
 }

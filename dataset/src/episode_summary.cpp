@@ -48,7 +48,7 @@ EpisodeSummary summarize_episode(const EpisodeReader& reader) {
   constexpr int64_t kBlock = 5000;
   for (int64_t r0 = 0; r0 < rows; r0 += kBlock) {
     const int64_t n = std::min(kBlock, rows - r0);
-    const auto q = reader.read_doubles("/raw/proprio/q", r0, n);
+    const auto q = reader.read_doubles(path::kProprioQ, r0, n);
     for (int64_t r = 0; r < n; ++r)
       for (int j = 0; j < kNumJoints; ++j) {
         const double v = q[r * kNumJoints + j];

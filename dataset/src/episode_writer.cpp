@@ -3,10 +3,10 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <limits>
@@ -15,21 +15,15 @@
 
 #include "file_lock.hpp"
 #include "h5.hpp"
+#include "omnidp/clock.hpp"
 #include "omnidp/dataset/episode_reader.hpp"
 #include "omnidp/dataset/errors.hpp"
 #include "omnidp/dataset/frame_alignment.hpp"
-#include "omnidp/dataset/host_clock.hpp"
+#include "omnidp/dataset/schema.hpp"
 #include "omnidp/dataset/zstd_filter.hpp"
 
 namespace omnidp::dataset {
 namespace {
-
-
-int64_t steady_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
 
 // Fill values mark rows that never reached the disk (recovery trims them).
 constexpr int64_t kFillTime = std::numeric_limits<int64_t>::min();
@@ -39,16 +33,76 @@ constexpr uint8_t kFillMask = 0;
 const double kFillDouble = std::numeric_limits<double>::quiet_NaN();
 const float kFillFloat = std::numeric_limits<float>::quiet_NaN();
 
+const void* fill_value(schema::DType t) {
+  switch (t) {
+    case schema::DType::kInt8:
+      return &kFillFlag;
+    case schema::DType::kUInt8:
+      return &kFillMask;
+    case schema::DType::kInt32:
+      return &kFillCount;
+    case schema::DType::kInt64:
+      return &kFillTime;
+    case schema::DType::kFloat32:
+      return &kFillFloat;
+    case schema::DType::kFloat64:
+      return &kFillDouble;
+    case schema::DType::kString:
+      break;
+  }
+  throw std::logic_error("no rows of strings");
+}
+
+hid_t native_type(schema::DType t) {
+  switch (t) {
+    case schema::DType::kInt8:
+      return H5T_NATIVE_INT8;
+    case schema::DType::kUInt8:
+      return H5T_NATIVE_UINT8;
+    case schema::DType::kInt32:
+      return H5T_NATIVE_INT32;
+    case schema::DType::kInt64:
+      return H5T_NATIVE_INT64;
+    case schema::DType::kFloat32:
+      return H5T_NATIVE_FLOAT;
+    case schema::DType::kFloat64:
+      return H5T_NATIVE_DOUBLE;
+    case schema::DType::kString:
+      break;
+  }
+  throw std::logic_error("no rows of strings");
+}
+
 // One extendible dataset plus the rows appended but not yet handed to HDF5.
 class Column {
  public:
   Column() = default;
-  Column(hid_t loc, const char* name, hid_t type, std::vector<hsize_t> row_dims, hsize_t chunk_rows,
-         h5::Filter filter, int level, const void* fill)
-      : name_(name), type_(type), chunk_rows_(chunk_rows) {
-    row_bytes_ = H5Tget_size(type);
+  // The dataset `spec` of the format table (schema.hpp), created empty in `file`.
+  Column(hid_t file, const schema::Dataset& spec, const EpisodeWriterOptions& options)
+      : name_(spec.path), type_(native_type(spec.dtype)), chunk_rows_(spec.chunk_rows) {
+    const auto shape = schema::row_shape(spec, options.points_per_frame);
+    const std::vector<hsize_t> row_dims(shape.begin(), shape.end());
+    row_bytes_ = H5Tget_size(type_);
     for (hsize_t d : row_dims) row_bytes_ *= d;
-    dset_ = h5::Handle(h5::create_rows(loc, name, type, row_dims, chunk_rows, filter, level, fill));
+    h5::Filter filter = h5::Filter::kNone;
+    int level = 0;
+    switch (spec.filter) {
+      case schema::Filter::kNone:
+        break;
+      case schema::Filter::kShuffleDeflate:
+        filter = h5::Filter::kShuffleDeflate, level = 4;
+        break;
+      case schema::Filter::kShuffleZstd:
+        filter = h5::Filter::kShuffleZstd, level = options.zstd_level;
+        break;
+      case schema::Filter::kPointCloud:
+        filter = options.lidar_precision == LidarPrecision::kMillimetre ? h5::Filter::kScaleOffsetMm
+                                                                        : h5::Filter::kShuffleZstd;
+        level = options.zstd_level;
+        break;
+    }
+    dset_ = h5::Handle(h5::create_rows(file, spec.path, type_, row_dims, chunk_rows_, filter, level,
+                                       fill_value(spec.dtype)));
   }
   void push(const void* row) {
     const auto* p = static_cast<const unsigned char*>(row);
@@ -88,9 +142,8 @@ class Column {
   std::vector<unsigned char> tail_;
 };
 
-constexpr hsize_t kProprioChunk = 500;  // 1 s at 500 Hz
-constexpr hsize_t kStreamChunk = 256;
-constexpr hsize_t kFrameChunk = 1024;
+constexpr hsize_t kProprioChunk = schema::kProprioChunkRows;
+constexpr hsize_t kStreamChunk = schema::kStreamChunkRows;
 
 std::string path_string(const std::filesystem::path& p) { return p.string(); }
 
@@ -99,10 +152,12 @@ std::string path_string(const std::filesystem::path& p) { return p.string(); }
 namespace {
 // Root attributes the format defines itself: not free for extra use.
 void check_extra_key(const std::string& key, const char* what) {
-  for (const char* own : {"format", "format_version", "robot", "status", "success", "sim", "task", "operator",
-                          "notes", "episode_index", "start_time_ns", "end_time_ns", "lidar_model", "crop_radius_m",
-                          "points_per_frame", "created_by", "lidar_precision"})
-    if (key == own || key.empty()) throw std::invalid_argument(std::string(what) + ": '" + key + "' is not free for extra use");
+  for (const char* own :
+       {"format", "format_version", "robot", "status", "success", "sim", "task", "operator",
+        "notes", "episode_index", "start_time_ns", "end_time_ns", "lidar_model", "crop_radius_m",
+        "points_per_frame", "created_by", "lidar_precision"})
+    if (key == own || key.empty())
+      throw std::invalid_argument(std::string(what) + ": '" + key + "' is not free for extra use");
 }
 }  // namespace
 
@@ -145,7 +200,8 @@ struct EpisodeWriter::Impl {
     lock = detail::WriterLock();
   }
   int success = -1;
-  std::map<std::string, std::string> final_attributes;  // set_final_attribute(), written by finalize()
+  std::map<std::string, std::string>
+      final_attributes;  // set_final_attribute(), written by finalize()
   int64_t start_time_ns = 0;
   int64_t last_sample_ns = std::numeric_limits<int64_t>::min();
   int64_t last_flush_steady_ns = 0;
@@ -179,10 +235,11 @@ struct EpisodeWriter::Impl {
 };
 
 std::vector<Column*> EpisodeWriter::Impl::all_columns() {
-  return {&frame_t, &point_cloud, &num_raw, &num_cropped, &qpos,   &action, &loco,
-          &action_weight, &p_t, &p_q, &p_dq, &p_tau, &p_quat, &p_gyro, &p_acc, &p_receive,
-          &c_t,     &c_q,         &c_loco,  &c_weight, &c_all, &c_mask, &t_t,  &t_head, &t_left, &t_right,
-          &t_ik,    &t_ok, &t_latency};
+  return {&frame_t, &point_cloud,   &num_raw, &num_cropped, &qpos,     &action,
+          &loco,    &action_weight, &p_t,     &p_q,         &p_dq,     &p_tau,
+          &p_quat,  &p_gyro,        &p_acc,   &p_receive,   &c_t,      &c_q,
+          &c_loco,  &c_weight,      &c_all,   &c_mask,      &t_t,      &t_head,
+          &t_left,  &t_right,       &t_ik,    &t_ok,        &t_latency};
 }
 
 void EpisodeWriter::Impl::create(const std::filesystem::path& path) {
@@ -198,7 +255,6 @@ void EpisodeWriter::Impl::create(const std::filesystem::path& path) {
   if (!file.valid()) h5::fail(where + ": cannot create episode file");
 
   try {
-    const int level = options.zstd_level;
     const hid_t root = file;
     h5::write_attr(root, "format", std::string(kFormatName));
     h5::write_attr(root, "format_version", static_cast<int64_t>(kFormatVersion));
@@ -209,7 +265,8 @@ void EpisodeWriter::Impl::create(const std::filesystem::path& path) {
     h5::write_attr(root, "task", options.task);
     h5::write_attr(root, "operator", options.operator_name);
     h5::write_attr(root, "notes", options.notes);
-    for (const auto& [key, value] : options.extra_attributes) h5::write_attr(root, key.c_str(), value);
+    for (const auto& [key, value] : options.extra_attributes)
+      h5::write_attr(root, key.c_str(), value);
     h5::write_attr(root, "episode_index", static_cast<int64_t>(index));
     h5::write_attr(root, "start_time_ns", start_time_ns);
     h5::write_attr(root, "end_time_ns", start_time_ns);
@@ -217,9 +274,9 @@ void EpisodeWriter::Impl::create(const std::filesystem::path& path) {
     h5::write_attr(root, "crop_radius_m", options.crop_radius_m);
     h5::write_attr(root, "points_per_frame", static_cast<int64_t>(options.points_per_frame));
     h5::write_attr(root, "created_by", created_by());
-    h5::write_attr(root, "lidar_precision",
-                   std::string(options.lidar_precision == LidarPrecision::kMillimetre ? "mm"
-                                                                                      : "float32"));
+    h5::write_attr(
+        root, "lidar_precision",
+        std::string(options.lidar_precision == LidarPrecision::kMillimetre ? "mm" : "float32"));
 
     auto group = [&](const char* name) {
       return h5::Handle(h5::check(H5Gcreate2(file, name, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
@@ -238,59 +295,56 @@ void EpisodeWriter::Impl::create(const std::filesystem::path& path) {
     h5::write_strings(file, path::kActionNames,
                       std::vector<std::string>(names.begin() + kFirstActionJoint, names.end()));
 
-    using h5::Filter;
-    const hid_t i64 = H5T_NATIVE_INT64, f64 = H5T_NATIVE_DOUBLE;
-    const hsize_t ppf = static_cast<hsize_t>(options.points_per_frame);
-    const Filter cloud_filter = options.lidar_precision == LidarPrecision::kMillimetre
-                                    ? Filter::kScaleOffsetMm
-                                    : Filter::kShuffleZstd;
-    frame_t = Column(file, path::kFrameTime, i64, {}, kFrameChunk, Filter::kNone, 0, &kFillTime);
-    point_cloud = Column(file, path::kPointCloud, H5T_NATIVE_FLOAT, {ppf, 3}, 1, cloud_filter,
-                         level, &kFillFloat);
-    // Frame-aligned low-dimensional data use the built-in deflate: readable without any plugin.
-    qpos = Column(file, path::kQpos, f64, {kNumJoints}, kFrameChunk, Filter::kShuffleDeflate, 4,
-                  &kFillDouble);
-    action = Column(file, path::kAction, f64, {kNumActions}, kFrameChunk, Filter::kShuffleDeflate,
-                    4, &kFillDouble);
-    loco = Column(file, path::kLocoCommand, f64, {kLocoDim}, kFrameChunk, Filter::kShuffleDeflate,
-                  4, &kFillDouble);
-    action_weight = Column(file, path::kActionWeight, f64, {}, kFrameChunk, Filter::kShuffleDeflate, 4,
-                           &kFillDouble);
-    num_raw = Column(lidar, "num_raw_points", H5T_NATIVE_INT32, {}, kFrameChunk, Filter::kNone, 0,
-                     &kFillCount);
-    num_cropped = Column(lidar, "num_cropped_points", H5T_NATIVE_INT32, {}, kFrameChunk,
-                         Filter::kNone, 0, &kFillCount);
-
-    const Filter z = Filter::kShuffleZstd;
-    p_t = Column(proprio, "t_ns", i64, {}, kProprioChunk, z, level, &kFillTime);
-    p_q = Column(proprio, "q", f64, {kNumJoints}, kProprioChunk, z, level, &kFillDouble);
-    p_dq = Column(proprio, "dq", f64, {kNumJoints}, kProprioChunk, z, level, &kFillDouble);
-    p_tau = Column(proprio, "tau", f64, {kNumJoints}, kProprioChunk, z, level, &kFillDouble);
-    p_quat = Column(proprio, "imu_quat", f64, {4}, kProprioChunk, z, level, &kFillDouble);
-    p_gyro = Column(proprio, "imu_gyro", f64, {3}, kProprioChunk, z, level, &kFillDouble);
-    p_acc = Column(proprio, "imu_acc", f64, {3}, kProprioChunk, z, level, &kFillDouble);
-    p_receive = Column(file, path::kProprioReceiveTime, i64, {}, kProprioChunk, z, level, &kFillTime);
-
-    c_t = Column(command, "t_ns", i64, {}, kStreamChunk, z, level, &kFillTime);
-    c_q = Column(command, "q_target", f64, {kNumActions}, kStreamChunk, z, level, &kFillDouble);
-    c_loco = Column(command, "loco", f64, {kLocoDim}, kStreamChunk, z, level, &kFillDouble);
-    c_weight = Column(file, path::kCommandArmWeight, f64, {}, kStreamChunk, z, level, &kFillDouble);
-    c_all = Column(file, path::kCommandAllTargets, f64, {kNumJoints}, kStreamChunk, z, level, &kFillDouble);
-    c_mask = Column(file, path::kCommandSetMask, H5T_NATIVE_UINT8, {kNumJoints}, kStreamChunk, z, level, &kFillMask);
-
-    t_t = Column(teleop, "t_ns", i64, {}, kStreamChunk, z, level, &kFillTime);
-    t_head = Column(teleop, "head_pose", f64, {kPoseDim}, kStreamChunk, z, level, &kFillDouble);
-    t_left = Column(teleop, "left_wrist_target", f64, {kPoseDim}, kStreamChunk, z, level,
-                    &kFillDouble);
-    t_right = Column(teleop, "right_wrist_target", f64, {kPoseDim}, kStreamChunk, z, level,
-                     &kFillDouble);
-    t_ik = Column(teleop, "ik_solution", f64, {kIkDim}, kStreamChunk, z, level, &kFillDouble);
-    t_ok = Column(teleop, "ik_ok", H5T_NATIVE_INT8, {}, kStreamChunk, z, level, &kFillFlag);
-    t_latency = Column(teleop, "latency_ns", i64, {3}, kStreamChunk, z, level, &kFillTime);
+    // Every dataset of the format table, each into its column.
+    const std::pair<Column*, const char*> columns[] = {
+        {&frame_t, path::kFrameTime},
+        {&point_cloud, path::kPointCloud},
+        {&qpos, path::kQpos},
+        {&action, path::kAction},
+        {&loco, path::kLocoCommand},
+        {&action_weight, path::kActionWeight},
+        {&num_raw, path::kLidarRawPoints},
+        {&num_cropped, path::kLidarCroppedPoints},
+        {&p_t, path::kProprioTime},
+        {&p_q, path::kProprioQ},
+        {&p_dq, path::kProprioDq},
+        {&p_tau, path::kProprioTau},
+        {&p_quat, path::kProprioImuQuat},
+        {&p_gyro, path::kProprioImuGyro},
+        {&p_acc, path::kProprioImuAcc},
+        {&p_receive, path::kProprioReceiveTime},
+        {&c_t, path::kCommandTime},
+        {&c_q, path::kCommandTarget},
+        {&c_loco, path::kCommandLoco},
+        {&c_weight, path::kCommandArmWeight},
+        {&c_all, path::kCommandAllTargets},
+        {&c_mask, path::kCommandSetMask},
+        {&t_t, path::kTeleopTime},
+        {&t_head, path::kTeleopHeadPose},
+        {&t_left, path::kTeleopLeftWrist},
+        {&t_right, path::kTeleopRightWrist},
+        {&t_ik, path::kTeleopIkSolution},
+        {&t_ok, path::kTeleopIkOk},
+        {&t_latency, path::kTeleopLatency},
+    };
+    int created = 0;
+    for (const schema::Dataset& spec : schema::datasets()) {
+      if (spec.rows == schema::Rows::kFixed) continue;  // /meta: written above
+      bool found = false;
+      for (const auto& [column, p] : columns)
+        if (std::string_view(p) == spec.path) {
+          *column = Column(file, spec, options);
+          found = true;
+          ++created;
+        }
+      if (!found) throw std::logic_error(std::string("episode writer: no column for ") + spec.path);
+    }
+    if (created != static_cast<int>(std::size(columns)))
+      throw std::logic_error("episode writer: a column is not in the format table");
     for (Column* c : all_columns()) c->set_failure_slot(&write_failure);
     h5::write_attr(teleop, "frame", std::string("torso_link"));
-    h5::write_attr(teleop, "ee_offset_m", std::vector<double>(options.ee_offset_m.begin(),
-                                                              options.ee_offset_m.end()));
+    h5::write_attr(teleop, "ee_offset_m",
+                   std::vector<double>(options.ee_offset_m.begin(), options.ee_offset_m.end()));
 
     h5::check_status(H5Fstart_swmr_write(file), where + ": start SWMR write");
     lock = detail::WriterLock(path);
@@ -301,7 +355,7 @@ void EpisodeWriter::Impl::create(const std::filesystem::path& path) {
     std::filesystem::remove(path, ec);
     throw;
   }
-  last_flush_steady_ns = steady_ns();
+  last_flush_steady_ns = monotonic_ns();
 }
 
 void EpisodeWriter::Impl::write_all_tails() {
@@ -316,10 +370,11 @@ void EpisodeWriter::Impl::flush_now() {
     throw EpisodeError(label() + ": " + write_failure);
   }
   if (options.sync_to_disk && lock.fd() >= 0 && ::fdatasync(lock.fd()) != 0) {
-    write_failure = std::string("fdatasync: ") + std::strerror(errno);  // the data may not be on disk
+    write_failure =
+        std::string("fdatasync: ") + std::strerror(errno);  // the data may not be on disk
     throw EpisodeError(label() + ": " + write_failure);
   }
-  last_flush_steady_ns = steady_ns();
+  last_flush_steady_ns = monotonic_ns();
 }
 
 namespace {
@@ -387,7 +442,7 @@ void EpisodeWriter::Impl::fill_frame_aligned() {
   RowCursor weight_rows(c_weight.id(), 1, kStreamChunk);
   JointVector q_frame;
   ActionVector a_frame;
-  LocoCommand l_frame;
+  std::array<double, kLocoDim> l_frame;
   double w_frame;
   for (size_t k = 0; k < frames.size(); ++k) {
     const auto& b = brackets[k];
@@ -427,9 +482,11 @@ void prepare_dataset_directory(const std::filesystem::path& dir) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (!std::filesystem::is_directory(dir))
-    throw EpisodeError(dir.string() + ": not a directory and cannot be created" + (ec ? " (" + ec.message() + ")" : ""));
+    throw EpisodeError(dir.string() + ": not a directory and cannot be created" +
+                       (ec ? " (" + ec.message() + ")" : ""));
   if (::access(dir.c_str(), W_OK | X_OK) != 0)
-    throw EpisodeError(dir.string() + ": cannot write episodes there (" + std::strerror(errno) + ")");
+    throw EpisodeError(dir.string() + ": cannot write episodes there (" + std::strerror(errno) +
+                       ")");
 }
 
 EpisodeWriter::EpisodeWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -509,8 +566,7 @@ void EpisodeWriter::append(const LidarFrame& frame) {
     if (double(x) * x + double(y) * y + double(z) * z > r2)
       reject("point " + std::to_string(i / 3) + " lies beyond crop_radius_m");
   }
-  if (frame.num_raw_points < 0 || frame.num_cropped_points < 0)
-    reject("negative point counts");
+  if (frame.num_raw_points < 0 || frame.num_cropped_points < 0) reject("negative point counts");
   m.point_cloud.push(frame.xyz.data());
   m.frame_t.push(&frame.t_ns);
   m.num_raw.push(&frame.num_raw_points);
@@ -532,7 +588,7 @@ void check_time(const std::string& label, const char* stream, int64_t t, int64_t
 void EpisodeWriter::append(const ProprioSample& s) {
   Impl& m = *impl_;
   m.check_open("append(proprio)");
-  check_time(m.label(), "/raw/proprio/t_ns", s.t_ns, m.last_proprio_t);
+  check_time(m.label(), path::kProprioTime, s.t_ns, m.last_proprio_t);
   m.p_t.push(&s.t_ns);
   m.p_q.push(s.q.data());
   m.p_dq.push(s.dq.data());
@@ -548,10 +604,10 @@ void EpisodeWriter::append(const ProprioSample& s) {
 void EpisodeWriter::append(const CommandSample& s) {
   Impl& m = *impl_;
   m.check_open("append(command)");
-  check_time(m.label(), "/raw/command/t_ns", s.t_ns, m.last_command_t);
+  check_time(m.label(), path::kCommandTime, s.t_ns, m.last_command_t);
   m.c_t.push(&s.t_ns);
   m.c_q.push(s.q_target.data());
-  m.c_loco.push(s.loco.data());
+  m.c_loco.push(s.loco.as_array().data());
   m.c_weight.push(&s.arm_weight);
   m.c_all.push(s.q_target_all.data());
   m.c_mask.push(s.set_mask.data());
@@ -562,7 +618,7 @@ void EpisodeWriter::append(const CommandSample& s) {
 void EpisodeWriter::append(const TeleopSample& s) {
   Impl& m = *impl_;
   m.check_open("append(teleop)");
-  check_time(m.label(), "/raw/teleop/t_ns", s.t_ns, m.last_teleop_t);
+  check_time(m.label(), path::kTeleopTime, s.t_ns, m.last_teleop_t);
   const int8_t ok = s.ik_ok ? 1 : 0;
   m.t_t.push(&s.t_ns);
   m.t_head.push(s.head_pose.data());
@@ -588,7 +644,7 @@ void EpisodeWriter::set_success(int success) {
 void EpisodeWriter::poll() {
   Impl& m = *impl_;
   if (m.finalized) return;
-  if (steady_ns() - m.last_flush_steady_ns >= m.options.flush_interval_ns) m.flush_now();
+  if (monotonic_ns() - m.last_flush_steady_ns >= m.options.flush_interval_ns) m.flush_now();
 }
 
 void EpisodeWriter::flush() {
@@ -619,7 +675,8 @@ std::filesystem::path EpisodeWriter::finalize(const std::string& status) {
   if (!m.file.close()) h5::fail(where + ": close");
   m.finalized = true;
   if (m.options.sync_to_disk && m.lock.fd() >= 0 && ::fsync(m.lock.fd()) != 0)
-    throw EpisodeError(where + ": fsync: " + std::strerror(errno) + " (the episode may not be on disk; the .partial stays)");
+    throw EpisodeError(where + ": fsync: " + std::strerror(errno) +
+                       " (the episode may not be on disk; the .partial stays)");
   // The writer lock stays until the .partial is gone: recovery must not start on it meanwhile.
 
   const auto final_path = m.file_path.parent_path() / episode_file_name(m.index);
@@ -655,12 +712,14 @@ std::filesystem::path EpisodeWriter::finalize(const std::string& status) {
   if (finished != m.file_path) {
     // The new name must be on disk before the only other copy goes: if that cannot be made
     // sure, the uncompacted copy stays (reported like a failed compaction).
-    const std::string sync_error = m.options.sync_to_disk ? sync_directory(final_path.parent_path()) : "";
+    const std::string sync_error =
+        m.options.sync_to_disk ? sync_directory(final_path.parent_path()) : "";
     if (sync_error.empty()) {
       std::error_code ec;
       std::filesystem::remove(m.file_path, ec);
     } else {
-      m.compaction_error = sync_error + "; the uncompacted " + m.file_path.filename().string() + " is kept";
+      m.compaction_error =
+          sync_error + "; the uncompacted " + m.file_path.filename().string() + " is kept";
     }
   }
   m.lock = detail::WriterLock();

@@ -29,7 +29,8 @@ struct flock write_lock(off_t byte) {
 
 WriterLock::WriterLock(const std::filesystem::path& file) {
   fd_ = ::open(file.c_str(), O_RDWR | O_CLOEXEC);
-  if (fd_ < 0) throw EpisodeError(file.string() + ": cannot open for locking: " + std::strerror(errno));
+  if (fd_ < 0)
+    throw EpisodeError(file.string() + ": cannot open for locking: " + std::strerror(errno));
   struct flock held = write_lock(kHeldByte), pid = write_lock(kPidByte);
   if (::fcntl(fd_, F_OFD_SETLK, &held) != 0 || ::fcntl(fd_, F_SETLK, &pid) != 0) {
     const int err = errno;
@@ -57,8 +58,10 @@ std::optional<pid_t> lock_owner(const std::filesystem::path& file) {
   if (fd < 0) return std::nullopt;
   std::optional<pid_t> owner;
   struct flock pid = write_lock(kPidByte), held = write_lock(kHeldByte);
-  if (::fcntl(fd, F_GETLK, &pid) == 0 && pid.l_type != F_UNLCK) owner = pid.l_pid;
-  else if (::fcntl(fd, F_OFD_GETLK, &held) == 0 && held.l_type != F_UNLCK) owner = -1;  // finalizing
+  if (::fcntl(fd, F_GETLK, &pid) == 0 && pid.l_type != F_UNLCK)
+    owner = pid.l_pid;
+  else if (::fcntl(fd, F_OFD_GETLK, &held) == 0 && held.l_type != F_UNLCK)
+    owner = -1;  // finalizing
   ::close(fd);
   return owner;
 }

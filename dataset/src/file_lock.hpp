@@ -1,9 +1,10 @@
 #pragma once
 // Advisory lock telling recovery that a live writer still owns a .partial file.
 
+#include <sys/types.h>
+
 #include <filesystem>
 #include <optional>
-#include <sys/types.h>
 
 namespace omnidp::dataset::detail {
 

@@ -33,7 +33,8 @@ bool is_partial_file_name(std::string_view name) {
 }
 
 std::optional<int> temporary_file_index(std::string_view name) {
-  for (const std::string_view suffix : {std::string_view(".recovering"), std::string_view(".compacting")})
+  for (const std::string_view suffix :
+       {std::string_view(".recovering"), std::string_view(".compacting")})
     if (name.ends_with(suffix)) {
       name.remove_suffix(suffix.size());
       return name.ends_with(".h5") ? parse_episode_index(name) : std::nullopt;

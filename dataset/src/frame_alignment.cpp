@@ -6,7 +6,8 @@
 namespace omnidp::dataset {
 
 std::vector<InterpolationBracket> interpolation_brackets(std::span<const int64_t> sample_t_ns,
-                                                         std::span<const int64_t> frame_t_ns, int64_t max_gap_ns) {
+                                                         std::span<const int64_t> frame_t_ns,
+                                                         int64_t max_gap_ns) {
   std::vector<InterpolationBracket> out(frame_t_ns.size());
   const auto n = static_cast<int64_t>(sample_t_ns.size());
   if (n == 0) return out;
@@ -19,7 +20,8 @@ std::vector<InterpolationBracket> interpolation_brackets(std::span<const int64_t
     // Differences as unsigned: times far apart (or a bound near INT64_MAX) never overflow.
     auto within = [max_gap_ns](int64_t from, int64_t to) {
       return max_gap_ns == std::numeric_limits<int64_t>::max() ||
-             static_cast<uint64_t>(to) - static_cast<uint64_t>(from) <= static_cast<uint64_t>(max_gap_ns);
+             static_cast<uint64_t>(to) - static_cast<uint64_t>(from) <=
+                 static_cast<uint64_t>(max_gap_ns);
     };
     if (hi == 0) {
       if (within(t, sample_t_ns[0])) b = {0, 0, 0.0};

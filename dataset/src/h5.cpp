@@ -261,16 +261,15 @@ Handle select_rows(hid_t dset, hsize_t row0, hsize_t nrows, Handle& mem_space) {
   std::vector<hsize_t> start(rank, 0), count = d;
   start[0] = row0;
   count[0] = nrows;
-  check_status(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr,
-                                   count.data(), nullptr),
-               "select rows");
+  check_status(
+      H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+      "select rows");
   mem_space = Handle(H5Screate_simple(rank, count.data(), nullptr));
   return file_space;
 }
 }  // namespace
 
-void append_rows(hid_t dset, hid_t mem_type, hsize_t rows_before, hsize_t nrows,
-                 const void* data) {
+void append_rows(hid_t dset, hid_t mem_type, hsize_t rows_before, hsize_t nrows, const void* data) {
   if (nrows == 0) return;
   std::vector<hsize_t> d = dims(dset);
   d[0] = rows_before + nrows;
@@ -395,7 +394,8 @@ void write_compact_copy(const std::string& src, const std::string& dst) {
   if (!in.valid()) fail(where + ": open " + src);
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS));
   // The file format the writer uses (the newest this HDF5 knows), so readers open both alike.
-  check_status(H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), where + ": file format");
+  check_status(H5Pset_libver_bounds(fapl, H5F_LIBVER_LATEST, H5F_LIBVER_LATEST),
+               where + ": file format");
   // TRUNC: only a crashed finalize leaves this name behind (the writer lock keeps others out).
   Handle out(H5Fcreate(dst.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl));
   if (!out.valid()) fail(where + ": create");

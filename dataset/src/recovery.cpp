@@ -12,6 +12,7 @@
 #include "omnidp/dataset/episode_writer.hpp"
 #include "omnidp/dataset/errors.hpp"
 #include "omnidp/dataset/format.hpp"
+#include "omnidp/dataset/schema.hpp"
 #include "omnidp/dataset/zstd_filter.hpp"
 
 namespace omnidp::dataset {
@@ -50,7 +51,7 @@ hsize_t written_rows(hid_t file, const std::string& p) {
     } catch (const EpisodeError&) {
       return row0;  // unreadable block: keep what came before it
     }
-    const int64_t int_fill = size == 8 ? std::numeric_limits<int64_t>::min()
+    const int64_t int_fill = size == 8   ? std::numeric_limits<int64_t>::min()
                              : size == 4 ? std::numeric_limits<int32_t>::min()
                                          : -1;
     for (hsize_t r = 0; r < n; ++r) {
@@ -63,25 +64,23 @@ hsize_t written_rows(hid_t file, const std::string& p) {
   return dims[0];
 }
 
-hsize_t stream_rows(hid_t file, const std::string& group, std::initializer_list<const char*> sets) {
+// Rows every required dataset of a raw stream holds (the format table's datasets of its rows).
+hsize_t stream_rows(hid_t file, schema::Rows rows) {
   hsize_t n = std::numeric_limits<hsize_t>::max();
-  for (const char* s : sets) n = std::min(n, written_rows(file, group + "/" + s));
+  for (const schema::Dataset& d : schema::datasets())
+    if (d.required && d.rows == rows) n = std::min(n, written_rows(file, d.path));
   return n;
 }
 
-// What recovery copies of each stream: rows every dataset of the stream holds.
+// What recovery copies of each stream: rows every dataset of the stream holds. Of the frames,
+// the datasets written as they arrive (qpos, action and loco_command are made at finalize).
 hsize_t frame_rows(hid_t f) {
-  return std::min({written_rows(f, path::kFrameTime), written_rows(f, "/raw/lidar/num_raw_points"),
-                   written_rows(f, "/raw/lidar/num_cropped_points"), written_rows(f, path::kPointCloud)});
+  return std::min({written_rows(f, path::kFrameTime), written_rows(f, path::kLidarRawPoints),
+                   written_rows(f, path::kLidarCroppedPoints), written_rows(f, path::kPointCloud)});
 }
-hsize_t proprio_rows(hid_t f) {
-  return stream_rows(f, path::kProprio, {"t_ns", "q", "dq", "tau", "imu_quat", "imu_gyro", "imu_acc"});
-}
-hsize_t command_rows(hid_t f) { return stream_rows(f, path::kCommand, {"t_ns", "q_target", "loco"}); }
-hsize_t teleop_rows(hid_t f) {
-  return stream_rows(f, path::kTeleop, {"t_ns", "head_pose", "left_wrist_target", "right_wrist_target",
-                                        "ik_solution", "ik_ok"});
-}
+hsize_t proprio_rows(hid_t f) { return stream_rows(f, schema::Rows::kProprio); }
+hsize_t command_rows(hid_t f) { return stream_rows(f, schema::Rows::kCommand); }
+hsize_t teleop_rows(hid_t f) { return stream_rows(f, schema::Rows::kTeleop); }
 
 std::vector<double> read_block(hid_t file, const std::string& p, hsize_t row0, hsize_t n,
                                size_t width) {
@@ -98,7 +97,8 @@ hsize_t rows_of(hid_t file, const std::string& p) {
 
 // /raw/teleop/latency_ns rows [n × 3].
 std::vector<int64_t> read_latency(hid_t file, hsize_t row0, hsize_t n) {
-  h5::Handle d(h5::check(H5Dopen2(file, "/raw/teleop/latency_ns", H5P_DEFAULT), "open /raw/teleop/latency_ns"));
+  h5::Handle d(
+      h5::check(H5Dopen2(file, path::kTeleopLatency, H5P_DEFAULT), "open /raw/teleop/latency_ns"));
   std::vector<int64_t> out(n * 3);
   h5::read_rows(d, H5T_NATIVE_INT64, row0, n, out.data());
   return out;
@@ -127,8 +127,8 @@ EpisodeWriterOptions options_from(hid_t file, int index) {
   o.operator_name = h5::read_attr_string(file, "operator").value_or("");
   o.notes = h5::read_attr_string(file, "notes").value_or("");
   o.sim = h5::read_attr_int(file, "sim").value_or(0) != 0;
-  o.points_per_frame =
-      static_cast<int>(h5::read_attr_int(file, "points_per_frame").value_or(kDefaultPointsPerFrame));
+  o.points_per_frame = static_cast<int>(
+      h5::read_attr_int(file, "points_per_frame").value_or(kDefaultPointsPerFrame));
   o.crop_radius_m = h5::read_attr_double(file, "crop_radius_m").value_or(kDefaultCropRadiusM);
   if (auto t = h5::read_attr_int(file, "start_time_ns")) o.start_time_ns = *t;
   if (h5::read_attr_string(file, "lidar_precision").value_or("") == "mm")
@@ -192,7 +192,8 @@ std::optional<RecoveryResult> leftover_of_finished_episode(const std::filesystem
   r.proprio_rows = done->num_rows(Stream::kProprio);
   r.command_rows = done->num_rows(Stream::kCommand);
   r.teleop_rows = done->num_rows(Stream::kTeleop);
-  r.note = std::string("the episode was already ") + (b.status == "recovered" ? "recovered" : "finished") +
+  r.note = std::string("the episode was already ") +
+           (b.status == "recovered" ? "recovered" : "finished") +
            "; removed the .partial left beside it";
   std::filesystem::remove(partial);
   return r;
@@ -209,7 +210,9 @@ RecoveryResult recover_episode(const std::filesystem::path& partial) {
   if (!std::filesystem::exists(partial)) throw EpisodeError(partial.string() + ": no such file");
   if (auto pid = detail::lock_owner(partial)) {
     if (*pid < 0)
-      throw EpisodeError(label + ": a writer still holds it (it may be finishing the episode); try again once it is done");
+      throw EpisodeError(
+          label +
+          ": a writer still holds it (it may be finishing the episode); try again once it is done");
     throw EpisodeError(label + ": still being written by process " + std::to_string(*pid) +
                        "; stop that recorder first");
   }
@@ -231,8 +234,8 @@ RecoveryResult recover_episode(const std::filesystem::path& partial) {
   std::error_code ec;
   std::filesystem::remove(temp, ec);  // left by an interrupted recovery
   auto writer = EpisodeWriter::create_at(temp, options);
-  writer->set_success(static_cast<int>(
-      std::clamp<int64_t>(h5::read_attr_int(src, "success").value_or(-1), -1, 1)));
+  writer->set_success(
+      static_cast<int>(std::clamp<int64_t>(h5::read_attr_int(src, "success").value_or(-1), -1, 1)));
 
   RecoveryResult result;
   result.partial = partial;
@@ -254,8 +257,8 @@ RecoveryResult recover_episode(const std::filesystem::path& partial) {
     for (hsize_t r0 = 0; r0 < frames; r0 += kBlock) {
       const hsize_t n = std::min<hsize_t>(kBlock, frames - r0);
       const auto t = read_ints(src, path::kFrameTime, r0, n);
-      const auto raw = read_ints(src, "/raw/lidar/num_raw_points", r0, n);
-      const auto cropped = read_ints(src, "/raw/lidar/num_cropped_points", r0, n);
+      const auto raw = read_ints(src, path::kLidarRawPoints, r0, n);
+      const auto cropped = read_ints(src, path::kLidarCroppedPoints, r0, n);
       for (hsize_t r = 0; r < n; ++r) {
         h5::read_rows(cloud, H5T_NATIVE_FLOAT, r0 + r, 1, xyz.data());
         LidarFrame f;
@@ -268,20 +271,20 @@ RecoveryResult recover_episode(const std::filesystem::path& partial) {
     }
   });
   guarded("proprio", [&] {
-    const std::string P = path::kProprio;
-    const hsize_t np =
-        proprio_rows(src);
-    const bool receipts = h5::exists(src, path::kProprioReceiveTime) && rows_of(src, path::kProprioReceiveTime) >= np;
+    const hsize_t np = proprio_rows(src);
+    const bool receipts =
+        h5::exists(src, path::kProprioReceiveTime) && rows_of(src, path::kProprioReceiveTime) >= np;
     for (hsize_t r0 = 0; r0 < np; r0 += kBlock) {
       const hsize_t n = std::min<hsize_t>(kBlock, np - r0);
-      const auto t = read_ints(src, P + "/t_ns", r0, n);
-      const auto rt = receipts ? read_ints(src, path::kProprioReceiveTime, r0, n) : std::vector<int64_t>();
-      const auto q = read_block(src, P + "/q", r0, n, kNumJoints);
-      const auto dq = read_block(src, P + "/dq", r0, n, kNumJoints);
-      const auto tau = read_block(src, P + "/tau", r0, n, kNumJoints);
-      const auto quat = read_block(src, P + "/imu_quat", r0, n, 4);
-      const auto gyro = read_block(src, P + "/imu_gyro", r0, n, 3);
-      const auto acc = read_block(src, P + "/imu_acc", r0, n, 3);
+      const auto t = read_ints(src, path::kProprioTime, r0, n);
+      const auto rt =
+          receipts ? read_ints(src, path::kProprioReceiveTime, r0, n) : std::vector<int64_t>();
+      const auto q = read_block(src, path::kProprioQ, r0, n, kNumJoints);
+      const auto dq = read_block(src, path::kProprioDq, r0, n, kNumJoints);
+      const auto tau = read_block(src, path::kProprioTau, r0, n, kNumJoints);
+      const auto quat = read_block(src, path::kProprioImuQuat, r0, n, 4);
+      const auto gyro = read_block(src, path::kProprioImuGyro, r0, n, 3);
+      const auto acc = read_block(src, path::kProprioImuAcc, r0, n, 3);
       for (hsize_t r = 0; r < n; ++r) {
         ProprioSample s;
         s.t_ns = t[r];
@@ -297,26 +300,32 @@ RecoveryResult recover_episode(const std::filesystem::path& partial) {
     }
   });
   guarded("command", [&] {
-    const std::string C = path::kCommand;
     const hsize_t nc = command_rows(src);
     // Extras: copied when there (a file from before them has none); rows past the last complete
     // row of the contract streams are left out like theirs.
-    const bool weights = h5::exists(src, path::kCommandArmWeight) && rows_of(src, path::kCommandArmWeight) >= nc;
-    const bool all = h5::exists(src, path::kCommandAllTargets) && rows_of(src, path::kCommandAllTargets) >= nc &&
-                     h5::exists(src, path::kCommandSetMask) && rows_of(src, path::kCommandSetMask) >= nc;
+    const bool weights =
+        h5::exists(src, path::kCommandArmWeight) && rows_of(src, path::kCommandArmWeight) >= nc;
+    const bool all =
+        h5::exists(src, path::kCommandAllTargets) && rows_of(src, path::kCommandAllTargets) >= nc &&
+        h5::exists(src, path::kCommandSetMask) && rows_of(src, path::kCommandSetMask) >= nc;
     for (hsize_t r0 = 0; r0 < nc; r0 += kBlock) {
       const hsize_t n = std::min<hsize_t>(kBlock, nc - r0);
-      const auto t = read_ints(src, C + "/t_ns", r0, n);
-      const auto q = read_block(src, C + "/q_target", r0, n, kNumActions);
-      const auto l = read_block(src, C + "/loco", r0, n, kLocoDim);
-      const auto w = weights ? read_block(src, path::kCommandArmWeight, r0, n, 1) : std::vector<double>();
-      const auto qa = all ? read_block(src, path::kCommandAllTargets, r0, n, kNumJoints) : std::vector<double>();
-      const auto mask = all ? read_block(src, path::kCommandSetMask, r0, n, kNumJoints) : std::vector<double>();
+      const auto t = read_ints(src, path::kCommandTime, r0, n);
+      const auto q = read_block(src, path::kCommandTarget, r0, n, kNumActions);
+      const auto l = read_block(src, path::kCommandLoco, r0, n, kLocoDim);
+      const auto w =
+          weights ? read_block(src, path::kCommandArmWeight, r0, n, 1) : std::vector<double>();
+      const auto qa = all ? read_block(src, path::kCommandAllTargets, r0, n, kNumJoints)
+                          : std::vector<double>();
+      const auto mask =
+          all ? read_block(src, path::kCommandSetMask, r0, n, kNumJoints) : std::vector<double>();
       for (hsize_t r = 0; r < n; ++r) {
         CommandSample s;
         s.t_ns = t[r];
         copy_row(q, r, s.q_target);
-        copy_row(l, r, s.loco);
+        std::array<double, kLocoDim> loco;
+        copy_row(l, r, loco);
+        s.loco = LocoCommand::from_array(loco);
         if (weights) s.arm_weight = w[r];
         if (all) {
           copy_row(qa, r, s.q_target_all);
@@ -327,17 +336,17 @@ RecoveryResult recover_episode(const std::filesystem::path& partial) {
     }
   });
   guarded("teleop", [&] {
-    const std::string T = path::kTeleop;
     const hsize_t nt = teleop_rows(src);
-    const bool latencies = h5::exists(src, "/raw/teleop/latency_ns") && rows_of(src, "/raw/teleop/latency_ns") >= nt;
+    const bool latencies =
+        h5::exists(src, path::kTeleopLatency) && rows_of(src, path::kTeleopLatency) >= nt;
     for (hsize_t r0 = 0; r0 < nt; r0 += kBlock) {
       const hsize_t n = std::min<hsize_t>(kBlock, nt - r0);
-      const auto t = read_ints(src, T + "/t_ns", r0, n);
-      const auto head = read_block(src, T + "/head_pose", r0, n, kPoseDim);
-      const auto left = read_block(src, T + "/left_wrist_target", r0, n, kPoseDim);
-      const auto right = read_block(src, T + "/right_wrist_target", r0, n, kPoseDim);
-      const auto ik = read_block(src, T + "/ik_solution", r0, n, kIkDim);
-      const auto ok = read_ints(src, T + "/ik_ok", r0, n);
+      const auto t = read_ints(src, path::kTeleopTime, r0, n);
+      const auto head = read_block(src, path::kTeleopHeadPose, r0, n, kPoseDim);
+      const auto left = read_block(src, path::kTeleopLeftWrist, r0, n, kPoseDim);
+      const auto right = read_block(src, path::kTeleopRightWrist, r0, n, kPoseDim);
+      const auto ik = read_block(src, path::kTeleopIkSolution, r0, n, kIkDim);
+      const auto ok = read_ints(src, path::kTeleopIkOk, r0, n);
       const auto lat = latencies ? read_latency(src, r0, n) : std::vector<int64_t>();
       for (hsize_t r = 0; r < n; ++r) {
         TeleopSample s;

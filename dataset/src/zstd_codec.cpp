@@ -66,8 +66,8 @@ size_t compress(size_t cd_nelmts, const unsigned cd_values[], size_t nbytes, siz
   ZSTD_CCtx* cctx = thread_cctx();
   size_t n = 0;
   if (cctx != nullptr) {
-    const bool planes = typesize > 1 && typesize <= 16 && nbytes % typesize == 0 &&
-                        nbytes / typesize >= 1024;
+    const bool planes =
+        typesize > 1 && typesize <= 16 && nbytes % typesize == 0 && nbytes / typesize >= 1024;
     n = planes ? compress_planes(cctx, level, *buf, nbytes, out, bound, typesize)
                : ZSTD_compressCCtx(cctx, out, bound, *buf, nbytes, level);
   }

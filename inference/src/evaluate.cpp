@@ -12,18 +12,23 @@
 
 namespace omnidp::inference {
 
-EvaluateReport evaluate_episode(const Policy& policy, const std::filesystem::path& episode, const EvaluateOptions& o) {
+EvaluateReport evaluate_episode(const Policy& policy, const std::filesystem::path& episode,
+                                const EvaluateOptions& o) {
   const auto& c = policy.config();
   const dataset::EpisodeReader r(episode);
   const int64_t m = r.num_frames();
   const int ppf = r.attributes().points_per_frame;
   const std::string name = episode.filename().string();
   if (c.points > ppf)
-    throw std::runtime_error(name + ": " + std::to_string(ppf) + " points per frame, the policy needs " + std::to_string(c.points));
-  if (m < c.frames) throw std::runtime_error(name + ": " + std::to_string(m) + " frames, the policy needs " + std::to_string(c.frames));
+    throw std::runtime_error(name + ": " + std::to_string(ppf) +
+                             " points per frame, the policy needs " + std::to_string(c.points));
+  if (m < c.frames)
+    throw std::runtime_error(name + ": " + std::to_string(m) + " frames, the policy needs " +
+                             std::to_string(c.frames));
   if (c.state_dim != 43 || c.action_dim != 28)
-    throw std::runtime_error("the policy's state/action sizes (" + std::to_string(c.state_dim) + "/" +
-                             std::to_string(c.action_dim) + ") are not the episode's qpos/action (43/28)");
+    throw std::runtime_error("the policy's state/action sizes (" + std::to_string(c.state_dim) +
+                             "/" + std::to_string(c.action_dim) +
+                             ") are not the episode's qpos/action (43/28)");
   const auto qpos = r.read_doubles(dataset::path::kQpos, 0, m);
   const auto action = r.read_doubles(dataset::path::kAction, 0, m);
   std::vector<std::vector<float>> frames(static_cast<size_t>(m));  // points, loaded as needed
@@ -47,8 +52,8 @@ EvaluateReport evaluate_episode(const Policy& policy, const std::filesystem::pat
   std::normal_distribution<float> n01;
   // Frames in a joint-state silence over 100 ms have no qpos (docs/format.md): no step sees one,
   // and a chunk is compared only up to the next.
-  const auto brackets = dataset::interpolation_brackets(r.stream_times(dataset::Stream::kProprio), r.frame_times(),
-                                                        dataset::kMaxQposGapNs);
+  const auto brackets = dataset::interpolation_brackets(r.stream_times(dataset::Stream::kProprio),
+                                                        r.frame_times(), dataset::kMaxQposGapNs);
   auto measured = [&](int64_t k) { return brackets[k].i0 >= 0; };
   for (int64_t k = c.frames - 1; k < m; k += std::max(1, o.every)) {
     if (o.max_steps > 0 && rep.steps >= o.max_steps) break;
@@ -67,7 +72,8 @@ EvaluateReport evaluate_episode(const Policy& policy, const std::filesystem::pat
     for (Eigen::Index i = 0; i < noise.size(); ++i) noise.data()[i] = n01(rng);
     const auto t0 = std::chrono::steady_clock::now();
     const Matrix chunk = policy.sample(points, state, noise);
-    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     for (int h = 0; h < c.horizon && k + h < m && measured(k + h); ++h)
       for (int j = 0; j < 28; ++j) {
         const double e = chunk(h, j) - action[(k + h) * 28 + j];
@@ -88,8 +94,8 @@ EvaluateReport evaluate_episode(const Policy& policy, const std::filesystem::pat
   int64_t arms_n = 0, hands_n = 0;
   for (int j = 0; j < 28; ++j) {
     rep.per_joint_rms[j] = joint_n[j] ? std::sqrt(joint_sq[j] / joint_n[j]) : 0;
-    (j < 14 ? arms : hands) += joint_sq[j];
-    (j < 14 ? arms_n : hands_n) += joint_n[j];
+    (j < g1::kNumArmTargets ? arms : hands) += joint_sq[j];
+    (j < g1::kNumArmTargets ? arms_n : hands_n) += joint_n[j];
   }
   rep.rms_rad = n ? std::sqrt(sq / n) : 0;
   rep.hold_rms_rad = n ? std::sqrt(hold_sq / n) : 0;

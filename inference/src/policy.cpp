@@ -29,7 +29,8 @@ herr_t collect(hid_t loc, const char* name, const H5O_info_t* info, void* op) {
   hsize_t n = 1;
   for (hsize_t v : t.shape) n *= v;
   t.data.resize(n);
-  const herr_t r = n ? H5Dread(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, t.data.data()) : 0;
+  const herr_t r =
+      n ? H5Dread(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, t.data.data()) : 0;
   H5Sclose(s);
   H5Dclose(d);
   if (r < 0) return -1;
@@ -69,7 +70,7 @@ struct LayerNorm {
   }
 };
 
-struct Conv1d {  // channels × time
+struct Conv1d {           // channels × time
   std::vector<Matrix> w;  // per tap: out × in
   Vec b;
   int pad = 0;
@@ -174,7 +175,8 @@ struct Policy::Impl {
     if (!shape.empty() && it->second.shape != shape) {
       std::string s;
       for (auto v : it->second.shape) s += std::to_string(v) + " ";
-      throw std::runtime_error(file + ": tensor '" + name + "' has shape [" + s + "], config expects otherwise");
+      throw std::runtime_error(file + ": tensor '" + name + "' has shape [" + s +
+                               "], config expects otherwise");
     }
     parameters += it->second.data.size();
     return it->second;
@@ -185,10 +187,13 @@ struct Policy::Impl {
   }
   Linear linear(const std::string& p, hsize_t in, hsize_t out) {
     const auto& w = get(p + "/weight", {out, in});
-    return {Eigen::Map<const Matrix>(w.data.data(), static_cast<Eigen::Index>(out), static_cast<Eigen::Index>(in)),
+    return {Eigen::Map<const Matrix>(w.data.data(), static_cast<Eigen::Index>(out),
+                                     static_cast<Eigen::Index>(in)),
             vec(p + "/bias", out)};
   }
-  LayerNorm layer_norm(const std::string& p, hsize_t n) { return {vec(p + "/weight", n), vec(p + "/bias", n)}; }
+  LayerNorm layer_norm(const std::string& p, hsize_t n) {
+    return {vec(p + "/weight", n), vec(p + "/bias", n)};
+  }
   Conv1d conv(const std::string& p, hsize_t in, hsize_t out, hsize_t k) {
     const auto& w = get(p + "/weight", {out, in, k});
     Conv1d conv1d;
@@ -290,7 +295,8 @@ Policy Policy::load(const std::filesystem::path& path) {
   const herr_t r = H5Ovisit2(f, H5_INDEX_NAME, H5_ITER_NATIVE, collect, &m.t, H5O_INFO_BASIC);
   H5Eset_auto2(H5E_DEFAULT, print_errors, print_data);
   H5Fclose(f);
-  if (r < 0) throw std::runtime_error(m.file + ": reading the tensors failed (not float32 datasets?)");
+  if (r < 0)
+    throw std::runtime_error(m.file + ": reading the tensors failed (not float32 datasets?)");
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(config_text);
@@ -350,9 +356,10 @@ Policy Policy::load(const std::filesystem::path& path) {
     }
     m.down.push_back(std::move(l));
   }
-  for (int i = 0; i < 2; ++i) m.mid.push_back(m.res_block("unet/mid/" + std::to_string(i), dims.back(), dims.back(), cond));
+  for (int i = 0; i < 2; ++i)
+    m.mid.push_back(m.res_block("unet/mid/" + std::to_string(i), dims.back(), dims.back(), cond));
   for (size_t i = 0; i + 1 < levels; ++i) {  // reversed(in_out[1:])
-    const size_t lvl = levels - 1 - i;      // pair (dims[lvl], dims[lvl + 1])
+    const size_t lvl = levels - 1 - i;       // pair (dims[lvl], dims[lvl + 1])
     const std::string prefix = "unet/up/" + std::to_string(i);
     Level l;
     l.res0 = m.res_block(prefix + "/res0", 2 * dims[lvl + 1], dims[lvl], cond);
@@ -372,7 +379,9 @@ Policy Policy::load(const std::filesystem::path& path) {
   double prod = 1.0;
   auto alpha_bar = [](double t) { return std::pow(std::cos((t + 0.008) / 1.008 * M_PI / 2), 2); };
   for (int i = 0; i < c.train_timesteps; ++i) {
-    const double beta = std::min(1 - alpha_bar((i + 1.0) / c.train_timesteps) / alpha_bar(static_cast<double>(i) / c.train_timesteps), 0.999);
+    const double beta = std::min(1 - alpha_bar((i + 1.0) / c.train_timesteps) /
+                                         alpha_bar(static_cast<double>(i) / c.train_timesteps),
+                                 0.999);
     prod *= 1 - beta;
     m.alphas_cumprod.push_back(prod);
   }
@@ -385,8 +394,11 @@ Eigen::VectorXf Policy::global_cond(const Matrix& points, std::span<const float>
   const PolicyConfig& c = m.c;
   const Eigen::Index n = points.rows();
   if (points.cols() != 3 || n != static_cast<Eigen::Index>(c.frames) * c.points)
-    throw std::invalid_argument("policy: points must be (frames * points) x 3 = " + std::to_string(c.frames * c.points) + " x 3");
-  if (state.size() != static_cast<size_t>(c.state_dim)) throw std::invalid_argument("policy: state must have " + std::to_string(c.state_dim) + " values");
+    throw std::invalid_argument("policy: points must be (frames * points) x 3 = " +
+                                std::to_string(c.frames * c.points) + " x 3");
+  if (state.size() != static_cast<size_t>(c.state_dim))
+    throw std::invalid_argument("policy: state must have " + std::to_string(c.state_dim) +
+                                " values");
   Matrix x = points;
   for (size_t i = 0; i < m.stage.size(); ++i) {
     if (i > 0) {  // pooling across stages
@@ -410,7 +422,9 @@ Eigen::VectorXf Policy::global_cond(const Matrix& points, std::span<const float>
   const Eigen::RowVectorXf age_w = ah.w.col(fc).transpose();
   for (Eigen::Index i = 0; i < n; ++i) {
     const int k = static_cast<int>(i / c.points);
-    const float age = c.frames > 1 ? static_cast<float>(c.frames - 1 - k) / static_cast<float>(c.frames - 1) : 0.f;
+    const float age = c.frames > 1
+                          ? static_cast<float>(c.frames - 1 - k) / static_cast<float>(c.frames - 1)
+                          : 0.f;
     if (age != 0.f) h.row(i) += age * age_w;
   }
   h = h.cwiseMax(0.f);
@@ -454,7 +468,8 @@ Matrix Policy::denoise(const Matrix& x_in, int t, const Eigen::VectorXf& global)
   return x.transpose();
 }
 
-Matrix Policy::sample(const Matrix& points, std::span<const float> state, const Matrix& noise) const {
+Matrix Policy::sample(const Matrix& points, std::span<const float> state,
+                      const Matrix& noise) const {
   const Impl& m = *impl_;
   const PolicyConfig& c = m.c;
   if (noise.rows() != c.horizon || noise.cols() != c.action_dim)
@@ -467,16 +482,20 @@ Matrix Policy::sample(const Matrix& points, std::span<const float> state, const 
     const Matrix out = denoise(x, t, g);
     const double a_t = m.alphas_cumprod[t];
     const double a_prev = t - ratio >= 0 ? m.alphas_cumprod[t - ratio] : 1.0;
-    const float sa = static_cast<float>(std::sqrt(a_t)), sb = static_cast<float>(std::sqrt(1 - a_t));
+    const float sa = static_cast<float>(std::sqrt(a_t)),
+                sb = static_cast<float>(std::sqrt(1 - a_t));
     Matrix x0 = c.predict_epsilon ? Matrix((x - sb * out) / sa) : out;
     if (c.clip_sample) x0 = x0.cwiseMax(-1.f).cwiseMin(1.f);
     const Matrix eps = (x - sa * x0) / sb;
-    x = static_cast<float>(std::sqrt(a_prev)) * x0 + static_cast<float>(std::sqrt(1 - a_prev)) * eps;
+    x = static_cast<float>(std::sqrt(a_prev)) * x0 +
+        static_cast<float>(std::sqrt(1 - a_prev)) * eps;
   }
   Matrix actions(x.rows(), x.cols());
   for (Eigen::Index r = 0; r < x.rows(); ++r)
-    actions.row(r) = ((x.row(r).array() + 1.f) / 2.f * (m.action_max - m.action_min).transpose().array() +
-                      m.action_min.transpose().array()).matrix();
+    actions.row(r) =
+        ((x.row(r).array() + 1.f) / 2.f * (m.action_max - m.action_min).transpose().array() +
+         m.action_min.transpose().array())
+            .matrix();
   return actions;
 }
 

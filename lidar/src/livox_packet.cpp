@@ -50,23 +50,34 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 size_t livox_point_bytes(uint8_t data_type) {
   switch (static_cast<LivoxDataType>(data_type)) {
-    case LivoxDataType::kCartesianHigh: return 14;
-    case LivoxDataType::kCartesianLow: return 8;
-    case LivoxDataType::kSpherical: return 10;
-    case LivoxDataType::kImu: return 24;
+    case LivoxDataType::kCartesianHigh:
+      return 14;
+    case LivoxDataType::kCartesianLow:
+      return 8;
+    case LivoxDataType::kSpherical:
+      return 10;
+    case LivoxDataType::kImu:
+      return 24;
   }
   return 0;
 }
 
 const char* to_string(PacketError e) {
   switch (e) {
-    case PacketError::kNone: return "ok";
-    case PacketError::kTooShort: return "shorter than the 36-byte header";
-    case PacketError::kLengthMismatch: return "length field differs from the datagram size";
-    case PacketError::kDotNumMismatch: return "payload size differs from dot_num x point size";
-    case PacketError::kUnknownType: return "unknown data type";
-    case PacketError::kAbsurd: return "impossible header values";
-    case PacketError::kCrcMismatch: return "CRC-32 mismatch";
+    case PacketError::kNone:
+      return "ok";
+    case PacketError::kTooShort:
+      return "shorter than the 36-byte header";
+    case PacketError::kLengthMismatch:
+      return "length field differs from the datagram size";
+    case PacketError::kDotNumMismatch:
+      return "payload size differs from dot_num x point size";
+    case PacketError::kUnknownType:
+      return "unknown data type";
+    case PacketError::kAbsurd:
+      return "impossible header values";
+    case PacketError::kCrcMismatch:
+      return "CRC-32 mismatch";
   }
   return "?";
 }

@@ -10,17 +10,15 @@
 #include <cerrno>
 #include <mutex>
 #include <optional>
-#include <utility>
-#include <vector>
 #include <system_error>
 #include <thread>
+#include <utility>
+#include <vector>
 
-#include "omnidp/dataset/host_clock.hpp"
+#include "omnidp/clock.hpp"
 
 namespace omnidp::lidar {
 namespace {
-
-int64_t host_now_ns() { return dataset::host_time_ns(); }  // the stamps' host clock
 
 int open_udp(const std::string& address, uint16_t port, int buffer_bytes, uint16_t& bound) {
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
@@ -102,7 +100,10 @@ struct LivoxUdpSource::Impl {
       if (decoder.decode(datagram, h, scratch, imu) != PacketError::kNone) return;
       // The sensor's clock started again: the frames still pending are on the old clock, mapped
       // with the old offset before the new one is taken.
-      if (clock.restarts_at(imu ? imu->t_ns : scratch.size() ? scratch.t_ns.back() : 0) && (imu || scratch.size())) {
+      if (clock.restarts_at(imu              ? imu->t_ns
+                            : scratch.size() ? scratch.t_ns.back()
+                                             : 0) &&
+          (imu || scratch.size())) {
         assembler.flush();
         take_ready(ready);
       }
@@ -132,7 +133,7 @@ struct LivoxUdpSource::Impl {
         while (true) {
           const ssize_t n = ::recv(fds[i].fd, buf.data(), buf.size(), MSG_DONTWAIT);
           if (n < 0) break;
-          handle(std::span(buf.data(), static_cast<size_t>(n)), host_now_ns(), scratch);
+          handle(std::span(buf.data(), static_cast<size_t>(n)), host_time_ns(), scratch);
         }
       }
     }
@@ -146,8 +147,8 @@ LivoxUdpSource::LivoxUdpSource(const LivoxUdpOptions& options, FrameHandler on_f
   Impl& m = *impl_;
   m.on_frame = std::move(on_frame);
   m.on_imu = std::move(on_imu);
-  m.point_fd = open_udp(options.bind_address, options.point_port, options.socket_buffer_bytes,
-                        m.point_port);
+  m.point_fd =
+      open_udp(options.bind_address, options.point_port, options.socket_buffer_bytes, m.point_port);
   if (options.receive_imu) {
     try {
       m.imu_fd = open_udp(options.bind_address, options.imu_port, 1 << 20, m.imu_port);

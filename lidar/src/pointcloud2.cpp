@@ -7,10 +7,18 @@ namespace {
 
 size_t datatype_bytes(uint8_t t) {
   switch (t) {
-    case 1: case 2: return 1;
-    case 3: case 4: return 2;
-    case 5: case 6: case 7: return 4;
-    case 8: return 8;
+    case 1:
+    case 2:
+      return 1;
+    case 3:
+    case 4:
+      return 2;
+    case 5:
+    case 6:
+    case 7:
+      return 4;
+    case 8:
+      return 8;
   }
   return 0;
 }
@@ -28,14 +36,22 @@ T load(const uint8_t* p, bool swap) {
 
 float read_as_float(const uint8_t* p, uint8_t type, bool swap) {
   switch (type) {
-    case 1: return static_cast<float>(load<int8_t>(p, false));
-    case 2: return static_cast<float>(load<uint8_t>(p, false));
-    case 3: return static_cast<float>(load<int16_t>(p, swap));
-    case 4: return static_cast<float>(load<uint16_t>(p, swap));
-    case 5: return static_cast<float>(load<int32_t>(p, swap));
-    case 6: return static_cast<float>(load<uint32_t>(p, swap));
-    case 7: return load<float>(p, swap);
-    default: return static_cast<float>(load<double>(p, swap));
+    case 1:
+      return static_cast<float>(load<int8_t>(p, false));
+    case 2:
+      return static_cast<float>(load<uint8_t>(p, false));
+    case 3:
+      return static_cast<float>(load<int16_t>(p, swap));
+    case 4:
+      return static_cast<float>(load<uint16_t>(p, swap));
+    case 5:
+      return static_cast<float>(load<int32_t>(p, swap));
+    case 6:
+      return static_cast<float>(load<uint32_t>(p, swap));
+    case 7:
+      return load<float>(p, swap);
+    default:
+      return static_cast<float>(load<double>(p, swap));
   }
 }
 
@@ -71,7 +87,8 @@ void decode_pointcloud2(const Pc2View& c, std::vector<float>& xyz) {
     const uint8_t* row = c.data.data() + r * c.row_step;
     for (uint64_t i = 0; i < cols; ++i) {
       const uint8_t* p = row + i * c.point_step;
-      for (int a = 0; a < 3; ++a) xyz.push_back(read_as_float(p + axes[a]->offset, axes[a]->datatype, swap));
+      for (int a = 0; a < 3; ++a)
+        xyz.push_back(read_as_float(p + axes[a]->offset, axes[a]->datatype, swap));
     }
   }
 }

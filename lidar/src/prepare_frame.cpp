@@ -134,8 +134,10 @@ void prepare_frame(std::span<const float> xyz, const PrepareOptions& o, std::mt1
       const uint32_t t = fast.below(j + 1);
       uint64_t& word = s.chosen[t >> 6];
       const uint64_t bit = 1ull << (t & 63);
-      if (word & bit) s.chosen[j >> 6] |= 1ull << (j & 63);
-      else word |= bit;
+      if (word & bit)
+        s.chosen[j >> 6] |= 1ull << (j & 63);
+      else
+        word |= bit;
     }
     for (size_t w = 0; w < s.chosen.size(); ++w)
       for (uint64_t bits = s.chosen[w]; bits; bits &= bits - 1)

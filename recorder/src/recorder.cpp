@@ -1,23 +1,22 @@
 #include "omnidp/recorder/recorder.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <cstdio>
 #include <condition_variable>
+#include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <limits>
 #include <map>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <stdexcept>
 #include <system_error>
 #include <thread>
 #include <variant>
 
-#include "omnidp/dataset/host_clock.hpp"
+#include "omnidp/clock.hpp"
 #include "omnidp/lidar/pointcloud2.hpp"
 #include "omnidp/robot/robot_model.hpp"
 
@@ -38,8 +37,8 @@ struct FrameItem {
   std::vector<float> xyz;
   int32_t raw, cropped;
 };
-using Item = std::variant<dataset::ProprioSample, dataset::CommandSample, FrameItem,
-                          dataset::TeleopSample>;
+using Item =
+    std::variant<dataset::ProprioSample, dataset::CommandSample, FrameItem, dataset::TeleopSample>;
 
 }  // namespace
 
@@ -48,8 +47,8 @@ struct Recorder::Impl {
 
   // One bounded queue; producers (DDS and LiDAR threads) never block, the writer thread drains.
   mutable std::mutex mutex;
-  std::condition_variable wake;   // the writer thread waits for items
-  std::condition_variable idle;   // stop/discard wait for the writer thread to finish a batch
+  std::condition_variable wake;  // the writer thread waits for items
+  std::condition_variable idle;  // stop/discard wait for the writer thread to finish a batch
   std::deque<Item> queue;
   bool recording = false, quit = false, busy = false, drain_now = false;
   bool starting = false;  // start_episode() is making the file (without the lock)
@@ -63,8 +62,9 @@ struct Recorder::Impl {
   uint64_t n_proprio = 0, n_commands = 0, n_frames = 0, n_teleop = 0;
   uint64_t sparse_frames = 0, proprio_gaps = 0;
   int64_t max_gap_ns = 0, last_proprio_ns = 0;
-  bool silence_warned = false;                    // writer thread: this silence was told
-  static constexpr int64_t kSilenceWarnNs = 500'000'000;  // no joint state (or frame) this long: say so
+  bool silence_warned = false;  // writer thread: this silence was told
+  static constexpr int64_t kSilenceWarnNs =
+      500'000'000;  // no joint state (or frame) this long: say so
   uint64_t frame_gaps = 0, frames_out_of_order = 0;
   int64_t max_frame_gap_ns = 0, last_frame_ns = 0;
   bool frame_silence_warned = false;                   // writer thread
@@ -86,7 +86,8 @@ struct Recorder::Impl {
   // constructor throws half-way).
   std::unique_ptr<robot::RobotLink> link;
   std::unique_ptr<lidar::LivoxUdpSource> udp;
-  std::optional<lidar::LivoxUdpStats> udp_at_start;  // the LiDAR input's counters when the episode began
+  std::optional<lidar::LivoxUdpStats>
+      udp_at_start;  // the LiDAR input's counters when the episode began
 
   void push(Item&& item, int64_t not_before_ns = std::numeric_limits<int64_t>::min()) {
     std::lock_guard lock(mutex);
@@ -137,7 +138,8 @@ struct Recorder::Impl {
 
   void report_compaction(const dataset::EpisodeWriter& w) {
     if (!w.compaction_error().empty())
-      tell(w.path().filename().string() + " is saved complete but not compacted (" + w.compaction_error() + ")");
+      tell(w.path().filename().string() + " is saved complete but not compacted (" +
+           w.compaction_error() + ")");
   }
 
   // A stream's interval from `last_ns` to `t_ns` over `limit_ns`: counted in `gaps` and
@@ -152,13 +154,15 @@ struct Recorder::Impl {
       ++gaps;
       longest = max_gap = std::max(max_gap, gap);
     }
-    warning(kind, what + " gap of " + std::to_string(gap / 1'000'000) + " ms (longest " +
-                      std::to_string(longest / 1'000'000) + " ms)" + where, t_ns);
+    warning(kind,
+            what + " gap of " + std::to_string(gap / 1'000'000) + " ms (longest " +
+                std::to_string(longest / 1'000'000) + " ms)" + where,
+            t_ns);
   }
 
   void check_proprio(const dataset::ProprioSample& p) {
-    check_gap(last_proprio_ns, p.t_ns, options.proprio_gap_ns, proprio_gaps, max_gap_ns, "gap", "joint-state",
-              " on rt/lowstate");
+    check_gap(last_proprio_ns, p.t_ns, options.proprio_gap_ns, proprio_gaps, max_gap_ns, "gap",
+              "joint-state", " on rt/lowstate");
     last_proprio_ns = p.t_ns;
     silence_warned = false;
     // A hand not heard is NaN in the row (RobotLink): said when it goes and when it comes back.
@@ -186,14 +190,15 @@ struct Recorder::Impl {
         std::lock_guard lock(mutex);
         ++frames_out_of_order;
       }
-      warning("frame_order", "LiDAR frame at " + std::to_string(f.t_ns) + " ns is not after the previous one (" +
-                                 std::to_string(last_frame_ns) + " ns): left out (the sensor's clock?)",
+      warning("frame_order",
+              "LiDAR frame at " + std::to_string(f.t_ns) + " ns is not after the previous one (" +
+                  std::to_string(last_frame_ns) + " ns): left out (the sensor's clock?)",
               last_frame_ns);
       return false;
     }
     // The LiDAR stopped and came back (cable, power, its driver): said, nothing filled in.
-    check_gap(last_frame_ns, f.t_ns, kFrameGapNs, frame_gaps, max_frame_gap_ns, "frame_gap", "LiDAR frame",
-              ": frames resumed");
+    check_gap(last_frame_ns, f.t_ns, kFrameGapNs, frame_gaps, max_frame_gap_ns, "frame_gap",
+              "LiDAR frame", ": frames resumed");
     last_frame_ns = f.t_ns;
     frame_silence_warned = false;
     check_sparse(f);
@@ -209,7 +214,8 @@ struct Recorder::Impl {
       ++sparse_frames;
     }
     char text[160];
-    std::snprintf(text, sizeof text, "LiDAR frame with only %d points within %g m (%d raw): refilled by resampling",
+    std::snprintf(text, sizeof text,
+                  "LiDAR frame with only %d points within %g m (%d raw): refilled by resampling",
                   f.cropped, options.prepare.crop_radius_m, f.raw);
     warning("sparse", text, f.t_ns);
   }
@@ -244,18 +250,20 @@ struct Recorder::Impl {
   void store_lidar_input(dataset::EpisodeWriter& w) const {
     if (!udp || !udp_at_start) return;
     const lidar::LivoxUdpStats now = udp->stats(), &then = *udp_at_start;
-    static constexpr const char* kinds[] = {"none", "too_short", "length_mismatch", "dot_num_mismatch",
-                                            "unknown_type", "absurd", "crc_mismatch"};
+    static constexpr const char* kinds[] = {
+        "none",         "too_short", "length_mismatch", "dot_num_mismatch",
+        "unknown_type", "absurd",    "crc_mismatch"};
     nlohmann::json rejected = nlohmann::json::object();
     for (size_t e = 1; e < now.decode.skipped.size(); ++e)
       rejected[kinds[e]] = now.decode.skipped[e] - then.decode.skipped[e];
-    const nlohmann::json j = {{"packets", now.decode.packets - then.decode.packets},
-                              {"packets_rejected", rejected},
-                              {"absurd_points", now.decode.absurd_points - then.decode.absurd_points},
-                              {"late_points", now.assembly.late_points - then.assembly.late_points},
-                              {"lost_packets", now.assembly.lost_packets - then.assembly.lost_packets},
-                              {"sensor_clock_restarts", now.clock_restarts - then.clock_restarts},
-                              {"crc_checked", options.udp.decoder.verify_crc ? 1 : 0}};
+    const nlohmann::json j = {
+        {"packets", now.decode.packets - then.decode.packets},
+        {"packets_rejected", rejected},
+        {"absurd_points", now.decode.absurd_points - then.decode.absurd_points},
+        {"late_points", now.assembly.late_points - then.assembly.late_points},
+        {"lost_packets", now.assembly.lost_packets - then.assembly.lost_packets},
+        {"sensor_clock_restarts", now.clock_restarts - then.clock_restarts},
+        {"crc_checked", options.udp.decoder.verify_crc ? 1 : 0}};
     w.set_final_attribute("lidar_input", j.dump());
   }
 
@@ -272,10 +280,12 @@ struct Recorder::Impl {
       s.lidar_lost_packets = u.assembly.lost_packets;
       s.lidar_clock_restarts = u.clock_restarts;
     }
-    const robot::TopicStats arm = link->stats(robot::topic::kArmSdk), low = link->stats(robot::topic::kLowCmd);
+    const robot::TopicStats arm = link->stats(robot::topic::kArmSdk),
+                            low = link->stats(robot::topic::kLowCmd);
     s.arm_sdk_crc_absent = arm.crc_absent;
     s.arm_sdk_crc_bad = arm.crc_bad;
-    s.commands_dropped = arm.dropped_crc + arm.dropped_invalid + low.dropped_crc + low.dropped_invalid;
+    s.commands_dropped =
+        arm.dropped_crc + arm.dropped_invalid + low.dropped_crc + low.dropped_invalid;
     std::error_code ec;
     const auto space = std::filesystem::space(options.out_dir, ec);
     if (!ec) s.disk_free_bytes = space.available;
@@ -293,12 +303,13 @@ struct Recorder::Impl {
       busy = true;
       lock.unlock();
       // The wall clock stepped (NTP, `date -s`): said at once. The stamps do not follow it.
-      const int64_t step = dataset::wall_clock_step_ns();
+      const int64_t step = omnidp::wall_clock_step_ns();
       if (std::llabs(step - wall_step_told_ns) > kWallStepTellNs) {
         char by[32];
         std::snprintf(by, sizeof by, "%+.1f", static_cast<double>(step - wall_step_told_ns) * 1e-9);
         tell(std::string("the wall clock stepped by ") + by +
-             " s; time stamps stay on the host clock of the start (monotonic), nothing is moved or reordered");
+             " s; time stamps stay on the host clock of the start (monotonic), nothing is moved or "
+             "reordered");
         wall_step_told_ns = step;
       }
       if (w) {
@@ -325,19 +336,23 @@ struct Recorder::Impl {
           }
           w->poll();
           // The robot gone silent (unplugged, its program killed): said now, not when it returns.
-          if (last_proprio_ns != 0 && !silence_warned && robot::realtime_ns() - last_proprio_ns > kSilenceWarnNs) {
+          if (last_proprio_ns != 0 && !silence_warned &&
+              omnidp::host_time_ns() - last_proprio_ns > kSilenceWarnNs) {
             silence_warned = true;
             warning("silent",
                     "no rt/lowstate for " + std::to_string(kSilenceWarnNs / 1'000'000) +
-                        " ms: the robot or simulator went silent; the episode goes on, nothing is filled in",
-                    robot::realtime_ns());
+                        " ms: the robot or simulator went silent; the episode goes on, nothing is "
+                        "filled in",
+                    omnidp::host_time_ns());
           }
-          if (last_frame_ns != 0 && !frame_silence_warned && robot::realtime_ns() - last_frame_ns > kSilenceWarnNs) {
+          if (last_frame_ns != 0 && !frame_silence_warned &&
+              omnidp::host_time_ns() - last_frame_ns > kSilenceWarnNs) {
             frame_silence_warned = true;
             warning("frames_silent",
                     "no LiDAR frame for " + std::to_string(kSilenceWarnNs / 1'000'000) +
-                        " ms: the LiDAR went silent (power, cable, driver); the episode goes on, nothing is filled in",
-                    robot::realtime_ns());
+                        " ms: the LiDAR went silent (power, cable, driver); the episode goes on, "
+                        "nothing is filled in",
+                    omnidp::host_time_ns());
           }
           uint64_t dropped_now;
           {
@@ -346,8 +361,10 @@ struct Recorder::Impl {
           }
           if (dropped_now > dropped_warned) {
             dropped_warned = dropped_now;
-            warning("dropped", std::to_string(dropped_now) + " samples dropped: the writer cannot keep up (queue full)",
-                    robot::realtime_ns());
+            warning("dropped",
+                    std::to_string(dropped_now) +
+                        " samples dropped: the writer cannot keep up (queue full)",
+                    omnidp::host_time_ns());
           }
         } catch (const std::exception& e) {
           // Disk full or a write error: stop recording, keep what was written (recoverable).
@@ -408,24 +425,25 @@ Recorder::Recorder(const RecorderOptions& options) : impl_(std::make_unique<Impl
     impl_->push(s);
   });
   if (options.lidar_input == LidarInput::kLivoxUdp) {
-    m.udp = std::make_unique<lidar::LivoxUdpSource>(options.udp, [this](lidar::HostFrame&& f) {
-      impl_->on_frame(f.t_ns, f.frame.points.xyz);
-    });
+    m.udp = std::make_unique<lidar::LivoxUdpSource>(
+        options.udp, [this](lidar::HostFrame&& f) { impl_->on_frame(f.t_ns, f.frame.points.xyz); });
   } else {
-    m.link->wire().on_point_cloud(options.pointcloud2_topic, [this](const robot::PointCloud2& c, int64_t t) {
-      std::vector<lidar::Pc2Field> fields;
-      for (const auto& f : c.fields) fields.push_back({f.name, f.offset, f.datatype, f.count});
-      lidar::Pc2View view{c.width, c.height, c.point_step, c.row_step, c.is_bigendian, fields, c.data};
-      std::vector<float> xyz;
-      try {
-        lidar::decode_pointcloud2(view, xyz);
-      } catch (const lidar::LidarError&) {
-        std::lock_guard lock(impl_->mutex);
-        ++impl_->lidar_invalid;
-        return;
-      }
-      impl_->on_frame(t, xyz);
-    });
+    m.link->wire().on_point_cloud(
+        options.pointcloud2_topic, [this](const robot::PointCloud2& c, int64_t t) {
+          std::vector<lidar::Pc2Field> fields;
+          for (const auto& f : c.fields) fields.push_back({f.name, f.offset, f.datatype, f.count});
+          lidar::Pc2View view{c.width,        c.height, c.point_step, c.row_step,
+                              c.is_bigendian, fields,   c.data};
+          std::vector<float> xyz;
+          try {
+            lidar::decode_pointcloud2(view, xyz);
+          } catch (const lidar::LidarError&) {
+            std::lock_guard lock(impl_->mutex);
+            ++impl_->lidar_invalid;
+            return;
+          }
+          impl_->on_frame(t, xyz);
+        });
   }
   m.thread = std::thread([this] { impl_->write_loop(); });
 }
@@ -466,7 +484,7 @@ void Recorder::start_episode() {
     m.idle.wait(lock, [&] { return !m.save_requested && !m.starting; });  // a save still finalizing
     if (m.writer) throw std::logic_error("an episode is already open");
     // One start time for the file's start_time_ns and for which frames belong to the episode.
-    if (!wo.start_time_ns) wo.start_time_ns = robot::realtime_ns();
+    if (!wo.start_time_ns) wo.start_time_ns = omnidp::host_time_ns();
     m.episode_start_ns = wo.start_time_ns.value();
     m.n_proprio = m.n_commands = m.n_frames = m.n_teleop = 0;
     m.sparse_frames = m.proprio_gaps = 0;
@@ -557,7 +575,7 @@ RecorderStats Recorder::Impl::snapshot() const {
   const Impl& m = *this;
   RecorderStats s;
   s.recording = m.recording;
-  s.episode_s = m.writer ? (robot::realtime_ns() - m.episode_start_ns) * 1e-9 : 0;
+  s.episode_s = m.writer ? (omnidp::host_time_ns() - m.episode_start_ns) * 1e-9 : 0;
   s.proprio = m.n_proprio;
   s.commands = m.n_commands;
   s.frames = m.n_frames;
@@ -587,7 +605,7 @@ bool Recorder::save_episode_async(int success, std::function<void(const SaveResu
   m.recording = false;
   m.save_requested = true;
   m.save_success = success;
-  m.save_episode_s = (robot::realtime_ns() - m.episode_start_ns) * 1e-9;
+  m.save_episode_s = (omnidp::host_time_ns() - m.episode_start_ns) * 1e-9;
   m.save_done = std::move(done);
   m.drain_now = true;
   m.wake.notify_one();

@@ -6,12 +6,14 @@
 #include <stdexcept>
 #include <thread>
 
+#include "omnidp/clock.hpp"
 #include "omnidp/dataset/episode_reader.hpp"
 #include "omnidp/dataset/errors.hpp"
 
 namespace omnidp::replay {
 
-void Timeline::at(int64_t t, std::array<double, robot::kNumUpperBody>& q_out, std::array<double, 4>& loco_out) const {
+void Timeline::at(int64_t t, std::array<double, robot::kNumUpperBody>& q_out,
+                  robot::LocoCommand& loco_out) const {
   const auto it = std::upper_bound(t_ns.begin(), t_ns.end(), t);
   if (it == t_ns.begin()) {
     q_out = q.front();
@@ -25,11 +27,13 @@ void Timeline::at(int64_t t, std::array<double, robot::kNumUpperBody>& q_out, st
     q_out = q.back();
     return;
   }
-  const double w = static_cast<double>(t - t_ns[i0]) / static_cast<double>(std::max<int64_t>(1, t_ns[i1] - t_ns[i0]));
+  const double w = static_cast<double>(t - t_ns[i0]) /
+                   static_cast<double>(std::max<int64_t>(1, t_ns[i1] - t_ns[i0]));
   for (int j = 0; j < robot::kNumUpperBody; ++j) q_out[j] = (1 - w) * q[i0][j] + w * q[i1][j];
 }
 
-Timeline load_timeline(const std::filesystem::path& episode, ReplaySource source, double from_s, double to_s) {
+Timeline load_timeline(const std::filesystem::path& episode, ReplaySource source, double from_s,
+                       double to_s) {
   const dataset::EpisodeReader r(episode);
   const int64_t start = r.attributes().start_time_ns;
   const std::string name = episode.filename().string();
@@ -37,9 +41,11 @@ Timeline load_timeline(const std::filesystem::path& episode, ReplaySource source
   std::vector<double> q, l;
   if (source == ReplaySource::kRawCommand) {
     t = r.stream_times(dataset::Stream::kCommand);
-    if (t.empty()) throw std::runtime_error(name + ": /raw/command is empty: nothing to replay (try --source action)");
-    q = r.read_doubles("/raw/command/q_target", 0, static_cast<int64_t>(t.size()));
-    l = r.read_doubles("/raw/command/loco", 0, static_cast<int64_t>(t.size()));
+    if (t.empty())
+      throw std::runtime_error(name +
+                               ": /raw/command is empty: nothing to replay (try --source action)");
+    q = r.read_doubles(dataset::path::kCommandTarget, 0, static_cast<int64_t>(t.size()));
+    l = r.read_doubles(dataset::path::kCommandLoco, 0, static_cast<int64_t>(t.size()));
   } else {
     t = r.frame_times();
     if (t.empty()) throw std::runtime_error(name + ": no frames: nothing to replay");
@@ -51,59 +57,71 @@ Timeline load_timeline(const std::filesystem::path& episode, ReplaySource source
   Timeline tl;
   for (size_t i = 0; i < t.size(); ++i) {
     if (t[i] < from || t[i] > to) continue;
-    if (!tl.t_ns.empty() && t[i] - start <= tl.t_ns.back()) continue;  // keep times strictly increasing
+    if (!tl.t_ns.empty() && t[i] - start <= tl.t_ns.back())
+      continue;  // keep times strictly increasing
     tl.t_ns.push_back(t[i] - start);
     std::array<double, robot::kNumUpperBody> row{};
     std::copy_n(&q[i * robot::kNumUpperBody], robot::kNumUpperBody, row.begin());
     tl.q.push_back(row);
-    tl.loco.push_back({l[i * 4], l[i * 4 + 1], l[i * 4 + 2], l[i * 4 + 3]});
+    const int L = dataset::kLocoDim;
+    tl.loco.push_back({l[i * L], l[i * L + 1], l[i * L + 2], l[i * L + 3]});
   }
   if (tl.t_ns.empty())
     throw std::runtime_error(name + ": nothing between " + std::to_string(from_s) + " s and " +
                              (to_s > 0 ? std::to_string(to_s) : std::string("the end")));
   for (const auto& row : tl.q)
     for (double v : row)
-      if (!std::isfinite(v)) throw std::runtime_error(name + ": non-finite targets: refusing to replay");
+      if (!std::isfinite(v))
+        throw std::runtime_error(name + ": non-finite targets: refusing to replay");
   // A NaN height is one never commanded (the robot kept its own): replayed as "leave it".
   for (const auto& row : tl.loco)
-    for (int i = 0; i < 4; ++i)
-      if (!std::isfinite(row[i]) && !(i == 3 && std::isnan(row[i])))
-        throw std::runtime_error(name + ": non-finite locomotion commands: refusing to replay");
+    if (!std::isfinite(row.vx) || !std::isfinite(row.vy) || !std::isfinite(row.dyaw) ||
+        std::isinf(row.height))
+      throw std::runtime_error(name + ": non-finite locomotion commands: refusing to replay");
   return tl;
 }
 
 void ReplayOptions::validate() const {
   filter.validate();
-  if (!(speed > 0 && speed <= 10)) throw std::invalid_argument("replay: speed must be within (0, 10]");
-  if (!(rate_hz >= 10 && rate_hz <= 1000)) throw std::invalid_argument("replay: rate_hz must be within 10..1000");
-  if (!(max_tracking_error_rad > 0)) throw std::invalid_argument("replay: max_tracking_error_rad must be > 0");
+  if (!(speed > 0 && speed <= 10))
+    throw std::invalid_argument("replay: speed must be within (0, 10]");
+  if (!(rate_hz >= 10 && rate_hz <= 1000))
+    throw std::invalid_argument("replay: rate_hz must be within 10..1000");
+  if (!(max_tracking_error_rad > 0))
+    throw std::invalid_argument("replay: max_tracking_error_rad must be > 0");
   if (stale_after_ns <= 0) throw std::invalid_argument("replay: stale_after_ns must be > 0");
 }
 
-ReplayReport run_replay(robot::RobotLink& link, const Timeline& tl, const ReplayOptions& o, const std::atomic<bool>& stop) {
+ReplayReport run_replay(robot::RobotLink& link, const Timeline& tl, const ReplayOptions& o,
+                        const std::atomic<bool>& stop) {
   const int64_t t0 = tl.t_ns.front();
-  return run_targets(link,
-                     [&tl, t0](int64_t play_ns, const robot::RobotState&, std::array<double, robot::kNumUpperBody>& q,
-                               std::array<double, 4>& loco, std::string&) {
-                       const int64_t t = t0 + play_ns;
-                       if (t > tl.duration_ns()) return SourceStatus::kFinished;
-                       tl.at(t, q, loco);
-                       return SourceStatus::kPlay;
-                     },
-                     o, stop);
+  return run_targets(
+      link,
+      [&tl, t0](int64_t play_ns, const robot::RobotState&,
+                std::array<double, robot::kNumUpperBody>& q, robot::LocoCommand& loco,
+                std::string&) {
+        const int64_t t = t0 + play_ns;
+        if (t > tl.duration_ns()) return SourceStatus::kFinished;
+        tl.at(t, q, loco);
+        return SourceStatus::kPlay;
+      },
+      o, stop);
 }
 
 ReplayReport run_targets(robot::RobotLink& link, const TargetSource& source, const ReplayOptions& o,
                          const std::atomic<bool>& stop) {
   o.validate();
   using clock = std::chrono::steady_clock;
-  auto mono = [] { return std::chrono::duration_cast<std::chrono::nanoseconds>(clock::now().time_since_epoch()).count(); };
+  auto mono = [] {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(clock::now().time_since_epoch())
+        .count();
+  };
   const auto& model = robot::RobotModel::g1();
   robot::CommandFilter filter(model, o.filter);
   ReplayReport rep;
   auto fresh_state = [&]() -> std::optional<robot::RobotState> {
     auto s = link.state();
-    if (!s || robot::realtime_ns() - s->t_ns > o.stale_after_ns) return std::nullopt;
+    if (!s || omnidp::host_time_ns() - s->t_ns > o.stale_after_ns) return std::nullopt;
     return s;
   };
   const auto wait_end = clock::now() + std::chrono::duration<double>(o.robot_wait_s);
@@ -114,7 +132,8 @@ ReplayReport run_targets(robot::RobotLink& link, const TargetSource& source, con
       return rep;
     }
     if (clock::now() > wait_end)
-      throw std::runtime_error("no fresh robot state (rt/lowstate) within " + std::to_string(o.robot_wait_s) +
+      throw std::runtime_error("no fresh robot state (rt/lowstate) within " +
+                               std::to_string(o.robot_wait_s) +
                                " s: is the robot or `omnidp sim` running? (try omnidp doctor)");
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
@@ -126,10 +145,10 @@ ReplayReport run_targets(robot::RobotLink& link, const TargetSource& source, con
 
   robot::UpperBodyCommand desired;
   for (int i = 0; i < robot::kNumUpperBody; ++i) {
-    desired.kp[i] = i < 14 ? o.arm_kp : o.hand_kp;
-    desired.kd[i] = i < 14 ? o.arm_kd : o.hand_kd;
+    desired.kp[i] = i < robot::kNumArmTargets ? o.arm_kp : o.hand_kp;
+    desired.kd[i] = i < robot::kNumArmTargets ? o.arm_kd : o.hand_kd;
   }
-  std::array<double, 4> loco{};
+  robot::LocoCommand loco;
   std::array<double, robot::kNumUpperBody> sum_sq{}, max_err{};
   uint64_t samples = 0;
   const auto period = std::chrono::nanoseconds(static_cast<int64_t>(1e9 / o.rate_hz));
@@ -154,9 +173,11 @@ ReplayReport run_targets(robot::RobotLink& link, const TargetSource& source, con
         const double q = s ? s->q[robot::kFirstUpperBodyJoint + i] : out.q[i];
         desired.q[i] = std::isfinite(q) ? q : out.q[i];
       }
-      loco = {0, 0, 0, loco[3]};
+      loco = {0, 0, 0, loco.height};
     };
-    if (!s) abort("robot state stale (no rt/lowstate for " + std::to_string(o.stale_after_ns / 1'000'000) + " ms)");
+    if (!s)
+      abort("robot state stale (no rt/lowstate for " +
+            std::to_string(o.stale_after_ns / 1'000'000) + " ms)");
     if (stop) abort("stopped (Ctrl-C)");
     if (m >= next_writer_check) {
       next_writer_check = m + 500'000'000;
@@ -186,7 +207,7 @@ ReplayReport run_targets(robot::RobotLink& link, const TargetSource& source, con
       filter.stop(m);
     }
     out = filter.apply(desired, m);
-    if (o.send_loco) link.send(robot::LocoCommand{loco[0], loco[1], loco[2], loco[3]});
+    if (o.send_loco) link.send(loco);
     if (link.send(out)) ++rep.commands_sent;
     // Tracking while playing: commanded (after the filter) against measured.
     if (s && play_start >= 0 && !holding && !ramping_down) {
@@ -196,7 +217,7 @@ ReplayReport run_targets(robot::RobotLink& link, const TargetSource& source, con
         const double e = std::abs(out.q[i] - s->q[robot::kFirstUpperBodyJoint + i]);
         sum_sq[i] += e * e;
         max_err[i] = std::max(max_err[i], e);
-        if (i < 14 && e > worst) {
+        if (i < robot::kNumArmTargets && e > worst) {
           worst = e;
           worst_j = i;
         }
@@ -205,8 +226,9 @@ ReplayReport run_targets(robot::RobotLink& link, const TargetSource& source, con
       if (worst > o.max_tracking_error_rad) {
         if (error_since < 0) error_since = m;
         if ((m - error_since) * 1e-9 >= o.tracking_error_time_s)
-          abort("tracking error: " + model.joints()[robot::kFirstUpperBodyJoint + worst_j].name + " is " +
-                std::to_string(worst) + " rad from its target (limit " + std::to_string(o.max_tracking_error_rad) + ")");
+          abort("tracking error: " + model.joints()[robot::kFirstUpperBodyJoint + worst_j].name +
+                " is " + std::to_string(worst) + " rad from its target (limit " +
+                std::to_string(o.max_tracking_error_rad) + ")");
       } else {
         error_since = -1;
       }

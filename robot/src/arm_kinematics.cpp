@@ -32,8 +32,9 @@ ArmChain ArmChain::make(const RobotModel& model, Arm arm, const Eigen::Vector3d&
     pending.setIdentity();
     ++k;
   }
-  if (k != 7) throw std::runtime_error("the " + side + " arm chain has " + std::to_string(k) +
-                                       " joints, expected 7");
+  if (k != 7)
+    throw std::runtime_error("the " + side + " arm chain has " + std::to_string(k) +
+                             " joints, expected 7");
   c.wrist_T_ee = pending * Eigen::Translation3d(ee_offset_m);
   return c;
 }

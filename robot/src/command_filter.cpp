@@ -22,16 +22,22 @@ void CommandFilterOptions::validate() const {
 
 const char* to_string(FilterPhase phase) {
   switch (phase) {
-    case FilterPhase::kIdle: return "idle";
-    case FilterPhase::kRampUp: return "ramp-up";
-    case FilterPhase::kActive: return "active";
-    case FilterPhase::kRampDown: return "ramp-down";
-    case FilterPhase::kDone: return "done";
+    case FilterPhase::kIdle:
+      return "idle";
+    case FilterPhase::kRampUp:
+      return "ramp-up";
+    case FilterPhase::kActive:
+      return "active";
+    case FilterPhase::kRampDown:
+      return "ramp-down";
+    case FilterPhase::kDone:
+      return "done";
   }
   return "?";
 }
 
-UpperBodyLimits UpperBodyLimits::from(const RobotModel& model, const CommandFilterOptions& options) {
+UpperBodyLimits UpperBodyLimits::from(const RobotModel& model,
+                                      const CommandFilterOptions& options) {
   const auto& joints = model.joints();
   if (joints.size() != kNumJoints)
     throw std::invalid_argument("command filter: model has " + std::to_string(joints.size()) +
@@ -41,7 +47,8 @@ UpperBodyLimits UpperBodyLimits::from(const RobotModel& model, const CommandFilt
     const JointInfo& j = joints[kFirstUpperBodyJoint + i];
     l.lower[i] = j.lower;
     l.upper[i] = j.upper;
-    const double cap = i < 14 ? options.arm_velocity_max : options.hand_velocity_max;
+    const double cap =
+        i < g1::kNumArmTargets ? options.arm_velocity_max : options.hand_velocity_max;
     l.velocity[i] = j.velocity > 0 ? std::min(cap, j.velocity) : cap;
   }
   return l;
@@ -55,7 +62,8 @@ CommandFilter::CommandFilter(const RobotModel& model, const CommandFilterOptions
 
 void CommandFilter::start(const std::array<double, kNumUpperBody>& q_measured, int64_t t_ns) {
   for (int i = 0; i < kNumUpperBody; ++i) {
-    const double q = std::isfinite(q_measured[i]) ? q_measured[i] : 0.5 * (limits_.lower[i] + limits_.upper[i]);
+    const double q =
+        std::isfinite(q_measured[i]) ? q_measured[i] : 0.5 * (limits_.lower[i] + limits_.upper[i]);
     q_start_[i] = std::clamp(q, limits_.lower[i], limits_.upper[i]);
   }
   q_out_ = q_start_;

@@ -1,5 +1,11 @@
 #include "omnidp/robot/dds_wire.hpp"
 
+#include <arpa/inet.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <cmath>
+#include <ctime>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
@@ -12,19 +18,12 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
-
-#include <arpa/inet.h>
-
-#include <cmath>
-#include <ctime>
 #include <map>
 #include <mutex>
 #include <set>
 
 #include "dds_convert.hpp"
-#include "omnidp/dataset/host_clock.hpp"
+#include "omnidp/clock.hpp"
 #include "omnidp/robot/crc.hpp"
 #include "omnidp/robot/net_interfaces.hpp"
 #include "omnidp/robot/robot_state.hpp"
@@ -37,8 +36,6 @@ namespace omnidp::robot {
 
 namespace dds = eprosima::fastdds::dds;
 using eprosima::fastrtps::types::ReturnCode_t;
-
-int64_t realtime_ns() { return dataset::host_time_ns(); }
 
 void DdsOptions::validate() const {
   if (domain_id < 0 || domain_id > 232) throw std::invalid_argument("domain_id must be in 0..232");
@@ -142,7 +139,8 @@ std::optional<std::string> send_check(const LowCommand& m) { return check_low_co
 std::optional<std::string> send_check(const HandState& m) { return check_hand_state(m); }
 std::optional<std::string> send_check(const HandCommand& m) { return check_hand_command(m); }
 std::optional<std::string> send_check(const PointCloud2& m) {
-  if (m.data.size() < static_cast<size_t>(m.row_step) * m.height) return "data shorter than row_step * height";
+  if (m.data.size() < static_cast<size_t>(m.row_step) * m.height)
+    return "data shorter than row_step * height";
   return std::nullopt;
 }
 std::optional<std::string> send_check(const LocoCommandMessage& m) {
@@ -182,7 +180,8 @@ struct DdsWire::Impl {
 
   struct ParticipantListener : dds::DomainParticipantListener {
     Impl* impl = nullptr;
-    void on_publisher_discovery(dds::DomainParticipant* p, eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
+    void on_publisher_discovery(dds::DomainParticipant* p,
+                                eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override {
       using Status = eprosima::fastrtps::rtps::WriterDiscoveryInfo::DISCOVERY_STATUS;
       const auto& guid = info.info.guid();
       if (guid.guidPrefix == p->guid().guidPrefix) return;  // ours
@@ -191,10 +190,14 @@ struct DdsWire::Impl {
       if (info.status == Status::DISCOVERED_WRITER) impl->other_writers[topic].insert(guid);
       if (info.status == Status::REMOVED_WRITER) impl->other_writers[topic].erase(guid);
     }
-    void on_participant_discovery(dds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    void on_participant_discovery(
+        dds::DomainParticipant*,
+        eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
       using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
-      if (info.status != Status::REMOVED_PARTICIPANT && info.status != Status::DROPPED_PARTICIPANT) return;
-      const auto prefix = info.info.m_guid.guidPrefix;  // gone (or its lease ran out): all its writers
+      if (info.status != Status::REMOVED_PARTICIPANT && info.status != Status::DROPPED_PARTICIPANT)
+        return;
+      const auto prefix =
+          info.info.m_guid.guidPrefix;  // gone (or its lease ran out): all its writers
       std::lock_guard lock(impl->mutex);
       for (auto& [topic, guids] : impl->other_writers)
         std::erase_if(guids, [&](const auto& g) { return g.guidPrefix == prefix; });
@@ -248,7 +251,7 @@ struct DdsWire::Impl {
         dds::SampleInfo info;
         while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
           if (!info.valid_data) continue;
-          const int64_t t = realtime_ns();
+          const int64_t t = host_time_ns();
           Plain msg;
           detail::to_plain(sample, msg);
           Crc crc = Crc::kRight;

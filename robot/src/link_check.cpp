@@ -5,6 +5,7 @@
 #include <mutex>
 #include <thread>
 
+#include "omnidp/clock.hpp"
 #include "omnidp/robot/loco_client.hpp"
 
 namespace omnidp::robot {
@@ -32,18 +33,21 @@ LinkReport check_link(const DdsOptions& options, double listen_s) {
   std::atomic<int> mode_machine{-1};
   DdsWire wire(options);
   report.interface_address = wire.interface_address();
-  const int64_t start_ns = realtime_ns();
+  const int64_t start_ns = host_time_ns();
   wire.on_low_state(topic::kLowState, [&](const LowState& s, int64_t t) {
     arrivals[0].add(t);
     mode_machine = s.mode_machine;
   });
-  wire.on_hand_state(topic::kLeftHandState, [&](const HandState&, int64_t t) { arrivals[1].add(t); });
+  wire.on_hand_state(topic::kLeftHandState,
+                     [&](const HandState&, int64_t t) { arrivals[1].add(t); });
   wire.on_hand_state(topic::kRightHandState,
                      [&](const HandState&, int64_t t) { arrivals[2].add(t); });
   const char* command_topics[] = {topic::kArmSdk, topic::kLowCmd};
   for (int i = 0; i < 2; ++i)
-    wire.on_low_command(command_topics[i], [&, i](const LowCommand&, int64_t t) { command_arrivals[i].add(t); });
-  // Other programs' command writers come from discovery (TopicStats::other_writers): no reader needed.
+    wire.on_low_command(command_topics[i],
+                        [&, i](const LowCommand&, int64_t t) { command_arrivals[i].add(t); });
+  // Other programs' command writers come from discovery (TopicStats::other_writers): no reader
+  // needed.
   LocoClient loco(wire);  // discovered during the listening
   std::this_thread::sleep_for(std::chrono::duration<double>(listen_s));
   report.listened_s = listen_s;
@@ -56,7 +60,9 @@ LinkReport check_link(const DdsOptions& options, double listen_s) {
       if (auto v = loco::parse_data_number(r.data)) {
         report.loco_answered = true;
         report.loco_fsm_id = static_cast<int>(*v);
-        report.loco_answer_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        report.loco_answer_ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count();
       }
   }
 
@@ -76,7 +82,8 @@ LinkReport check_link(const DdsOptions& options, double listen_s) {
     return a;
   };
   for (int i = 0; i < 3; ++i) report.states.push_back(arrival(topics[i], arrivals[i]));
-  for (int i = 0; i < 2; ++i) report.commands.push_back(arrival(command_topics[i], command_arrivals[i]));
+  for (int i = 0; i < 2; ++i)
+    report.commands.push_back(arrival(command_topics[i], command_arrivals[i]));
   report.mode_machine = mode_machine;
   report.lowcmd_writers = wire.stats(topic::kLowCmd).other_writers;
   report.arm_sdk_writers = wire.stats(topic::kArmSdk).other_writers;
@@ -112,19 +119,23 @@ LinkReport check_link(const DdsOptions& options, double listen_s) {
   }
   const TopicArrival& arm = report.commands[0];
   if (arm.stats.crc_absent + arm.stats.crc_bad > 0)
-    report.warnings.push_back("rt/arm_sdk: " + std::to_string(arm.stats.crc_absent) + " samples without a CRC and " +
-                              std::to_string(arm.stats.crc_bad) +
-                              " with a wrong one: accepted (the G1 does not check it there; Unitree's example sends 0)");
+    report.warnings.push_back(
+        "rt/arm_sdk: " + std::to_string(arm.stats.crc_absent) + " samples without a CRC and " +
+        std::to_string(arm.stats.crc_bad) +
+        " with a wrong one: accepted (the G1 does not check it there; Unitree's example sends 0)");
   const TopicArrival& low = report.commands[1];
   if (low.stats.dropped_crc > 0)
-    report.warnings.push_back("rt/lowcmd: " + std::to_string(low.stats.dropped_crc) +
-                              " samples with no or a wrong CRC (" + low.stats.last_problem +
-                              "): the G1 ignores them; compute it as unitree_sdk2's crc32_core does");
+    report.warnings.push_back(
+        "rt/lowcmd: " + std::to_string(low.stats.dropped_crc) +
+        " samples with no or a wrong CRC (" + low.stats.last_problem +
+        "): the G1 ignores them; compute it as unitree_sdk2's crc32_core does");
   if (!report.loco_answered)
-    report.warnings.push_back("the locomotion service (rt/api/sport) does not answer GetFsmId: walking from teleop "
-                              "will not work (the G1 serves it in its sport mode; `omnidp sim` serves it too)");
+    report.warnings.push_back(
+        "the locomotion service (rt/api/sport) does not answer GetFsmId: walking from teleop "
+        "will not work (the G1 serves it in its sport mode; `omnidp sim` serves it too)");
   else if (!loco::is_walking_fsm(report.loco_fsm_id))
-    report.warnings.push_back("the locomotion service says the robot is " + loco::not_walking_text(report.loco_fsm_id) +
+    report.warnings.push_back("the locomotion service says the robot is " +
+                              loco::not_walking_text(report.loco_fsm_id) +
                               ": walking commands are refused; use the remote to enter it");
   if (report.lowcmd_writers > 0)
     report.warnings.push_back(std::to_string(report.lowcmd_writers) +

@@ -8,6 +8,8 @@
 #include <mutex>
 #include <thread>
 
+#include "omnidp/clock.hpp"
+
 namespace omnidp::robot {
 namespace {
 int64_t monotonic_ns() {
@@ -44,7 +46,7 @@ struct LocoClient::Impl {
     ApiRequest r;
     r.api_id = api_id;
     r.parameter = parameter;
-    const int64_t now = realtime_ns();
+    const int64_t now = host_time_ns();
     {
       std::lock_guard lock(mutex);
       r.id = next_id();

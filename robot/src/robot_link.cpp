@@ -5,6 +5,7 @@
 #include <mutex>
 #include <string>
 
+#include "omnidp/clock.hpp"
 #include "omnidp/robot/loco_api.hpp"
 #include "omnidp/robot/loco_client.hpp"
 #include "omnidp/robot/tick_clock.hpp"
@@ -12,7 +13,7 @@
 namespace omnidp::robot {
 namespace {
 constexpr int kFirstArmJoint = 15;
-constexpr int kFirstArmSdkSlot = 12;  // waist yaw: rt/arm_sdk covers the waist and both arms
+constexpr int kFirstArmSdkSlot = 12;    // waist yaw: rt/arm_sdk covers the waist and both arms
 constexpr uint8_t kDex3Enabled = 0x01;  // status bits 4..6 of the Dex3 motor mode byte
 
 uint8_t dex3_mode(int motor) { return static_cast<uint8_t>((motor & 0x0F) | (kDex3Enabled << 4)); }
@@ -46,12 +47,13 @@ struct RobotLink::Impl {
     bool any_sent = false;
     std::array<double, 3> last_v{};
     int64_t last_v_ns = 0;
-    int zero_repeats = 0;             // zero velocities sent since the last non-zero one
+    int zero_repeats = 0;  // zero velocities sent since the last non-zero one
     double last_height = std::nan("");
     int64_t last_height_ns = 0;
     std::vector<LocoReply> awaiting_fsm;  // refused walking commands, told once GetFsmId answers
     int64_t fsm_query_id = 0;
-    std::map<std::pair<int64_t, int32_t>, std::pair<int64_t, uint64_t>> said;  // last said, unsaid count
+    std::map<std::pair<int64_t, int32_t>, std::pair<int64_t, uint64_t>>
+        said;  // last said, unsaid count
     std::vector<std::string> problems;
   } loco;
 
@@ -61,7 +63,8 @@ struct RobotLink::Impl {
       ++unsaid;
       return;
     }
-    std::string line = loco::describe_failure(r.api_id, r.code, fsm, loco_client->options().service);
+    std::string line =
+        loco::describe_failure(r.api_id, r.code, fsm, loco_client->options().service);
     if (unsaid) line += " (" + std::to_string(unsaid) + " more since)";
     last = now;
     unsaid = 0;
@@ -81,7 +84,8 @@ struct RobotLink::Impl {
       }
       if (r.ok()) continue;
       // A refused walking command: ask the FSM id (without waiting) to say why.
-      if (r.code != loco::kErrClientTimeout && (r.api_id == loco::kSetVelocity || r.api_id == loco::kSetStandHeight)) {
+      if (r.code != loco::kErrClientTimeout &&
+          (r.api_id == loco::kSetVelocity || r.api_id == loco::kSetStandHeight)) {
         loco.awaiting_fsm.push_back(r);
         if (!loco.fsm_query_id) loco.fsm_query_id = loco_client->send(loco::kGetFsmId, "");
         if (loco.fsm_query_id) continue;
@@ -94,7 +98,7 @@ struct RobotLink::Impl {
   }
 
   bool send_loco_service(const LocoCommand& c) {
-    const int64_t now = realtime_ns();
+    const int64_t now = host_time_ns();
     poll_loco(now);
     const std::array<double, 3> v{c.vx, c.vy, c.dyaw};
     const bool zero = v == std::array<double, 3>{0, 0, 0};
@@ -102,9 +106,13 @@ struct RobotLink::Impl {
     const int64_t since = now - loco.last_v_ns;
     const auto keepalive = static_cast<int64_t>(options.loco_keepalive_s * 1e9);
     bool due;
-    if (!loco.any_sent) due = true;
-    else if (zero) due = !was_zero || (loco.zero_repeats < 2 && since >= keepalive);  // stop at once, then twice more
-    else due = (v != loco.last_v && since >= 20'000'000) || since >= keepalive;
+    if (!loco.any_sent)
+      due = true;
+    else if (zero)
+      due = !was_zero ||
+            (loco.zero_repeats < 2 && since >= keepalive);  // stop at once, then twice more
+    else
+      due = (v != loco.last_v && since >= 20'000'000) || since >= keepalive;
     bool ok = true;
     if (due) {
       ok = loco_client->send(loco::kSetVelocity,
@@ -118,7 +126,8 @@ struct RobotLink::Impl {
       // not commanded: the robot keeps its height
     } else if (std::isnan(loco.last_height)) {
       loco.last_height = c.height;  // the first height given is the robot's own: not sent
-    } else if (std::abs(c.height - loco.last_height) > 0.005 && now - loco.last_height_ns >= 200'000'000) {
+    } else if (std::abs(c.height - loco.last_height) > 0.005 &&
+               now - loco.last_height_ns >= 200'000'000) {
       ok = loco_client->send(loco::kSetStandHeight, loco::data_parameter(c.height)) != 0 && ok;
       loco.last_height = c.height;
       loco.last_height_ns = now;
@@ -147,14 +156,15 @@ struct RobotLink::Impl {
       observed.t_ns = t;
       // A SetVelocity's duration has passed: the robot stands.
       if (observed_velocity_until_ns != 0 && t > observed_velocity_until_ns) {
-        observed.loco[0] = observed.loco[1] = observed.loco[2] = 0;
+        observed.loco.vx = observed.loco.vy = observed.loco.dyaw = 0;
         observed_velocity_until_ns = 0;
       }
       // Hands never commanded yet hold their measured position.
       for (int h = 0; h < 2; ++h)
         if (!observed_hands[h])
           for (int i = 0; i < kHandJoints; ++i)
-            observed.q_target[14 + h * 7 + i] = state.q[kFirstLeftHand + h * 7 + i];
+            observed.q_target[kNumArmTargets + h * kHandJoints + i] =
+                state.q[kFirstLeftHand + h * kHandJoints + i];
       c = observed;
       observed.set_mask = {};  // the next row says what was set after this one
       cb = command_cb;
@@ -196,7 +206,8 @@ RobotLink::RobotLink(const RobotLinkOptions& options) : impl_(std::make_unique<I
       m.wire->on_low_command(t, [this, arm_sdk](const LowCommand& c, int64_t t_ns) {
         {
           std::lock_guard lock(impl_->mutex);
-          for (int i = 0; i < 14; ++i) impl_->observed.q_target[i] = c.motor_cmd[kFirstArmJoint + i].q;
+          for (int i = 0; i < kNumArmTargets; ++i)
+            impl_->observed.q_target[i] = c.motor_cmd[kFirstArmJoint + i].q;
           // The G1 applies rt/arm_sdk's waist and arm slots whatever their mode, rt/lowcmd's
           // slots with mode 1.
           for (int j = 0; j < kBodyJoints; ++j)
@@ -212,19 +223,21 @@ RobotLink::RobotLink(const RobotLinkOptions& options) : impl_(std::make_unique<I
       });
     }
     for (int h = 0; h < 2; ++h) {
-      m.wire->on_hand_command(h == 0 ? topic::kLeftHandCmd : topic::kRightHandCmd,
-                              [this, h](const HandCommand& c, int64_t t_ns) {
-                                {
-                                  std::lock_guard lock(impl_->mutex);
-                                  for (int i = 0; i < kHandJoints; ++i) {
-                                    impl_->observed.q_target[14 + h * 7 + i] = c.motor_cmd[i].q;
-                                    impl_->observed.q_target_all[kFirstLeftHand + h * 7 + i] = c.motor_cmd[i].q;
-                                    impl_->observed.set_mask[kFirstLeftHand + h * 7 + i] = 1;
-                                  }
-                                  impl_->observed_hands[h] = true;
-                                }
-                                impl_->emit_if_arm_quiet(t_ns);
-                              });
+      m.wire->on_hand_command(
+          h == 0 ? topic::kLeftHandCmd : topic::kRightHandCmd,
+          [this, h](const HandCommand& c, int64_t t_ns) {
+            {
+              std::lock_guard lock(impl_->mutex);
+              for (int i = 0; i < kHandJoints; ++i) {
+                impl_->observed.q_target[kNumArmTargets + h * kHandJoints + i] = c.motor_cmd[i].q;
+                impl_->observed.q_target_all[kFirstLeftHand + h * kHandJoints + i] =
+                    c.motor_cmd[i].q;
+                impl_->observed.set_mask[kFirstLeftHand + h * kHandJoints + i] = 1;
+              }
+              impl_->observed_hands[h] = true;
+            }
+            impl_->emit_if_arm_quiet(t_ns);
+          });
     }
     m.wire->on_loco_command(topic::kLocoCmd, [this](const LocoCommandMessage& c, int64_t t_ns) {
       {
@@ -242,12 +255,13 @@ RobotLink::RobotLink(const RobotLinkOptions& options) : impl_(std::make_unique<I
         if (r.api_id == loco::kSetVelocity) {
           const auto p = loco::parse_velocity_parameter(r.parameter);
           if (!p) return;
-          for (int i = 0; i < 3; ++i) impl_->observed.loco[i] = p->velocity[i];
+          impl_->observed.loco.vx = p->velocity[0], impl_->observed.loco.vy = p->velocity[1],
+          impl_->observed.loco.dyaw = p->velocity[2];
           impl_->observed_velocity_until_ns = loco::velocity_end_ns(*p, t_ns);
         } else if (r.api_id == loco::kSetStandHeight) {
           const auto h = loco::parse_data_number(r.parameter);
           if (!h) return;
-          impl_->observed.loco[3] = *h;
+          impl_->observed.loco.height = *h;
         } else {
           return;
         }
@@ -332,7 +346,7 @@ bool RobotLink::send(const UpperBodyCommand& c) {
         mc.kd = static_cast<float>(m.options.waist_kd);
       }
   }
-  for (int i = 0; i < 14; ++i) {
+  for (int i = 0; i < kNumArmTargets; ++i) {
     MotorCommand& mc = low.motor_cmd[kFirstArmJoint + i];
     mc.mode = 1;
     mc.q = static_cast<float>(c.q[i]);
@@ -347,7 +361,7 @@ bool RobotLink::send(const UpperBodyCommand& c) {
   for (int h = 0; h < 2; ++h) {
     hands[h].motor_cmd.resize(kHandJoints);
     for (int i = 0; i < kHandJoints; ++i) {
-      const int k = 14 + h * 7 + i;
+      const int k = kNumArmTargets + h * kHandJoints + i;
       MotorCommand& mc = hands[h].motor_cmd[i];
       mc.mode = dex3_mode(i);
       mc.q = static_cast<float>(c.q[k]);
@@ -370,14 +384,14 @@ bool RobotLink::send(const LocoCommand& c) {
     if (std::isinf(c.height)) return false;
     return impl_->send_loco_service(c);  // a NaN height leaves the robot's height alone
   }
-  LocoCommandMessage msg{realtime_ns(), c.vx, c.vy, c.dyaw, c.height};
+  LocoCommandMessage msg{host_time_ns(), c.vx, c.vy, c.dyaw, c.height};
   return impl_->wire->publish(topic::kLocoCmd, msg);
 }
 
 std::vector<std::string> RobotLink::take_loco_problems() {
   Impl& m = *impl_;
   if (!m.loco_client) return {};
-  m.poll_loco(realtime_ns());
+  m.poll_loco(host_time_ns());
   std::vector<std::string> out;
   out.swap(m.loco.problems);
   return out;
@@ -389,21 +403,25 @@ std::optional<std::string> RobotLink::check_loco_service() {
   const auto timeout = static_cast<int64_t>(m.options.loco_timeout_s * 1e9);
   const LocoReply r = m.loco_client->wait_for_service(timeout);
   if (r.code == loco::kErrClientTimeout)
-    return "the locomotion service does not answer (nothing on " + std::string(topic::kSportResponse) + " within " +
+    return "the locomotion service does not answer (nothing on " +
+           std::string(topic::kSportResponse) + " within " +
            std::to_string(static_cast<int>(std::lround(m.options.loco_timeout_s * 1000))) +
-           " ms): walking commands go nowhere. Is the robot's loco service up? (`omnidp sim` serves it; "
+           " ms): walking commands go nowhere. Is the robot's loco service up? (`omnidp sim` "
+           "serves it; "
            "--loco-output topic sends rt/omnidp/loco_cmd instead)";
   if (!r.ok()) return loco::describe_failure(r.api_id, r.code);
   const auto fsm = loco::parse_data_number(r.data);
   if (!fsm) return "GetFsmId (7001): the answer has no number in \"data\": '" + r.data + "'";
   const int id = static_cast<int>(*fsm);
   if (loco::is_walking_fsm(id)) return std::nullopt;
-  return "the robot is " + loco::not_walking_text(id) + ": use the remote to enter it, or walking commands are refused";
+  return "the robot is " + loco::not_walking_text(id) +
+         ": use the remote to enter it, or walking commands are refused";
 }
 
 const char* RobotLink::arm_topic_name() const { return impl_->arm_topic(); }
 OtherCommandWriters RobotLink::other_command_writers() const {
-  return {impl_->wire->stats(topic::kArmSdk).other_writers, impl_->wire->stats(topic::kLowCmd).other_writers};
+  return {impl_->wire->stats(topic::kArmSdk).other_writers,
+          impl_->wire->stats(topic::kLowCmd).other_writers};
 }
 
 std::string OtherCommandWriters::describe() const {

@@ -133,8 +133,8 @@ void forward_kinematics(const RobotModel& model, std::span<const double> q, Kine
   const auto& links = model.links();
   if (q.size() != model.joints().size())
     throw std::invalid_argument("forward_kinematics: q has " + std::to_string(q.size()) +
-                                " values, the model has " +
-                                std::to_string(model.joints().size()) + " joints");
+                                " values, the model has " + std::to_string(model.joints().size()) +
+                                " joints");
   data.root_T_link.resize(links.size());
   for (size_t i = 0; i < links.size(); ++i) {
     const LinkInfo& l = links[i];

@@ -15,8 +15,8 @@ bool all_finite(const std::array<float, N>& a) {
 }
 
 std::optional<std::string> check_imu(const ImuState& imu, const char* where) {
-  if (!all_finite(imu.quaternion) || !all_finite(imu.gyroscope) ||
-      !all_finite(imu.accelerometer) || !all_finite(imu.rpy))
+  if (!all_finite(imu.quaternion) || !all_finite(imu.gyroscope) || !all_finite(imu.accelerometer) ||
+      !all_finite(imu.rpy))
     return std::string(where) + ": non-finite IMU value";
   return std::nullopt;
 }
@@ -71,7 +71,8 @@ int mark_unheard_hands(RobotState& state, int64_t stale_after_ns) {
     if (t != 0 && state.receive_t_ns - t <= stale_after_ns) continue;
     const int first = h == 0 ? kFirstLeftHand : kFirstRightHand;
     for (int i = 0; i < kHandJoints; ++i)
-      state.q[first + i] = state.dq[first + i] = state.tau[first + i] = std::numeric_limits<double>::quiet_NaN();
+      state.q[first + i] = state.dq[first + i] = state.tau[first + i] =
+          std::numeric_limits<double>::quiet_NaN();
     marked |= 1 << h;
   }
   return marked;

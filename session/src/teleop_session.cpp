@@ -9,12 +9,16 @@
 #include <stdexcept>
 #include <thread>
 
+#include "omnidp/clock.hpp"
+
 namespace omnidp::session {
 
 void SessionOptions::validate() const {
   if (!std::isfinite(rate_hz) || rate_hz < 10 || rate_hz > 1000)
-    throw std::invalid_argument("session: rate_hz must be within 10..1000, got " + std::to_string(rate_hz));
-  if (!(episode_duration_s >= 0)) throw std::invalid_argument("session: episode_duration_s must be >= 0");
+    throw std::invalid_argument("session: rate_hz must be within 10..1000, got " +
+                                std::to_string(rate_hz));
+  if (!(episode_duration_s >= 0))
+    throw std::invalid_argument("session: episode_duration_s must be >= 0");
   if (episode_duration_success < -1 || episode_duration_success > 1)
     throw std::invalid_argument("session: episode_duration_success must be -1, 0 or 1");
   if (max_episodes < 0) throw std::invalid_argument("session: max_episodes must be >= 0");
@@ -24,26 +28,30 @@ void SessionOptions::validate() const {
 
 std::optional<Command> command_for_key(char key) {
   switch (key) {
-    case 's': return Command::kStart;
-    case 'y': return Command::kSaveSuccess;
-    case 'n': return Command::kSaveFailure;
-    case 'u': return Command::kSaveUnlabelled;
-    case 'd': return Command::kDiscard;
-    case 'q': return Command::kQuit;
-    default: return std::nullopt;
+    case 's':
+      return Command::kStart;
+    case 'y':
+      return Command::kSaveSuccess;
+    case 'n':
+      return Command::kSaveFailure;
+    case 'u':
+      return Command::kSaveUnlabelled;
+    case 'd':
+      return Command::kDiscard;
+    case 'q':
+      return Command::kQuit;
+    default:
+      return std::nullopt;
   }
 }
 
 namespace {
-int64_t realtime_ns() { return robot::realtime_ns(); }
 
 // The last N values of one measurement.
 class Window {
  public:
   explicit Window(size_t n = 1000) : values_(n) {}
-  void add(double v) {
-    values_[next_++ % values_.size()] = v;
-  }
+  void add(double v) { values_[next_++ % values_.size()] = v; }
   std::pair<double, double> p50_p99() const {
     const size_t n = std::min(next_, values_.size());
     if (n == 0) return {0, 0};
@@ -80,7 +88,7 @@ struct TeleopSession::Impl {
   uint64_t send_failures = 0;
   std::array<int64_t, 2048> step_mono_ns{};  // steady clock of the latest steps (ring)
   uint64_t step_count = 0;
-  bool was_implausible = false;           // control thread only
+  bool was_implausible = false;  // control thread only
   int64_t last_implausible_said = INT64_MIN / 2;
 
   Impl(const SessionOptions& o, xr::XrSource& s, recorder::Recorder* r)
@@ -96,7 +104,8 @@ struct TeleopSession::Impl {
     }
     if (others.total() > before)
       say("warning: another program is commanding the robot (" + others.describe() +
-          "): two programs commanding the arms fight; stop the other one (omnidp doctor lists them)");
+          "): two programs commanding the arms fight; stop the other one (omnidp doctor lists "
+          "them)");
     else if (others.total() == 0 && before > 0)
       say("the other program commanding the robot is gone");
   }
@@ -118,7 +127,8 @@ struct TeleopSession::Impl {
     if (recording()) return say("an episode is already recording");
     // The control loop never waits for the disk: the start follows once the save is done.
     if (recorder->saving()) {
-      if (!start_pending) say("still saving the previous episode: the new one starts when it is on disk");
+      if (!start_pending)
+        say("still saving the previous episode: the new one starts when it is on disk");
       start_pending = true;
       return;
     }
@@ -154,14 +164,17 @@ struct TeleopSession::Impl {
       const auto& st = r.stats;
       const char* label = success == 1 ? "success" : success == 0 ? "failure" : "unlabelled";
       char line[480];
-      std::snprintf(line, sizeof line,
-                    "episode saved (%s): %s — %.1f s, %llu frames, %llu proprio, %llu commands, %llu "
-                    "teleop, %llu dropped, %llu sparse frames, %llu joint-state gaps (longest %.0f ms) [%d saved]",
-                    label, r.path->filename().c_str(), st.episode_s,
-                    static_cast<unsigned long long>(st.frames), static_cast<unsigned long long>(st.proprio),
-                    static_cast<unsigned long long>(st.commands), static_cast<unsigned long long>(st.teleop),
-                    static_cast<unsigned long long>(st.dropped), static_cast<unsigned long long>(st.sparse_frames),
-                    static_cast<unsigned long long>(st.proprio_gaps), st.max_proprio_gap_ns / 1e6, n);
+      std::snprintf(
+          line, sizeof line,
+          "episode saved (%s): %s — %.1f s, %llu frames, %llu proprio, %llu commands, %llu "
+          "teleop, %llu dropped, %llu sparse frames, %llu joint-state gaps (longest %.0f ms) [%d "
+          "saved]",
+          label, r.path->filename().c_str(), st.episode_s,
+          static_cast<unsigned long long>(st.frames), static_cast<unsigned long long>(st.proprio),
+          static_cast<unsigned long long>(st.commands), static_cast<unsigned long long>(st.teleop),
+          static_cast<unsigned long long>(st.dropped),
+          static_cast<unsigned long long>(st.sparse_frames),
+          static_cast<unsigned long long>(st.proprio_gaps), st.max_proprio_gap_ns / 1e6, n);
       say(line);
     });
   }
@@ -179,12 +192,23 @@ struct TeleopSession::Impl {
   // Returns false when the session should end.
   bool handle(Command c, int64_t now) {
     switch (c) {
-      case Command::kStart: start_episode(now); break;
-      case Command::kSaveSuccess: save_episode(1); break;
-      case Command::kSaveFailure: save_episode(0); break;
-      case Command::kSaveUnlabelled: save_episode(-1); break;
-      case Command::kDiscard: discard_episode(); break;
-      case Command::kQuit: return false;
+      case Command::kStart:
+        start_episode(now);
+        break;
+      case Command::kSaveSuccess:
+        save_episode(1);
+        break;
+      case Command::kSaveFailure:
+        save_episode(0);
+        break;
+      case Command::kSaveUnlabelled:
+        save_episode(-1);
+        break;
+      case Command::kDiscard:
+        discard_episode();
+        break;
+      case Command::kQuit:
+        return false;
     }
     return true;
   }
@@ -200,8 +224,10 @@ TeleopSession::TeleopSession(const SessionOptions& options, xr::XrSource& source
   options.validate();
   impl_ = std::make_unique<Impl>(options, source, recorder);
   impl_->link = std::make_unique<robot::RobotLink>(options.link);
-  impl_->controller = std::make_unique<teleop::TeleopController>(robot::RobotModel::g1(), options.teleop);
-  if (options.save_xr_trace) impl_->trace_writer = std::make_unique<xr::XrTraceWriter>(*options.save_xr_trace);
+  impl_->controller =
+      std::make_unique<teleop::TeleopController>(robot::RobotModel::g1(), options.teleop);
+  if (options.save_xr_trace)
+    impl_->trace_writer = std::make_unique<xr::XrTraceWriter>(*options.save_xr_trace);
   if (recorder) recorder->on_warning([this](const std::string& w) { impl_->say("warning: " + w); });
 }
 
@@ -243,7 +269,8 @@ SessionStatus TeleopSession::status() const {
     std::tie(s.latency.xr_to_wire_p50, s.latency.xr_to_wire_p99) = m.xr_to_wire.p50_p99();
     // Steps in the last second, counted now: a loop that stopped shows 0 at once.
     const int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                            std::chrono::steady_clock::now().time_since_epoch()).count();
+                            std::chrono::steady_clock::now().time_since_epoch())
+                            .count();
     const uint64_t n = std::min<uint64_t>(m.step_count, m.step_mono_ns.size());
     int recent = 0;
     for (uint64_t i = 0; i < n; ++i) recent += now - m.step_mono_ns[i] <= 1'000'000'000;
@@ -256,9 +283,6 @@ SessionStatus TeleopSession::status() const {
 void TeleopSession::run(const std::atomic<bool>& stop) {
   Impl& m = *impl_;
   using clock = std::chrono::steady_clock;
-  auto steady_ns = [] {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(clock::now().time_since_epoch()).count();
-  };
   // Wait for the robot (DDS discovery takes up to ~0.5 s), and briefly for the hands: the
   // filter starts from the measured pose, and an unheard hand would start from 0.
   const auto wait_end = clock::now() + std::chrono::duration<double>(m.options.robot_wait_s);
@@ -272,12 +296,13 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   const auto hands_end = clock::now() + std::chrono::seconds(1);
-  while (m.link->staleness(realtime_ns()).left_hand || m.link->staleness(realtime_ns()).right_hand) {
+  while (m.link->staleness(host_time_ns()).left_hand ||
+         m.link->staleness(host_time_ns()).right_hand) {
     if (stop || clock::now() >= hands_end) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   {
-    const auto st = m.link->staleness(realtime_ns());
+    const auto st = m.link->staleness(host_time_ns());
     if (st.left_hand || st.right_hand)
       m.say(std::string("warning: no state from the ") +
             (st.left_hand && st.right_hand ? "Dex3 hands (rt/dex3/left/state, rt/dex3/right/state)"
@@ -299,8 +324,8 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
   int64_t ending_since = 0;
   std::exception_ptr failure;
   std::optional<robot::RobotState> last_state;
-  const int64_t loop_start = steady_ns();
-  m.source.start(realtime_ns());
+  const int64_t loop_start = monotonic_ns();
+  m.source.start(host_time_ns());
   auto begin_ending = [&](int64_t mono) {
     if (ending) return;
     ending = true;
@@ -310,8 +335,8 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
     if (started) m.say("ramping the arms down");
   };
   for (;;) {
-    const int64_t now = realtime_ns();
-    const int64_t mono = steady_ns();
+    const int64_t now = host_time_ns();
+    const int64_t mono = monotonic_ns();
     try {
       // Commands from other threads and from the XR buttons.
       std::deque<Command> pending;
@@ -328,9 +353,14 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
           case teleop::EpisodeEvent::kStartOrSave:
             pending.push_back(m.recording() ? Command::kSaveSuccess : Command::kStart);
             break;
-          case teleop::EpisodeEvent::kSaveFailure: pending.push_back(Command::kSaveFailure); break;
-          case teleop::EpisodeEvent::kDiscard: pending.push_back(Command::kDiscard); break;
-          case teleop::EpisodeEvent::kNone: break;
+          case teleop::EpisodeEvent::kSaveFailure:
+            pending.push_back(Command::kSaveFailure);
+            break;
+          case teleop::EpisodeEvent::kDiscard:
+            pending.push_back(Command::kDiscard);
+            break;
+          case teleop::EpisodeEvent::kNone:
+            break;
         }
       }
       if (!ending) {
@@ -353,11 +383,13 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
                 ++m.status.episodes_failed;
               }
             }
-            m.say(r.path ? "the episode up to the error is saved: " + r.path->filename().string()
-                         : "the episode could not be finalized (" + r.error + "): run omnidp recover");
+            m.say(r.path
+                      ? "the episode up to the error is saved: " + r.path->filename().string()
+                      : "the episode could not be finalized (" + r.error + "): run omnidp recover");
           });
         }
-        if (stop || m.episodes_done() || (m.options.quit_when_source_ends && m.source.finished(now)))
+        if (stop || m.episodes_done() ||
+            (m.options.quit_when_source_ends && m.source.finished(now)))
           begin_ending(mono);
       }
 
@@ -379,15 +411,18 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
           started = true;
           if (m.options.auto_start && !ending) m.start_episode(now);
         }
-        const teleop::TeleopStep step = m.controller->step(xr ? &*xr : nullptr, *last_state, now, mono);
+        const teleop::TeleopStep step =
+            m.controller->step(xr ? &*xr : nullptr, *last_state, now, mono);
         const auto t_pub = clock::now();
         loco_height = step.loco.height;
         const bool loco_sent = m.link->send(step.loco);  // loco and hands before the arms
         const bool sent = m.link->send(step.command) && loco_sent;
-        const int64_t published = realtime_ns();
-        const int64_t publish_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(clock::now() - t_pub).count();
+        const int64_t published = host_time_ns();
+        const int64_t publish_ns =
+            std::chrono::duration_cast<std::chrono::nanoseconds>(clock::now() - t_pub).count();
         if (!sent && m.send_failures++ % 1000 == 0)
-          m.say("a command was not sent (rejected or DDS write failed): " + std::to_string(m.send_failures) + " so far");
+          m.say("a command was not sent (rejected or DDS write failed): " +
+                std::to_string(m.send_failures) + " so far");
         dataset::TeleopSample sample = step.sample;
         sample.latency_ns[2] = publish_ns;
         if (m.recording()) m.recorder->add_teleop(sample);
@@ -395,8 +430,11 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
         if (implausible && !m.was_implausible && mono - m.last_implausible_said >= 5'000'000'000) {
           m.last_implausible_said = mono;
           m.say(std::string("tracking glitch: the ") +
-                (step.implausible[0] && step.implausible[1] ? "controllers'" : step.implausible[0] ? "left controller's" : "right controller's") +
-                " pose is implausible (too far from the headset or moving faster than a hand): that arm holds");
+                (step.implausible[0] && step.implausible[1] ? "controllers'"
+                 : step.implausible[0]                      ? "left controller's"
+                                                            : "right controller's") +
+                " pose is implausible (too far from the headset or moving faster than a hand): "
+                "that arm holds");
         }
         m.was_implausible = implausible;
         std::function<void(const StepReport&)> step_cb;
@@ -444,7 +482,8 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
       }
     }
     if (ending && (m.controller->finished() || !started ||
-                   mono - ending_since > static_cast<int64_t>((m.options.teleop.filter.ramp_down_s + 2.0) * 1e9)))
+                   mono - ending_since >
+                       static_cast<int64_t>((m.options.teleop.filter.ramp_down_s + 2.0) * 1e9)))
       break;
 
     next += period;

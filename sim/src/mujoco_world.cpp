@@ -61,7 +61,8 @@ double link_radius(const std::string& name) {
   if (name.find("palm") != std::string::npos) return 0.035;
   if (name.find("hand") != std::string::npos) return 0.011;
   if (name.find("wrist") != std::string::npos) return 0.032;
-  if (name.find("shoulder") != std::string::npos || name.find("elbow") != std::string::npos) return 0.038;
+  if (name.find("shoulder") != std::string::npos || name.find("elbow") != std::string::npos)
+    return 0.038;
   if (name.find("hip") != std::string::npos || name.find("knee") != std::string::npos) return 0.05;
   if (name.find("ankle") != std::string::npos) return 0.035;
   if (name.find("waist") != std::string::npos) return 0.06;
@@ -73,7 +74,8 @@ std::string robot_geoms(const robot::RobotModel& model, const std::string& body)
   if (l < 0) return "";
   std::ostringstream out;
   const double r = link_radius(body);
-  const char* attrs = " group=\"1\" contype=\"1\" conaffinity=\"2\" mass=\"0\" rgba=\"0.7 0.7 0.75 1\"";
+  const char* attrs =
+      " group=\"1\" contype=\"1\" conaffinity=\"2\" mass=\"0\" rgba=\"0.7 0.7 0.75 1\"";
   if (body == "torso_link") {
     // Chest up to just below the head, leaving the LiDAR outside every robot geom.
     out << "<geom type=\"capsule\" fromto=\"0 0 0.06 0 0 0.28\" size=\"0.09\"" << attrs << "/>";
@@ -118,7 +120,8 @@ std::string add_robot_geoms(const robot::RobotModel& model, std::string mjcf) {
 }  // namespace
 
 void WorldOptions::validate() const {
-  if (!(timestep_s > 0 && timestep_s <= 0.01)) throw std::invalid_argument("timestep_s must be in (0, 0.01]");
+  if (!(timestep_s > 0 && timestep_s <= 0.01))
+    throw std::invalid_argument("timestep_s must be in (0, 0.01]");
   if (!(hold_kp >= 0 && hold_kd >= 0)) throw std::invalid_argument("hold gains must be >= 0");
 }
 
@@ -163,18 +166,20 @@ World::World(const WorldOptions& options) : impl_(std::make_unique<Impl>()) {
   std::string mjcf = read_file(tmpl);
   std::filesystem::remove(tmpl);
   if (!saved) throw std::runtime_error(std::string("MuJoCo: cannot save the robot MJCF: ") + error);
-  const std::string scene = options.scene_file.empty()
-                                ? scene_body(kDefaultScene, "built-in table scene")
-                                : scene_body(read_file(options.scene_file), options.scene_file.string());
+  const std::string scene =
+      options.scene_file.empty()
+          ? scene_body(kDefaultScene, "built-in table scene")
+          : scene_body(read_file(options.scene_file), options.scene_file.string());
   mjcf = add_robot_geoms(*s.model, mjcf);
   const size_t wb = mjcf.find("<worldbody>");
   const size_t we = mjcf.rfind("</worldbody>");
   if (wb == std::string::npos || we == std::string::npos)
     throw std::runtime_error("MuJoCo: unexpected robot MJCF (no worldbody)");
   std::ostringstream pelvis;
-  pelvis << "<worldbody>\n<body name=\"pelvis\" mocap=\"true\" pos=\"0 0 " << s.base_z << "\">"
-         << "<geom type=\"capsule\" fromto=\"0 -0.07 -0.03 0 0.07 -0.03\" size=\"0.07\" group=\"1\" "
-            "contype=\"1\" conaffinity=\"2\" rgba=\"0.7 0.7 0.75 1\"/>";
+  pelvis
+      << "<worldbody>\n<body name=\"pelvis\" mocap=\"true\" pos=\"0 0 " << s.base_z << "\">"
+      << "<geom type=\"capsule\" fromto=\"0 -0.07 -0.03 0 0.07 -0.03\" size=\"0.07\" group=\"1\" "
+         "contype=\"1\" conaffinity=\"2\" rgba=\"0.7 0.7 0.75 1\"/>";
   mjcf = mjcf.substr(0, wb) + pelvis.str() + mjcf.substr(wb + 11, we - wb - 11) + "</body>\n" +
          scene + "\n" + mjcf.substr(we);
   const size_t def = mjcf.find("<default/>");
@@ -204,7 +209,8 @@ World::World(const WorldOptions& options) : impl_(std::make_unique<Impl>()) {
 World::~World() = default;
 
 void World::set_base_height(double z_m) {
-  if (!std::isfinite(z_m) || z_m <= 0) throw std::invalid_argument("base height must be finite and > 0");
+  if (!std::isfinite(z_m) || z_m <= 0)
+    throw std::invalid_argument("base height must be finite and > 0");
   impl_->base_z = z_m;
 }
 
@@ -230,10 +236,12 @@ void World::step(const std::array<double, 3>& v) {
     const MotorTarget& t = s.targets[j];
     double tau;
     if (t.active) {
-      tau = t.tau + t.kp * (t.q - q) + t.kd * (t.dq - dq) + t.gravity_compensation * s.d->qfrc_bias[s.dadr[j]];
+      tau = t.tau + t.kp * (t.q - q) + t.kd * (t.dq - dq) +
+            t.gravity_compensation * s.d->qfrc_bias[s.dadr[j]];
     } else {
       // Nobody commands it: hold it where it is, compensating gravity (qfrc_bias).
-      tau = s.options.hold_kp * (s.hold_q[j] - q) - s.options.hold_kd * dq + s.d->qfrc_bias[s.dadr[j]];
+      tau = s.options.hold_kp * (s.hold_q[j] - q) - s.options.hold_kd * dq +
+            s.d->qfrc_bias[s.dadr[j]];
     }
     tau = std::clamp(tau, -s.effort[j], s.effort[j]);
     s.applied[j] = tau;
@@ -274,7 +282,9 @@ void World::imu(std::array<double, 4>& quat, std::array<double, 3>& gyro,
   for (int i = 0; i < 3; ++i) gyro[i] = vel[i];
   // Specific force of a body at rest: gravity's reaction in the torso frame.
   const mjtNum* r = s.d->xmat + 9 * s.torso_body;
-  for (int i = 0; i < 3; ++i) acc[i] = -(r[0 + i] * s.m->opt.gravity[0] + r[3 + i] * s.m->opt.gravity[1] + r[6 + i] * s.m->opt.gravity[2]);
+  for (int i = 0; i < 3; ++i)
+    acc[i] = -(r[0 + i] * s.m->opt.gravity[0] + r[3 + i] * s.m->opt.gravity[1] +
+               r[6 + i] * s.m->opt.gravity[2]);
 }
 
 Eigen::Isometry3d World::lidar_pose(const LidarModel& lidar) const {
@@ -319,7 +329,8 @@ void World::cast_rays(const LidarModel& lidar, uint64_t first, int n, std::mt199
     const mjtNum dist = mj_ray(s.m, s.d, origin, vec, nullptr, 1, s.torso_body, &geom);
     if (dist < 0 || dist > lidar.max_range_m) continue;  // no return: zero point
     const double r = std::max(0.0, dist + noise(rng));
-    for (int i = 0; i < 3; ++i) xyz[3 * static_cast<size_t>(k) + i] = static_cast<float>(r * dir[i]);
+    for (int i = 0; i < 3; ++i)
+      xyz[3 * static_cast<size_t>(k) + i] = static_cast<float>(r * dir[i]);
   }
 }
 

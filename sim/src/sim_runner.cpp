@@ -7,13 +7,14 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstring>
 #include <cmath>
+#include <cstring>
 #include <mutex>
 #include <optional>
 #include <random>
 #include <thread>
 
+#include "omnidp/clock.hpp"
 #include "omnidp/lidar/livox_packet.hpp"
 #include "omnidp/robot/robot_state.hpp"
 
@@ -28,7 +29,8 @@ void SimOptions::validate() const {
   if (!(speed >= 0)) throw std::invalid_argument("speed must be >= 0");
   if (!(duration_s >= 0)) throw std::invalid_argument("duration_s must be >= 0");
   if (!(command_timeout_s > 0)) throw std::invalid_argument("command_timeout_s must be > 0");
-  if (!(controller_kp >= 0 && controller_kd >= 0)) throw std::invalid_argument("controller gains must be >= 0");
+  if (!(controller_kp >= 0 && controller_kd >= 0))
+    throw std::invalid_argument("controller gains must be >= 0");
   for (double q : controller_pose)
     if (!std::isfinite(q)) throw std::invalid_argument("controller_pose must be finite");
   loco.validate();
@@ -50,7 +52,7 @@ struct SimRunner::Impl {
   uint64_t commands = 0;
   uint64_t lowcmd_refused_mode_pr = 0;
   std::unique_ptr<LocoService> loco_service;
-  double height_target_m = 0;  // pelvis height the base moves to
+  double height_target_m = 0;     // pelvis height the base moves to
   bool service_velocity = false;  // the latest apply_commands() took a SetVelocity in force
 
   ~Impl() {
@@ -72,11 +74,14 @@ struct SimRunner::Impl {
   //    weight 0 hands the arms back to the controller.
   std::array<double, 3> apply_commands() {
     std::lock_guard lock(mutex);
-    const int64_t now = robot::realtime_ns();
+    const int64_t now = omnidp::host_time_ns();
     const double to = options.command_timeout_s;
     const bool have_low = fresh(lowcmd, now, to), have_arm = fresh(armsdk, now, to);
     const double weight =
-        have_arm ? std::clamp(static_cast<double>(armsdk->first.motor_cmd[robot::kArmSdkWeightSlot].q), 0.0, 1.0) : 0.0;
+        have_arm
+            ? std::clamp(static_cast<double>(armsdk->first.motor_cmd[robot::kArmSdkWeightSlot].q),
+                         0.0, 1.0)
+            : 0.0;
     for (int j = 0; j < robot::kBodyJoints; ++j) {
       MotorTarget t;
       if (have_low) {
@@ -112,7 +117,8 @@ struct SimRunner::Impl {
     }
     service_velocity = false;
     if (fresh(loco, now, to)) {
-      height_target_m = std::clamp(loco->first.height, options.loco.stand_height_min_m, options.loco.stand_height_max_m);
+      height_target_m = std::clamp(loco->first.height, options.loco.stand_height_min_m,
+                                   options.loco.stand_height_max_m);
       return {loco->first.vx, loco->first.vy, loco->first.dyaw};
     }
     height_target_m = loco_service->stand_height_m();
@@ -167,18 +173,21 @@ SimRunner::SimRunner(const SimOptions& options) : impl_(std::make_unique<Impl>()
                               s.hand[h] = std::make_pair(c, t);
                               ++s.commands;
                             });
-  s.wire->on_loco_command(robot::topic::kLocoCmd, [&s](const robot::LocoCommandMessage& c, int64_t t) {
-    std::lock_guard lock(s.mutex);
-    s.loco = std::make_pair(c, t);
-    ++s.commands;
-  });
+  s.wire->on_loco_command(robot::topic::kLocoCmd,
+                          [&s](const robot::LocoCommandMessage& c, int64_t t) {
+                            std::lock_guard lock(s.mutex);
+                            s.loco = std::make_pair(c, t);
+                            ++s.commands;
+                          });
   if (options.lidar_udp) {
     s.udp = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-    for (auto [addr, port] : {std::pair{&s.point_to, options.lidar_port}, std::pair{&s.imu_to, options.imu_port}}) {
+    for (auto [addr, port] :
+         {std::pair{&s.point_to, options.lidar_port}, std::pair{&s.imu_to, options.imu_port}}) {
       addr->sin_family = AF_INET;
       addr->sin_port = htons(port);
       if (inet_pton(AF_INET, options.lidar_host.c_str(), &addr->sin_addr) != 1)
-        throw std::invalid_argument("lidar host '" + options.lidar_host + "' is not an IPv4 address");
+        throw std::invalid_argument("lidar host '" + options.lidar_host +
+                                    "' is not an IPv4 address");
     }
   }
 }
@@ -191,14 +200,15 @@ std::array<double, 4> SimRunner::base_pose() const {
   return impl_->latest_base_pose;
 }
 
-SimStats SimRunner::run(const std::atomic<bool>& stop, const std::function<void(const SimStats&)>& progress) {
+SimStats SimRunner::run(const std::atomic<bool>& stop,
+                        const std::function<void(const SimStats&)>& progress) {
   Impl& s = *impl_;
   const SimOptions& o = s.options;
   SimStats st;
   std::mt19937_64 rng(o.seed);
   const double dt = o.world.timestep_s;
   const auto wall0 = Clock::now();
-  const int64_t sensor0 = robot::realtime_ns();  // the LiDAR's clock starts at the host's
+  const int64_t sensor0 = omnidp::host_time_ns();  // the LiDAR's clock starts at the host's
   uint64_t next_ray = 0;
   double ray_budget = 0;
   lidar::PointBuffer pending;  // points not yet sent
@@ -210,7 +220,8 @@ SimStats SimRunner::run(const std::atomic<bool>& stop, const std::function<void(
     const auto base = s.apply_commands();
     {
       const double z = s.world->base_pose()[2], step_m = o.height_rate_m_s * dt;
-      if (z != s.height_target_m) s.world->set_base_height(z + std::clamp(s.height_target_m - z, -step_m, step_m));
+      if (z != s.height_target_m)
+        s.world->set_base_height(z + std::clamp(s.height_target_m - z, -step_m, step_m));
     }
     s.world->step(base);
     if (s.service_velocity) st.loco_velocity_sim_s += dt;
@@ -220,14 +231,16 @@ SimStats SimRunner::run(const std::atomic<bool>& stop, const std::function<void(
     }
     ++st.steps;
     st.sim_time_s = s.world->time_s();
-    const uint64_t sensor_ns = static_cast<uint64_t>(sensor0) + static_cast<uint64_t>(st.sim_time_s * 1e9);
+    const uint64_t sensor_ns =
+        static_cast<uint64_t>(sensor0) + static_cast<uint64_t>(st.sim_time_s * 1e9);
 
     robot::LowState low;
     low.mode_machine = o.mode_machine;
     // The robot's clock [ms] runs in real time whatever the simulation's pace: the host's
     // monotonic clock when the state is sent.
-    low.tick = static_cast<uint32_t>(std::chrono::duration_cast<std::chrono::milliseconds>(
-                                         Clock::now().time_since_epoch()).count());
+    low.tick = static_cast<uint32_t>(
+        std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now().time_since_epoch())
+            .count());
     const auto q = s.world->q(), dq = s.world->dq(), tau = s.world->tau();
     for (int j = 0; j < robot::kBodyJoints; ++j) {
       auto& m = low.motor_state[j];
@@ -270,9 +283,11 @@ SimStats SimRunner::run(const std::atomic<bool>& stop, const std::function<void(
     const uint64_t span_ns = static_cast<uint64_t>(dt * 1e9);
     for (int k = 0; k < n; ++k) {
       pending.xyz.insert(pending.xyz.end(), rays.begin() + 3 * k, rays.begin() + 3 * k + 3);
-      pending.t_ns.push_back(sensor_ns - span_ns + span_ns * static_cast<uint64_t>(k) / std::max(n, 1));
+      pending.t_ns.push_back(sensor_ns - span_ns +
+                             span_ns * static_cast<uint64_t>(k) / std::max(n, 1));
       pending.reflectivity.push_back(100);
-      if (o.lidar_pointcloud2) cloud.insert(cloud.end(), rays.begin() + 3 * k, rays.begin() + 3 * k + 3);
+      if (o.lidar_pointcloud2)
+        cloud.insert(cloud.end(), rays.begin() + 3 * k, rays.begin() + 3 * k + 3);
     }
     while (pending.size() >= 96) {
       if (s.udp >= 0) {
@@ -298,9 +313,11 @@ SimStats SimRunner::run(const std::atomic<bool>& stop, const std::function<void(
       imu.t_ns = sensor_ns;
       // The sensor is upside down: it sees gravity negated in its y and z.
       for (int i = 0; i < 3; ++i) imu.gyro[i] = static_cast<float>(gyro[i] * (i == 0 ? 1 : -1));
-      for (int i = 0; i < 3; ++i) imu.acc[i] = static_cast<float>(acc[i] / 9.81 * (i == 0 ? 1 : -1));
+      for (int i = 0; i < 3; ++i)
+        imu.acc[i] = static_cast<float>(acc[i] / 9.81 * (i == 0 ? 1 : -1));
       const auto bytes = lidar::encode_livox_imu({}, imu);
-      ::sendto(s.udp, bytes.data(), bytes.size(), 0, reinterpret_cast<sockaddr*>(&s.imu_to), sizeof s.imu_to);
+      ::sendto(s.udp, bytes.data(), bytes.size(), 0, reinterpret_cast<sockaddr*>(&s.imu_to),
+               sizeof s.imu_to);
     }
     if (o.lidar_pointcloud2 && st.sim_time_s >= next_cloud) {  // 10 Hz PointCloud2 frames
       next_cloud += 0.1;
@@ -330,7 +347,8 @@ SimStats SimRunner::run(const std::atomic<bool>& stop, const std::function<void(
       st.base_pose = s.world->base_pose();
       progress(st);
     }
-    if (o.speed > 0) std::this_thread::sleep_until(wall0 + std::chrono::duration<double>(st.sim_time_s / o.speed));
+    if (o.speed > 0)
+      std::this_thread::sleep_until(wall0 + std::chrono::duration<double>(st.sim_time_s / o.speed));
   }
   std::lock_guard lock(s.mutex);
   st.commands = s.commands;

@@ -20,14 +20,15 @@ struct Sphere {
 };
 
 // Scene in the LiDAR frame (x forward, z up; sensor at the head, table below and ahead).
-const double kTableZ = -0.45;                  // table top [m]
+const double kTableZ = -0.45;  // table top [m]
 const Box kTable{{0.25, -0.7, -1.2}, {1.1, 0.7, kTableZ}};
 const Box kBoxes[] = {
     {{0.45, -0.25, kTableZ}, {0.60, -0.10, kTableZ + 0.12}},
     {{0.55, 0.15, kTableZ}, {0.75, 0.30, kTableZ + 0.08}},
     {{-0.30, -1.0, -1.2}, {0.05, -0.55, -0.20}},  // shelf beside the robot
 };
-const Sphere kCups[] = {{{0.50, 0.05, kTableZ + 0.05}, 0.045}, {{0.70, -0.35, kTableZ + 0.05}, 0.04}};
+const Sphere kCups[] = {{{0.50, 0.05, kTableZ + 0.05}, 0.045},
+                        {{0.70, -0.35, kTableZ + 0.05}, 0.04}};
 const double kFloorZ = -1.25;
 
 // Ray/box slab test: nearest positive hit distance, or infinity.
@@ -83,7 +84,8 @@ std::vector<float> synthetic_scan(int64_t frame_index, const SyntheticEpisodeOpt
     if (!std::isfinite(t) || t > 40.0) continue;  // no return: a zero point
     const double range = t + noise(rng);
     if (range <= 0) continue;
-    for (int k = 0; k < 3; ++k) xyz[3 * static_cast<size_t>(i) + k] = static_cast<float>(range * d[k]);
+    for (int k = 0; k < 3; ++k)
+      xyz[3 * static_cast<size_t>(i) + k] = static_cast<float>(range * d[k]);
   }
   return xyz;
 }
@@ -109,7 +111,8 @@ JointVector synthetic_joint_positions(double t_s) {
   for (int j = 0; j < kNumJoints; ++j) {
     const double mid = 0.5 * (joints[j].lower + joints[j].upper);
     const double half = 0.5 * (joints[j].upper - joints[j].lower);
-    const double amplitude = std::min(j < 15 ? 0.05 : 0.3, 0.8 * half);  // legs and waist barely move
+    const double amplitude =
+        std::min(j < 15 ? 0.05 : 0.3, 0.8 * half);  // legs and waist barely move
     q[j] = (j < 29 ? 0.0 : mid) + amplitude * std::sin(0.5 * t_s + 0.37 * j);
     q[j] = std::clamp(q[j], joints[j].lower, joints[j].upper);
   }
@@ -129,8 +132,7 @@ void write_synthetic_episode(EpisodeWriter& writer, const SyntheticEpisodeOption
   // Commands start 1 s in, so the "before the first command" rule is exercised.
   int64_t next_frame = options.start_time_ns + frame_dt / 2;
   int64_t next_proprio = options.start_time_ns;
-  int64_t next_command =
-      with_commands ? options.start_time_ns + 1'000'000'000 : INT64_MAX;
+  int64_t next_command = with_commands ? options.start_time_ns + 1'000'000'000 : INT64_MAX;
   int64_t frame_index = 0;
   while (true) {
     const int64_t t = std::min({next_frame, next_proprio, next_command});
@@ -153,7 +155,8 @@ void write_synthetic_episode(EpisodeWriter& writer, const SyntheticEpisodeOption
       CommandSample c;
       c.t_ns = t;
       std::copy(target.begin() + kFirstActionJoint, target.end(), c.q_target.begin());
-      for (int j = kFirstActionJoint; j < dataset::kNumJoints; ++j) {  // the arms and hands are told
+      for (int j = kFirstActionJoint; j < dataset::kNumJoints;
+           ++j) {  // the arms and hands are told
         c.q_target_all[j] = target[j];
         c.set_mask[j] = 1;
       }

@@ -3,9 +3,8 @@
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
-
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -19,10 +18,14 @@ using robot::ArmJacobian;
 
 const char* to_string(IkStatus s) {
   switch (s) {
-    case IkStatus::kConverged: return "converged";
-    case IkStatus::kNotConverged: return "not converged";
-    case IkStatus::kInvalidTarget: return "invalid target";
-    case IkStatus::kSolverError: return "solver error";
+    case IkStatus::kConverged:
+      return "converged";
+    case IkStatus::kNotConverged:
+      return "not converged";
+    case IkStatus::kInvalidTarget:
+      return "invalid target";
+    case IkStatus::kSolverError:
+      return "solver error";
   }
   return "?";
 }
@@ -287,13 +290,14 @@ IkResult ArmIk::solve(const Eigen::Isometry3d& target, const ArmVector* q_start)
   opts->SetStringValue("warm_start_init_point", warm ? "yes" : "no");
   opts->SetNumericValue("mu_init", warm ? 1e-8 : 0.1);
   opts->SetIntegerValue("max_iter", warm ? m.options.max_iterations : 4 * m.options.max_iterations);
-  opts->SetNumericValue("max_cpu_time", warm ? m.options.max_cpu_time_s : 10 * m.options.max_cpu_time_s);
+  opts->SetNumericValue("max_cpu_time",
+                        warm ? m.options.max_cpu_time_s : 10 * m.options.max_cpu_time_s);
   const Ipopt::ApplicationReturnStatus st = m.app->OptimizeTNLP(m.problem);
   const auto stats = m.app->Statistics();
   r.iterations = Ipopt::IsValid(stats) ? stats->IterationCount() : 0;
   const bool converged = st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level;
-  const bool capped = st == Ipopt::Maximum_Iterations_Exceeded ||
-                      st == Ipopt::Maximum_CpuTime_Exceeded;
+  const bool capped =
+      st == Ipopt::Maximum_Iterations_Exceeded || st == Ipopt::Maximum_CpuTime_Exceeded;
   if (!p.finalized || !p.q_best.allFinite() || (!converged && !capped)) {
     r.q = m.last_good;
     r.held = true;
@@ -310,8 +314,10 @@ IkResult ArmIk::solve(const Eigen::Isometry3d& target, const ArmVector* q_start)
   r.rotation_error_rad = rotation_error(p.target.linear(), pose.linear()).norm();
   r.reached = r.position_error_m <= m.options.reached_position_m &&
               r.rotation_error_rad <= m.options.reached_rotation_rad;
-  if (!converged) r.message = st == Ipopt::Maximum_CpuTime_Exceeded ? "time cap" : "iteration cap";
-  else if (!r.reached) r.message = "target out of reach: closest pose returned";
+  if (!converged)
+    r.message = st == Ipopt::Maximum_CpuTime_Exceeded ? "time cap" : "iteration cap";
+  else if (!r.reached)
+    r.message = "target out of reach: closest pose returned";
   m.last_good = r.q;
   m.have_multipliers = true;
   return finish();

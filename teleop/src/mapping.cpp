@@ -18,9 +18,7 @@ Eigen::Isometry3d XrPose::isometry() const {
 Eigen::Matrix3d robot_from_openxr() {
   Eigen::Matrix3d b;
   // robot x = −xr z (forward), robot y = −xr x (left), robot z = xr y (up)
-  b << 0, 0, -1,
-      -1, 0, 0,
-       0, 1, 0;
+  b << 0, 0, -1, -1, 0, 0, 0, 1, 0;
   return b;
 }
 
@@ -34,7 +32,8 @@ Eigen::Isometry3d to_robot_axes(const Eigen::Isometry3d& p) {
 
 void ArmMappingOptions::validate() const {
   if (!(scale > 0) || !std::isfinite(scale)) throw std::invalid_argument("scale must be > 0");
-  if (!(release_grip < engage_grip)) throw std::invalid_argument("release_grip must be below engage_grip");
+  if (!(release_grip < engage_grip))
+    throw std::invalid_argument("release_grip must be below engage_grip");
 }
 
 ArmMapping::ArmMapping(const ArmMappingOptions& options) : options_(options) { options.validate(); }
@@ -61,7 +60,8 @@ const Eigen::Isometry3d& ArmMapping::update(const XrController& c) {
   }
   target_.translation() = anchor_target_.translation() +
                           options_.scale * (ctrl.translation() - anchor_controller_.translation());
-  target_.linear() = ctrl.linear() * anchor_controller_.linear().transpose() * anchor_target_.linear();
+  target_.linear() =
+      ctrl.linear() * anchor_controller_.linear().transpose() * anchor_target_.linear();
   return target_;
 }
 
@@ -99,7 +99,8 @@ double apply_dead_zone(double v, double dz) {
 }
 
 void LocoMappingOptions::validate() const {
-  if (!(dead_zone >= 0 && dead_zone < 1)) throw std::invalid_argument("dead_zone must be in [0, 1)");
+  if (!(dead_zone >= 0 && dead_zone < 1))
+    throw std::invalid_argument("dead_zone must be in [0, 1)");
   if (!(vx_forward_max >= 0 && vx_backward_max >= 0 && vy_max >= 0 && dyaw_max >= 0))
     throw std::invalid_argument("velocity caps must be >= 0");
   if (!(accel_linear > 0 && accel_yaw > 0 && height_rate >= 0))
@@ -113,8 +114,8 @@ LocoMapping::LocoMapping(const LocoMappingOptions& options) : options_(options) 
   u_ = {0, 0, 0, options.height_default};
 }
 
-std::array<double, 4> LocoMapping::update(const XrController& left, const XrController& right,
-                                          double dt_s) {
+g1::LocoCommand LocoMapping::update(const XrController& left, const XrController& right,
+                                    double dt_s) {
   const auto& o = options_;
   if (!(dt_s > 0) || !std::isfinite(dt_s)) return u_;
   const double fwd = apply_dead_zone(left.stick.y(), o.dead_zone);
@@ -126,26 +127,29 @@ std::array<double, 4> LocoMapping::update(const XrController& left, const XrCont
   auto approach = [](double cur, double want, double step) {
     return cur + std::clamp(want - cur, -step, step);
   };
-  u_[0] = approach(u_[0], want_vx, o.accel_linear * dt_s);
-  u_[1] = approach(u_[1], want_vy, o.accel_linear * dt_s);
-  u_[2] = approach(u_[2], want_yaw, o.accel_yaw * dt_s);
+  u_.vx = approach(u_.vx, want_vx, o.accel_linear * dt_s);
+  u_.vy = approach(u_.vy, want_vy, o.accel_linear * dt_s);
+  u_.dyaw = approach(u_.dyaw, want_yaw, o.accel_yaw * dt_s);
   const double dh = (right.button_upper ? 1.0 : 0.0) - (right.button_lower ? 1.0 : 0.0);
-  u_[3] = std::clamp(u_[3] + dh * o.height_rate * dt_s, o.height_min, o.height_max);
+  u_.height = std::clamp(u_.height + dh * o.height_rate * dt_s, o.height_min, o.height_max);
   return u_;
 }
 
-void LocoMapping::stop() { u_[0] = u_[1] = u_[2] = 0.0; }
+void LocoMapping::stop() { u_.vx = u_.vy = u_.dyaw = 0.0; }
 
 void TrackingGateOptions::validate() const {
   for (double v : {max_controller_from_head_m, max_head_from_origin_m, max_speed_m_s})
-    if (!(v > 0) || !std::isfinite(v)) throw std::invalid_argument("tracking gate: bounds must be finite and > 0");
-  if (!(jitter_m >= 0) || !std::isfinite(jitter_m)) throw std::invalid_argument("tracking gate: jitter_m must be >= 0");
+    if (!(v > 0) || !std::isfinite(v))
+      throw std::invalid_argument("tracking gate: bounds must be finite and > 0");
+  if (!(jitter_m >= 0) || !std::isfinite(jitter_m))
+    throw std::invalid_argument("tracking gate: jitter_m must be >= 0");
 }
 
 TrackingGate::TrackingGate(double max_distance_m, const TrackingGateOptions& options)
     : max_distance_m_(max_distance_m), options_(options) {
   options.validate();
-  if (!(max_distance_m > 0)) throw std::invalid_argument("tracking gate: max_distance_m must be > 0");
+  if (!(max_distance_m > 0))
+    throw std::invalid_argument("tracking gate: max_distance_m must be > 0");
 }
 
 bool TrackingGate::plausible(const XrPose& pose, int64_t t_ns) {

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "omnidp/clock.hpp"
 #include "omnidp/robot/arm_kinematics.hpp"
 
 namespace omnidp::teleop {
@@ -17,7 +18,8 @@ void TeleopOptions::validate() const {
   tracking.validate();
   if (xr_timeout_ns <= 0) throw std::invalid_argument("teleop: xr_timeout_ns must be > 0");
   for (double g : {arm_kp, arm_kd, hand_kp, hand_kd})
-    if (!std::isfinite(g) || g < 0) throw std::invalid_argument("teleop: PD gains must be finite and >= 0");
+    if (!std::isfinite(g) || g < 0)
+      throw std::invalid_argument("teleop: PD gains must be finite and >= 0");
 }
 
 dataset::Pose7 to_pose7(const Eigen::Isometry3d& pose) {
@@ -25,14 +27,6 @@ dataset::Pose7 to_pose7(const Eigen::Isometry3d& pose) {
   const Eigen::Vector3d p = pose.translation();
   return {p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z()};
 }
-
-namespace {
-int64_t monotonic_now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
-}  // namespace
 
 struct TeleopController::Impl {
   TeleopOptions options;
@@ -56,7 +50,8 @@ struct TeleopController::Impl {
 
   Impl(const robot::RobotModel& model, const TeleopOptions& o)
       : options(o),
-        chains{robot::ArmChain::make(model, robot::Arm::kLeft), robot::ArmChain::make(model, robot::Arm::kRight)},
+        chains{robot::ArmChain::make(model, robot::Arm::kLeft),
+               robot::ArmChain::make(model, robot::Arm::kRight)},
         mapping{ArmMapping(o.arm), ArmMapping(o.arm)},
         hand{HandMapping(model, robot::Hand::kLeft), HandMapping(model, robot::Hand::kRight)},
         loco(o.loco),
@@ -77,7 +72,9 @@ TeleopController::~TeleopController() = default;
 
 const TeleopOptions& TeleopController::options() const { return impl_->options; }
 robot::FilterPhase TeleopController::phase() const { return impl_->filter.phase(); }
-bool TeleopController::finished() const { return impl_->filter.phase() == robot::FilterPhase::kDone; }
+bool TeleopController::finished() const {
+  return impl_->filter.phase() == robot::FilterPhase::kDone;
+}
 
 void TeleopController::start(const robot::RobotState& measured, int64_t steady_ns) {
   Impl& m = *impl_;
@@ -96,16 +93,20 @@ void TeleopController::start(const robot::RobotState& measured, int64_t steady_n
     m.solved[a].reached = true;
     // A hand not heard (NaN) starts from the open hand, the trigger released.
     bool heard = true;
-    for (int i = 0; i < 7; ++i) heard = heard && std::isfinite(measured.q[29 + 7 * a + i]);
+    for (int i = 0; i < 7; ++i)
+      heard = heard && std::isfinite(measured.q[g1::kFirstLeftHand + g1::kNumHandJoints * a + i]);
     m.hand_q[a] = m.hand[a].map(XrController{});
     if (heard)
-      for (int i = 0; i < 7; ++i) m.hand_q[a][i] = measured.q[29 + 7 * a + i];
+      for (int i = 0; i < 7; ++i)
+        m.hand_q[a][i] = measured.q[g1::kFirstLeftHand + g1::kNumHandJoints * a + i];
   }
   m.loco = LocoMapping(m.options.loco);
   std::array<double, robot::kNumUpperBody> q_now{};
-  for (int i = 0; i < robot::kNumUpperBody; ++i) q_now[i] = measured.q[robot::kFirstUpperBodyJoint + i];
+  for (int i = 0; i < robot::kNumUpperBody; ++i)
+    q_now[i] = measured.q[robot::kFirstUpperBodyJoint + i];
   for (int a = 0; a < 2; ++a)
-    for (int i = 0; i < 7; ++i) q_now[14 + 7 * a + i] = m.hand_q[a][i];
+    for (int i = 0; i < 7; ++i)
+      q_now[g1::kNumArmTargets + g1::kNumHandJoints * a + i] = m.hand_q[a][i];
   m.filter.start(q_now, steady_ns);
   m.last_step_ns = steady_ns;
   m.started = true;
@@ -116,8 +117,8 @@ void TeleopController::stop(int64_t steady_ns) {
   impl_->loco.stop();
 }
 
-TeleopStep TeleopController::step(const XrFrame* xr, const robot::RobotState& measured, int64_t t_ns,
-                                  int64_t steady_ns) {
+TeleopStep TeleopController::step(const XrFrame* xr, const robot::RobotState& measured,
+                                  int64_t t_ns, int64_t steady_ns) {
   Impl& m = *impl_;
   if (!m.started) start(measured, steady_ns);
   TeleopStep out;
@@ -131,7 +132,8 @@ TeleopStep TeleopController::step(const XrFrame* xr, const robot::RobotState& me
   if (out.xr_fresh) {
     if (xr->t_ns != m.gated_t_ns) {  // a new frame: judge its poses once
       m.gated_t_ns = xr->t_ns;
-      const bool head_ok = m.head_gate.plausible(xr->world_T_head, xr->t_ns) || !xr->world_T_head.valid;
+      const bool head_ok =
+          m.head_gate.plausible(xr->world_T_head, xr->t_ns) || !xr->world_T_head.valid;
       for (int a = 0; a < 2; ++a) {
         const XrPose& p = (a == 0 ? xr->left : xr->right).head_T_controller;
         m.implausible[a] = p.valid && !(head_ok && m.hand_gate[a].plausible(p, xr->t_ns));
@@ -146,7 +148,7 @@ TeleopStep TeleopController::step(const XrFrame* xr, const robot::RobotState& me
     out.implausible = m.implausible;
   }
 
-  const int64_t ik_begin = monotonic_now_ns();
+  const int64_t ik_begin = monotonic_ns();
   for (int a = 0; a < 2; ++a) {
     if (ctrl[a]) {
       m.mapping[a].update(*ctrl[a]);
@@ -164,32 +166,32 @@ TeleopStep TeleopController::step(const XrFrame* xr, const robot::RobotState& me
     }
     out.ik[a] = m.solved[a];
   }
-  const int64_t ik_ns = monotonic_now_ns() - ik_begin;
-  out.deadman = out.xr_fresh && (xr->left.grip > m.options.arm.engage_grip ||
-                                 xr->right.grip > m.options.arm.engage_grip || out.engaged[0] ||
-                                 out.engaged[1]);
+  const int64_t ik_ns = monotonic_ns() - ik_begin;
+  out.deadman = out.xr_fresh &&
+                (xr->left.grip > m.options.arm.engage_grip ||
+                 xr->right.grip > m.options.arm.engage_grip || out.engaged[0] || out.engaged[1]);
 
   robot::UpperBodyCommand desired;
   for (int a = 0; a < 2; ++a)
     for (int i = 0; i < 7; ++i) {
-      desired.q[7 * a + i] = m.solved[a].q[i];
-      desired.q[14 + 7 * a + i] = m.hand_q[a][i];
+      desired.q[g1::kNumArmJoints * a + i] = m.solved[a].q[i];
+      desired.q[g1::kNumArmTargets + g1::kNumHandJoints * a + i] = m.hand_q[a][i];
     }
   for (int i = 0; i < robot::kNumUpperBody; ++i) {
-    desired.kp[i] = i < 14 ? m.options.arm_kp : m.options.hand_kp;
-    desired.kd[i] = i < 14 ? m.options.arm_kd : m.options.hand_kd;
+    desired.kp[i] = i < g1::kNumArmTargets ? m.options.arm_kp : m.options.hand_kp;
+    desired.kd[i] = i < g1::kNumArmTargets ? m.options.arm_kd : m.options.hand_kd;
   }
   out.command = m.filter.apply(desired, steady_ns);
   out.phase = m.filter.phase();
 
-  std::array<double, 4> u{};
+  robot::LocoCommand u;
   if (out.deadman) {
     u = m.loco.update(xr->left, xr->right, dt_s);
   } else {
     m.loco.stop();
     u = m.loco.command();
   }
-  out.loco = {u[0], u[1], u[2], u[3]};
+  out.loco = u;
 
   dataset::TeleopSample& s = out.sample;
   s.t_ns = t_ns;
@@ -198,7 +200,7 @@ TeleopStep TeleopController::step(const XrFrame* xr, const robot::RobotState& me
   s.left_wrist_target = to_pose7(m.mapping[0].target());
   s.right_wrist_target = to_pose7(m.mapping[1].target());
   for (int a = 0; a < 2; ++a)
-    for (int i = 0; i < 7; ++i) s.ik_solution[7 * a + i] = m.solved[a].q[i];
+    for (int i = 0; i < 7; ++i) s.ik_solution[g1::kNumArmJoints * a + i] = m.solved[a].q[i];
   s.ik_ok = m.solved[0].ok() && m.solved[1].ok();
   s.latency_ns[0] = xr != nullptr ? t_ns - xr->t_ns : 0;
   s.latency_ns[1] = ik_ns;
@@ -206,12 +208,16 @@ TeleopStep TeleopController::step(const XrFrame* xr, const robot::RobotState& me
 }
 
 EpisodeEvent EpisodeButtons::update(const XrFrame& frame) {
-  const bool x = frame.left.button_lower, y = frame.left.button_upper, click = frame.left.stick_click;
+  const bool x = frame.left.button_lower, y = frame.left.button_upper,
+             click = frame.left.stick_click;
   EpisodeEvent e = EpisodeEvent::kNone;
   if (frame.t_ns - last_event_ns_ >= debounce_ns_) {
-    if (x && !x_) e = EpisodeEvent::kStartOrSave;
-    else if (y && !y_) e = EpisodeEvent::kSaveFailure;
-    else if (click && !click_) e = EpisodeEvent::kDiscard;
+    if (x && !x_)
+      e = EpisodeEvent::kStartOrSave;
+    else if (y && !y_)
+      e = EpisodeEvent::kSaveFailure;
+    else if (click && !click_)
+      e = EpisodeEvent::kDiscard;
   }
   if (e != EpisodeEvent::kNone) last_event_ns_ = frame.t_ns;
   x_ = x;

@@ -53,9 +53,15 @@ for path in files:
     # Caps of the command filter (robot/command_filter.hpp): arms 2 rad/s, hands 8 rad/s, applied
     # at each control step's own time, a step counting at most max_step_s = 0.05 s. Whatever the
     # timing, one command moves an arm joint by at most 2 x 0.05 rad and a hand joint 8 x 0.05.
+    # A hand never commanded holds its measured position: NaN while it is not heard (a busy
+    # machine can starve the simulator's hand states for 100 ms), so steps next to such rows
+    # are not steps of a command and are left out.
     step = np.abs(np.diff(q, axis=0))
+    assert np.isfinite(step[:, :14]).all(), (path, "arm targets not finite")
     assert step[:, :14].max() <= 2.0 * 0.05 + 1e-6, (path, "arm step", float(step[:, :14].max()))
-    assert step[:, 14:].max() <= 8.0 * 0.05 + 1e-6, (path, "hand step", float(step[:, 14:].max()))
+    hands = step[:, 14:][np.isfinite(step[:, 14:])]
+    assert hands.size > 0, (path, "no hand targets")
+    assert hands.max() <= 8.0 * 0.05 + 1e-6, (path, "hand step", float(hands.max()))
     # In time (shown, not judged): the stamps here are when each command went out, which trails
     # its control step's own time by the IK solve and, on a loaded machine, by scheduling: two
     # commands may leave 1 ms apart. The bound above is the filter's guarantee whatever the load.
@@ -65,7 +71,7 @@ for path in files:
                         for lag in range(1, 11))
             print(f"{path.split('/')[-1]}: {name}: largest change beyond {cap} rad/s x the stamps' span: {worst:.4f} rad")
     v = np.abs(np.diff(q, axis=0)).max(axis=0)
-    arm, hand = v[:14].max(), v[14:].max()
+    arm, hand = v[:14].max(), float(hands.max())
     moved = max(moved, arm)
     rows += len(t)
     print(f"{path.split('/')[-1]}: {len(t)} commands, largest step per command: arm {arm:.3f} rad, hand {hand:.3f} rad")

@@ -8,7 +8,8 @@
 
 namespace omnidp::test {
 
-inline recorder::RecorderOptions loopback_recorder_options(const std::filesystem::path& dir, int domain) {
+inline recorder::RecorderOptions loopback_recorder_options(const std::filesystem::path& dir,
+                                                           int domain) {
   recorder::RecorderOptions ro;
   ro.out_dir = dir;
   ro.dds.domain_id = domain;

@@ -32,7 +32,7 @@ class TempDir {
   std::filesystem::path path_;
 };
 
-/// Host CLOCK_REALTIME [UNIX ns]: omnidp's stamps (dataset::host_time_ns) equal it to within
+/// Host CLOCK_REALTIME [UNIX ns]: omnidp's stamps (omnidp::host_time_ns) equal it to within
 /// microseconds while nobody steps the wall clock.
 inline int64_t now_ns() {
   timespec ts{};

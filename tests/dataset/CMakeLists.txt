@@ -9,6 +9,7 @@ add_executable(test_dataset
   test_format.cpp
   test_frame_alignment.cpp
   test_recovery.cpp
+  test_schema.cpp
   test_zstd_filter.cpp)
 target_include_directories(test_dataset PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(test_dataset PRIVATE omnidp::dataset omnidp::sim omnidp::robot ${HDF5_C_LIBRARIES}

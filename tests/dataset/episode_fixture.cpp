@@ -60,7 +60,8 @@ struct Fixture {
     CommandSample c;
     c.t_ns = t;
     for (int a = 0; a < kNumActions; ++a) c.q_target[a] = target_value(commands, a);
-    for (int a = 0; a < kLocoDim; ++a) c.loco[a] = loco_value(commands, a);
+    c.loco = {loco_value(commands, 0), loco_value(commands, 1), loco_value(commands, 2),
+              loco_value(commands, 3)};
     w.append(c);
     TeleopSample tp;
     tp.t_ns = t;

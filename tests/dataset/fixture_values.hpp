@@ -14,8 +14,8 @@ inline constexpr int64_t kFixtureCommandDtNs = 20'000'000;  // 50 Hz
 inline constexpr int64_t kFixtureCommandStartNs = kFixtureStartNs + 250'000'000;
 
 inline float point_value(int64_t frame, int64_t point, int axis) {
-  return static_cast<float>(static_cast<double>((frame * 131 + point * 17 + axis * 7) % 2001 - 1000) /
-                            1000.0 * 0.7);
+  return static_cast<float>(
+      static_cast<double>((frame * 131 + point * 17 + axis * 7) % 2001 - 1000) / 1000.0 * 0.7);
 }
 inline double q_value(int64_t row, int joint) {
   return static_cast<double>((row * 3 + joint * 11) % 1000) / 500.0 - 1.0;

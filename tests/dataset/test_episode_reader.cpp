@@ -62,14 +62,16 @@ TEST(EpisodeReader, ReportsMissingDatasets) {
 }
 
 TEST(EpisodeReader, ReportsWrongDtype) {
-  const auto e = error_after(
-      [](hid_t f) { replace_dataset(f, "/action", H5T_NATIVE_FLOAT, {10, 28}); });
+  const auto e = error_after([](hid_t f) {
+    replace_dataset(f, "/action", H5T_NATIVE_FLOAT, {10, 28});
+  });
   EXPECT_EQ(e, "episode_000000.h5: /action has dtype float32, expected float64");
 }
 
 TEST(EpisodeReader, ReportsRowCountsThatDisagree) {
-  const auto e = error_after(
-      [](hid_t f) { replace_dataset(f, "/loco_command", H5T_NATIVE_DOUBLE, {9, 4}); });
+  const auto e = error_after([](hid_t f) {
+    replace_dataset(f, "/loco_command", H5T_NATIVE_DOUBLE, {9, 4});
+  });
   EXPECT_NE(e.find("/loco_command has 9 rows but /observations/t_ns has 10 (both are M)"),
             std::string::npos)
       << e;

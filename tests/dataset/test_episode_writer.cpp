@@ -109,9 +109,9 @@ TEST(EpisodeWriter, FrameAlignedRowsFollowTheContract) {
   const Frame f0 = r.frame(0), f1 = r.frame(1), f2 = r.frame(2);
   EXPECT_DOUBLE_EQ(f0.qpos[0], 3.0);
   EXPECT_DOUBLE_EQ(f0.action[0], 3.0);
-  EXPECT_EQ(f0.loco[0], 0.0);  // before the first command: no walking, no height commanded
-  EXPECT_EQ(f0.loco[2], 0.0);
-  EXPECT_TRUE(std::isnan(f0.loco[3]));
+  EXPECT_EQ(f0.loco.vx, 0.0);  // before the first command: no walking, no height commanded
+  EXPECT_EQ(f0.loco.dyaw, 0.0);
+  EXPECT_TRUE(std::isnan(f0.loco.height));
   EXPECT_DOUBLE_EQ(f1.qpos[42], 7.0);
   EXPECT_DOUBLE_EQ(f1.action[27], -1.0);
   EXPECT_EQ(f1.loco, (LocoCommand{0.1, 0.2, 0.3, 0.7}));
@@ -136,13 +136,15 @@ TEST(EpisodeWriter, InterpolatesQposAcrossReadBlockBoundaries) {
     for (int j = 0; j < kNumJoints; ++j) s.q[j] = j + 0.001 * row;
     w.append(s);
   }
-  const int64_t frame_rows_x2[] = {1, 999, 1001, 1999, 2999};  // rows 0.5, 499.5, 500.5, 999.5, 1499.5
+  const int64_t frame_rows_x2[] = {1, 999, 1001, 1999,
+                                   2999};  // rows 0.5, 499.5, 500.5, 999.5, 1499.5
   for (int64_t r2 : frame_rows_x2) append_frame(w, r2 * 500, cloud(8, 0.1f));
   EpisodeReader r(w.finalize());
   for (int k = 0; k < 5; ++k) {
     const Frame f = r.frame(k);
     for (int j = 0; j < kNumJoints; ++j)
-      ASSERT_NEAR(f.qpos[j], j + 0.001 * (frame_rows_x2[k] / 2.0), 1e-9) << "frame " << k << " joint " << j;
+      ASSERT_NEAR(f.qpos[j], j + 0.001 * (frame_rows_x2[k] / 2.0), 1e-9)
+          << "frame " << k << " joint " << j;
   }
 }
 
@@ -176,7 +178,8 @@ TEST(EpisodeWriter, QposIsNaNWhereTheJointStateFellSilent) {
       if (in_silence || beyond_end) {
         ASSERT_TRUE(std::isnan(f.qpos[j])) << "frame " << k << " at " << t << " ns joint " << j;
       } else {
-        ASSERT_NEAR(f.qpos[j], j + 1e-9 * static_cast<double>(std::min<int64_t>(t, 1'500'000'000)), 1e-9)
+        ASSERT_NEAR(f.qpos[j], j + 1e-9 * static_cast<double>(std::min<int64_t>(t, 1'500'000'000)),
+                    1e-9)
             << "frame " << k << " joint " << j;
       }
     }
@@ -237,7 +240,8 @@ TEST(EpisodeWriter, FinalizeLeavesNoUnusedSpace) {
     // Rewritten tail chunks waste space in the SWMR-written file; the compacted copy holds the
     // same stored bytes plus a little metadata.
     EXPECT_EQ(compact.stored_bytes, plain.stored_bytes);
-    EXPECT_GT(plain.file_bytes, plain.stored_bytes * 13 / 10) << "the test no longer provokes waste";
+    EXPECT_GT(plain.file_bytes, plain.stored_bytes * 13 / 10)
+        << "the test no longer provokes waste";
     EXPECT_LT(compact.file_bytes, compact.stored_bytes + 64 * 1024);
     // The copy is the same episode: every attribute, every row, every point.
     const EpisodeAttributes &pa = a.attributes(), &pb = b.attributes();

@@ -52,21 +52,22 @@ TEST(InterpolationBrackets, NothingIsInterpolatedAcrossAGap) {
   // Samples every 2 ms, then a 1 s silence, then 2 ms again; the bound is 100 ms.
   const std::vector<int64_t> samples{0, 2'000'000, 4'000'000, 1'004'000'000, 1'006'000'000};
   const int64_t bound = 100'000'000;
-  const std::vector<int64_t> frames{-100'000'000, -100'000'001, 3'000'000, 4'000'000, 104'000'000,
-                                    500'000'000,  1'005'000'000, 1'106'000'000, 1'106'000'001};
+  const std::vector<int64_t> frames{-100'000'000,  -100'000'001,  3'000'000,
+                                    4'000'000,     104'000'000,   500'000'000,
+                                    1'005'000'000, 1'106'000'000, 1'106'000'001};
   const auto b = interpolation_brackets(samples, frames, bound);
   ASSERT_EQ(b.size(), frames.size());
   EXPECT_EQ(b[0].i0, 0);   // 100 ms before the first sample: held
   EXPECT_EQ(b[1].i0, -1);  // 1 ns further: no value
   EXPECT_EQ(b[2].i0, 1);   // between two samples 2 ms apart
   EXPECT_DOUBLE_EQ(b[2].w, 0.5);
-  EXPECT_EQ(b[3].i0, 2);   // exactly on the last sample before the silence: that sample
+  EXPECT_EQ(b[3].i0, 2);  // exactly on the last sample before the silence: that sample
   EXPECT_EQ(b[3].i1, 2);
   EXPECT_EQ(b[4].i0, -1);  // inside the silence, also within 100 ms of its start
   EXPECT_EQ(b[5].i0, -1);
-  EXPECT_EQ(b[6].i0, 3);   // after it
+  EXPECT_EQ(b[6].i0, 3);  // after it
   EXPECT_DOUBLE_EQ(b[6].w, 0.5);
-  EXPECT_EQ(b[7].i0, 4);   // 100 ms after the last sample: held
+  EXPECT_EQ(b[7].i0, 4);  // 100 ms after the last sample: held
   EXPECT_EQ(b[8].i0, -1);
   // Without a bound, as before: across the silence.
   const auto unbounded = interpolation_brackets(samples, frames);

@@ -138,9 +138,9 @@ TEST(Recovery, RefusesAFileALiveWriterStillOwns) {
     recover_episode(child.partial);
     ADD_FAILURE() << "recovered a live episode";
   } catch (const EpisodeError& e) {
-    EXPECT_NE(std::string(e.what()).find("still being written by process " +
-                                         std::to_string(child.pid)),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("still being written by process " + std::to_string(child.pid)),
+        std::string::npos)
         << e.what();
   }
   child.kill9();
@@ -319,7 +319,8 @@ TEST(Recovery, SigkillDuringFinalizeLeavesOneCompleteEpisodeAfterRecover) {
     if (c.pid == 0) {
       ::dup2(fds[1], STDOUT_FILENO);
       ::close(fds[0]);
-      ::execl(OMNIDP_FIXTURE_BIN, OMNIDP_FIXTURE_BIN, "write", dir.c_str(), "20", "announce", nullptr);
+      ::execl(OMNIDP_FIXTURE_BIN, OMNIDP_FIXTURE_BIN, "write", dir.c_str(), "20", "announce",
+              nullptr);
       ::_exit(127);
     }
     ::close(fds[1]);
@@ -336,7 +337,8 @@ TEST(Recovery, SigkillDuringFinalizeLeavesOneCompleteEpisodeAfterRecover) {
     EXPECT_FALSE(c.line().empty());
     finalize_us = std::min<int64_t>(
         finalize_us,
-        std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0).count());
+        std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - t0)
+            .count());
     EXPECT_EQ(c.wait(), 0);
   }
   std::mt19937 rng(std::random_device{}());
@@ -346,19 +348,22 @@ TEST(Recovery, SigkillDuringFinalizeLeavesOneCompleteEpisodeAfterRecover) {
     Child c = spawn(dir.path());
     ASSERT_EQ(c.line().rfind("finalizing ", 0), 0u);
     // Anywhere in finalize: frame-aligned rows, the compact copy, the rename, the delete.
-    std::this_thread::sleep_for(std::chrono::microseconds(
-        std::uniform_int_distribution<int64_t>(0, finalize_us)(rng)));
+    std::this_thread::sleep_for(
+        std::chrono::microseconds(std::uniform_int_distribution<int64_t>(0, finalize_us)(rng)));
     ::kill(c.pid, SIGKILL);
     killed_in_finalize += WIFSIGNALED(c.wait());
 
-    for (const auto& partial : find_partial_episodes(dir.path())) EXPECT_NO_THROW(recover_episode(partial));
+    for (const auto& partial : find_partial_episodes(dir.path()))
+      EXPECT_NO_THROW(recover_episode(partial));
     std::vector<std::string> names;
-    for (const auto& e : std::filesystem::directory_iterator(dir.path())) names.push_back(e.path().filename().string());
+    for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+      names.push_back(e.path().filename().string());
     ASSERT_EQ(names, std::vector<std::string>{"episode_000000.h5"}) << "round " << round;
     EpisodeReader r(dir.path() / "episode_000000.h5");
     EXPECT_EQ(r.num_frames(), 20) << "round " << round;
     EXPECT_EQ(r.num_rows(Stream::kProprio), 20 * kFixtureFrameDtNs / kFixtureProprioDtNs);
     EXPECT_EQ(r.frame(19).xyz[5], point_value(19, 1, 2));
   }
-  EXPECT_GE(killed_in_finalize, 6) << "the kills missed finalize (" << finalize_us << " us): the test proves little";
+  EXPECT_GE(killed_in_finalize, 6)
+      << "the kills missed finalize (" << finalize_us << " us): the test proves little";
 }

@@ -7,8 +7,8 @@
 #include <random>
 #include <vector>
 
-#include "omnidp/dataset/zstd_filter.hpp"
 #include "fixture_values.hpp"
+#include "omnidp/dataset/zstd_filter.hpp"
 #include "test_util.hpp"
 
 using omnidp::dataset::kZstdFilterId;
@@ -188,9 +188,8 @@ TEST(ZstdInterop, EpisodeChunksArePlainZstdFramesWithTheirSizeStated) {
   size_t nvalues = 4;
   unsigned values[4] = {};
   hid_t dcpl = H5Dget_create_plist(d);
-  ASSERT_GE(H5Pget_filter_by_id2(dcpl, kZstdFilterId, &flags, &nvalues, values, 0, nullptr,
-                                 nullptr),
-            0);
+  ASSERT_GE(
+      H5Pget_filter_by_id2(dcpl, kZstdFilterId, &flags, &nvalues, values, 0, nullptr, nullptr), 0);
   EXPECT_EQ(values[0], 3u);  // cd_values[0] = level
   H5Pclose(dcpl);
   H5Dclose(d);

@@ -33,7 +33,8 @@ int main(int argc, char** argv) {
     const auto policy = omnidp::inference::Policy::load(argv[1]);
     const auto& c = policy.config();
     const std::string dir = argv[2];
-    const auto p = read_floats(dir + "/points.f32"), s = read_floats(dir + "/state.f32"), n = read_floats(dir + "/noise.f32");
+    const auto p = read_floats(dir + "/points.f32"), s = read_floats(dir + "/state.f32"),
+               n = read_floats(dir + "/noise.f32");
     const Matrix points = Eigen::Map<const Matrix>(p.data(), c.frames * c.points, 3);
     const Matrix noise = Eigen::Map<const Matrix>(n.data(), c.horizon, c.action_dim);
     const Eigen::VectorXf g = policy.global_cond(points, s);

@@ -70,7 +70,8 @@ TEST(FrameAssembler, ReorderingWithinTheWindowGivesTheSameFrames) {
   const auto in_order = run(packets);
   // Swap neighbours up to 10 packets (5 ms) apart.
   std::mt19937 rng(3);
-  for (size_t i = 0; i + 10 < packets.size(); i += 7) std::swap(packets[i], packets[i + rng() % 10]);
+  for (size_t i = 0; i + 10 < packets.size(); i += 7)
+    std::swap(packets[i], packets[i + rng() % 10]);
   const auto shuffled = run(packets);
   ASSERT_EQ(shuffled.size(), in_order.size());
   for (size_t k = 0; k < in_order.size(); ++k) {
@@ -145,9 +146,11 @@ TEST(ClockMapper, APowerCycledSensorIsMappedAtOnce) {
 TEST(ClockMapper, AStalledReceiverKeepsTheOffset) {
   // The receiver stops reading for 2 s and then takes the queued packets: they only look late.
   ClockMapper c;
-  for (int i = 0; i < 100; ++i) c.observe(1'000'000'000ull + i * 1'000'000ull, 5'000'000'000 + i * 1'000'000);
+  for (int i = 0; i < 100; ++i)
+    c.observe(1'000'000'000ull + i * 1'000'000ull, 5'000'000'000 + i * 1'000'000);
   const int64_t offset = c.offset_ns();
-  for (int i = 100; i < 200; ++i) c.observe(1'000'000'000ull + i * 1'000'000ull, 7'100'000'000 + i * 10'000);
+  for (int i = 100; i < 200; ++i)
+    c.observe(1'000'000'000ull + i * 1'000'000ull, 7'100'000'000 + i * 10'000);
   EXPECT_EQ(c.offset_ns(), offset);
   EXPECT_EQ(c.restarts(), 0u);
   // A clock set forward (time sync): its smaller offset holds from the first packet.

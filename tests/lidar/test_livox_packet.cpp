@@ -25,14 +25,14 @@ TestPacket header(uint8_t type, uint16_t dot_num, uint16_t udp_cnt, uint64_t t_n
                   uint16_t time_interval, size_t point_bytes) {
   TestPacket p;
   p.bytes.assign(36 + dot_num * point_bytes, 0);
-  p.at<uint8_t>(0, 0);                                      // version
+  p.at<uint8_t>(0, 0);                                       // version
   p.at<uint16_t>(1, static_cast<uint16_t>(p.bytes.size()));  // length
   p.at<uint16_t>(3, time_interval);
   p.at<uint16_t>(5, dot_num);
   p.at<uint16_t>(7, udp_cnt);
-  p.at<uint8_t>(9, 3);    // frame_cnt
+  p.at<uint8_t>(9, 3);  // frame_cnt
   p.at<uint8_t>(10, type);
-  p.at<uint8_t>(11, 1);   // time_type
+  p.at<uint8_t>(11, 1);  // time_type
   p.at<uint64_t>(28, t_ns);
   return p;
 }
@@ -93,11 +93,11 @@ TEST(LivoxPacket, DecodesCartesianLowCentimetres) {
 
 TEST(LivoxPacket, DecodesSphericalDepthThetaPhi) {
   TestPacket p = header(3, 2, 0, 0, 10, 10);
-  p.at<uint32_t>(36, 2000);    // 2 m
-  p.at<uint16_t>(40, 9000);    // theta 90° from +z
-  p.at<uint16_t>(42, 9000);    // phi 90°: +y
+  p.at<uint32_t>(36, 2000);  // 2 m
+  p.at<uint16_t>(40, 9000);  // theta 90° from +z
+  p.at<uint16_t>(42, 9000);  // phi 90°: +y
   p.at<uint32_t>(46, 1000);
-  p.at<uint16_t>(50, 0);       // straight up
+  p.at<uint16_t>(50, 0);  // straight up
   p.at<uint16_t>(52, 4500);
   LivoxDecoder d;
   const Decoded r = decode(d, p.bytes);

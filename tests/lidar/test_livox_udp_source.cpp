@@ -68,7 +68,8 @@ TEST(LivoxUdpSource, AssemblesFramesFromRealDatagrams) {
     h.timestamp_ns = t0 + static_cast<uint64_t>(k) * 480'000;
     points.send(encode_livox_points(h, xyz, {}));
     if (k % 100 == 0) imu.send(encode_livox_imu({}, {h.timestamp_ns, {0, 0, 1}, {0, 0, -1}}));
-    if (k % 10 == 9) std::this_thread::sleep_until(start + std::chrono::microseconds(480) * (k + 1));
+    if (k % 10 == 9)
+      std::this_thread::sleep_until(start + std::chrono::microseconds(480) * (k + 1));
   }
   points.send(std::vector<uint8_t>(10, 0xEE));  // garbage: counted, skipped
   const auto deadline = std::chrono::steady_clock::now() + 3s;
@@ -134,8 +135,10 @@ TEST(LivoxUdpSource, HandlerMayTakeALockHeldAroundStats) {
     const auto end = std::chrono::steady_clock::now() + 30s;
     while (!finished && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(10ms);
     if (!finished) {
-      std::fprintf(stderr, "DEADLOCK: %llu frames delivered, %llu stats calls, then nothing for 30 s\n",
-                   static_cast<unsigned long long>(delivered.load()), static_cast<unsigned long long>(stats_calls.load()));
+      std::fprintf(stderr,
+                   "DEADLOCK: %llu frames delivered, %llu stats calls, then nothing for 30 s\n",
+                   static_cast<unsigned long long>(delivered.load()),
+                   static_cast<unsigned long long>(stats_calls.load()));
       std::_Exit(1);
     }
   });

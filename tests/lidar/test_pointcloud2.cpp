@@ -18,7 +18,7 @@ void put(std::vector<uint8_t>& d, size_t off, T v, bool big = false) {
 
 TEST(PointCloud2, ReadsTheLivoxDriverLayout) {
   // livox_ros_driver2: x y z intensity float32, tag line uint8, timestamp float64; 26 bytes.
-  const std::vector<Pc2Field> fields{{"x", 0, 7, 1},        {"y", 4, 7, 1},    {"z", 8, 7, 1},
+  const std::vector<Pc2Field> fields{{"x", 0, 7, 1},          {"y", 4, 7, 1},    {"z", 8, 7, 1},
                                      {"intensity", 12, 7, 1}, {"tag", 16, 2, 1}, {"line", 17, 2, 1},
                                      {"timestamp", 18, 8, 1}};
   std::vector<uint8_t> data(26 * 2, 0);

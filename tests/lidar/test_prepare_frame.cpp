@@ -114,8 +114,8 @@ TEST(PrepareFrame, SelfFilterRemovesTheBodyBox) {
   PrepareOptions o;
   o.self_filter = true;
   o.points_per_frame = 4;
-  const std::vector<float> in{0.0f, 0.0f, 0.5f,    // inside the default box (below the sensor)
-                              0.5f, 0.5f, -0.5f,   // outside
+  const std::vector<float> in{0.0f,  0.0f, 0.5f,   // inside the default box (below the sensor)
+                              0.5f,  0.5f, -0.5f,  // outside
                               -0.1f, 0.1f, 0.2f};  // inside
   std::mt19937_64 rng(1);
   const PreparedFrame f = prepare_frame(in, o, rng);
@@ -137,7 +137,8 @@ TEST(PrepareFrame, UniformOverTheInput) {
   PreparedFrame f;
   for (int t = 0; t < trials; ++t) {
     prepare_frame(in, o, rng, f);
-    for (int i = 0; i < 64; ++i) hits[static_cast<size_t>(std::lround(f.xyz[3 * i] / 0.001f)) - 1]++;
+    for (int i = 0; i < 64; ++i)
+      hits[static_cast<size_t>(std::lround(f.xyz[3 * i] / 0.001f)) - 1]++;
   }
   // Each count is binomial(trials, p = 64/256): variance trials·p·(1 − p).
   const double p = 64.0 / m;

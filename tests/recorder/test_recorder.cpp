@@ -1,6 +1,10 @@
 // Recording from the simulator over the real wire (DDS on loopback, Livox UDP), with commands
 // from a second program, into a real episode file that the reader accepts.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -12,11 +16,7 @@
 #include <thread>
 #include <vector>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
-
+#include "omnidp/clock.hpp"
 #include "omnidp/dataset/episode_reader.hpp"
 #include "omnidp/lidar/livox_packet.hpp"
 #include "omnidp/recorder/recorder.hpp"
@@ -79,7 +79,7 @@ TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
   robot::RobotLinkOptions lo;
   lo.dds.domain_id = 171;
   lo.loco_output = robot::LocoOutput::kTopic;  // its loco on rt/omnidp/loco_cmd, height included
-  robot::RobotLink teleop(lo);  // "another program" driving the arm
+  robot::RobotLink teleop(lo);                 // "another program" driving the arm
   std::this_thread::sleep_for(500ms);
   rec.start_episode();
   for (int k = 0; k < 150; ++k) {  // 3 s at 50 Hz
@@ -115,13 +115,14 @@ TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
   const auto first_state = r.read_proprio(0, 1);
   ASSERT_EQ(first_state.size(), 1u);
   EXPECT_GE(r.frame(0).t_ns, r.attributes().start_time_ns);
-  EXPECT_LT(first_state[0].t_ns - r.frame(0).t_ns, 5'000'000) << "frame 0 predates the joint states";
+  EXPECT_LT(first_state[0].t_ns - r.frame(0).t_ns, 5'000'000)
+      << "frame 0 predates the joint states";
   // The last frames carry the command in force and the arm that followed it.
   const dataset::Frame last = r.frame(r.num_frames() - 1);
   EXPECT_NEAR(last.action[3], -0.4, 1e-6);
   EXPECT_NEAR(last.qpos[18], -0.4, 0.07);
-  EXPECT_NEAR(last.loco[0], 0.1, 1e-9);
-  EXPECT_NEAR(last.loco[3], 0.74, 1e-9);
+  EXPECT_NEAR(last.loco.vx, 0.1, 1e-9);
+  EXPECT_NEAR(last.loco.height, 0.74, 1e-9);
   double max_r = 0;
   for (size_t i = 0; i < last.xyz.size() / 3; ++i)
     max_r = std::max(max_r, std::sqrt(double(last.xyz[3 * i]) * last.xyz[3 * i] +
@@ -166,7 +167,7 @@ TEST(Recorder, WarnsAtOnceAboutSparseFramesAndJointGapsAndStoresTeleopRows) {
   rec.start_episode();
   for (int k = 0; k < 20; ++k) {
     dataset::TeleopSample t;
-    t.t_ns = robot::realtime_ns();
+    t.t_ns = omnidp::host_time_ns();
     t.ik_ok = k % 2 == 0;
     t.latency_ns = {k, 2 * k, 3 * k};
     rec.add_teleop(t);
@@ -174,10 +175,11 @@ TEST(Recorder, WarnsAtOnceAboutSparseFramesAndJointGapsAndStoresTeleopRows) {
   }
   // Saved by the writer thread: the caller gets the result in the callback, with every row.
   std::promise<recorder::Recorder::SaveResult> saved;
-  ASSERT_TRUE(rec.save_episode_async(1, [&](const recorder::Recorder::SaveResult& r) { saved.set_value(r); }));
+  ASSERT_TRUE(rec.save_episode_async(
+      1, [&](const recorder::Recorder::SaveResult& r) { saved.set_value(r); }));
   EXPECT_FALSE(rec.recording());
   EXPECT_FALSE(rec.save_episode_async(1, nullptr));  // nothing open any more
-  rec.start_episode();  // waits for the save in progress
+  rec.start_episode();                               // waits for the save in progress
   rec.discard_episode();
   const auto result = saved.get_future().get();
   sim_thread.join();
@@ -238,7 +240,6 @@ TEST(Recorder, LeavesOutAFrameThatEndedBeforeTheEpisodeStarted) {
     EXPECT_GE(r.frame(i).t_ns, r.attributes().start_time_ns) << "frame " << i;
 }
 
-
 // The status line's question (stats() from other threads, as `omnidp record` and `teleop
 // --record` ask on a terminal) while LiDAR frames arrive fast: no lock order inversion between
 // the recorder and its LiDAR source. Deadlocked within seconds before the fix.
@@ -249,7 +250,7 @@ TEST(Recorder, StatsWhileFramesArriveNeverDeadlocks) {
   ro.udp.receive_imu = false;
   ro.udp.assembler.frame_period_ns = 10'000'000;  // 100 frames a second
   ro.udp.assembler.reorder_window_ns = 2'000'000;
-  ro.min_cropped_points = 1;                     // no sparse-frame warnings for the tiny frames
+  ro.min_cropped_points = 1;  // no sparse-frame warnings for the tiny frames
   recorder::Recorder rec(ro);
   LivoxSender lidar(rec.lidar_port());
   ASSERT_TRUE(lidar.ok());
@@ -277,7 +278,8 @@ TEST(Recorder, StatsWhileFramesArriveNeverDeadlocks) {
   const auto start = std::chrono::steady_clock::now();
   for (int k = 0; std::chrono::steady_clock::now() - start < 4s; ++k) {
     lidar.send(k);
-    if (k % 10 == 9) std::this_thread::sleep_until(start + std::chrono::microseconds(480) * (k + 1));  // real time
+    if (k % 10 == 9)
+      std::this_thread::sleep_until(start + std::chrono::microseconds(480) * (k + 1));  // real time
   }
   stop = true;
   for (auto& t : askers) t.join();

@@ -45,7 +45,8 @@ struct RecordedSim {
     return so;
   }
   explicit RecordedSim(int domain)
-      : rec(options(dir.path(), domain)), runner(sim_options(domain, rec)),
+      : rec(options(dir.path(), domain)),
+        runner(sim_options(domain, rec)),
         thread([this] { end_stats = runner.run(stop); }) {}
   void finish() {
     stop = true;
@@ -165,8 +166,9 @@ TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
   rec.start_episode();
   const double walk_s = 1.5;
   // Two readers of its requests: the simulator's service and the recorder.
-  test::ChildProcess peer({OMNIDP_CYCLONE_PEER, std::to_string(domain), "1.5", "--loco-client", "2"},
-                          test::cyclone_environment());
+  test::ChildProcess peer(
+      {OMNIDP_CYCLONE_PEER, std::to_string(domain), "1.5", "--loco-client", "2"},
+      test::cyclone_environment());
   const std::string report = peer.wait_output();
   // The height target is reached at 0.2 m/s: wait for it rather than for a time.
   ASSERT_TRUE(test::wait_for([&] { return std::abs(runner.base_pose()[2] - 0.7) < 1e-6; }));
@@ -182,7 +184,9 @@ TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
   EXPECT_EQ(nlohmann::json::parse(calls["get_fsm_id"]["data"].get<std::string>())["data"], 500);
   EXPECT_EQ(calls["set_velocity"]["code"], 0);
   EXPECT_EQ(calls["get_stand_height"]["code"], 0);
-  EXPECT_NEAR(nlohmann::json::parse(calls["get_stand_height"]["data"].get<std::string>())["data"].get<double>(), 0.793, 1e-9);
+  EXPECT_NEAR(nlohmann::json::parse(calls["get_stand_height"]["data"].get<std::string>())["data"]
+                  .get<double>(),
+              0.793, 1e-9);
   EXPECT_EQ(calls["set_stand_height"]["code"], 0);
   EXPECT_EQ(calls["set_fsm_id_invalid"]["code"], 7302);
   EXPECT_EQ(calls["damp"]["code"], 0);
@@ -190,13 +194,15 @@ TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
   EXPECT_EQ(calls["start"]["code"], 0);
   // 0.4 m/s turning at 0.2 rad/s for 1.5 s: 0.6 m along an arc, 0.3 rad of yaw.
   const auto pose = world.end_stats.base_pose;
-  std::printf("pelvis after the walk: x %.4f m, y %.4f m (%.4f m from the start), z %.4f m, yaw %.4f rad\n", pose[0],
-              pose[1], std::hypot(pose[0], pose[1]), pose[2], pose[3]);
+  std::printf(
+      "pelvis after the walk: x %.4f m, y %.4f m (%.4f m from the start), z %.4f m, yaw %.4f rad\n",
+      pose[0], pose[1], std::hypot(pose[0], pose[1]), pose[2], pose[3]);
   // The duration runs on the host's clock: a simulation that lags and catches up steps more or
   // less simulated time under it. The path is judged against the simulated time it was in
   // force, and that time against the request.
   const double walked_s = world.end_stats.loco_velocity_sim_s;
-  std::printf("velocity in force for %.3f s of simulated time (requested %.3f s)\n", walked_s, walk_s);
+  std::printf("velocity in force for %.3f s of simulated time (requested %.3f s)\n", walked_s,
+              walk_s);
 #ifdef OMNIDP_SANITIZED
   EXPECT_NEAR(walked_s, walk_s, 0.3);
 #else
@@ -213,13 +219,13 @@ TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
   dataset::EpisodeReader r(*path);
   const auto rows = r.read_commands(0, r.num_rows(dataset::Stream::kCommand));
   ASSERT_GE(rows.size(), 3u);
-  EXPECT_EQ(rows[0].loco[0], 0.4);
-  EXPECT_EQ(rows[0].loco[2], 0.2);
-  EXPECT_TRUE(std::isnan(rows[0].loco[3]));
+  EXPECT_EQ(rows[0].loco.vx, 0.4);
+  EXPECT_EQ(rows[0].loco.dyaw, 0.2);
+  EXPECT_TRUE(std::isnan(rows[0].loco.height));
   bool height = false, stopped = false;
   for (const auto& c : rows) {
-    height |= c.loco[3] == 0.7;
-    stopped |= c.loco[3] == 0.7 && c.loco[0] == 0;
+    height |= c.loco.height == 0.7;
+    stopped |= c.loco.height == 0.7 && c.loco.vx == 0;
   }
   EXPECT_TRUE(height);
   EXPECT_TRUE(stopped) << "the velocity is still in force after its duration";

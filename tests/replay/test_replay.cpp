@@ -1,7 +1,5 @@
 // Replay against the simulator over real DDS: reproduces a recorded trajectory; stale state,
 // limits and tracking errors behave as documented.
-#include "omnidp/replay/replay.hpp"
-
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -12,6 +10,7 @@
 
 #include "omnidp/dataset/episode_reader.hpp"
 #include "omnidp/recorder/recorder.hpp"
+#include "omnidp/replay/replay.hpp"
 #include "omnidp/sim/sim_runner.hpp"
 #include "recorder_loopback.hpp"
 #include "test_support.hpp"
@@ -32,7 +31,8 @@ struct Sim {
     stop = true;
     thread.join();
   }
-  static sim::SimOptions options(int domain, double duration_s, uint16_t lidar_port, uint16_t imu_port) {
+  static sim::SimOptions options(int domain, double duration_s, uint16_t lidar_port,
+                                 uint16_t imu_port) {
     sim::SimOptions so;
     so.dds.domain_id = domain;
     so.duration_s = duration_s;
@@ -170,7 +170,8 @@ TEST(Replay, StopsWhenAnotherProgramCommandsTheArms) {
   });
   const auto r = replay::run_replay(link, elbow_timeline(8.0), fast_options(), stop);
   EXPECT_FALSE(r.completed);
-  EXPECT_NE(r.abort_reason.find("another program is commanding the robot (1 on rt/arm_sdk"), std::string::npos)
+  EXPECT_NE(r.abort_reason.find("another program is commanding the robot (1 on rt/arm_sdk"),
+            std::string::npos)
       << r.abort_reason;
   EXPECT_LT(r.played_s, 8.0);
 }

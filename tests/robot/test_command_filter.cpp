@@ -1,9 +1,9 @@
-#include "omnidp/robot/command_filter.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
+
+#include "omnidp/robot/command_filter.hpp"
 
 using namespace omnidp::robot;
 

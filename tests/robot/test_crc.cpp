@@ -66,7 +66,7 @@ TEST(Crc, FieldsLandAtTheirCStructOffsets) {
   s.wireless_remote[0] = 0x7F;
   s.crc = 0xCAFEBABE;
   const auto w = struct_words(s);
-  EXPECT_EQ(w[3], 0x11223344u);             // version[2], mode bytes + 2 pad, then tick
+  EXPECT_EQ(w[3], 0x11223344u);               // version[2], mode bytes + 2 pad, then tick
   EXPECT_EQ(w[(16 + 56) / 4] & 0xFF, 0xABu);  // first motor after the 56-byte IMU
   float q;
   std::memcpy(&q, &w[(16 + 56) / 4 + 1], 4);

@@ -67,7 +67,8 @@ LowState expected_low_state(uint32_t seq) {
 
 HandState expected_hand_state(uint32_t seq, int h) {
   HandState s;
-  for (uint32_t i = 0; i < 7; ++i) s.motor_state.push_back(motor_state(seq, 2000 + h * 200 + i * 20));
+  for (uint32_t i = 0; i < 7; ++i)
+    s.motor_state.push_back(motor_state(seq, 2000 + h * 200 + i * 20));
   s.imu_state = imu(seq, 2500 + h * 20);
   s.power_v = pattern_f(seq, 2600 + h);
   s.power_a = pattern_f(seq, 2610 + h);
@@ -153,13 +154,13 @@ TEST(CycloneInterop, ExchangesStatesAndCommandsBothWaysWithMatchingCrc) {
     (it != sent.end() && it->second == c ? echoes_ok : echoes_bad)++;
   });
   for (int h = 0; h < 2; ++h)
-    wire.on_hand_command(h ? "rt/echo/dex3/right/cmd" : "rt/echo/dex3/left/cmd",
-                         [&, h](const HandCommand& c, int64_t) {
-                           std::lock_guard lock(mu);
-                           auto it = sent_hands[h].find(c.reserve[0]);
-                           (it != sent_hands[h].end() && it->second == c ? hand_echoes_ok
-                                                                         : hand_echoes_bad)++;
-                         });
+    wire.on_hand_command(
+        h ? "rt/echo/dex3/right/cmd" : "rt/echo/dex3/left/cmd",
+        [&, h](const HandCommand& c, int64_t) {
+          std::lock_guard lock(mu);
+          auto it = sent_hands[h].find(c.reserve[0]);
+          (it != sent_hands[h].end() && it->second == c ? hand_echoes_ok : hand_echoes_bad)++;
+        });
 
   ChildProcess peer({OMNIDP_CYCLONE_PEER, std::to_string(domain), "4"}, env);
   std::this_thread::sleep_for(std::chrono::milliseconds(1000));  // discovery settles

@@ -8,6 +8,7 @@
 #include <thread>
 #include <vector>
 
+#include "omnidp/clock.hpp"
 #include "omnidp/robot/loco_api.hpp"
 #include "omnidp/robot/loco_client.hpp"
 #include "omnidp/robot/robot_link.hpp"
@@ -123,7 +124,7 @@ TEST(LocoClient, MatchesAnswersByIdAndSaysWhyWalkingIsRefused) {
   const int64_t b = client.send(loco::kGetFsmId, "");
   std::vector<LocoReply> got;
   ASSERT_TRUE(wait_for([&] {
-    for (auto& r : client.poll(realtime_ns())) got.push_back(r);
+    for (auto& r : client.poll(omnidp::host_time_ns())) got.push_back(r);
     return got.size() >= 2;
   }));
   ASSERT_EQ(got.size(), 2u);
@@ -161,7 +162,7 @@ TEST(LocoClient, AnUnansweredRequestTimesOutWithOneLine) {
   const int64_t id = client.send(loco::kSetVelocity, loco::velocity_parameter({{0, 0, 0}, 0.3}));
   std::vector<LocoReply> got;
   ASSERT_TRUE(wait_for([&] {
-    for (auto& x : client.poll(realtime_ns()))
+    for (auto& x : client.poll(omnidp::host_time_ns()))
       if (x.id == id) got.push_back(x);
     return !got.empty();
   }));

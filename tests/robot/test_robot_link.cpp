@@ -9,6 +9,7 @@
 #include <set>
 #include <thread>
 
+#include "omnidp/clock.hpp"
 #include "omnidp/robot/crc.hpp"
 #include "omnidp/robot/link_check.hpp"
 #include "omnidp/robot/net_interfaces.hpp"
@@ -84,8 +85,8 @@ TEST(RobotLink, AssemblesThe43JointStateAndTracksStaleness) {
   // The callback was set after the link began to listen: the first states may predate it.
   ASSERT_TRUE(wait_for([&] {
     auto s = link.state();
-    return s && s->left_hand_t_ns && s->right_hand_t_ns && !link.staleness(realtime_ns()).any() &&
-           callbacks.load() > 0;
+    return s && s->left_hand_t_ns && s->right_hand_t_ns &&
+           !link.staleness(omnidp::host_time_ns()).any() && callbacks.load() > 0;
   }));
   const RobotState s = *link.state();
   EXPECT_FLOAT_EQ(s.q[28], 0.28f);
@@ -96,7 +97,7 @@ TEST(RobotLink, AssemblesThe43JointStateAndTracksStaleness) {
   EXPECT_GT(callbacks.load(), 0);
   robot.stop();
   std::this_thread::sleep_for(150ms);
-  const Staleness st = link.staleness(realtime_ns());
+  const Staleness st = link.staleness(omnidp::host_time_ns());
   EXPECT_TRUE(st.body);
   EXPECT_TRUE(st.left_hand);
 }
@@ -195,12 +196,12 @@ TEST(RobotLink, ObservesCommandsOfAnySender) {
   LowCommand arm;
   arm.motor_cmd[15].q = 0.25f;
   arm.motor_cmd[28].q = -0.5f;
-  LocoCommandMessage loco{realtime_ns(), 0.3, 0.0, 0.1, 0.7};
+  LocoCommandMessage loco{omnidp::host_time_ns(), 0.3, 0.0, 0.1, 0.7};
   ASSERT_TRUE(wait_for([&] {
     other.publish(topic::kArmSdk, arm);
     other.publish(topic::kLocoCmd, loco);
     std::lock_guard lock(mu);
-    return !seen.empty() && seen.back().q_target[0] == 0.25 && seen.back().loco[0] == 0.3;
+    return !seen.empty() && seen.back().q_target[0] == 0.25 && seen.back().loco.vx == 0.3;
   }));
   std::lock_guard lock(mu);
   EXPECT_EQ(seen.back().q_target[13], -0.5);
@@ -238,7 +239,8 @@ TEST(DdsWire, TalksOverUdpOnlyAndLeavesNothingInDevShm) {
     std::error_code ec;
     for (const auto& e : fs::directory_iterator("/dev/shm", ec)) {
       const std::string n = e.path().filename();
-      if (n.starts_with("fastrtps_") || n.starts_with("sem.fastrtps_") || n.starts_with("fast_datasharing"))
+      if (n.starts_with("fastrtps_") || n.starts_with("sem.fastrtps_") ||
+          n.starts_with("fast_datasharing"))
         names.insert(n);
     }
     return names;
@@ -261,7 +263,8 @@ TEST(DdsWire, TalksOverUdpOnlyAndLeavesNothingInDevShm) {
     for (const auto& n : shm_entries())
       if (!before.count(n)) created.push_back(n);
   }
-  EXPECT_TRUE(created.empty()) << created.size() << " new entries in /dev/shm, e.g. " << created.front();
+  EXPECT_TRUE(created.empty()) << created.size() << " new entries in /dev/shm, e.g. "
+                               << created.front();
 }
 
 TEST(DdsWire, UnknownInterfaceIsAClearError) {
@@ -282,12 +285,14 @@ TEST(LinkCheck, ReportsRatesModeMachineAndCompetingWriters) {
   FakeRobot robot(domain);
   DdsWire other_teleop(loopback_options(domain));
   other_teleop.publish(topic::kArmSdk, LowCommand{});  // creates a writer on rt/arm_sdk
-  // Compare with what the fake robot really sent: on a loaded CI machine it may fall short of 500 Hz.
+  // Compare with what the fake robot really sent: on a loaded CI machine it may fall short of 500
+  // Hz.
   const uint32_t sent_before = robot.published();
   const auto t_before = std::chrono::steady_clock::now();
   const LinkReport r = check_link(loopback_options(domain), 1.5);
-  const double sent_hz = (robot.published() - sent_before) /
-                         std::chrono::duration<double>(std::chrono::steady_clock::now() - t_before).count();
+  const double sent_hz =
+      (robot.published() - sent_before) /
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t_before).count();
   EXPECT_TRUE(r.ok()) << (r.problems.empty() ? "" : r.problems[0]);
   ASSERT_EQ(r.states.size(), 3u);
   EXPECT_GT(r.states[0].samples, 300u);
@@ -298,7 +303,8 @@ TEST(LinkCheck, ReportsRatesModeMachineAndCompetingWriters) {
   EXPECT_EQ(r.arm_sdk_writers, 1);
   EXPECT_EQ(r.lowcmd_writers, 0);
   bool warned = false;
-  for (const auto& w : r.warnings) warned |= w.find("rt/arm_sdk: two writers fight") != std::string::npos;
+  for (const auto& w : r.warnings)
+    warned |= w.find("rt/arm_sdk: two writers fight") != std::string::npos;
   EXPECT_TRUE(warned);
 }
 
@@ -342,7 +348,7 @@ TEST(RobotLink, HandStatesAloneAreNoRobotState) {
     return link.stats(topic::kLeftHandState).received > 0;
   }));
   EXPECT_FALSE(link.state().has_value());
-  EXPECT_TRUE(link.staleness(realtime_ns()).body);
+  EXPECT_TRUE(link.staleness(omnidp::host_time_ns()).body);
   LowState s;
   s.mode_machine = 5;
   s.motor_state[3].q = 0.2f;
@@ -353,5 +359,6 @@ TEST(RobotLink, HandStatesAloneAreNoRobotState) {
   const RobotState st = *link.state();
   EXPECT_EQ(st.mode_machine, 5);
   EXPECT_FLOAT_EQ(static_cast<float>(st.q[3]), 0.2f);
-  EXPECT_FLOAT_EQ(static_cast<float>(st.q[kFirstLeftHand + 2]), 0.4f);  // the hand heard before is kept
+  EXPECT_FLOAT_EQ(static_cast<float>(st.q[kFirstLeftHand + 2]),
+                  0.4f);  // the hand heard before is kept
 }

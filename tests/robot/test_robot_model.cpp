@@ -3,8 +3,8 @@
 #include <cmath>
 #include <numbers>
 #include <random>
-
 #include <set>
+
 #include "omnidp/robot/arm_kinematics.hpp"
 #include "omnidp/robot/robot_model.hpp"
 
@@ -16,7 +16,8 @@ Eigen::Vector3d position(const RobotModel& m, const KinematicsData& d, const cha
 }
 std::vector<double> random_q(const RobotModel& m, std::mt19937& rng) {
   std::vector<double> q;
-  for (const auto& j : m.joints()) q.push_back(std::uniform_real_distribution<>(j.lower, j.upper)(rng));
+  for (const auto& j : m.joints())
+    q.push_back(std::uniform_real_distribution<>(j.lower, j.upper)(rng));
   return q;
 }
 }  // namespace
@@ -26,13 +27,13 @@ TEST(RobotModel, JointTableComesFromTheUrdfInEpisodeOrder) {
   ASSERT_EQ(m.joints().size(), 43u);
   // The contract's order (docs/format.md): legs, waist, left arm, right arm, left hand, right hand.
   const std::pair<int, const char*> spots[] = {
-      {0, "left_hip_pitch_joint"},      {5, "left_ankle_roll_joint"},
-      {6, "right_hip_pitch_joint"},     {12, "waist_yaw_joint"},
-      {14, "waist_pitch_joint"},        {15, "left_shoulder_pitch_joint"},
-      {21, "left_wrist_yaw_joint"},     {22, "right_shoulder_pitch_joint"},
-      {28, "right_wrist_yaw_joint"},    {29, "left_hand_thumb_0_joint"},
-      {32, "left_hand_middle_0_joint"}, {34, "left_hand_index_0_joint"},
-      {36, "right_hand_thumb_0_joint"}, {39, "right_hand_index_0_joint"},
+      {0, "left_hip_pitch_joint"},       {5, "left_ankle_roll_joint"},
+      {6, "right_hip_pitch_joint"},      {12, "waist_yaw_joint"},
+      {14, "waist_pitch_joint"},         {15, "left_shoulder_pitch_joint"},
+      {21, "left_wrist_yaw_joint"},      {22, "right_shoulder_pitch_joint"},
+      {28, "right_wrist_yaw_joint"},     {29, "left_hand_thumb_0_joint"},
+      {32, "left_hand_middle_0_joint"},  {34, "left_hand_index_0_joint"},
+      {36, "right_hand_thumb_0_joint"},  {39, "right_hand_index_0_joint"},
       {41, "right_hand_middle_0_joint"}, {42, "right_hand_middle_1_joint"}};
   for (auto [i, name] : spots) EXPECT_EQ(m.joints()[i].name, name) << i;
   const auto names = m.joint_names();
@@ -55,10 +56,17 @@ TEST(RobotModel, ZeroConfigurationMatchesHandComputedPoses) {
   forward_kinematics(m, std::vector<double>(43, 0.0), d);
   // Sums of the joint origins along each chain (all rotations identity but small roll/pitch).
   EXPECT_TRUE(position(m, d, "torso_link").isApprox(Eigen::Vector3d(-0.0039635, 0, 0.044), 1e-9));
-  EXPECT_NEAR((position(m, d, "mid360_link") - Eigen::Vector3d(-0.00368, 0.00003, 0.46018)).norm(), 0, 2e-5);
-  EXPECT_NEAR((position(m, d, "left_wrist_yaw_link") - Eigen::Vector3d(0.19977, 0.14866, 0.09523)).norm(), 0, 2e-5);
-  EXPECT_NEAR((position(m, d, "right_wrist_yaw_link") - Eigen::Vector3d(0.19977, -0.14866, 0.09523)).norm(), 0, 2e-5);
-  EXPECT_NEAR((position(m, d, "left_hand_palm_link") - Eigen::Vector3d(0.24127, 0.15165, 0.09523)).norm(), 0, 2e-5);
+  EXPECT_NEAR((position(m, d, "mid360_link") - Eigen::Vector3d(-0.00368, 0.00003, 0.46018)).norm(),
+              0, 2e-5);
+  EXPECT_NEAR(
+      (position(m, d, "left_wrist_yaw_link") - Eigen::Vector3d(0.19977, 0.14866, 0.09523)).norm(),
+      0, 2e-5);
+  EXPECT_NEAR(
+      (position(m, d, "right_wrist_yaw_link") - Eigen::Vector3d(0.19977, -0.14866, 0.09523)).norm(),
+      0, 2e-5);
+  EXPECT_NEAR(
+      (position(m, d, "left_hand_palm_link") - Eigen::Vector3d(0.24127, 0.15165, 0.09523)).norm(),
+      0, 2e-5);
 }
 
 TEST(RobotModel, WaistYawRotatesTheUpperBodyAboutThePelvisZ) {
@@ -67,13 +75,18 @@ TEST(RobotModel, WaistYawRotatesTheUpperBodyAboutThePelvisZ) {
   q[m.joint_index("waist_yaw_joint")] = std::numbers::pi / 2;
   KinematicsData d;
   forward_kinematics(m, q, d);
-  // (x, y, z) -> (-y, x, z): mid360 at (-0.00368, 0.00003, 0.46018) goes to (-0.00003, -0.00368, ...).
-  EXPECT_NEAR((position(m, d, "mid360_link") - Eigen::Vector3d(-0.00003, -0.00368, 0.46018)).norm(), 0, 2e-5);
-  EXPECT_NEAR((position(m, d, "left_wrist_yaw_link") - Eigen::Vector3d(-0.14866, 0.19977, 0.09523)).norm(), 0, 2e-5);
+  // (x, y, z) -> (-y, x, z): mid360 at (-0.00368, 0.00003, 0.46018) goes to (-0.00003, -0.00368,
+  // ...).
+  EXPECT_NEAR((position(m, d, "mid360_link") - Eigen::Vector3d(-0.00003, -0.00368, 0.46018)).norm(),
+              0, 2e-5);
+  EXPECT_NEAR(
+      (position(m, d, "left_wrist_yaw_link") - Eigen::Vector3d(-0.14866, 0.19977, 0.09523)).norm(),
+      0, 2e-5);
   // Legs do not move.
   KinematicsData d0;
   forward_kinematics(m, std::vector<double>(43, 0.0), d0);
-  EXPECT_TRUE(position(m, d, "left_ankle_roll_link").isApprox(position(m, d0, "left_ankle_roll_link")));
+  EXPECT_TRUE(
+      position(m, d, "left_ankle_roll_link").isApprox(position(m, d0, "left_ankle_roll_link")));
 }
 
 TEST(RobotModel, BadUrdfIsAClearError) {
@@ -102,7 +115,8 @@ TEST(ArmKinematics, ChainMatchesTreeForwardKinematics) {
       KinematicsData d;
       forward_kinematics(m, q, d);
       const int torso = m.require_link("torso_link");
-      const int wrist = m.require_link(arm == Arm::kLeft ? "left_wrist_yaw_link" : "right_wrist_yaw_link");
+      const int wrist =
+          m.require_link(arm == Arm::kLeft ? "left_wrist_yaw_link" : "right_wrist_yaw_link");
       const Eigen::Isometry3d want =
           relative_pose(m, d, torso, wrist) * Eigen::Translation3d(0.05, 0, 0);
       ArmVector qa;
@@ -121,7 +135,8 @@ TEST(ArmKinematics, JacobianMatchesFiniteDifferences) {
     const ArmChain c = ArmChain::make(m, arm);
     for (int trial = 0; trial < 50; ++trial) {
       ArmVector q;
-      for (int i = 0; i < 7; ++i) q[i] = std::uniform_real_distribution<>(c.lower[i], c.upper[i])(rng);
+      for (int i = 0; i < 7; ++i)
+        q[i] = std::uniform_real_distribution<>(c.lower[i], c.upper[i])(rng);
       Eigen::Isometry3d t;
       ArmJacobian j;
       arm_forward(c, q, t, &j);

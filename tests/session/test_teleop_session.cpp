@@ -42,7 +42,8 @@ session::SessionOptions session_options(int domain) {
 // ASSERT leaves the test early.
 class Background {
  public:
-  explicit Background(std::function<void(const std::atomic<bool>&)> f) : thread_([this, f] { f(stop_); }) {}
+  explicit Background(std::function<void(const std::atomic<bool>&)> f)
+      : thread_([this, f] { f(stop_); }) {}
   ~Background() { join(); }
   void join() {
     stop_ = true;
@@ -138,7 +139,8 @@ TEST(TeleopSession, WarnsWhileAnotherProgramCommandsTheArms) {
   auto said = [&](const std::string& text) { return messages.count(text) > 0; };
   Background loop([&](const std::atomic<bool>& stop) { session.run(stop); });
   ASSERT_TRUE(wait_for([&] { return session.status().steps > 20; }));
-  // Our own writer on rt/arm_sdk (the simulator's participant discovers it, ours must not count it).
+  // Our own writer on rt/arm_sdk (the simulator's participant discovers it, ours must not count
+  // it).
   ASSERT_TRUE(session.link().wire().publish(robot::topic::kArmSdk, robot::LowCommand{}));
   // At least two writer checks (one every 0.5 s of loop time) after that.
   const uint64_t steps = session.status().steps;
@@ -150,7 +152,8 @@ TEST(TeleopSession, WarnsWhileAnotherProgramCommandsTheArms) {
     o.domain_id = kDomain;
     robot::DdsWire other(o);
     other.publish(robot::topic::kArmSdk, robot::LowCommand{});
-    ASSERT_TRUE(wait_for([&] { return said("another program is commanding the robot (1 on rt/arm_sdk)"); }));
+    ASSERT_TRUE(wait_for(
+        [&] { return said("another program is commanding the robot (1 on rt/arm_sdk)"); }));
     EXPECT_EQ(session.status().other_command_writers, 1);
   }
   ASSERT_TRUE(wait_for([&] { return said("the other program commanding the robot is gone"); }));
@@ -238,5 +241,6 @@ TEST(TeleopSession, WalksThroughTheLocoServiceAndStopsAtOnceOnRelease) {
     }
   EXPECT_EQ(requests[before_release + 1], (std::array<double, 3>{0, 0, 0}))
       << "the release did not send a zero velocity with its next request";
-  EXPECT_NEAR(runner.base_pose()[0], x_stop, 1e-9) << "the pelvis still moves after the zero velocity";
+  EXPECT_NEAR(runner.base_pose()[0], x_stop, 1e-9)
+      << "the pelvis still moves after the zero velocity";
 }

@@ -117,9 +117,9 @@ TEST(MujocoWorld, TheLidarSeesTheRobotsOwnHandWhenTheArmIsRaised) {
   omnidp::robot::forward_kinematics(model, q, kin);
   Eigen::Isometry3d world_T_pelvis = Eigen::Isometry3d::Identity();
   world_T_pelvis.translation() << 0, 0, 0.793;
-  const Eigen::Vector3d hand =
-      world_T_pelvis * kin.root_T_link[model.require_link("left_wrist_yaw_link")] *
-      Eigen::Vector3d(0.06, 0, 0);
+  const Eigen::Vector3d hand = world_T_pelvis *
+                               kin.root_T_link[model.require_link("left_wrist_yaw_link")] *
+                               Eigen::Vector3d(0.06, 0, 0);
   LidarModel lidar;
   lidar.range_noise_m = 0;
   std::mt19937_64 rng(1);

@@ -116,10 +116,13 @@ TEST(SimRunner, RefusesLowCmdForAnkleMotorsAndCountsIt) {
   }
   EXPECT_NEAR(knee.load(), before, 0.02) << "a mode_pr 1 command moved the knee";
   c.mode_pr = 0;
-  EXPECT_TRUE(until([&] {
-    wire.publish(robot::topic::kLowCmd, c);
-    return std::abs(knee.load() - 0.8) < 0.05;
-  }, 5000ms)) << "the mode_pr 0 command did not move the knee: " << knee.load();
+  EXPECT_TRUE(until(
+      [&] {
+        wire.publish(robot::topic::kLowCmd, c);
+        return std::abs(knee.load() - 0.8) < 0.05;
+      },
+      5000ms))
+      << "the mode_pr 0 command did not move the knee: " << knee.load();
   stop = true;
   sim_thread.join();
   EXPECT_GT(stats.lowcmd_refused_mode_pr, 20u);

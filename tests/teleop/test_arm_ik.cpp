@@ -20,7 +20,8 @@ ArmVector random_in_limits(const ArmChain& c, std::mt19937& rng) {
 }
 
 bool within_limits(const ArmChain& c, const ArmVector& q) {
-  return q.allFinite() && (q.array() >= c.lower.array()).all() && (q.array() <= c.upper.array()).all();
+  return q.allFinite() && (q.array() >= c.lower.array()).all() &&
+         (q.array() <= c.upper.array()).all();
 }
 
 // Tracking weights: reach the pose; barely any pull to q_rest, no smoothing.
@@ -59,7 +60,8 @@ TEST(IkObjective, GradientMatchesFiniteDifferences) {
       qp[i] += 1e-6;
       qm[i] -= 1e-6;
       const double fd = (ik_objective(c, o, target, q_prev, qp, nullptr) -
-                         ik_objective(c, o, target, q_prev, qm, nullptr)) / 2e-6;
+                         ik_objective(c, o, target, q_prev, qm, nullptr)) /
+                        2e-6;
       ASSERT_NEAR(g[i], fd, 1e-5 * std::max(1.0, std::abs(fd))) << "joint " << i;
     }
   }

@@ -126,20 +126,20 @@ TEST(LocoMapping, DeadZoneCapsAndRateLimits) {
   left.stick = {0.0, 1.0};   // full forward
   right.stick = {1.0, 0.0};  // full right turn
   auto u = loco.update(left, right, 0.1);
-  EXPECT_NEAR(u[0], 0.1, 1e-12);   // 1 m/s² × 0.1 s
-  EXPECT_NEAR(u[2], -0.2, 1e-12);  // 2 rad/s² × 0.1 s, turning right
+  EXPECT_NEAR(u.vx, 0.1, 1e-12);     // 1 m/s² × 0.1 s
+  EXPECT_NEAR(u.dyaw, -0.2, 1e-12);  // 2 rad/s² × 0.1 s, turning right
   for (int k = 0; k < 50; ++k) u = loco.update(left, right, 0.1);
-  EXPECT_NEAR(u[0], o.vx_forward_max, 1e-12);
-  EXPECT_NEAR(u[2], -o.dyaw_max, 1e-12);
+  EXPECT_NEAR(u.vx, o.vx_forward_max, 1e-12);
+  EXPECT_NEAR(u.dyaw, -o.dyaw_max, 1e-12);
   left.stick = {1.0, -1.0};  // back and right
   for (int k = 0; k < 50; ++k) u = loco.update(left, right, 0.1);
-  EXPECT_NEAR(u[0], -o.vx_backward_max, 1e-12);
-  EXPECT_NEAR(u[1], -o.vy_max, 1e-12);
-  EXPECT_NEAR(u[3], o.height_default, 1e-12);
+  EXPECT_NEAR(u.vx, -o.vx_backward_max, 1e-12);
+  EXPECT_NEAR(u.vy, -o.vy_max, 1e-12);
+  EXPECT_NEAR(u.height, o.height_default, 1e-12);
   right.button_lower = true;
   for (int k = 0; k < 100; ++k) u = loco.update(left, right, 0.1);
-  EXPECT_NEAR(u[3], o.height_min, 1e-12);
+  EXPECT_NEAR(u.height, o.height_min, 1e-12);
   loco.stop();
-  EXPECT_EQ(loco.command()[0], 0.0);
-  EXPECT_NEAR(loco.command()[3], o.height_min, 1e-12);
+  EXPECT_EQ(loco.command().vx, 0.0);
+  EXPECT_NEAR(loco.command().height, o.height_min, 1e-12);
 }

@@ -1,9 +1,8 @@
 // The control step with real Ipopt solves: take-over, clutch, dead-man, stale XR.
-#include "omnidp/teleop/teleop_controller.hpp"
-
 #include <gtest/gtest.h>
 
 #include "omnidp/robot/arm_kinematics.hpp"
+#include "omnidp/teleop/teleop_controller.hpp"
 
 using namespace omnidp;
 using namespace omnidp::teleop;
@@ -18,12 +17,13 @@ robot::RobotState measured_state() {
   s.q.fill(0);
   s.dq.fill(0);
   s.tau.fill(0);
-  s.q[18] = 1.2;   // left elbow bent
-  s.q[25] = 1.2;   // right elbow bent
+  s.q[18] = 1.2;  // left elbow bent
+  s.q[25] = 1.2;  // right elbow bent
   return s;
 }
 
-// Both controllers 30 cm in front of and 20 cm (less up_m) below the head, left/right of it; OpenXR axes.
+// Both controllers 30 cm in front of and 20 cm (less up_m) below the head, left/right of it; OpenXR
+// axes.
 XrFrame xr_frame(int64_t t_ns, double grip, double up_m = 0, double stick_y = 0) {
   XrFrame f;
   f.t_ns = t_ns;
@@ -48,7 +48,8 @@ Eigen::Vector3d left_wrist(const robot::UpperBodyCommand& c) {
   return T.translation();
 }
 #ifdef OMNIDP_SANITIZED
-constexpr double kIkSlowdown = 20;  // a sanitizer build solves ~20x slower: the time cap grows alike
+constexpr double kIkSlowdown =
+    20;  // a sanitizer build solves ~20x slower: the time cap grows alike
 #else
 constexpr double kIkSlowdown = 1;
 #endif
@@ -67,7 +68,8 @@ TEST(TeleopController, TakesOverFromTheMeasuredPoseThenFollowsTheEngagedControll
   tc.start(s, kT0);
   TeleopStep st = tc.step(nullptr, s, kT0);
   EXPECT_EQ(st.command.arm_sdk_weight, 0.0);
-  for (int i = 0; i < 28; ++i) EXPECT_NEAR(st.command.q[i], s.q[15 + i], 1e-9) << "joint " << 15 + i;
+  for (int i = 0; i < 28; ++i)
+    EXPECT_NEAR(st.command.q[i], s.q[15 + i], 1e-9) << "joint " << 15 + i;
   const Eigen::Vector3d neutral = left_wrist(st.command);
 
   int64_t t = kT0;
@@ -248,7 +250,7 @@ TEST(TrackingGate, BoundsAndSpeed) {
   EXPECT_TRUE(g.plausible(p, 0));
   p.position.x() += 0.04;  // within the jitter at the same instant
   EXPECT_TRUE(g.plausible(p, 0));
-  p.position.x() += 0.5;   // 0.5 m in 10 ms
+  p.position.x() += 0.5;  // 0.5 m in 10 ms
   EXPECT_FALSE(g.plausible(p, 10 * kMs));
   EXPECT_TRUE(g.plausible(p, 100 * kMs));  // 0.5 m in 100 ms: 5 m/s
   p.position = {2.0, 0, 0};                // beyond the bound, however slowly

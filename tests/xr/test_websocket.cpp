@@ -24,7 +24,8 @@ TEST(WebSocket, MaskedClientFramesOfAllLengthEncodingsRoundTrip) {
   // RFC 6455 5.7: a masked "Hello".
   const uint8_t hello[] = {0x81, 0x85, 0x37, 0xfa, 0x21, 0x3d, 0x7f, 0x9f, 0x4d, 0x51, 0x58};
   EXPECT_EQ(parse_frame(hello, 100)->payload, "Hello");
-  EXPECT_EQ(encode_client_frame(Opcode::kText, "Hello", 0x37fa213d), std::vector<uint8_t>(std::begin(hello), std::end(hello)));
+  EXPECT_EQ(encode_client_frame(Opcode::kText, "Hello", 0x37fa213d),
+            std::vector<uint8_t>(std::begin(hello), std::end(hello)));
 }
 
 TEST(WebSocket, ProtocolErrors) {
@@ -77,32 +78,38 @@ TEST(WebSocket, Rfc6455ViolationsCloseWithTheirCode) {
   EXPECT_EQ(close_code_of({client(Opcode::kContinuation, "x")}), close_code::kProtocolError);
   EXPECT_EQ(close_code_of({client(Opcode::kText, "a", false), client(Opcode::kText, "b")}),
             close_code::kProtocolError);
-  EXPECT_EQ(close_code_of({client(Opcode::kPing, std::string(200, 'p'))}), close_code::kProtocolError);
+  EXPECT_EQ(close_code_of({client(Opcode::kPing, std::string(200, 'p'))}),
+            close_code::kProtocolError);
   EXPECT_EQ(close_code_of({client(Opcode::kPing, "p", false)}), close_code::kProtocolError);
   EXPECT_EQ(close_code_of({client(Opcode::kText, "\xc3\x28")}), close_code::kInvalidPayload);
-  EXPECT_EQ(close_code_of({client(Opcode::kText, "\xf0\x9f", false), client(Opcode::kContinuation, "\x98\x80")}),
+  EXPECT_EQ(close_code_of({client(Opcode::kText, "\xf0\x9f", false),
+                           client(Opcode::kContinuation, "\x98\x80")}),
             0);  // a character split over two fragments
   EXPECT_EQ(close_code_of({client(Opcode::kBinary, "\x01")}), close_code::kUnsupportedData);
   EXPECT_EQ(close_code_of({client(Opcode::kText, std::string(600, 'a'), false),
                            client(Opcode::kContinuation, std::string(600, 'a'))}),
             close_code::kMessageTooBig);
-  EXPECT_EQ(close_code_of({client(Opcode::kText, std::string(1001, 'a'))}), close_code::kMessageTooBig);
+  EXPECT_EQ(close_code_of({client(Opcode::kText, std::string(1001, 'a'))}),
+            close_code::kMessageTooBig);
   EXPECT_EQ(close_code_of({client(Opcode::kClose, "x")}), close_code::kProtocolError);
-  EXPECT_EQ(close_code_of({client(Opcode::kClose, close_payload(1005))}), close_code::kProtocolError);
-  EXPECT_EQ(close_code_of({client(Opcode::kClose, close_payload(999))}), close_code::kProtocolError);
-  EXPECT_EQ(close_code_of({client(Opcode::kClose, close_payload(1000, "\xff"))}), close_code::kInvalidPayload);
+  EXPECT_EQ(close_code_of({client(Opcode::kClose, close_payload(1005))}),
+            close_code::kProtocolError);
+  EXPECT_EQ(close_code_of({client(Opcode::kClose, close_payload(999))}),
+            close_code::kProtocolError);
+  EXPECT_EQ(close_code_of({client(Opcode::kClose, close_payload(1000, "\xff"))}),
+            close_code::kInvalidPayload);
   EXPECT_EQ(close_code_of({client(Opcode::kClose, close_payload(4000, "bye"))}), 0);
 }
 
 TEST(WebSocket, Utf8IsCheckedStrictly) {
   EXPECT_TRUE(valid_utf8("plain ascii"));
   EXPECT_TRUE(valid_utf8("\xc3\xa9\xe2\x82\xac\xf0\x9f\x98\x80"));  // é € 😀
-  EXPECT_FALSE(valid_utf8("\xc0\xaf"));          // overlong '/'
-  EXPECT_FALSE(valid_utf8("\xe0\x80\xaf"));      // overlong, 3 bytes
-  EXPECT_FALSE(valid_utf8("\xed\xa0\x80"));      // surrogate U+D800
-  EXPECT_FALSE(valid_utf8("\xf4\x90\x80\x80"));  // U+110000
+  EXPECT_FALSE(valid_utf8("\xc0\xaf"));                             // overlong '/'
+  EXPECT_FALSE(valid_utf8("\xe0\x80\xaf"));                         // overlong, 3 bytes
+  EXPECT_FALSE(valid_utf8("\xed\xa0\x80"));                         // surrogate U+D800
+  EXPECT_FALSE(valid_utf8("\xf4\x90\x80\x80"));                     // U+110000
   EXPECT_FALSE(valid_utf8("\x80"));
-  EXPECT_FALSE(valid_utf8("\xe2\x82"));          // cut short
+  EXPECT_FALSE(valid_utf8("\xe2\x82"));  // cut short
 }
 
 TEST(WebSocket, CloseFramesWeSendFitAndStayUtf8) {

@@ -35,7 +35,8 @@ void expect_frames_equal(const teleop::XrFrame& a, const teleop::XrFrame& b) {
 
 TEST(XrMessage, ControllersAreRelativeToTheHead) {
   // Head 1.6 m up, turned 90° left (about +y); the right controller 0.5 m in front of the head.
-  const char* msg = R"({"head": {"p": [0, 1.6, 0], "q": [0, 0.7071067811865476, 0, 0.7071067811865476]},
+  const char* msg =
+      R"({"head": {"p": [0, 1.6, 0], "q": [0, 0.7071067811865476, 0, 0.7071067811865476]},
     "right": {"p": [-0.5, 1.6, 0], "q": [0, 0, 0, 1], "trigger": 0.25, "grip": 1.5, "stick": [0.1, -0.2],
               "lower": true}, "left": null})";
   const teleop::XrFrame f = parse_xr_message(msg, 42);
@@ -68,10 +69,12 @@ TEST(XrMessage, ErrorsNameTheField) {
     }
     return std::string("no error");
   };
-  EXPECT_NE(message_of("{\"head\": {\"p\": [0, 1], \"q\": [0, 0, 0, 1]}}").find("head.p"), std::string::npos);
-  EXPECT_NE(message_of("{\"left\": {\"grip\": \"x\"}}").find("left.grip"), std::string::npos);
-  EXPECT_NE(message_of("{\"right\": {\"p\": [0,0,0], \"q\": [0, 0, 0, 0]}}").find("unit quaternion"),
+  EXPECT_NE(message_of("{\"head\": {\"p\": [0, 1], \"q\": [0, 0, 0, 1]}}").find("head.p"),
             std::string::npos);
+  EXPECT_NE(message_of("{\"left\": {\"grip\": \"x\"}}").find("left.grip"), std::string::npos);
+  EXPECT_NE(
+      message_of("{\"right\": {\"p\": [0,0,0], \"q\": [0, 0, 0, 0]}}").find("unit quaternion"),
+      std::string::npos);
   EXPECT_NE(message_of("[1, 2]").find("object"), std::string::npos);
   EXPECT_NE(message_of("{not json").find("not JSON"), std::string::npos);
   EXPECT_NE(message_of("{\"left\": {\"lower\": 1}}").find("left.lower"), std::string::npos);
@@ -79,9 +82,11 @@ TEST(XrMessage, ErrorsNameTheField) {
   // fuzz_xr_message's finite-pose check): refused, naming the field.
   EXPECT_NE(message_of("{\"head\": {\"p\": [1e308, 0, 0], \"q\": [0, 0, 0, 1]}}").find("head.p[0]"),
             std::string::npos);
-  EXPECT_NE(message_of("{\"right\": {\"p\": [0, -101, 0], \"q\": [0, 0, 0, 1]}}").find("beyond 100 m"),
-            std::string::npos);
-  EXPECT_EQ(message_of("{\"right\": {\"p\": [0, -99, 4.9e-324], \"q\": [0, 0, 0, 1]}}"), "no error");  // denormal
+  EXPECT_NE(
+      message_of("{\"right\": {\"p\": [0, -101, 0], \"q\": [0, 0, 0, 1]}}").find("beyond 100 m"),
+      std::string::npos);
+  EXPECT_EQ(message_of("{\"right\": {\"p\": [0, -99, 4.9e-324], \"q\": [0, 0, 0, 1]}}"),
+            "no error");  // denormal
 }
 
 TEST(XrTrace, WriteReadAndReplayInRealTime) {
@@ -95,7 +100,8 @@ TEST(XrTrace, WriteReadAndReplayInRealTime) {
   }
   const XrTrace back = read_xr_trace(path);
   ASSERT_EQ(back.frames.size(), trace.frames.size());
-  for (size_t k = 0; k < back.frames.size(); k += 53) expect_frames_equal(back.frames[k], trace.frames[k]);
+  for (size_t k = 0; k < back.frames.size(); k += 53)
+    expect_frames_equal(back.frames[k], trace.frames[k]);
 
   XrTracePlayer player(back, 100);
   EXPECT_FALSE(player.latest(99).has_value());
@@ -125,7 +131,8 @@ TEST(XrTrace, TheBundledTraceIsTheScriptedOne) {
   const XrTrace bundled = bundled_trace("pick-and-place");
   const XrTrace scripted = synthetic_pick_and_place_trace(0);
   ASSERT_EQ(bundled.frames.size(), scripted.frames.size());
-  for (size_t k = 0; k < bundled.frames.size(); k += 7) expect_frames_equal(bundled.frames[k], scripted.frames[k]);
+  for (size_t k = 0; k < bundled.frames.size(); k += 7)
+    expect_frames_equal(bundled.frames[k], scripted.frames[k]);
   int presses = 0;
   for (size_t k = 1; k < bundled.frames.size(); ++k)
     presses += bundled.frames[k].left.button_lower && !bundled.frames[k - 1].left.button_lower;
@@ -146,12 +153,16 @@ TEST(XrTrace, BadFilesNameFileAndLine) {
     return std::string("no error");
   };
   EXPECT_NE(error_of("").find("empty file"), std::string::npos);
-  EXPECT_NE(error_of("{\"x\": 1}\n").find("bad.xrtrace:1: not an omnidp XR trace"), std::string::npos);
-  EXPECT_NE(error_of("{\"omnidp_xr_trace\": 2}\n").find("version 2"), std::string::npos);
-  EXPECT_NE(error_of("{\"omnidp_xr_trace\": 1}\n{\"t_ns\": 5}\n{\"t_ns\": 4}\n").find("bad.xrtrace:3: t_ns goes backwards"),
+  EXPECT_NE(error_of("{\"x\": 1}\n").find("bad.xrtrace:1: not an omnidp XR trace"),
             std::string::npos);
-  EXPECT_NE(error_of("{\"omnidp_xr_trace\": 1}\n{\"head\": null}\n").find(":2: t_ns is missing"), std::string::npos);
-  EXPECT_NE(error_of("{\"omnidp_xr_trace\": 1}\n\n{\"t_ns\": 1, \"left\": {\"stick\": [1]}}\n").find(":3: left.stick"),
+  EXPECT_NE(error_of("{\"omnidp_xr_trace\": 2}\n").find("version 2"), std::string::npos);
+  EXPECT_NE(error_of("{\"omnidp_xr_trace\": 1}\n{\"t_ns\": 5}\n{\"t_ns\": 4}\n")
+                .find("bad.xrtrace:3: t_ns goes backwards"),
+            std::string::npos);
+  EXPECT_NE(error_of("{\"omnidp_xr_trace\": 1}\n{\"head\": null}\n").find(":2: t_ns is missing"),
+            std::string::npos);
+  EXPECT_NE(error_of("{\"omnidp_xr_trace\": 1}\n\n{\"t_ns\": 1, \"left\": {\"stick\": [1]}}\n")
+                .find(":3: left.stick"),
             std::string::npos);
   EXPECT_THROW(read_xr_trace("/nonexistent/x"), XrError);
 }

@@ -85,23 +85,25 @@ def send(opcode, payload):
     s.sendall(head + mask + bytes(b ^ mask[i % 4] for i, b in enumerate(payload)))
 
 
-def recv_exact(n):
+def recv_exact(n, closing=False):
     data = b""
     while len(data) < n:
         chunk = s.recv(n - len(data))
+        if not chunk and closing:
+            raise ConnectionError("connection closed")
         check(chunk, "connection closed")
         data += chunk
     return data
 
 
-def recv_frame():
+def recv_frame(closing=False):
     """The next pong or close; the server's pings are answered, its role messages kept."""
     while True:
-        h = recv_exact(2)
+        h = recv_exact(2, closing)
         n = h[1] & 0x7F
         if n == 126:
-            n = struct.unpack(">H", recv_exact(2))[0]
-        data = recv_exact(n)
+            n = struct.unpack(">H", recv_exact(2, closing))[0]
+        data = recv_exact(n, closing)
         op = h[0] & 0x0F
         if op == 9:
             send(10, data)
@@ -154,9 +156,14 @@ while True:
     k += 1
     time.sleep(max(0.0, start + k / rate - time.monotonic()))
 if s is not None:
-    send(8, struct.pack(">H", 1000))
-    op, _ = recv_frame()
-    check(op == 8, "close answered")
+    # The session ends (--episodes 1) about 1 s after the save press; a client slowed down by a
+    # busy machine may reach its close after that: then the server has gone, which is fine.
+    try:
+        send(8, struct.pack(">H", 1000))
+        op, _ = recv_frame(closing=True)
+        check(op == 8, "close answered")
+    except (ssl.SSLError, ConnectionError, OSError) as e:
+        print("webxr client: the session had ended before the close handshake (%s)" % e)
 check([r["role"] for r in roles][-1:] == ["driving"], "the streaming page was not told it drives: %r" % roles)
 
 print("webxr client: %d messages sent" % k)

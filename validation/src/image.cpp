@@ -37,7 +37,8 @@ void Image::line(double x0, double y0, double x1, double y1, Rgb c) {
   if (n > 100000) return;
   for (int i = 0; i <= n; ++i) {
     const double t = static_cast<double>(i) / n;
-    set(static_cast<int>(std::lround(x0 + t * (x1 - x0))), static_cast<int>(std::lround(y0 + t * (y1 - y0))), c);
+    set(static_cast<int>(std::lround(x0 + t * (x1 - x0))),
+        static_cast<int>(std::lround(y0 + t * (y1 - y0))), c);
   }
 }
 

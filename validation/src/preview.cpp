@@ -11,16 +11,19 @@ namespace {
 // Height colour ramp: blue (low) -> green -> red (high).
 Rgb ramp(double t) {
   t = std::clamp(t, 0.0, 1.0);
-  const double r = std::clamp(2 * t - 0.5, 0.0, 1.0), g = 1 - std::abs(2 * t - 1), b = std::clamp(1.5 - 2 * t, 0.0, 1.0);
-  return {static_cast<uint8_t>(40 + 200 * r), static_cast<uint8_t>(40 + 180 * g), static_cast<uint8_t>(40 + 200 * b)};
+  const double r = std::clamp(2 * t - 0.5, 0.0, 1.0), g = 1 - std::abs(2 * t - 1),
+               b = std::clamp(1.5 - 2 * t, 0.0, 1.0);
+  return {static_cast<uint8_t>(40 + 200 * r), static_cast<uint8_t>(40 + 180 * g),
+          static_cast<uint8_t>(40 + 200 * b)};
 }
 
 Rgb joint_colour(int j, bool light) {
-  static const Rgb palette[7] = {{31, 119, 180}, {255, 127, 14}, {44, 160, 44}, {214, 39, 40},
-                                 {148, 103, 189}, {140, 86, 75}, {227, 119, 194}};
+  static const Rgb palette[7] = {{31, 119, 180},  {255, 127, 14}, {44, 160, 44},  {214, 39, 40},
+                                 {148, 103, 189}, {140, 86, 75},  {227, 119, 194}};
   Rgb c = palette[j % 7];
-  if (light) c = {static_cast<uint8_t>((c.r + 2 * 255) / 3), static_cast<uint8_t>((c.g + 2 * 255) / 3),
-                  static_cast<uint8_t>((c.b + 2 * 255) / 3)};
+  if (light)
+    c = {static_cast<uint8_t>((c.r + 2 * 255) / 3), static_cast<uint8_t>((c.g + 2 * 255) / 3),
+         static_cast<uint8_t>((c.b + 2 * 255) / 3)};
   return c;
 }
 }  // namespace
@@ -33,7 +36,9 @@ Image render_preview(const std::filesystem::path& episode, const PreviewOptions&
   // Left: top view (x forward = up, y left = left), ±crop radius.
   const double radius = r.attributes().crop_radius_m;
   const double scale = (P / 2.0 - 8) / radius;
-  auto px = [&](double x, double y) { return std::pair<double, double>(P / 2.0 - y * scale, P / 2.0 - x * scale); };
+  auto px = [&](double x, double y) {
+    return std::pair<double, double>(P / 2.0 - y * scale, P / 2.0 - x * scale);
+  };
   for (int a = 0; a < 360; ++a) {  // the crop circle
     const double t0 = a * M_PI / 180, t1 = (a + 1) * M_PI / 180;
     const auto [x0, y0] = px(radius * std::cos(t0), radius * std::sin(t0));
@@ -57,7 +62,8 @@ Image render_preview(const std::filesystem::path& episode, const PreviewOptions&
     // Draw low points first so the top of objects stays visible.
     std::vector<size_t> order(f.xyz.size() / 3);
     for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return f.xyz[3 * a + 2] < f.xyz[3 * b + 2]; });
+    std::sort(order.begin(), order.end(),
+              [&](size_t a, size_t b) { return f.xyz[3 * a + 2] < f.xyz[3 * b + 2]; });
     for (size_t i : order) {
       const auto [x, y] = px(f.xyz[3 * i], f.xyz[3 * i + 1]);
       img.dot(x, y, 1, ramp((f.xyz[3 * i + 2] - zmin) / span));
@@ -70,8 +76,8 @@ Image render_preview(const std::filesystem::path& episode, const PreviewOptions&
   img.rect(P, 0, 2 * P - 1, P - 1, {120, 120, 120});
   if (n >= 2) {
     const auto& t = r.frame_times();
-    const auto q = r.read_doubles("/observations/qpos", 0, n);
-    const auto act = r.read_doubles("/action", 0, n);
+    const auto q = r.read_doubles(dataset::path::kQpos, 0, n);
+    const auto act = r.read_doubles(dataset::path::kAction, 0, n);
     double lo = 1e9, hi = -1e9;
     for (int64_t i = 0; i < n; ++i)
       for (int j = 15; j < 29; ++j) {
@@ -79,7 +85,10 @@ Image render_preview(const std::filesystem::path& episode, const PreviewOptions&
         hi = std::max({hi, q[i * 43 + j], act[i * 28 + j - 15]});
       }
     const double vspan = std::max(1e-3, hi - lo);
-    auto X = [&](int64_t ti) { return x0 + (x1 - x0) * static_cast<double>(ti - t.front()) / std::max<int64_t>(1, t.back() - t.front()); };
+    auto X = [&](int64_t ti) {
+      return x0 + (x1 - x0) * static_cast<double>(ti - t.front()) /
+                      std::max<int64_t>(1, t.back() - t.front());
+    };
     auto Y = [&](double v) { return y1 - (y1 - y0) * (v - lo) / vspan; };
     if (lo < 0 && hi > 0) img.line(x0, Y(0), x1, Y(0), {200, 200, 200});
     for (bool light : {true, false})

@@ -20,30 +20,40 @@ const std::vector<Rule>& rules() {
   static const std::vector<Rule> all = {
       {"file.open", Severity::kError, "the file opens as HDF5 (not corrupt or truncated)"},
       {"contract", Severity::kError, "paths, shapes, dtypes and attributes of docs/format.md"},
-      {"status.recovered", Severity::kWarning, "status is \"complete\", not recovered after a crash"},
+      {"status.recovered", Severity::kWarning,
+       "status is \"complete\", not recovered after a crash"},
       {"label.missing", Severity::kWarning, "success is labelled (1 or 0)"},
       {"frames.empty", Severity::kError, "at least one LiDAR frame"},
       {"proprio.empty", Severity::kError, "at least one joint-state sample"},
       {"command.empty", Severity::kWarning, "at least one command (someone drove the robot)"},
-      {"time.order", Severity::kError, "frame times strictly increase; raw stream times never decrease"},
+      {"time.order", Severity::kError,
+       "frame times strictly increase; raw stream times never decrease"},
       {"time.duplicate", Severity::kWarning, "raw stream times strictly increase"},
       {"frames.rate", Severity::kWarning, "median frame rate within 50 % of the nominal 10 Hz"},
       {"frames.gap", Severity::kWarning, "no frame interval over 1.5x the nominal period"},
       {"proprio.gap", Severity::kWarning, "no joint-state gap over 10 ms"},
-      {"values.finite", Severity::kError, "every stored number is finite (but NaN where never heard or commanded: hand joints, the loco height)"},
-      {"hands.unheard", Severity::kWarning, "both Dex3 hands heard in every joint-state row (a hand not heard is NaN)"},
+      {"values.finite", Severity::kError,
+       "every stored number is finite (but NaN where never heard or commanded: hand joints, the "
+       "loco height)"},
+      {"hands.unheard", Severity::kWarning,
+       "both Dex3 hands heard in every joint-state row (a hand not heard is NaN)"},
       {"points.count", Severity::kError, "exactly 4096 points per frame"},
       {"points.radius", Severity::kError, "every point finite and within the crop radius"},
       {"joints.names", Severity::kError, "joint names and order are the G1's (robot/urdf)"},
       {"qpos.limits", Severity::kWarning, "measured joints within the URDF limits (+- tolerance)"},
       {"action.limits", Severity::kError, "joint targets within the URDF limits (+- tolerance)"},
       {"align.qpos", Severity::kError, "qpos at frame time equals raw q interpolated at that time"},
-      {"qpos.gap", Severity::kWarning, "no frame in a joint-state silence over 100 ms (its qpos is NaN, exporters leave it out)"},
-      {"align.action", Severity::kError, "action and loco_command equal the command in force at frame time"},
-      {"action.weight", Severity::kWarning, "every frame's action was sent at full weight (rt/arm_sdk weight 1): ramps are not demonstrations"},
+      {"qpos.gap", Severity::kWarning,
+       "no frame in a joint-state silence over 100 ms (its qpos is NaN, exporters leave it out)"},
+      {"align.action", Severity::kError,
+       "action and loco_command equal the command in force at frame time"},
+      {"action.weight", Severity::kWarning,
+       "every frame's action was sent at full weight (rt/arm_sdk weight 1): ramps are not "
+       "demonstrations"},
       {"sync.proprio", Severity::kWarning, "a joint-state sample within 20 ms of every frame"},
       {"dir.empty", Severity::kError, "the directory holds episodes"},
-      {"dir.partial", Severity::kWarning, "no leftover .partial, .recovering or .compacting files (run omnidp recover)"},
+      {"dir.partial", Severity::kWarning,
+       "no leftover .partial, .recovering or .compacting files (run omnidp recover)"},
       {"index.duplicate", Severity::kError, "each episode index once, matching the file name"},
       {"index.missing", Severity::kWarning, "episode indices 0..N without holes"},
   };
@@ -77,7 +87,8 @@ class Findings {
             break;
           }
   }
-  void add(const std::string& rule, const std::string& where, int64_t row, const std::string& message) {
+  void add(const std::string& rule, const std::string& where, int64_t row,
+           const std::string& message) {
     if (count_[rule]++ >= max_) {
       ++extra_[rule];
       return;
@@ -92,14 +103,17 @@ class Findings {
   std::map<std::string, int> count_, extra_;
 };
 
-void check_times(Findings& f, const std::vector<int64_t>& t, const std::string& where, bool strict) {
+void check_times(Findings& f, const std::vector<int64_t>& t, const std::string& where,
+                 bool strict) {
   for (size_t i = 1; i < t.size(); ++i) {
     if (t[i] < t[i - 1] || (strict && t[i] == t[i - 1]))
       f.add("time.order", where, static_cast<int64_t>(i),
-            "time " + std::to_string(t[i]) + " ns " + (t[i] == t[i - 1] ? "repeats" : "goes back from") +
-                " " + std::to_string(t[i - 1]) + " ns");
+            "time " + std::to_string(t[i]) + " ns " +
+                (t[i] == t[i - 1] ? "repeats" : "goes back from") + " " + std::to_string(t[i - 1]) +
+                " ns");
     else if (!strict && t[i] == t[i - 1])
-      f.add("time.duplicate", where, static_cast<int64_t>(i), "time " + std::to_string(t[i]) + " ns repeats");
+      f.add("time.duplicate", where, static_cast<int64_t>(i),
+            "time " + std::to_string(t[i]) + " ns repeats");
   }
 }
 
@@ -108,8 +122,8 @@ void check_times(Findings& f, const std::vector<int64_t>& t, const std::string& 
 // rows with one. Infinities are errors everywhere.
 // NaN is allowed in columns nan_first..nan_last (rows with one are counted in nan_rows), and in
 // every column of the rows where nan_row[row] is set (frames without a measured joint state).
-void check_finite(Findings& f, const dataset::EpisodeReader& r, const std::string& path, int64_t rows,
-                  int nan_first = -1, int nan_last = -1, int64_t* nan_rows = nullptr,
+void check_finite(Findings& f, const dataset::EpisodeReader& r, const std::string& path,
+                  int64_t rows, int nan_first = -1, int nan_last = -1, int64_t* nan_rows = nullptr,
                   const std::vector<bool>* nan_row = nullptr) {
   if (rows == 0) return;
   const auto shape = r.shape(path);
@@ -148,7 +162,8 @@ double median_interval(const std::vector<int64_t>& t) {
 // Frames whose action the robot applied only in part (the arm_sdk weight ramping in or out):
 // one finding per run of such frames, naming its rows and weights.
 void check_action_weight(const dataset::EpisodeReader& r, const EpisodeReport& rep, Findings& f) {
-  if (rep.frames == 0 || !r.has_dataset(dataset::path::kActionWeight)) return;  // older files: not recorded
+  if (rep.frames == 0 || !r.has_dataset(dataset::path::kActionWeight))
+    return;  // older files: not recorded
   const auto w = r.read_doubles(dataset::path::kActionWeight, 0, rep.frames);
   for (int64_t k = 0; k < rep.frames;) {
     if (!(w[k] < 1.0)) {  // 1, or NaN (nothing sent yet: the action is the measured pose)
@@ -162,22 +177,27 @@ void check_action_weight(const dataset::EpisodeReader& r, const EpisodeReport& r
       hi = std::max(hi, w[end]);
       ++end;
     }
-    const std::string where = k == 0 ? "at the start" : end == rep.frames ? "at the end" : "in the middle";
+    const std::string where = k == 0              ? "at the start"
+                              : end == rep.frames ? "at the end"
+                                                  : "in the middle";
     f.add("action.weight", dataset::path::kActionWeight, k,
-          std::to_string(end - k) + " frame(s) " + where + " (rows " + std::to_string(k) + "-" + std::to_string(end - 1) +
-              ") sent at weight " + fmt("%.2f", lo) + ".." + fmt("%.2f", hi) +
+          std::to_string(end - k) + " frame(s) " + where + " (rows " + std::to_string(k) + "-" +
+              std::to_string(end - 1) + ") sent at weight " + fmt("%.2f", lo) + ".." +
+              fmt("%.2f", hi) +
               " < 1: the robot applied the action only in part (a take-over or hand-back ramp)");
     k = end;
   }
 }
 
-void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, EpisodeReport& rep, Findings& f) {
+void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, EpisodeReport& rep,
+                   Findings& f) {
   using dataset::Stream;
   const auto& a = r.attributes();
   rep.status = a.status;
   rep.success = a.success;
   if (a.status == "recovered")
-    f.add("status.recovered", "/@status", -1, "recovered after a crash: the end of the session may be missing");
+    f.add("status.recovered", "/@status", -1,
+          "recovered after a crash: the end of the session may be missing");
   if (a.success == -1) f.add("label.missing", "/@success", -1, "not labelled (success = -1)");
 
   const auto& ft = r.frame_times();
@@ -189,14 +209,15 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
   rep.commands = static_cast<int64_t>(ct.size());
   rep.teleop = static_cast<int64_t>(tt.size());
   if (rep.frames == 0) f.add("frames.empty", dataset::path::kFrameTime, -1, "no LiDAR frames");
-  if (pt.empty()) f.add("proprio.empty", "/raw/proprio/t_ns", -1, "no joint-state samples");
+  if (pt.empty()) f.add("proprio.empty", dataset::path::kProprioTime, -1, "no joint-state samples");
   if (ct.empty())
-    f.add("command.empty", "/raw/command/t_ns", -1, "no commands: nobody drove the robot, /action holds the measured pose");
+    f.add("command.empty", dataset::path::kCommandTime, -1,
+          "no commands: nobody drove the robot, /action holds the measured pose");
 
   check_times(f, ft, dataset::path::kFrameTime, true);
-  check_times(f, pt, "/raw/proprio/t_ns", false);
-  check_times(f, ct, "/raw/command/t_ns", false);
-  check_times(f, tt, "/raw/teleop/t_ns", false);
+  check_times(f, pt, dataset::path::kProprioTime, false);
+  check_times(f, ct, dataset::path::kCommandTime, false);
+  check_times(f, tt, dataset::path::kTeleopTime, false);
 
   const double nominal_ns = 1e9 / o.nominal_frame_hz;
   if (ft.size() >= 2) {
@@ -205,17 +226,19 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
     rep.frame_hz = med > 0 ? 1e9 / med : 0;
     if (rep.frame_hz < 0.5 * o.nominal_frame_hz || rep.frame_hz > 1.5 * o.nominal_frame_hz)
       f.add("frames.rate", dataset::path::kFrameTime, -1,
-            "median frame rate " + fmt("%.2f", rep.frame_hz) + " Hz, expected about " + fmt("%.0f", o.nominal_frame_hz) + " Hz");
+            "median frame rate " + fmt("%.2f", rep.frame_hz) + " Hz, expected about " +
+                fmt("%.0f", o.nominal_frame_hz) + " Hz");
     for (size_t i = 1; i < ft.size(); ++i)
       if (ft[i] - ft[i - 1] > o.frame_gap_factor * nominal_ns)
         f.add("frames.gap", dataset::path::kFrameTime, static_cast<int64_t>(i),
-              "frame gap of " + fmt("%.3f", (ft[i] - ft[i - 1]) * 1e-9) + " s (nominal " + fmt("%.3f", nominal_ns * 1e-9) + " s)");
+              "frame gap of " + fmt("%.3f", (ft[i] - ft[i - 1]) * 1e-9) + " s (nominal " +
+                  fmt("%.3f", nominal_ns * 1e-9) + " s)");
   }
   if (pt.size() >= 2) {
     rep.proprio_hz = (pt.size() - 1) / std::max(1e-9, (pt.back() - pt.front()) * 1e-9);
     for (size_t i = 1; i < pt.size(); ++i)
       if (pt[i] - pt[i - 1] > o.proprio_gap_ns)
-        f.add("proprio.gap", "/raw/proprio/t_ns", static_cast<int64_t>(i),
+        f.add("proprio.gap", dataset::path::kProprioTime, static_cast<int64_t>(i),
               "joint-state gap of " + fmt("%.1f", (pt[i] - pt[i - 1]) * 1e-6) + " ms");
     double max_err = 0;
     for (size_t k = 0; k < ft.size(); ++k) {
@@ -233,30 +256,36 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
 
   // Finite values everywhere.
   // Hands not heard are NaN (joints 29..42; action and targets columns 14..27): said once.
-  constexpr int kHand0 = dataset::kNumJoints - 14, kHandAction0 = dataset::kNumActions - 14;
+  constexpr int kHand0 = g1::kFirstLeftHand, kHandAction0 = g1::kNumArmTargets;
   int64_t unheard_frames = 0, unheard_rows = 0;
   // Frames with no joint state within kMaxQposGapNs around them: qpos NaN by the writer's rule.
   const auto brackets = dataset::interpolation_brackets(pt, ft, dataset::kMaxQposGapNs);
   std::vector<bool> unmeasured(ft.size(), false);
   if (!pt.empty())
     for (size_t k = 0; k < ft.size(); ++k) unmeasured[k] = brackets[k].i0 < 0;
-  check_finite(f, r, dataset::path::kQpos, rep.frames, kHand0, dataset::kNumJoints - 1, &unheard_frames, &unmeasured);
-  check_finite(f, r, dataset::path::kAction, rep.frames, kHandAction0, dataset::kNumActions - 1, nullptr, &unmeasured);
+  check_finite(f, r, dataset::path::kQpos, rep.frames, kHand0, dataset::kNumJoints - 1,
+               &unheard_frames, &unmeasured);
+  check_finite(f, r, dataset::path::kAction, rep.frames, kHandAction0, dataset::kNumActions - 1,
+               nullptr, &unmeasured);
   check_finite(f, r, dataset::path::kLocoCommand, rep.frames, 3, 3);
-  check_finite(f, r, "/raw/proprio/q", rep.proprio, kHand0, dataset::kNumJoints - 1, &unheard_rows);
-  for (const char* p : {"/raw/proprio/dq", "/raw/proprio/tau"})
+  check_finite(f, r, dataset::path::kProprioQ, rep.proprio, kHand0, dataset::kNumJoints - 1,
+               &unheard_rows);
+  for (const char* p : {dataset::path::kProprioDq, dataset::path::kProprioTau})
     check_finite(f, r, p, rep.proprio, kHand0, dataset::kNumJoints - 1);
-  for (const char* p : {"/raw/proprio/imu_quat", "/raw/proprio/imu_gyro", "/raw/proprio/imu_acc"})
+  for (const char* p : {dataset::path::kProprioImuQuat, dataset::path::kProprioImuGyro,
+                        dataset::path::kProprioImuAcc})
     check_finite(f, r, p, rep.proprio);
-  check_finite(f, r, "/raw/command/q_target", rep.commands, kHandAction0, dataset::kNumActions - 1);
-  check_finite(f, r, "/raw/command/loco", rep.commands, 3, 3);
+  check_finite(f, r, dataset::path::kCommandTarget, rep.commands, kHandAction0,
+               dataset::kNumActions - 1);
+  check_finite(f, r, dataset::path::kCommandLoco, rep.commands, 3, 3);
   if (unheard_rows > 0 || unheard_frames > 0)
-    f.add("hands.unheard", "/raw/proprio/q", -1,
-          std::to_string(unheard_rows) + " of " + std::to_string(rep.proprio) + " joint-state rows and " +
-              std::to_string(unheard_frames) + " of " + std::to_string(rep.frames) +
+    f.add("hands.unheard", dataset::path::kProprioQ, -1,
+          std::to_string(unheard_rows) + " of " + std::to_string(rep.proprio) +
+              " joint-state rows and " + std::to_string(unheard_frames) + " of " +
+              std::to_string(rep.frames) +
               " frames have a Dex3 hand not heard (its joints NaN: no rt/dex3/*/state)");
-  for (const char* p : {"/raw/teleop/head_pose", "/raw/teleop/left_wrist_target", "/raw/teleop/right_wrist_target",
-                        "/raw/teleop/ik_solution"})
+  for (const char* p : {dataset::path::kTeleopHeadPose, dataset::path::kTeleopLeftWrist,
+                        dataset::path::kTeleopRightWrist, dataset::path::kTeleopIkSolution})
     check_finite(f, r, p, rep.teleop);
 
   // Point clouds.
@@ -264,8 +293,9 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
   if (a.points_per_frame != dataset::kDefaultPointsPerFrame || cloud_shape.size() != 3 ||
       cloud_shape[1] != static_cast<uint64_t>(dataset::kDefaultPointsPerFrame))
     f.add("points.count", dataset::path::kPointCloud, -1,
-          std::to_string(cloud_shape.size() == 3 ? cloud_shape[1] : 0) + " points per frame (attribute " +
-              std::to_string(a.points_per_frame) + "), expected " + std::to_string(dataset::kDefaultPointsPerFrame));
+          std::to_string(cloud_shape.size() == 3 ? cloud_shape[1] : 0) +
+              " points per frame (attribute " + std::to_string(a.points_per_frame) +
+              "), expected " + std::to_string(dataset::kDefaultPointsPerFrame));
   {
     const float radius = static_cast<float>(a.crop_radius_m) * (1 + 1e-6f) + 1e-6f;
     const float r2 = radius * radius;
@@ -274,10 +304,12 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
       r.read_points(k, xyz);
       for (size_t i = 0; i < xyz.size(); i += 3) {
         const float x = xyz[i], y = xyz[i + 1], z = xyz[i + 2];
-        if (!(std::isfinite(x) && std::isfinite(y) && std::isfinite(z)) || x * x + y * y + z * z > r2) {
+        if (!(std::isfinite(x) && std::isfinite(y) && std::isfinite(z)) ||
+            x * x + y * y + z * z > r2) {
           f.add("points.radius", dataset::path::kPointCloud, k,
-                "point " + std::to_string(i / 3) + " at (" + fmt("%.3f", x) + ", " + fmt("%.3f", y) + ", " +
-                    fmt("%.3f", z) + ") is non-finite or beyond " + fmt("%g", a.crop_radius_m) + " m");
+                "point " + std::to_string(i / 3) + " at (" + fmt("%.3f", x) + ", " +
+                    fmt("%.3f", y) + ", " + fmt("%.3f", z) + ") is non-finite or beyond " +
+                    fmt("%g", a.crop_radius_m) + " m");
           break;
         }
       }
@@ -289,7 +321,8 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
   const auto expected = model.joint_names();
   const bool names_ok = r.joint_names() == expected;
   if (!names_ok)
-    f.add("joints.names", dataset::path::kJointNames, -1, "joint names or order differ from the G1 model; limits not checked");
+    f.add("joints.names", dataset::path::kJointNames, -1,
+          "joint names or order differ from the G1 model; limits not checked");
   const double tol = o.limit_tolerance_rad;
   auto beyond = [&](int joint, double v) {
     const auto& j = model.joints()[joint];
@@ -297,7 +330,8 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
   };
   auto limit_message = [&](int joint, double v) {
     const auto& j = model.joints()[joint];
-    return j.name + " = " + fmt("%.4f", v) + " rad, limits [" + fmt("%.4f", j.lower) + ", " + fmt("%.4f", j.upper) + "]";
+    return j.name + " = " + fmt("%.4f", v) + " rad, limits [" + fmt("%.4f", j.lower) + ", " +
+           fmt("%.4f", j.upper) + "]";
   };
 
   // Frame-aligned rows against the raw streams, recomputed the way the writer defines them.
@@ -305,23 +339,26 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
     dataset::RowBlocks qpos(r, dataset::path::kQpos, rep.frames);
     dataset::RowBlocks action(r, dataset::path::kAction, rep.frames);
     dataset::RowBlocks loco(r, dataset::path::kLocoCommand, rep.frames);
-    dataset::RowBlocks raw_q(r, "/raw/proprio/q", rep.proprio);
-    dataset::RowBlocks target(r, "/raw/command/q_target", rep.commands);
-    dataset::RowBlocks raw_loco(r, "/raw/command/loco", rep.commands);
-    const auto unbounded = dataset::interpolation_brackets(pt, ft);  // files written before the gap rule
+    dataset::RowBlocks raw_q(r, dataset::path::kProprioQ, rep.proprio);
+    dataset::RowBlocks target(r, dataset::path::kCommandTarget, rep.commands);
+    dataset::RowBlocks raw_loco(r, dataset::path::kCommandLoco, rep.commands);
+    const auto unbounded =
+        dataset::interpolation_brackets(pt, ft);  // files written before the gap rule
     const auto latest = dataset::latest_at_or_before(ct, ft);
     int64_t run_first = -1, old_rule = 0;  // the current run of unmeasured frames
     auto end_run = [&](int64_t end) {
       if (run_first < 0) return;
       const int64_t i = unbounded[run_first].i0, j = unbounded[end - 1].i1;
       const double silence_ms = (i >= 0 ? static_cast<double>(pt[j] - pt[i]) : 0.0) * 1e-6;
-      std::string what = j > i ? "lie in a joint-state silence of " + fmt("%.0f", silence_ms) + " ms"
-                               : (ft[run_first] < pt.front() ? "lie over 100 ms before the first joint state"
-                                                             : "lie over 100 ms after the last joint state");
+      std::string what =
+          j > i ? "lie in a joint-state silence of " + fmt("%.0f", silence_ms) + " ms"
+                : (ft[run_first] < pt.front() ? "lie over 100 ms before the first joint state"
+                                              : "lie over 100 ms after the last joint state");
       f.add("qpos.gap", dataset::path::kQpos, run_first,
             std::to_string(end - run_first) + " frame(s) (rows " + std::to_string(run_first) + "-" +
                 std::to_string(end - 1) + ") " + what +
-                (old_rule > 0 ? ": interpolated across it (written before this rule; now NaN), exporters leave them out"
+                (old_rule > 0 ? ": interpolated across it (written before this rule; now NaN), "
+                                "exporters leave them out"
                               : ": qpos NaN, exporters leave them out"));
       run_first = -1;
       old_rule = 0;
@@ -338,7 +375,8 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
           }
         for (int i = 0; i < dataset::kNumActions; ++i)
           if (std::isfinite(act[i]) && beyond(dataset::kFirstActionJoint + i, act[i])) {
-            f.add("action.limits", dataset::path::kAction, k, limit_message(dataset::kFirstActionJoint + i, act[i]));
+            f.add("action.limits", dataset::path::kAction, k,
+                  limit_message(dataset::kFirstActionJoint + i, act[i]));
             break;
           }
       }
@@ -355,25 +393,28 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
         for (int j = 0; j < dataset::kNumJoints; ++j) {
           all_nan &= std::isnan(q[j]);
           const double e = (1.0 - u.w) * q0[j] + u.w * q1[j];
-          interpolated &= std::abs(q[j] - e) <= o.alignment_tolerance || (std::isnan(q[j]) && std::isnan(e));
+          interpolated &=
+              std::abs(q[j] - e) <= o.alignment_tolerance || (std::isnan(q[j]) && std::isnan(e));
         }
         if (interpolated && !all_nan) ++old_rule;
         if (!all_nan && !interpolated)
           f.add("align.qpos", dataset::path::kQpos, k,
-                "no joint state within 100 ms of this frame: qpos must be NaN (or, in older files, interpolated)");
+                "no joint state within 100 ms of this frame: qpos must be NaN (or, in older files, "
+                "interpolated)");
       } else {
         end_run(k);
       }
       if (b.i0 >= 0) {
         const double* r0 = raw_q.row(b.i0);
-        const std::vector<double> q0(r0, r0 + dataset::kNumJoints);  // before row(i1) may load over it
+        const std::vector<double> q0(r0,
+                                     r0 + dataset::kNumJoints);  // before row(i1) may load over it
         const double* q1 = raw_q.row(b.i1);
         for (int j = 0; j < dataset::kNumJoints; ++j) {
           q_expected[j] = (1.0 - b.w) * q0[j] + b.w * q1[j];
           if (std::abs(q[j] - q_expected[j]) > o.alignment_tolerance) {
             f.add("align.qpos", dataset::path::kQpos, k,
-                  "joint " + std::to_string(j) + " is " + fmt("%.6f", q[j]) + ", the raw stream gives " +
-                      fmt("%.6f", q_expected[j]) + " at frame time");
+                  "joint " + std::to_string(j) + " is " + fmt("%.6f", q[j]) +
+                      ", the raw stream gives " + fmt("%.6f", q_expected[j]) + " at frame time");
             break;
           }
         }
@@ -382,27 +423,33 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
         const double* a_exp = target.row(latest[k]);
         const double* l_exp = raw_loco.row(latest[k]);
         bool ok = true;
-        for (int i = 0; i < dataset::kNumActions && ok; ++i) ok = act[i] == a_exp[i] || (std::isnan(act[i]) && std::isnan(a_exp[i]));
-        for (int i = 0; i < dataset::kLocoDim && ok; ++i) ok = l[i] == l_exp[i] || (std::isnan(l[i]) && std::isnan(l_exp[i]));
+        for (int i = 0; i < dataset::kNumActions && ok; ++i)
+          ok = act[i] == a_exp[i] || (std::isnan(act[i]) && std::isnan(a_exp[i]));
+        for (int i = 0; i < dataset::kLocoDim && ok; ++i)
+          ok = l[i] == l_exp[i] || (std::isnan(l[i]) && std::isnan(l_exp[i]));
         if (!ok)
           f.add("align.action", dataset::path::kAction, k,
-                "differs from /raw/command row " + std::to_string(latest[k]) + " (the command in force at frame time)");
+                "differs from /raw/command row " + std::to_string(latest[k]) +
+                    " (the command in force at frame time)");
       } else if (b.i0 >= 0) {
         bool ok = true;
         for (int i = 0; i < dataset::kNumActions && ok; ++i)
-          ok = std::abs(act[i] - q_expected[dataset::kFirstActionJoint + i]) <= o.alignment_tolerance ||
+          ok = std::abs(act[i] - q_expected[dataset::kFirstActionJoint + i]) <=
+                   o.alignment_tolerance ||
                (std::isnan(act[i]) && std::isnan(q_expected[dataset::kFirstActionJoint + i]));
-        for (int i = 0; i < dataset::kLocoDim && ok; ++i) ok = l[i] == 0.0 || (i == 3 && std::isnan(l[i]));
+        for (int i = 0; i < dataset::kLocoDim && ok; ++i)
+          ok = l[i] == 0.0 || (i == 3 && std::isnan(l[i]));
         if (!ok)
           f.add("align.action", dataset::path::kAction, k,
-                "before the first command the action must be the measured pose and loco_command zero (height NaN)");
+                "before the first command the action must be the measured pose and loco_command "
+                "zero (height NaN)");
       }
     }
     end_run(rep.frames);
   }
   check_action_weight(r, rep, f);
   if (rep.teleop > 0) {
-    const auto ok = r.read_doubles("/raw/teleop/ik_ok", 0, rep.teleop);
+    const auto ok = r.read_doubles(dataset::path::kTeleopIkOk, 0, rep.teleop);
     double n = 0;
     for (double v : ok) n += v;
     rep.ik_ok_fraction = n / rep.teleop;
@@ -412,13 +459,15 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
 
 std::string Finding::line() const {
   std::string s = file + ": ";
-  if (!where.empty()) s += where + (row >= 0 ? " row " + std::to_string(row) : std::string()) + ": ";
+  if (!where.empty())
+    s += where + (row >= 0 ? " row " + std::to_string(row) : std::string()) + ": ";
   return s + message + " [" + rule + "]";
 }
 
 int EpisodeReport::errors() const {
-  return static_cast<int>(std::count_if(findings.begin(), findings.end(),
-                                        [](const Finding& f) { return f.severity == Severity::kError; }));
+  return static_cast<int>(std::count_if(findings.begin(), findings.end(), [](const Finding& f) {
+    return f.severity == Severity::kError;
+  }));
 }
 int EpisodeReport::warnings() const { return static_cast<int>(findings.size()) - errors(); }
 
@@ -469,7 +518,8 @@ DatasetReport validate_path(const std::filesystem::path& path, const ValidateOpt
   std::error_code ec;
   if (!std::filesystem::is_directory(path, ec)) {
     if (!std::filesystem::exists(path, ec)) {
-      rep.findings.push_back({"file.open", Severity::kError, path.string(), "", -1, "no such file or directory"});
+      rep.findings.push_back(
+          {"file.open", Severity::kError, path.string(), "", -1, "no such file or directory"});
       return rep;
     }
     rep.episodes.push_back(validate_episode(path, o));
@@ -479,26 +529,35 @@ DatasetReport validate_path(const std::filesystem::path& path, const ValidateOpt
   std::vector<std::string> partials, temporaries;
   for (const auto& e : std::filesystem::directory_iterator(path, ec)) {
     const std::string name = e.path().filename().string();
-    if (dataset::is_partial_file_name(name)) partials.push_back(name);
-    else if (dataset::temporary_file_index(name)) temporaries.push_back(name);
-    else if (dataset::parse_episode_index(name)) files.push_back(e.path());
+    if (dataset::is_partial_file_name(name))
+      partials.push_back(name);
+    else if (dataset::temporary_file_index(name))
+      temporaries.push_back(name);
+    else if (dataset::parse_episode_index(name))
+      files.push_back(e.path());
   }
   std::sort(temporaries.begin(), temporaries.end());
   std::sort(files.begin(), files.end());
   std::sort(partials.begin(), partials.end());
-  const std::string dir = path.filename().empty() ? path.parent_path().filename().string() : path.filename().string();
+  const std::string dir =
+      path.filename().empty() ? path.parent_path().filename().string() : path.filename().string();
   for (const auto& p : partials)
-    rep.findings.push_back({"dir.partial", Severity::kWarning, dir, p, -1,
-                            "leftover partial episode (a recorder was killed): run omnidp recover " + path.string()});
+    rep.findings.push_back(
+        {"dir.partial", Severity::kWarning, dir, p, -1,
+         "leftover partial episode (a recorder was killed): run omnidp recover " + path.string()});
   for (const auto& p : temporaries)
-    rep.findings.push_back({"dir.partial", Severity::kWarning, dir, p, -1,
-                            "incomplete copy left by an interrupted recovery or finalize (the .partial is "
-                            "kept): run omnidp recover " + path.string()});
+    rep.findings.push_back(
+        {"dir.partial", Severity::kWarning, dir, p, -1,
+         "incomplete copy left by an interrupted recovery or finalize (the .partial is "
+         "kept): run omnidp recover " +
+             path.string()});
   if (files.empty())
-    rep.findings.push_back({"dir.empty", Severity::kError, dir, "", -1, "no episode_NNNNNN.h5 files"});
+    rep.findings.push_back(
+        {"dir.empty", Severity::kError, dir, "", -1, "no episode_NNNNNN.h5 files"});
   std::map<int, std::vector<std::string>> by_index;
   for (size_t i = 0; i < files.size(); ++i) {
-    if (progress) progress(static_cast<int>(i), static_cast<int>(files.size()), files[i].filename().string());
+    if (progress)
+      progress(static_cast<int>(i), static_cast<int>(files.size()), files[i].filename().string());
     rep.episodes.push_back(validate_episode(files[i], o));
     const std::string name = files[i].filename().string();
     const int from_name = *dataset::parse_episode_index(name);
@@ -509,8 +568,8 @@ DatasetReport validate_path(const std::filesystem::path& path, const ValidateOpt
         const int attr = r.attributes().episode_index;
         if (attr != from_name)
           rep.findings.push_back({"index.duplicate", Severity::kError, name, "/@episode_index", -1,
-                                  "episode_index is " + std::to_string(attr) + " but the file name says " +
-                                      std::to_string(from_name)});
+                                  "episode_index is " + std::to_string(attr) +
+                                      " but the file name says " + std::to_string(from_name)});
       } catch (const std::exception&) {
       }
     }
@@ -519,16 +578,18 @@ DatasetReport validate_path(const std::filesystem::path& path, const ValidateOpt
   if (!by_index.empty()) {
     std::vector<int> missing;
     for (int i = 0; i <= by_index.rbegin()->first; ++i)
-      if (!by_index.count(i) && std::none_of(partials.begin(), partials.end(), [&](const std::string& p) {
-            return dataset::parse_episode_index(p) == i;
-          }))
+      if (!by_index.count(i) &&
+          std::none_of(partials.begin(), partials.end(),
+                       [&](const std::string& p) { return dataset::parse_episode_index(p) == i; }))
         missing.push_back(i);
     if (!missing.empty()) {
       std::string list;
-      for (size_t i = 0; i < missing.size() && i < 10; ++i) list += (i ? ", " : "") + std::to_string(missing[i]);
+      for (size_t i = 0; i < missing.size() && i < 10; ++i)
+        list += (i ? ", " : "") + std::to_string(missing[i]);
       if (missing.size() > 10) list += ", ... (" + std::to_string(missing.size()) + " in all)";
-      rep.findings.push_back({"index.missing", Severity::kWarning, dir, "", -1,
-                              "episode indices missing: " + list + " (deleted or discarded episodes?)"});
+      rep.findings.push_back(
+          {"index.missing", Severity::kWarning, dir, "", -1,
+           "episode indices missing: " + list + " (deleted or discarded episodes?)"});
     }
   }
   return rep;
@@ -537,23 +598,38 @@ DatasetReport validate_path(const std::filesystem::path& path, const ValidateOpt
 std::string to_json(const DatasetReport& rep) {
   using nlohmann::json;
   auto finding = [](const Finding& f) {
-    return json{{"rule", f.rule}, {"severity", to_string(f.severity)}, {"file", f.file}, {"where", f.where},
-                {"row", f.row}, {"message", f.message}};
+    return json{{"rule", f.rule}, {"severity", to_string(f.severity)},
+                {"file", f.file}, {"where", f.where},
+                {"row", f.row},   {"message", f.message}};
   };
   json episodes = json::array();
   for (const auto& e : rep.episodes) {
     json fs = json::array();
     for (const auto& f : e.findings) fs.push_back(finding(f));
-    episodes.push_back({{"file", e.file.string()}, {"ok", e.ok()}, {"errors", e.errors()}, {"warnings", e.warnings()},
-                        {"frames", e.frames}, {"proprio", e.proprio}, {"commands", e.commands}, {"teleop", e.teleop},
-                        {"duration_s", e.duration_s}, {"frame_hz", e.frame_hz}, {"proprio_hz", e.proprio_hz},
-                        {"max_sync_error_ms", e.max_sync_error_ms}, {"ik_ok_fraction", e.ik_ok_fraction},
-                        {"success", e.success}, {"status", e.status}, {"findings", fs}});
+    episodes.push_back({{"file", e.file.string()},
+                        {"ok", e.ok()},
+                        {"errors", e.errors()},
+                        {"warnings", e.warnings()},
+                        {"frames", e.frames},
+                        {"proprio", e.proprio},
+                        {"commands", e.commands},
+                        {"teleop", e.teleop},
+                        {"duration_s", e.duration_s},
+                        {"frame_hz", e.frame_hz},
+                        {"proprio_hz", e.proprio_hz},
+                        {"max_sync_error_ms", e.max_sync_error_ms},
+                        {"ik_ok_fraction", e.ik_ok_fraction},
+                        {"success", e.success},
+                        {"status", e.status},
+                        {"findings", fs}});
   }
   json fs = json::array();
   for (const auto& f : rep.findings) fs.push_back(finding(f));
-  json j = {{"path", rep.path.string()}, {"errors", rep.errors()}, {"warnings", rep.warnings()},
-            {"episodes", episodes}, {"findings", fs}};
+  json j = {{"path", rep.path.string()},
+            {"errors", rep.errors()},
+            {"warnings", rep.warnings()},
+            {"episodes", episodes},
+            {"findings", fs}};
   return j.dump(2);
 }
 

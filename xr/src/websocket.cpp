@@ -16,20 +16,24 @@ std::string accept_key(std::string_view client_key) {
   return std::string(reinterpret_cast<char*>(b64), n);
 }
 
-std::optional<Frame> parse_frame(std::span<const uint8_t> d, size_t max_payload, bool require_mask) {
+std::optional<Frame> parse_frame(std::span<const uint8_t> d, size_t max_payload,
+                                 bool require_mask) {
   if (d.size() < 2) return std::nullopt;
   Frame f;
   f.fin = (d[0] & 0x80) != 0;
-  if (d[0] & 0x70) throw ProtocolError(close_code::kProtocolError, "reserved bits set (no extension was agreed)");
+  if (d[0] & 0x70)
+    throw ProtocolError(close_code::kProtocolError, "reserved bits set (no extension was agreed)");
   const uint8_t op = d[0] & 0x0f;
   if ((op >= 3 && op <= 7) || op >= 0xb)
     throw ProtocolError(close_code::kProtocolError, "reserved opcode " + std::to_string(op));
   f.opcode = static_cast<Opcode>(op);
   const bool control = op >= 8;
   const bool masked = (d[1] & 0x80) != 0;
-  if (require_mask && !masked) throw ProtocolError(close_code::kProtocolError, "client frame not masked");
+  if (require_mask && !masked)
+    throw ProtocolError(close_code::kProtocolError, "client frame not masked");
   uint64_t len = d[1] & 0x7f;
-  if (control && !f.fin) throw ProtocolError(close_code::kProtocolError, "fragmented control frame");
+  if (control && !f.fin)
+    throw ProtocolError(close_code::kProtocolError, "fragmented control frame");
   if (control && len > 125)
     throw ProtocolError(close_code::kProtocolError, "control frame payload over 125 bytes");
   size_t pos = 2;
@@ -41,12 +45,14 @@ std::optional<Frame> parse_frame(std::span<const uint8_t> d, size_t max_payload,
     if (d.size() < 10) return std::nullopt;
     len = 0;
     for (int i = 0; i < 8; ++i) len = (len << 8) | d[2 + i];
-    if (len >> 63) throw ProtocolError(close_code::kProtocolError, "64-bit payload length with its top bit set");
+    if (len >> 63)
+      throw ProtocolError(close_code::kProtocolError, "64-bit payload length with its top bit set");
     pos = 10;
   }
   if (len > max_payload)
-    throw ProtocolError(close_code::kMessageTooBig, "message of " + std::to_string(len) + " bytes (limit " +
-                                                        std::to_string(max_payload) + ")");
+    throw ProtocolError(
+        close_code::kMessageTooBig,
+        "message of " + std::to_string(len) + " bytes (limit " + std::to_string(max_payload) + ")");
   uint8_t mask[4] = {0, 0, 0, 0};
   if (masked) {
     if (d.size() < pos + 4) return std::nullopt;
@@ -99,32 +105,40 @@ bool valid_utf8(std::string_view s) {
 
 std::optional<Event> MessageAssembler::add(const Frame& frame) {
   switch (frame.opcode) {
-    case Opcode::kPing: return Event{Event::Kind::kPing, frame.payload, 0};
-    case Opcode::kPong: return Event{Event::Kind::kPong, frame.payload, 0};
+    case Opcode::kPing:
+      return Event{Event::Kind::kPing, frame.payload, 0};
+    case Opcode::kPong:
+      return Event{Event::Kind::kPong, frame.payload, 0};
     case Opcode::kClose: {
       if (frame.payload.empty()) return Event{Event::Kind::kClose, "", 1005};
-      if (frame.payload.size() == 1) throw ProtocolError(close_code::kProtocolError, "close frame of 1 byte");
+      if (frame.payload.size() == 1)
+        throw ProtocolError(close_code::kProtocolError, "close frame of 1 byte");
       const uint16_t code = static_cast<uint16_t>((static_cast<uint8_t>(frame.payload[0]) << 8) |
                                                   static_cast<uint8_t>(frame.payload[1]));
       const bool known = (code >= 1000 && code <= 1003) || (code >= 1007 && code <= 1014);
       if (!known && !(code >= 3000 && code <= 4999))
-        throw ProtocolError(close_code::kProtocolError, "close code " + std::to_string(code) + " is not allowed");
+        throw ProtocolError(close_code::kProtocolError,
+                            "close code " + std::to_string(code) + " is not allowed");
       std::string reason = frame.payload.substr(2);
-      if (!valid_utf8(reason)) throw ProtocolError(close_code::kInvalidPayload, "close reason is not UTF-8");
+      if (!valid_utf8(reason))
+        throw ProtocolError(close_code::kInvalidPayload, "close reason is not UTF-8");
       return Event{Event::Kind::kClose, std::move(reason), code};
     }
     case Opcode::kBinary:
       throw ProtocolError(close_code::kUnsupportedData, "binary message (the page sends text)");
     case Opcode::kText:
-      if (in_message_) throw ProtocolError(close_code::kProtocolError, "a new message inside a fragmented one");
+      if (in_message_)
+        throw ProtocolError(close_code::kProtocolError, "a new message inside a fragmented one");
       message_ = frame.payload;
       in_message_ = true;
       break;
     case Opcode::kContinuation:
-      if (!in_message_) throw ProtocolError(close_code::kProtocolError, "continuation frame without a message");
+      if (!in_message_)
+        throw ProtocolError(close_code::kProtocolError, "continuation frame without a message");
       if (message_.size() + frame.payload.size() > max_message_bytes_)
-        throw ProtocolError(close_code::kMessageTooBig, "fragmented message over " + std::to_string(max_message_bytes_) +
-                                                            " bytes");
+        throw ProtocolError(
+            close_code::kMessageTooBig,
+            "fragmented message over " + std::to_string(max_message_bytes_) + " bytes");
       message_ += frame.payload;
       break;
   }
@@ -132,12 +146,14 @@ std::optional<Event> MessageAssembler::add(const Frame& frame) {
   in_message_ = false;
   std::string text = std::move(message_);
   message_.clear();
-  if (!valid_utf8(text)) throw ProtocolError(close_code::kInvalidPayload, "text message is not UTF-8");
+  if (!valid_utf8(text))
+    throw ProtocolError(close_code::kInvalidPayload, "text message is not UTF-8");
   return Event{Event::Kind::kText, std::move(text), 0};
 }
 
 namespace {
-std::vector<uint8_t> encode(Opcode opcode, std::string_view payload, const uint8_t* mask, bool fin = true) {
+std::vector<uint8_t> encode(Opcode opcode, std::string_view payload, const uint8_t* mask,
+                            bool fin = true) {
   std::vector<uint8_t> out;
   out.push_back(static_cast<uint8_t>((fin ? 0x80 : 0) | static_cast<uint8_t>(opcode)));
   const uint8_t m = mask ? 0x80 : 0;
@@ -174,7 +190,8 @@ std::vector<uint8_t> encode_close(uint16_t code, std::string_view reason) {
   return encode_frame(Opcode::kClose, payload);
 }
 
-std::vector<uint8_t> encode_client_frame(Opcode opcode, std::string_view payload, uint32_t mask, bool fin) {
+std::vector<uint8_t> encode_client_frame(Opcode opcode, std::string_view payload, uint32_t mask,
+                                         bool fin) {
   const uint8_t m[4] = {static_cast<uint8_t>(mask >> 24), static_cast<uint8_t>(mask >> 16),
                         static_cast<uint8_t>(mask >> 8), static_cast<uint8_t>(mask)};
   return encode(opcode, payload, m, fin);

@@ -17,20 +17,21 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
-#include <chrono>
+#include <cstring>
 #include <deque>
 #include <list>
 #include <map>
-#include <cstring>
 #include <mutex>
 #include <set>
 #include <stdexcept>
 #include <thread>
 
+#include "omnidp/clock.hpp"
 #include "omnidp/robot/dds_wire.hpp"
 #include "omnidp/robot/net_interfaces.hpp"
 #include "omnidp/xr/http_request.hpp"
@@ -63,7 +64,8 @@ struct Owned {
 
 FILE* open_for_write(const std::filesystem::path& path, mode_t mode) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, mode);
-  if (fd < 0) throw std::runtime_error(path.string() + ": cannot create (" + std::strerror(errno) + ")");
+  if (fd < 0)
+    throw std::runtime_error(path.string() + ": cannot create (" + std::strerror(errno) + ")");
   FILE* f = ::fdopen(fd, "w");
   if (!f) {
     ::close(fd);
@@ -80,8 +82,10 @@ std::string lower(std::string s) {
 }  // namespace
 
 std::filesystem::path default_cert_dir() {
-  if (const char* x = std::getenv("XDG_CONFIG_HOME"); x && *x) return std::filesystem::path(x) / "omnidp" / "webxr";
-  if (const char* h = std::getenv("HOME"); h && *h) return std::filesystem::path(h) / ".config" / "omnidp" / "webxr";
+  if (const char* x = std::getenv("XDG_CONFIG_HOME"); x && *x)
+    return std::filesystem::path(x) / "omnidp" / "webxr";
+  if (const char* h = std::getenv("HOME"); h && *h)
+    return std::filesystem::path(h) / ".config" / "omnidp" / "webxr";
   return std::filesystem::path(".omnidp-webxr");
 }
 
@@ -103,8 +107,8 @@ std::set<std::string> certificate_addresses(const std::string& host) {
 }
 
 struct ExistingCertificate {
-  bool ours = false;                 // made by us (self-signed, our CN)
-  std::set<std::string> addresses;   // its subjectAltName DNS names and IPv4 addresses
+  bool ours = false;                // made by us (self-signed, our CN)
+  std::set<std::string> addresses;  // its subjectAltName DNS names and IPv4 addresses
 };
 
 ExistingCertificate read_certificate(const std::filesystem::path& path) {
@@ -112,17 +116,21 @@ ExistingCertificate read_certificate(const std::filesystem::path& path) {
   if (!f) throw std::runtime_error(path.string() + ": cannot read (" + std::strerror(errno) + ")");
   Owned<X509, X509_free> x(PEM_read_X509(f, nullptr, nullptr, nullptr));
   std::fclose(f);
-  if (!x.get()) throw std::runtime_error(path.string() + ": not a PEM certificate; delete cert.pem and key.pem to make a new pair");
+  if (!x.get())
+    throw std::runtime_error(
+        path.string() + ": not a PEM certificate; delete cert.pem and key.pem to make a new pair");
   ExistingCertificate out;
   char cn[256] = "";
   X509_NAME_get_text_by_NID(X509_get_subject_name(x.get()), NID_commonName, cn, sizeof cn);
   out.ours = std::string(cn) == kSelfSignedCn;
-  auto* names = static_cast<GENERAL_NAMES*>(X509_get_ext_d2i(x.get(), NID_subject_alt_name, nullptr, nullptr));
+  auto* names = static_cast<GENERAL_NAMES*>(
+      X509_get_ext_d2i(x.get(), NID_subject_alt_name, nullptr, nullptr));
   for (int i = 0; names && i < sk_GENERAL_NAME_num(names); ++i) {
     const GENERAL_NAME* g = sk_GENERAL_NAME_value(names, i);
     if (g->type == GEN_DNS) {
-      out.addresses.insert(std::string(reinterpret_cast<const char*>(ASN1_STRING_get0_data(g->d.dNSName)),
-                                       static_cast<size_t>(ASN1_STRING_length(g->d.dNSName))));
+      out.addresses.insert(
+          std::string(reinterpret_cast<const char*>(ASN1_STRING_get0_data(g->d.dNSName)),
+                      static_cast<size_t>(ASN1_STRING_length(g->d.dNSName))));
     } else if (g->type == GEN_IPADD && ASN1_STRING_length(g->d.iPAddress) == 4) {
       char ip[INET_ADDRSTRLEN];
       inet_ntop(AF_INET, ASN1_STRING_get0_data(g->d.iPAddress), ip, sizeof ip);
@@ -135,7 +143,8 @@ ExistingCertificate read_certificate(const std::filesystem::path& path) {
 
 }  // namespace
 
-CertificateResult ensure_self_signed_certificate(const std::filesystem::path& dir, const std::string& host) {
+CertificateResult ensure_self_signed_certificate(const std::filesystem::path& dir,
+                                                 const std::string& host) {
   const auto cert_path = dir / "cert.pem", key_path = dir / "key.pem";
   const auto wanted = certificate_addresses(host);
   CertificateResult result;
@@ -146,9 +155,10 @@ CertificateResult ensure_self_signed_certificate(const std::filesystem::path& di
     if (st.st_mode & 077) {
       char mode[8];
       std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
-      throw std::runtime_error(key_path.string() + ": the private key is readable by others (mode " + mode +
-                               "): anyone who reads it can pose as this server; chmod 600 it, or delete cert.pem and "
-                               "key.pem to make a new pair");
+      throw std::runtime_error(
+          key_path.string() + ": the private key is readable by others (mode " + mode +
+          "): anyone who reads it can pose as this server; chmod 600 it, or delete cert.pem and "
+          "key.pem to make a new pair");
     }
     const auto existing = read_certificate(cert_path);
     std::vector<std::string> missing;
@@ -158,11 +168,13 @@ CertificateResult ensure_self_signed_certificate(const std::filesystem::path& di
     std::string list;
     for (const auto& a : missing) list += (list.empty() ? "" : ", ") + a;
     if (!existing.ours) {
-      result.note = cert_path.string() + " does not name " + list +
-                    ": the headset's browser will refuse it on that address (it is not ours, so it is kept)";
+      result.note =
+          cert_path.string() + " does not name " + list +
+          ": the headset's browser will refuse it on that address (it is not ours, so it is kept)";
       return result;
     }
-    result.note = "remade the self-signed TLS certificate in " + dir.string() + ": the old one did not name " + list +
+    result.note = "remade the self-signed TLS certificate in " + dir.string() +
+                  ": the old one did not name " + list +
                   " (the headset asks once more to accept it)";
   } else {
     result.note = "made a self-signed TLS certificate in " + dir.string();
@@ -170,7 +182,9 @@ CertificateResult ensure_self_signed_certificate(const std::filesystem::path& di
   result.made = true;
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::runtime_error(dir.string() + ": cannot create the certificate directory: " + ec.message());
+  if (ec)
+    throw std::runtime_error(dir.string() +
+                             ": cannot create the certificate directory: " + ec.message());
   Owned<EVP_PKEY, EVP_PKEY_free> key(EVP_EC_gen("P-256"));
   if (!key.get()) throw std::runtime_error("TLS key generation failed: " + openssl_error());
   Owned<X509, X509_free> x(X509_new());
@@ -190,7 +204,8 @@ CertificateResult ensure_self_signed_certificate(const std::filesystem::path& di
   std::string san;
   for (const auto& a : wanted) {
     in_addr ip{};
-    san += (san.empty() ? "" : ",") + std::string(inet_pton(AF_INET, a.c_str(), &ip) == 1 ? "IP:" : "DNS:") + a;
+    san += (san.empty() ? "" : ",") +
+           std::string(inet_pton(AF_INET, a.c_str(), &ip) == 1 ? "IP:" : "DNS:") + a;
   }
   X509V3_CTX ctx;
   X509V3_set_ctx_nodb(&ctx);
@@ -207,21 +222,18 @@ CertificateResult ensure_self_signed_certificate(const std::filesystem::path& di
     throw std::runtime_error("TLS certificate signing failed: " + openssl_error());
   FILE* kf = open_for_write(key_path, 0600);
   ::fchmod(::fileno(kf), 0600);  // also when an older key.pem had wider permissions
-  const bool key_ok = PEM_write_PrivateKey(kf, key.get(), nullptr, nullptr, 0, nullptr, nullptr) == 1;
+  const bool key_ok =
+      PEM_write_PrivateKey(kf, key.get(), nullptr, nullptr, 0, nullptr, nullptr) == 1;
   std::fclose(kf);
   FILE* cf = open_for_write(cert_path, 0644);
   const bool cert_ok = PEM_write_X509(cf, x.get()) == 1;
   std::fclose(cf);
-  if (!key_ok || !cert_ok) throw std::runtime_error(dir.string() + ": writing the certificate failed");
+  if (!key_ok || !cert_ok)
+    throw std::runtime_error(dir.string() + ": writing the certificate failed");
   return result;
 }
 
 namespace {
-
-int64_t steady_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
-      .count();
-}
 
 constexpr int64_t kMsNs = 1'000'000;
 
@@ -244,7 +256,8 @@ double token_bits(std::string_view token) {
     hex_only &= std::isxdigit(u) != 0;
   }
   const bool one_case_hex = hex_only && !(lower && upper);
-  const double alphabet = one_case_hex ? 16 : 10.0 * digit + 26.0 * lower + 26.0 * upper + 2.0 * other;
+  const double alphabet =
+      one_case_hex ? 16 : 10.0 * digit + 26.0 * lower + 26.0 * upper + 2.0 * other;
   return alphabet < 2 ? 0 : static_cast<double>(token.size()) * std::log2(alphabet);
 }
 
@@ -254,9 +267,10 @@ void check_token(const std::string& token) {
       throw std::invalid_argument("WebXR token: use letters, digits, '-' and '_' only");
   const double bits = token_bits(token);
   if (bits < kMinTokenBits)
-    throw std::invalid_argument("WebXR token: " + std::to_string(token.size()) + " characters give about " +
-                                std::to_string(static_cast<int>(bits)) +
-                                " bits; at least 128 are needed (e.g. 32 hex digits: openssl rand -hex 16)");
+    throw std::invalid_argument(
+        "WebXR token: " + std::to_string(token.size()) + " characters give about " +
+        std::to_string(static_cast<int>(bits)) +
+        " bits; at least 128 are needed (e.g. 32 hex digits: openssl rand -hex 16)");
 }
 
 struct WebXrServer::Impl {
@@ -270,9 +284,9 @@ struct WebXrServer::Impl {
 
   struct Connection {
     int id = 0, fd = -1;
-    int wake_fd = -1;              // eventfd: the outbox has messages, or the thread must end
+    int wake_fd = -1;  // eventfd: the outbox has messages, or the thread must end
     std::string peer;
-    int64_t accepted_ns = 0;       // steady clock
+    int64_t accepted_ns = 0;  // steady clock
     std::thread thread;
     std::atomic<bool> done{false};
     std::atomic<bool> evict{false};  // an older pending connection made room for a newer one
@@ -345,7 +359,7 @@ struct WebXrServer::Impl {
     {
       std::lock_guard lock(mutex);
       Limited& l = limited[kind];
-      const int64_t now = steady_ns();
+      const int64_t now = monotonic_ns();
       if (now - l.last_ns < options.repeat_interval_ms * kMsNs) {
         ++l.suppressed;
         l.last_text = text;
@@ -362,11 +376,13 @@ struct WebXrServer::Impl {
     std::vector<std::string> lines;
     {
       std::lock_guard lock(mutex);
-      const int64_t now = steady_ns();
+      const int64_t now = monotonic_ns();
       for (auto& [kind, l] : limited) {
-        if (l.suppressed == 0 || (!all && now - l.last_ns < options.repeat_interval_ms * kMsNs)) continue;
+        if (l.suppressed == 0 || (!all && now - l.last_ns < options.repeat_interval_ms * kMsNs))
+          continue;
         lines.push_back(std::to_string(l.suppressed) + " more like this in the last " +
-                        std::to_string((now - l.last_ns) / 1'000'000'000) + " s, the last: " + l.last_text);
+                        std::to_string((now - l.last_ns) / 1'000'000'000) +
+                        " s, the last: " + l.last_text);
         l.suppressed = 0;
         l.last_ns = now;
       }
@@ -387,7 +403,7 @@ struct WebXrServer::Impl {
   Ready wait(Connection& c, short events, int64_t deadline_ns) {
     for (;;) {
       if (quit || c.evict) return Ready::kClosed;
-      const int64_t left_ms = (deadline_ns - steady_ns() + kMsNs - 1) / kMsNs;
+      const int64_t left_ms = (deadline_ns - monotonic_ns() + kMsNs - 1) / kMsNs;
       if (left_ms <= 0) return Ready::kTimeout;
       pollfd p[2] = {{c.fd, events, 0}, {c.wake_fd, POLLIN, 0}};
       const int n = ::poll(p, 2, static_cast<int>(std::min<int64_t>(left_ms, 200)));
@@ -413,10 +429,14 @@ struct WebXrServer::Impl {
       if (r > 0) return r;
       const int e = SSL_get_error(ssl, r);
       short want = 0;
-      if (e == SSL_ERROR_WANT_READ) want = POLLIN;
-      else if (e == SSL_ERROR_WANT_WRITE) want = POLLOUT;
+      if (e == SSL_ERROR_WANT_READ)
+        want = POLLIN;
+      else if (e == SSL_ERROR_WANT_WRITE)
+        want = POLLOUT;
       else {
-        why = e == SSL_ERROR_ZERO_RETURN ? "closed" : e == SSL_ERROR_SYSCALL ? "connection reset" : openssl_error();
+        why = e == SSL_ERROR_ZERO_RETURN ? "closed"
+              : e == SSL_ERROR_SYSCALL   ? "connection reset"
+                                         : openssl_error();
         return 0;
       }
       Ready w;
@@ -439,7 +459,8 @@ struct WebXrServer::Impl {
     std::string why;
     while (n > 0) {
       const int chunk = static_cast<int>(std::min<size_t>(n, 1 << 20));
-      const int w = ssl_call(c, ssl, deadline_ns, [&] { return SSL_write(ssl, p, chunk); }, why);
+      const int w = ssl_call(
+          c, ssl, deadline_ns, [&] { return SSL_write(ssl, p, chunk); }, why);
       if (w <= 0) return false;
       p += w;
       n -= static_cast<size_t>(w);
@@ -449,20 +470,24 @@ struct WebXrServer::Impl {
 
   // Before the upgrade every write also keeps to the connection's one deadline.
   int64_t pre_upgrade_write_deadline(const Connection& c) const {
-    return std::min(c.accepted_ns + options.handshake_timeout_ms * kMsNs, steady_ns() + options.write_timeout_ms * kMsNs);
+    return std::min(c.accepted_ns + options.handshake_timeout_ms * kMsNs,
+                    monotonic_ns() + options.write_timeout_ms * kMsNs);
   }
 
-  bool respond(Connection& c, SSL* ssl, const char* status, const char* type, std::string_view body) {
+  bool respond(Connection& c, SSL* ssl, const char* status, const char* type,
+               std::string_view body) {
     const std::string head = std::string("HTTP/1.1 ") + status + "\r\nContent-Type: " + type +
                              "\r\nContent-Length: " + std::to_string(body.size()) +
                              "\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n";
     const int64_t deadline = pre_upgrade_write_deadline(c);
-    return write_all(c, ssl, head.data(), head.size(), deadline) && write_all(c, ssl, body.data(), body.size(), deadline);
+    return write_all(c, ssl, head.data(), head.size(), deadline) &&
+           write_all(c, ssl, body.data(), body.size(), deadline);
   }
 
   bool send_text(Connection& c, SSL* ssl, const std::string& text) {
     const auto frame = ws::encode_frame(ws::Opcode::kText, text);
-    return write_all(c, ssl, frame.data(), frame.size(), steady_ns() + options.write_timeout_ms * kMsNs);
+    return write_all(c, ssl, frame.data(), frame.size(),
+                     monotonic_ns() + options.write_timeout_ms * kMsNs);
   }
 
   // --- Who drives -----------------------------------------------------------------------------
@@ -482,11 +507,15 @@ struct WebXrServer::Impl {
     for (auto& c : connections) {
       if (!c.upgraded || c.done) continue;
       std::string role;
-      if (c.id == active_session) role = "driving";
-      else if (!driver) role = "free";
+      if (c.id == active_session)
+        role = "driving";
+      else if (!driver)
+        role = "free";
       // Lost to a take-over stays so while anyone drives: such a page retakes only explicitly.
-      else role = c.id == taken_from || c.role == "taken_over" ? "taken_over" : "other";
-      const std::string m = role_message(role, driver && c.id != active_session ? driver->peer : "");
+      else
+        role = c.id == taken_from || c.role == "taken_over" ? "taken_over" : "other";
+      const std::string m =
+          role_message(role, driver && c.id != active_session ? driver->peer : "");
       if (role == c.role && role != "taken_over") continue;
       c.role = role;
       c.outbox.push_back(m);
@@ -508,7 +537,7 @@ struct WebXrServer::Impl {
     std::string told;
     {
       std::lock_guard lock(mutex);
-      const int64_t now = steady_ns();
+      const int64_t now = monotonic_ns();
       Connection* driver = find(active_session);
       if (driver != &c) {
         const bool driver_idle = !driver || driver->last_frame_ns == 0 ||
@@ -539,11 +568,12 @@ struct WebXrServer::Impl {
       Connection* driver = find(active_session);
       const int from = active_session;
       active_session = c.id;
-      c.last_frame_ns = steady_ns();  // a grace of owner_idle_ms to start streaming
-      latest.reset();  // the old driver's last frame steers no more
+      c.last_frame_ns = monotonic_ns();  // a grace of owner_idle_ms to start streaming
+      latest.reset();                    // the old driver's last frame steers no more
       ++stats.take_overs;
       announce_roles(from);
-      told = c.peer + " took the robot over" + (driver ? " from " + driver->peer : std::string()) + " (on its page)";
+      told = c.peer + " took the robot over" + (driver ? " from " + driver->peer : std::string()) +
+             " (on its page)";
     }
     event(told);
   }
@@ -569,13 +599,17 @@ struct WebXrServer::Impl {
     size_t head = 0;
     while ((head = http::header_size(req)) == 0) {
       if (req.size() > http::kMaxHeaderBytes)
-        throw http::HttpError("431 Request Header Fields Too Large", "HTTP request header over 16 KiB");
+        throw http::HttpError("431 Request Header Fields Too Large",
+                              "HTTP request header over 16 KiB");
       std::string why;
-      const int n = ssl_call(c, ssl, deadline_ns, [&] { return SSL_read(ssl, buf, sizeof buf); }, why);
+      const int n = ssl_call(
+          c, ssl, deadline_ns, [&] { return SSL_read(ssl, buf, sizeof buf); }, why);
       if (n <= 0) {
-        if (why == "timeout" && req.empty()) throw IdleError();  // a browser's spare (preconnected) socket
+        if (why == "timeout" && req.empty())
+          throw IdleError();  // a browser's spare (preconnected) socket
         if (why == "timeout")
-          throw DeadlineError("no complete HTTP request within " + std::to_string(options.handshake_timeout_ms) + " ms");
+          throw DeadlineError("no complete HTTP request within " +
+                              std::to_string(options.handshake_timeout_ms) + " ms");
         throw std::runtime_error("connection " + why + " before a full HTTP request");
       }
       req.append(buf, static_cast<size_t>(n));
@@ -599,7 +633,8 @@ struct WebXrServer::Impl {
       ++stats.refused;
     }
     limited_event("refused", "refused " + what + " from " + c.peer +
-                                 ": wrong or missing session token (a page from before a restart? it is told to reload)");
+                                 ": wrong or missing session token (a page from before a restart? "
+                                 "it is told to reload)");
   }
 
   // The connection thread's body: nothing leaves it (an exception here would end the process).
@@ -635,10 +670,13 @@ struct WebXrServer::Impl {
     bool session = false, tls = false;
     try {
       std::string why;
-      if (ssl_call(c, ssl, deadline, [&] { return SSL_accept(ssl); }, why) <= 0) {
-        if (why == "timeout" && BIO_number_read(SSL_get_rbio(ssl)) == 0) throw IdleError();  // not a byte came
+      if (ssl_call(
+              c, ssl, deadline, [&] { return SSL_accept(ssl); }, why) <= 0) {
+        if (why == "timeout" && BIO_number_read(SSL_get_rbio(ssl)) == 0)
+          throw IdleError();  // not a byte came
         if (why == "timeout")
-          throw DeadlineError("no TLS handshake within " + std::to_string(options.handshake_timeout_ms) + " ms");
+          throw DeadlineError("no TLS handshake within " +
+                              std::to_string(options.handshake_timeout_ms) + " ms");
         throw std::runtime_error("TLS handshake failed (" + why + ")");
       }
       tls = true;
@@ -671,7 +709,8 @@ struct WebXrServer::Impl {
         if (!token) {
           refuse(c, "a page's session check");
           respond(c, ssl, "403 Forbidden", "application/json",
-                  "{\"ok\":false,\"error\":\"this page's session token is no longer valid: omnidp teleop was "
+                  "{\"ok\":false,\"error\":\"this page's session token is no longer valid: omnidp "
+                  "teleop was "
                   "restarted. Open the URL it printed (or reload with the new token).\"}\n");
         } else {
           respond(c, ssl, "200 OK", "application/json", "{\"ok\":true}\n");
@@ -703,12 +742,14 @@ struct WebXrServer::Impl {
           if (!reserved) {
             respond(c, ssl, "503 Service Unavailable", "text/plain",
                     "omnidp: too many pages are connected: close one\n");
-            limited_event("full", "refused a page from " + c.peer + ": " + std::to_string(options.max_sessions) +
+            limited_event("full", "refused a page from " + c.peer + ": " +
+                                      std::to_string(options.max_sessions) +
                                       " pages are connected already");
           } else {
-            const std::string answer = "HTTP/1.1 101 Switching Protocols\r\nUpgrade: websocket\r\n"
-                                       "Connection: Upgrade\r\nSec-WebSocket-Accept: " +
-                                       ws::accept_key(key->second) + "\r\n\r\n";
+            const std::string answer =
+                "HTTP/1.1 101 Switching Protocols\r\nUpgrade: websocket\r\n"
+                "Connection: Upgrade\r\nSec-WebSocket-Accept: " +
+                ws::accept_key(key->second) + "\r\n\r\n";
             if (write_all(c, ssl, answer.data(), answer.size(), pre_upgrade_write_deadline(c))) {
               session = true;
               {
@@ -716,7 +757,9 @@ struct WebXrServer::Impl {
                 ++stats.sessions;
               }
               event("page connected from " + c.peer +
-                    (driver.empty() ? std::string() : " (" + driver + " drives: this page watches until it takes over)"));
+                    (driver.empty()
+                         ? std::string()
+                         : " (" + driver + " drives: this page watches until it takes over)"));
               std::string reason;
               try {
                 websocket_loop(c, ssl, std::move(r.rest));
@@ -736,7 +779,8 @@ struct WebXrServer::Impl {
         ++stats.bad_requests;
       }
       respond(c, ssl, e.status(), "text/plain", std::string("omnidp: ") + e.what() + "\n");
-      if (!quit) limited_event("bad request", c.peer + ": " + e.what() + " (answered " + e.status() + ")");
+      if (!quit)
+        limited_event("bad request", c.peer + ": " + e.what() + " (answered " + e.status() + ")");
     } catch (const IdleError&) {
       std::lock_guard lock(mutex);
       ++stats.idle_closed;
@@ -747,14 +791,18 @@ struct WebXrServer::Impl {
       }
       if (!quit) limited_event("deadline", c.peer + ": " + e.what() + ": closed");
     } catch (const std::exception& e) {
-      if (!quit && !c.evict) limited_event(session ? "session" : "connection", c.peer + ": " + e.what());
+      if (!quit && !c.evict)
+        limited_event(session ? "session" : "connection", c.peer + ": " + e.what());
     }
     if (c.evict) {
-      // A browser shows an answer, not a reset: one non-blocking try (the socket's buffer takes it).
+      // A browser shows an answer, not a reset: one non-blocking try (the socket's buffer takes
+      // it).
       if (tls && !session) {
         static constexpr std::string_view busy =
-            "HTTP/1.1 503 Service Unavailable\r\nContent-Type: text/plain\r\nContent-Length: 62\r\nRetry-After: 1\r\n"
-            "Connection: close\r\n\r\nomnidp: too many connections are opening at once: reload soon\n";
+            "HTTP/1.1 503 Service Unavailable\r\nContent-Type: text/plain\r\nContent-Length: "
+            "62\r\nRetry-After: 1\r\n"
+            "Connection: close\r\n\r\nomnidp: too many connections are opening at once: reload "
+            "soon\n";
         ERR_clear_error();
         SSL_write(ssl, busy.data(), static_cast<int>(busy.size()));
       }
@@ -772,10 +820,11 @@ struct WebXrServer::Impl {
   void linger(Connection& c, SSL* ssl) {
     char buf[16384];
     size_t dropped = 0;
-    const int64_t deadline = steady_ns() + 1000 * kMsNs;
+    const int64_t deadline = monotonic_ns() + 1000 * kMsNs;
     std::string why;
     while (dropped < (1u << 20)) {
-      const int n = ssl_call(c, ssl, deadline, [&] { return SSL_read(ssl, buf, sizeof buf); }, why);
+      const int n = ssl_call(
+          c, ssl, deadline, [&] { return SSL_read(ssl, buf, sizeof buf); }, why);
       if (n <= 0) return;
       dropped += static_cast<size_t>(n);
     }
@@ -785,7 +834,7 @@ struct WebXrServer::Impl {
     std::vector<uint8_t> in(pending.begin(), pending.end());
     ws::MessageAssembler assembler(options.max_message_bytes);
     char buf[16384];
-    int64_t last_heard = steady_ns(), next_ping = last_heard + options.ping_interval_ms * kMsNs;
+    int64_t last_heard = monotonic_ns(), next_ping = last_heard + options.ping_interval_ms * kMsNs;
     for (;;) {
       // What other threads left for this page.
       std::deque<std::string> out;
@@ -794,30 +843,38 @@ struct WebXrServer::Impl {
         out.swap(c.outbox);
       }
       for (const auto& m : out)
-        if (!send_text(c, ssl, m)) throw std::runtime_error("the page stopped reading (write timed out)");
+        if (!send_text(c, ssl, m))
+          throw std::runtime_error("the page stopped reading (write timed out)");
       size_t used = 0;
       try {
         for (;;) {
-          const auto frame = ws::parse_frame(std::span<const uint8_t>(in).subspan(used), options.max_message_bytes);
+          const auto frame = ws::parse_frame(std::span<const uint8_t>(in).subspan(used),
+                                             options.max_message_bytes);
           if (!frame) break;
           used += frame->size;
-          last_heard = steady_ns();  // a complete frame (a message, a pong): the page is alive
+          last_heard = monotonic_ns();  // a complete frame (a message, a pong): the page is alive
           const auto ev = assembler.add(*frame);
           if (!ev) continue;
           switch (ev->kind) {
             case ws::Event::Kind::kPing: {
               const auto pong = ws::encode_frame(ws::Opcode::kPong, ev->payload);
-              if (!write_all(c, ssl, pong.data(), pong.size(), steady_ns() + options.write_timeout_ms * kMsNs)) return;
+              if (!write_all(c, ssl, pong.data(), pong.size(),
+                             monotonic_ns() + options.write_timeout_ms * kMsNs))
+                return;
               break;
             }
             case ws::Event::Kind::kClose: {  // echo the code (none given: none echoed)
               const auto close = ev->close_code == 1005 ? ws::encode_frame(ws::Opcode::kClose, "")
                                                         : ws::encode_close(ev->close_code, "");
-              write_all(c, ssl, close.data(), close.size(), steady_ns() + options.write_timeout_ms * kMsNs);
+              write_all(c, ssl, close.data(), close.size(),
+                        monotonic_ns() + options.write_timeout_ms * kMsNs);
               return;
             }
-            case ws::Event::Kind::kText: receive(c, ev->payload); break;
-            case ws::Event::Kind::kPong: break;  // only proof of life
+            case ws::Event::Kind::kText:
+              receive(c, ev->payload);
+              break;
+            case ws::Event::Kind::kPong:
+              break;  // only proof of life
           }
         }
       } catch (const ws::ProtocolError& e) {
@@ -826,9 +883,11 @@ struct WebXrServer::Impl {
           ++stats.protocol_errors;
         }
         const auto close = ws::encode_close(e.code(), e.what());
-        if (write_all(c, ssl, close.data(), close.size(), steady_ns() + options.write_timeout_ms * kMsNs))
+        if (write_all(c, ssl, close.data(), close.size(),
+                      monotonic_ns() + options.write_timeout_ms * kMsNs))
           linger(c, ssl);
-        throw std::runtime_error(std::string(e.what()) + " (closed with " + std::to_string(e.code()) + ")");
+        throw std::runtime_error(std::string(e.what()) + " (closed with " +
+                                 std::to_string(e.code()) + ")");
       }
       in.erase(in.begin(), in.begin() + static_cast<long>(used));
       // Read what is there; then wait for more, a wake-up, or the next ping.
@@ -840,14 +899,16 @@ struct WebXrServer::Impl {
       }
       const int e = SSL_get_error(ssl, n);
       if (e != SSL_ERROR_WANT_READ && e != SSL_ERROR_WANT_WRITE) return;  // closed or reset
-      const int64_t now = steady_ns();
+      const int64_t now = monotonic_ns();
       // A page answers pings even outside an XR session: no complete frame is a dead link.
       if (now - last_heard > options.dead_link_ms * kMsNs)
-        throw std::runtime_error("nothing heard for " + std::to_string(options.dead_link_ms) + " ms (dead link)");
+        throw std::runtime_error("nothing heard for " + std::to_string(options.dead_link_ms) +
+                                 " ms (dead link)");
       if (now >= next_ping) {
         next_ping = now + options.ping_interval_ms * kMsNs;
         const auto ping = ws::encode_frame(ws::Opcode::kPing, "omnidp");
-        if (!write_all(c, ssl, ping.data(), ping.size(), now + options.write_timeout_ms * kMsNs)) return;
+        if (!write_all(c, ssl, ping.data(), ping.size(), now + options.write_timeout_ms * kMsNs))
+          return;
       }
       const Ready w = wait(c, e == SSL_ERROR_WANT_WRITE ? POLLOUT : POLLIN,
                            std::min(next_ping, last_heard + options.dead_link_ms * kMsNs + kMsNs));
@@ -856,7 +917,7 @@ struct WebXrServer::Impl {
   }
 
   void receive(Connection& c, const std::string& text) {
-    const int64_t t = robot::realtime_ns();
+    const int64_t t = omnidp::host_time_ns();
     try {
       auto msg = parse_page_message(text, t);
       if (auto* f = std::get_if<teleop::XrFrame>(&msg)) {
@@ -872,7 +933,8 @@ struct WebXrServer::Impl {
         n = ++stats.bad_messages;
         stats.last_error = e.what();
       }
-      limited_event("bad message", "bad XR message from " + c.peer + " (" + std::to_string(n) + " so far): " + e.what());
+      limited_event("bad message", "bad XR message from " + c.peer + " (" + std::to_string(n) +
+                                       " so far): " + e.what());
     }
   }
 
@@ -884,7 +946,8 @@ struct WebXrServer::Impl {
       if (ready <= 0) continue;
       sockaddr_in addr{};
       socklen_t len = sizeof addr;
-      const int fd = ::accept4(listen_fd, reinterpret_cast<sockaddr*>(&addr), &len, SOCK_CLOEXEC | SOCK_NONBLOCK);
+      const int fd = ::accept4(listen_fd, reinterpret_cast<sockaddr*>(&addr), &len,
+                               SOCK_CLOEXEC | SOCK_NONBLOCK);
       if (fd < 0) {  // out of descriptors, ...: do not spin
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
         continue;
@@ -925,7 +988,7 @@ struct WebXrServer::Impl {
       c.fd = fd;
       c.wake_fd = wake_fd;
       c.peer = ip;
-      c.accepted_ns = steady_ns();
+      c.accepted_ns = monotonic_ns();
       try {
         c.thread = std::thread([this, &c] { serve_guarded(c); });
       } catch (const std::system_error&) {  // no thread to be had (limits): refuse this one
@@ -945,7 +1008,8 @@ WebXrServer::WebXrServer(const WebXrServerOptions& options) : impl_(std::make_un
   if (m.options.cert_dir.empty()) m.options.cert_dir = default_cert_dir();
   if (m.options.token.empty()) {
     unsigned char r[16];
-    if (RAND_bytes(r, sizeof r) != 1) throw std::runtime_error("no randomness for the session token");
+    if (RAND_bytes(r, sizeof r) != 1)
+      throw std::runtime_error("no randomness for the session token");
     char hex[33];
     for (int i = 0; i < 16; ++i) std::snprintf(hex + 2 * i, 3, "%02x", r[i]);
     m.options.token = hex;
@@ -976,12 +1040,13 @@ WebXrServer::WebXrServer(const WebXrServerOptions& options) : impl_(std::make_un
     SSL_CTX_free(m.ctx);
     throw std::invalid_argument("WebXR --listen: '" + m.options.host + "' is not an IPv4 address");
   }
-  if (::bind(m.listen_fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 || ::listen(m.listen_fd, 8) != 0) {
+  if (::bind(m.listen_fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0 ||
+      ::listen(m.listen_fd, 8) != 0) {
     const std::string e = std::strerror(errno);
     ::close(m.listen_fd);
     SSL_CTX_free(m.ctx);
-    throw std::runtime_error("WebXR: cannot listen on " + m.options.host + ":" + std::to_string(m.options.port) +
-                             " (" + e + ")");
+    throw std::runtime_error("WebXR: cannot listen on " + m.options.host + ":" +
+                             std::to_string(m.options.port) + " (" + e + ")");
   }
   socklen_t len = sizeof addr;
   getsockname(m.listen_fd, reinterpret_cast<sockaddr*>(&addr), &len);

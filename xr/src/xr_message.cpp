@@ -14,7 +14,8 @@ namespace {
 constexpr double kMaxTrackedPositionM = 100;
 
 double number(const json& j, const std::string& where) {
-  if (!j.is_number()) throw XrError(where + ": expected a number, got " + std::string(j.type_name()));
+  if (!j.is_number())
+    throw XrError(where + ": expected a number, got " + std::string(j.type_name()));
   const double v = j.get<double>();
   if (!std::isfinite(v)) throw XrError(where + ": not finite");
   return v;
@@ -40,8 +41,9 @@ XrPose pose_fields(const json& j, const std::string& where) {
   // head-relative transform into inf / NaN).
   for (size_t i = 0; i < 3; ++i)
     if (std::abs(p[i]) > kMaxTrackedPositionM)
-      throw XrError(where + ".p[" + std::to_string(i) + "]: " + std::to_string(p[i]) + " m is beyond " +
-                    std::to_string(static_cast<int>(kMaxTrackedPositionM)) + " m of the tracking origin");
+      throw XrError(where + ".p[" + std::to_string(i) + "]: " + std::to_string(p[i]) +
+                    " m is beyond " + std::to_string(static_cast<int>(kMaxTrackedPositionM)) +
+                    " m of the tracking origin");
   const auto q = numbers<4>(j["q"], where + ".q");
   const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
   if (n < 0.5 || n > 1.5) throw XrError(where + ".q: not a unit quaternion");
@@ -112,9 +114,10 @@ json pose_json(const XrPose& p) {
 
 json controller_json(const XrController& c, const XrPose& head) {
   auto a = [](double v) { return rounded(v, 1e4); };
-  json j = {{"trigger", a(c.trigger)}, {"grip", a(c.grip)}, {"thumb", c.thumb},
-            {"stick", {a(c.stick.x()), a(c.stick.y())}}, {"lower", c.button_lower},
-            {"upper", c.button_upper}, {"click", c.stick_click}};
+  json j = {{"trigger", a(c.trigger)}, {"grip", a(c.grip)},
+            {"thumb", c.thumb},        {"stick", {a(c.stick.x()), a(c.stick.y())}},
+            {"lower", c.button_lower}, {"upper", c.button_upper},
+            {"click", c.stick_click}};
   if (c.head_T_controller.valid && head.valid) {
     const Eigen::Isometry3d world = head.isometry() * c.head_T_controller.isometry();
     XrPose w;
@@ -156,7 +159,9 @@ XrFrame frame_from(const json& msg, int64_t t_ns) {
 }
 }  // namespace
 
-XrFrame parse_xr_message(std::string_view text, int64_t t_ns) { return frame_from(parse_object(text), t_ns); }
+XrFrame parse_xr_message(std::string_view text, int64_t t_ns) {
+  return frame_from(parse_object(text), t_ns);
+}
 
 std::variant<XrFrame, XrControl> parse_page_message(std::string_view text, int64_t t_ns) {
   const json msg = parse_object(text);
@@ -164,12 +169,14 @@ std::variant<XrFrame, XrControl> parse_page_message(std::string_view text, int64
   if (type == msg.end()) return frame_from(msg, t_ns);
   if (!type->is_string()) throw XrError("type: expected a string");
   XrControl c{type->get<std::string>()};
-  if (c.type != "take_over") throw XrError("type: unknown control message '" + c.type + "' (known: take_over)");
+  if (c.type != "take_over")
+    throw XrError("type: unknown control message '" + c.type + "' (known: take_over)");
   return c;
 }
 
 std::string format_xr_message(const XrFrame& f) {
-  json j = {{"t_ns", f.t_ns}, {"head", pose_json(f.world_T_head)},
+  json j = {{"t_ns", f.t_ns},
+            {"head", pose_json(f.world_T_head)},
             {"left", controller_json(f.left, f.world_T_head)},
             {"right", controller_json(f.right, f.world_T_head)}};
   return j.dump();

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <sstream>
 
 #include "omnidp/xr/xr_message.hpp"
@@ -25,9 +25,11 @@ XrTrace parse_xr_trace(std::string_view text, const std::string& source) {
     if (!header) {
       nlohmann::json h = nlohmann::json::parse(line, nullptr, false);
       if (!h.is_object() || !h.contains(kTraceHeaderKey))
-        throw XrError(where + ": not an omnidp XR trace (the first line must be {\"omnidp_xr_trace\": 1})");
+        throw XrError(where +
+                      ": not an omnidp XR trace (the first line must be {\"omnidp_xr_trace\": 1})");
       if (h[kTraceHeaderKey] != 1)
-        throw XrError(where + ": trace version " + h[kTraceHeaderKey].dump() + " is not supported (1 is)");
+        throw XrError(where + ": trace version " + h[kTraceHeaderKey].dump() +
+                      " is not supported (1 is)");
       header = true;
       continue;
     }
@@ -67,7 +69,9 @@ void XrTraceWriter::append(const teleop::XrFrame& frame) {
 }
 
 XrTracePlayer::XrTracePlayer(XrTrace trace, int64_t start_ns, int plays, int64_t pause_ns)
-    : trace_(std::move(trace)), plays_(std::max(1, plays)), pause_ns_(std::max<int64_t>(0, pause_ns)) {
+    : trace_(std::move(trace)),
+      plays_(std::max(1, plays)),
+      pause_ns_(std::max<int64_t>(0, pause_ns)) {
   restart(start_ns);
 }
 
@@ -85,9 +89,11 @@ std::optional<teleop::XrFrame> XrTracePlayer::latest(int64_t now_ns) {
     ++play_;
     next_ = 0;
   }
-  if (now_ns - start_ns_ > trace_.duration_ns() && play_ + 1 < plays_) return std::nullopt;  // pause
+  if (now_ns - start_ns_ > trace_.duration_ns() && play_ + 1 < plays_)
+    return std::nullopt;  // pause
   const int64_t t0 = trace_.frames.front().t_ns;
-  while (next_ < trace_.frames.size() && trace_.frames[next_].t_ns - t0 <= now_ns - start_ns_) ++next_;
+  while (next_ < trace_.frames.size() && trace_.frames[next_].t_ns - t0 <= now_ns - start_ns_)
+    ++next_;
   if (next_ == 0) return std::nullopt;
   teleop::XrFrame f = trace_.frames[next_ - 1];
   f.t_ns = start_ns_ + (f.t_ns - t0);
@@ -104,7 +110,8 @@ extern const std::string_view kPickAndPlaceTrace;
 }
 
 XrTrace bundled_trace(std::string_view name) {
-  if (name == "pick-and-place") return parse_xr_trace(detail::kPickAndPlaceTrace, "pick_and_place.xrtrace");
+  if (name == "pick-and-place")
+    return parse_xr_trace(detail::kPickAndPlaceTrace, "pick_and_place.xrtrace");
   throw XrError("no bundled XR trace named '" + std::string(name) + "' (there is: pick-and-place)");
 }
 
@@ -158,7 +165,8 @@ XrTrace synthetic_pick_and_place_trace(int64_t start_ns, double rate_hz) {
       }
     if (t >= keys[std::size(keys) - 1].t) a = b = keys[std::size(keys) - 1];
     const double s = b.t > a.t ? smooth((t - a.t) / (b.t - a.t)) : 1.0;
-    const Eigen::Vector3d offset(a.x + s * (b.x - a.x), a.y + s * (b.y - a.y), a.z + s * (b.z - a.z));
+    const Eigen::Vector3d offset(a.x + s * (b.x - a.x), a.y + s * (b.y - a.y),
+                                 a.z + s * (b.z - a.z));
     f.right.head_T_controller.valid = true;
     f.right.head_T_controller.position = Eigen::Vector3d(0.20, -0.30, -0.30) + offset;
     f.right.trigger = a.close + s * (b.close - a.close);

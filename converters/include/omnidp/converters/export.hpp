@@ -21,10 +21,11 @@ struct ExportProgress {
 };
 
 struct ExportOptions {
-  int points = 4096;                 // points per frame kept (a prefix of the uniform sample)
-  std::string state = "qpos";        // comma-separated parts: qpos, upper, arms, hands, loco, loco_velocity
-  std::string action = "upper";      // comma-separated parts: upper, arms, hands, loco, loco_velocity
-  bool success_only = false;         // only episodes labelled success = 1
+  int points = 4096;  // points per frame kept (a prefix of the uniform sample)
+  std::string state =
+      "qpos";  // comma-separated parts: qpos, upper, arms, hands, loco, loco_velocity
+  std::string action = "upper";  // comma-separated parts: upper, arms, hands, loco, loco_velocity
+  bool success_only = false;     // only episodes labelled success = 1
   std::vector<int> episode_indices;  // only these episode indices (empty: all)
   int jobs = 0;                      // worker threads; 0: all cores
   bool force = false;                // replace an existing output
@@ -33,9 +34,9 @@ struct ExportOptions {
   // arm weight (/action_weight: the take-over and hand-back ramps, and frames before the first
   // command). Frames below it in the middle stay (the sequence is not cut) and are counted.
   std::optional<double> min_weight;
-  std::string compressor = "zstd";   // dp3-zarr Blosc compressor: zstd (DP3's convert script), lz4
-                                     // (ReplayBuffer's default; ~6x faster, ~5 % larger), blosclz
-  int clevel = 3;                    // Blosc level (1..9)
+  std::string compressor = "zstd";  // dp3-zarr Blosc compressor: zstd (DP3's convert script), lz4
+                                    // (ReplayBuffer's default; ~6x faster, ~5 % larger), blosclz
+  int clevel = 3;                   // Blosc level (1..9)
   std::function<void(const ExportProgress&)> progress;
   void validate() const;
 };
@@ -44,7 +45,7 @@ struct ExportResult {
   std::filesystem::path output;
   int episodes = 0;
   int64_t frames = 0;
-  uint64_t bytes_read = 0;       // episode files read
+  uint64_t bytes_read = 0;  // episode files read
   uint64_t bytes_written = 0;
   double seconds = 0;
   std::vector<std::string> skipped;  // "episode_000004.h5: why"
@@ -53,7 +54,8 @@ struct ExportResult {
   // Frames in a joint-state silence over 100 ms (their qpos is NaN, docs/format.md): left out;
   // the episode's runs of measured frames around them are exported as episodes of their own.
   int64_t frames_unmeasured = 0;
-  std::vector<std::string> split;    // "episode_000004.h5: 20 of 80 frames ... left out; 2 sequences exported"
+  std::vector<std::string>
+      split;  // "episode_000004.h5: 20 of 80 frames ... left out; 2 sequences exported"
   int state_dim = 0, action_dim = 0;
 };
 
@@ -66,7 +68,8 @@ std::vector<std::filesystem::path> list_episodes(const std::vector<std::filesyst
 ExportResult export_episodes(ExportFormat format, const std::vector<std::filesystem::path>& inputs,
                              const std::filesystem::path& output, const ExportOptions& options);
 
-/// Width of a state/action spec ("qpos,loco" -> 47); throws std::invalid_argument for unknown parts.
+/// Width of a state/action spec ("qpos,loco" -> 47); throws std::invalid_argument for unknown
+/// parts.
 int spec_width(const std::string& spec, bool action);
 
 }  // namespace omnidp::converters

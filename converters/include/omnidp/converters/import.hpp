@@ -22,7 +22,8 @@ struct ImportResult {
 /// arms and Dex3-1 hands, no LiDAR) as one of our episodes in `out_dir`. What the source lacks
 /// is marked: attribute `missing` lists it, point clouds are zeros (num_raw_points 0), legs and
 /// waist read 0. Throws std::runtime_error naming data.json, the frame and the field.
-ImportResult import_xr_teleoperate(const std::filesystem::path& episode_dir, const std::filesystem::path& out_dir,
+ImportResult import_xr_teleoperate(const std::filesystem::path& episode_dir,
+                                   const std::filesystem::path& out_dir,
                                    const ImportOptions& options = {});
 
 }  // namespace omnidp::converters

@@ -19,7 +19,7 @@ struct ZarrArrayOptions {
   uint64_t chunk_rows = 100;        // rows per chunk (DP3's convert script uses 100)
   std::string cname = "zstd";       // Blosc compressor
   int clevel = 3;
-  int shuffle = 1;                  // 0 none, 1 byte, 2 bit
+  int shuffle = 1;  // 0 none, 1 byte, 2 bit
 };
 
 /// Writes `{"zarr_format": 2}` into dir/.zgroup (creating dir).

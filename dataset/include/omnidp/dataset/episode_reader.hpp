@@ -18,12 +18,12 @@ struct EpisodeAttributes {
   std::string format;
   int64_t format_version = 0;
   std::string robot;
-  std::string status;            // "complete" or "recovered"
-  int success = -1;              // 1, 0, -1 (not labelled)
+  std::string status;  // "complete" or "recovered"
+  int success = -1;    // 1, 0, -1 (not labelled)
   bool sim = false;
   std::string task;
   std::string operator_name;
-  std::string notes;             // extra attribute; empty when absent
+  std::string notes;  // extra attribute; empty when absent
   int episode_index = 0;
   int64_t start_time_ns = 0;
   int64_t end_time_ns = 0;
@@ -31,14 +31,14 @@ struct EpisodeAttributes {
   double crop_radius_m = 0;
   int points_per_frame = 0;
   std::string created_by;
-  std::string lidar_precision;   // "float32" or "mm"; empty in files from other writers
-  std::string lidar_input;       // extra: JSON counters of the Livox input; empty when not measured
+  std::string lidar_precision;  // "float32" or "mm"; empty in files from other writers
+  std::string lidar_input;      // extra: JSON counters of the Livox input; empty when not measured
 };
 
 /// Everything stored for LiDAR frame k.
 struct Frame {
   int64_t t_ns = 0;
-  std::vector<float> xyz;        // points_per_frame × 3 [m]
+  std::vector<float> xyz;  // points_per_frame × 3 [m]
   JointVector qpos{};
   ActionVector action{};
   LocoCommand loco{};

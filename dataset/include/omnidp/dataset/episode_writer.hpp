@@ -25,21 +25,21 @@ struct EpisodeWriterOptions {
   /// The 43 joint names in episode order, as the robot model gives them
   /// (robot::RobotModel::joints(), read from the URDF). Required.
   std::vector<std::string> joint_names;
-  std::string task;                          // free text, may be empty
-  std::string operator_name;                 // free text, may be empty
-  std::string notes;                         // free text (root attribute 'notes', extra)
+  std::string task;                                     // free text, may be empty
+  std::string operator_name;                            // free text, may be empty
+  std::string notes;                                    // free text (root attribute 'notes', extra)
   std::map<std::string, std::string> extra_attributes;  // more root string attributes (imports)
-  bool sim = false;                          // recorded from the simulator
-  int points_per_frame = kDefaultPointsPerFrame;   // points in every LiDAR frame
-  double crop_radius_m = kDefaultCropRadiusM;      // every point's norm is at most this [m]
-  std::array<double, 3> ee_offset_m{0.05, 0.0, 0.0};  // end-effector in wrist_yaw link [m]
-  int zstd_level = 3;                        // Zstandard level for point clouds and raw streams (1..19)
+  bool sim = false;                                     // recorded from the simulator
+  int points_per_frame = kDefaultPointsPerFrame;        // points in every LiDAR frame
+  double crop_radius_m = kDefaultCropRadiusM;           // every point's norm is at most this [m]
+  std::array<double, 3> ee_offset_m{0.05, 0.0, 0.0};    // end-effector in wrist_yaw link [m]
+  int zstd_level = 3;  // Zstandard level for point clouds and raw streams (1..19)
   LidarPrecision lidar_precision = LidarPrecision::kFloat32;
-  int64_t flush_interval_ns = 250'000'000;   // data older than this is on disk; must be < 1 s
-  bool sync_to_disk = true;                  // fsync at each flush (power loss, not only kill -9)
-  bool compact_on_finalize = true;           // finalize() drops the space SWMR appends left unused
-  std::optional<int64_t> start_time_ns;      // episode start [UNIX ns]; default: now
-  std::optional<int> episode_index;          // default: next free index in the directory
+  int64_t flush_interval_ns = 250'000'000;  // data older than this is on disk; must be < 1 s
+  bool sync_to_disk = true;                 // fsync at each flush (power loss, not only kill -9)
+  bool compact_on_finalize = true;          // finalize() drops the space SWMR appends left unused
+  std::optional<int64_t> start_time_ns;     // episode start [UNIX ns]; default: now
+  std::optional<int> episode_index;         // default: next free index in the directory
 
   /// Throws std::invalid_argument naming the first bad field.
   void validate() const;
@@ -57,7 +57,8 @@ void prepare_dataset_directory(const std::filesystem::path& dir);
 class EpisodeWriter {
  public:
   /// Creates the next free episode in `dir` (created if missing). Throws EpisodeError.
-  explicit EpisodeWriter(const std::filesystem::path& dir, const EpisodeWriterOptions& options = {});
+  explicit EpisodeWriter(const std::filesystem::path& dir,
+                         const EpisodeWriterOptions& options = {});
   /// Creates exactly `file` (any name; finalize() renames it to episode_<index>.h5 beside it).
   /// `options.episode_index` must be set. Used by recovery.
   static std::unique_ptr<EpisodeWriter> create_at(const std::filesystem::path& file,

@@ -8,6 +8,9 @@
 #include <string>
 #include <string_view>
 
+#include "omnidp/dataset/schema.hpp"
+#include "omnidp/g1_layout.hpp"
+
 namespace omnidp::dataset {
 
 inline constexpr std::string_view kFormatName = "omnidp.episode";
@@ -15,12 +18,13 @@ inline constexpr int kFormatVersion = 1;
 inline constexpr std::string_view kRobotName = "unitree_g1_29dof_dex3";
 inline constexpr std::string_view kLidarModel = "livox_mid360";
 
-inline constexpr int kNumJoints = 43;          // 29 body + 7 left hand + 7 right hand
-inline constexpr int kNumActions = 28;         // targets of joints 15..42
-inline constexpr int kFirstActionJoint = 15;   // action[i] is the target of qpos[15 + i]
-inline constexpr int kLocoDim = 4;             // vx [m/s], vy [m/s], dyaw [rad/s], height [m]
-inline constexpr int kPoseDim = 7;             // x, y, z [m], qw, qx, qy, qz
-inline constexpr int kIkDim = 14;              // left arm 15..21, right arm 22..28
+// The joint layout (omnidp/g1_layout.hpp): 29 body + 7 left hand + 7 right hand.
+using g1::kLocoDim;  // vx [m/s], vy [m/s], dyaw [rad/s], height [m]
+using g1::kNumJoints;
+inline constexpr int kNumActions = g1::kNumUpperBody;               // targets of joints 15..42
+inline constexpr int kFirstActionJoint = g1::kFirstUpperBodyJoint;  // action[i]: qpos[15 + i]
+inline constexpr int kPoseDim = 7;                                  // x, y, z [m], qw, qx, qy, qz
+inline constexpr int kIkDim = g1::kNumArmTargets;  // left arm 15..21, right arm 22..28
 inline constexpr int kDefaultPointsPerFrame = 4096;
 inline constexpr double kDefaultCropRadiusM = 1.3;
 /// qpos at a frame is interpolated only between joint-state rows at most this far apart [ns]
@@ -28,28 +32,7 @@ inline constexpr double kDefaultCropRadiusM = 1.3;
 /// stream, the frame's qpos row is NaN: the robot's joints were not measured then.
 inline constexpr int64_t kMaxQposGapNs = 100'000'000;
 
-/// Dataset and group paths inside an episode file.
-namespace path {
-inline constexpr const char* kObservations = "/observations";
-inline constexpr const char* kFrameTime = "/observations/t_ns";
-inline constexpr const char* kPointCloud = "/observations/point_cloud";
-inline constexpr const char* kQpos = "/observations/qpos";
-inline constexpr const char* kAction = "/action";
-inline constexpr const char* kLocoCommand = "/loco_command";
-inline constexpr const char* kActionWeight = "/action_weight";           // [M], extra
-inline constexpr const char* kCommandArmWeight = "/raw/command/arm_weight";  // [K], extra
-inline constexpr const char* kProprioReceiveTime = "/raw/proprio/receive_t_ns";  // [N], extra
-inline constexpr const char* kCommandAllTargets = "/raw/command/q_target_all";  // [K, 43], extra
-inline constexpr const char* kCommandSetMask = "/raw/command/set_mask";         // [K, 43] uint8, extra
-inline constexpr const char* kMeta = "/meta";
-inline constexpr const char* kJointNames = "/meta/joint_names";
-inline constexpr const char* kActionNames = "/meta/action_names";
-inline constexpr const char* kRaw = "/raw";
-inline constexpr const char* kProprio = "/raw/proprio";
-inline constexpr const char* kCommand = "/raw/command";
-inline constexpr const char* kTeleop = "/raw/teleop";
-inline constexpr const char* kLidar = "/raw/lidar";
-}  // namespace path
+// Dataset paths and the table of every dataset: omnidp/dataset/schema.hpp.
 
 /// "episode_000003.h5" for index 3.
 std::string episode_file_name(int index);

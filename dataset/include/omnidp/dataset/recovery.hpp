@@ -15,7 +15,7 @@ struct RecoveryResult {
   int64_t proprio_rows = 0;
   int64_t command_rows = 0;
   int64_t teleop_rows = 0;
-  std::string note;               // why the copy stopped early, if it did
+  std::string note;  // why the copy stopped early, if it did
 };
 
 /// The .partial files in `dir`, sorted by name.

@@ -1,31 +1,32 @@
 #pragma once
-// One record of each stream an episode stores. Time is the host clock in UNIX nanoseconds (host_clock.hpp: a wall-clock step does not move it).
+// One record of each stream an episode stores. Time is the host clock in UNIX nanoseconds
+// (host_clock.hpp: a wall-clock step does not move it).
 
 #include <array>
-#include <limits>
 #include <cstdint>
+#include <limits>
 #include <span>
 
 #include "omnidp/dataset/format.hpp"
 
 namespace omnidp::dataset {
 
-using JointVector = std::array<double, kNumJoints>;   // episode joint order [rad, rad/s, N·m]
-using ActionVector = std::array<double, kNumActions>; // targets of joints 15..42 [rad]
-using LocoCommand = std::array<double, kLocoDim>;     // vx [m/s], vy [m/s], dyaw [rad/s], height [m]
-using Pose7 = std::array<double, kPoseDim>;           // x, y, z [m], qw, qx, qy, qz
+using JointVector = std::array<double, kNumJoints>;    // episode joint order [rad, rad/s, N·m]
+using ActionVector = std::array<double, kNumActions>;  // targets of joints 15..42 [rad]
+using g1::LocoCommand;  // vx, vy [m/s], dyaw [rad/s], height [m] (omnidp/g1_layout.hpp)
+using Pose7 = std::array<double, kPoseDim>;  // x, y, z [m], qw, qx, qy, qz
 
 /// Robot state as received (rt/lowstate + both hand states), one row of /raw/proprio.
 struct ProprioSample {
-  int64_t t_ns = 0;                               // when the robot sent it (its tick on the
-                                                  // host clock) [ns]
-  int64_t receive_t_ns = 0;                       // receipt [ns]; 0: not known (older files)
-  JointVector q{};                                // joint positions [rad]
-  JointVector dq{};                               // joint velocities [rad/s]
-  JointVector tau{};                              // estimated joint torques [N·m]
-  std::array<double, 4> imu_quat{1, 0, 0, 0};     // w, x, y, z
-  std::array<double, 3> imu_gyro{};               // [rad/s]
-  std::array<double, 3> imu_acc{};                // [m/s²]
+  int64_t t_ns = 0;                            // when the robot sent it (its tick on the
+                                               // host clock) [ns]
+  int64_t receive_t_ns = 0;                    // receipt [ns]; 0: not known (older files)
+  JointVector q{};                             // joint positions [rad]
+  JointVector dq{};                            // joint velocities [rad/s]
+  JointVector tau{};                           // estimated joint torques [N·m]
+  std::array<double, 4> imu_quat{1, 0, 0, 0};  // w, x, y, z
+  std::array<double, 3> imu_gyro{};            // [rad/s]
+  std::array<double, 3> imu_acc{};             // [m/s²]
 };
 
 inline JointVector nan_joints() {
@@ -36,9 +37,9 @@ inline JointVector nan_joints() {
 
 /// Upper-body targets and locomotion command sent to the robot, one row of /raw/command.
 struct CommandSample {
-  int64_t t_ns = 0;        // send time [ns]
-  ActionVector q_target{}; // [rad]
-  LocoCommand loco{};      // [vx, vy, dyaw, height]
+  int64_t t_ns = 0;         // send time [ns]
+  ActionVector q_target{};  // [rad]
+  LocoCommand loco{};       // [vx, vy, dyaw, height]
   // How much of q_target the robot applied: the rt/arm_sdk blend weight (0..1) of the arm
   // message in force, 1 for rt/lowcmd (full control); NaN: no arm message yet.
   double arm_weight = std::numeric_limits<double>::quiet_NaN();
@@ -65,10 +66,10 @@ struct TeleopSample {
 
 /// One prepared LiDAR frame: exactly points_per_frame points, LiDAR frame, within the crop radius.
 struct LidarFrame {
-  int64_t t_ns = 0;               // frame time [ns], strictly increasing within an episode
-  std::span<const float> xyz;     // points_per_frame × 3, row-major x, y, z [m]
-  int32_t num_raw_points = 0;     // points the sensor delivered for this frame
-  int32_t num_cropped_points = 0; // points left after the crop, before resampling to the count
+  int64_t t_ns = 0;                // frame time [ns], strictly increasing within an episode
+  std::span<const float> xyz;      // points_per_frame × 3, row-major x, y, z [m]
+  int32_t num_raw_points = 0;      // points the sensor delivered for this frame
+  int32_t num_cropped_points = 0;  // points left after the crop, before resampling to the count
 };
 
 }  // namespace omnidp::dataset

@@ -18,19 +18,20 @@ struct EvaluateOptions {
 };
 
 struct EvaluateReport {
-  int64_t steps = 0;                   // policy evaluations
-  int64_t steps_unmeasured = 0;        // steps left out: a frame of the window without measured joints
-  double rms_rad = 0;                  // over every predicted step that has a recorded action
-  double first_rms_rad = 0;            // the chunk's first action only
+  int64_t steps = 0;             // policy evaluations
+  int64_t steps_unmeasured = 0;  // steps left out: a frame of the window without measured joints
+  double rms_rad = 0;            // over every predicted step that has a recorded action
+  double first_rms_rad = 0;      // the chunk's first action only
   double arms_rms_rad = 0, hands_rms_rad = 0;
-  double hold_rms_rad = 0;             // baseline over the same steps: hold the current upper-body pose
-  std::vector<double> per_joint_rms;   // 28: joints 15..42
+  double hold_rms_rad = 0;  // baseline over the same steps: hold the current upper-body pose
+  std::vector<double> per_joint_rms;  // 28: joints 15..42
   double step_ms_median = 0, step_ms_p90 = 0;
 };
 
 /// Frames k - T + 1 .. k (the first `points` points of each, a uniform sample already) and the
 /// state qpos[k] go in; the chunk is compared with action[k .. k + H - 1].
 /// Throws std::runtime_error if the episode has too few frames or points for the policy.
-EvaluateReport evaluate_episode(const Policy& policy, const std::filesystem::path& episode, const EvaluateOptions& options);
+EvaluateReport evaluate_episode(const Policy& policy, const std::filesystem::path& episode,
+                                const EvaluateOptions& options);
 
 }  // namespace omnidp::inference

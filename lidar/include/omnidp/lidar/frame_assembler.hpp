@@ -11,17 +11,17 @@
 namespace omnidp::lidar {
 
 struct FrameAssemblerOptions {
-  int64_t frame_period_ns = 100'000'000;  // 10 Hz frames [ns]
-  int64_t reorder_window_ns = 20'000'000; // wait this long past a frame's end for late packets
+  int64_t frame_period_ns = 100'000'000;     // 10 Hz frames [ns]
+  int64_t reorder_window_ns = 20'000'000;    // wait this long past a frame's end for late packets
   int64_t max_time_jump_ns = 5'000'000'000;  // larger jumps restart the assembler [ns]
   void validate() const;
 };
 
 /// All points whose sensor time falls in [start_ns, start_ns + period).
 struct AssembledFrame {
-  uint64_t start_ns = 0;      // window start, sensor clock [ns] (a multiple of the period)
-  uint64_t end_ns = 0;        // window end (exclusive)
-  uint64_t last_point_ns = 0; // latest point in the frame, sensor clock
+  uint64_t start_ns = 0;       // window start, sensor clock [ns] (a multiple of the period)
+  uint64_t end_ns = 0;         // window end (exclusive)
+  uint64_t last_point_ns = 0;  // latest point in the frame, sensor clock
   PointBuffer points;
   uint32_t packets = 0;       // packets that contributed
   uint32_t lost_packets = 0;  // udp_cnt gaps inside the window (estimate)
@@ -29,9 +29,9 @@ struct AssembledFrame {
 
 struct FrameAssemblerStats {
   uint64_t frames = 0;
-  uint64_t late_points = 0;     // arrived after their frame was emitted: dropped
+  uint64_t late_points = 0;  // arrived after their frame was emitted: dropped
   uint64_t lost_packets = 0;
-  uint64_t restarts = 0;        // sensor clock jumped
+  uint64_t restarts = 0;  // sensor clock jumped
 };
 
 class FrameAssembler {
@@ -55,7 +55,7 @@ class FrameAssembler {
   void emit(Window& w);
 
   FrameAssemblerOptions options_;
-  std::deque<Window> pending_;   // ordered by start
+  std::deque<Window> pending_;  // ordered by start
   std::vector<AssembledFrame> ready_;
   uint64_t emitted_until_ns_ = 0;  // every window before this is out
   uint64_t max_seen_ns_ = 0;

@@ -32,10 +32,10 @@ struct LivoxHeader {
   uint16_t dot_num = 0;        // points in the packet
   uint16_t udp_cnt = 0;        // packet counter, wraps at 65536
   uint8_t frame_cnt = 0;
-  uint8_t data_type = 0;       // LivoxDataType
-  uint8_t time_type = 0;       // 0 free-running, 1 PTP/gPTP, 2 GPS (sync source)
-  uint32_t crc32 = 0;          // CRC-32 (zlib) of the data after the header
-  uint64_t timestamp_ns = 0;   // time of the first point, sensor clock [ns]
+  uint8_t data_type = 0;      // LivoxDataType
+  uint8_t time_type = 0;      // 0 free-running, 1 PTP/gPTP, 2 GPS (sync source)
+  uint32_t crc32 = 0;         // CRC-32 (zlib) of the data after the header
+  uint64_t timestamp_ns = 0;  // time of the first point, sensor clock [ns]
 };
 
 /// One IMU packet: gyro [rad/s], acceleration [g] as the sensor reports it.
@@ -48,19 +48,19 @@ struct LivoxImuSample {
 /// Why a packet was skipped.
 enum class PacketError {
   kNone,
-  kTooShort,         // fewer bytes than a header
-  kLengthMismatch,   // header length field differs from the datagram size
-  kDotNumMismatch,   // payload size differs from dot_num × point size
-  kUnknownType,      // data type we do not decode
-  kAbsurd,           // impossible header values (no points, > 2000 points, zero time span)
-  kCrcMismatch,      // only when CRC checking is on
+  kTooShort,        // fewer bytes than a header
+  kLengthMismatch,  // header length field differs from the datagram size
+  kDotNumMismatch,  // payload size differs from dot_num × point size
+  kUnknownType,     // data type we do not decode
+  kAbsurd,          // impossible header values (no points, > 2000 points, zero time span)
+  kCrcMismatch,     // only when CRC checking is on
 };
 const char* to_string(PacketError e);
 
 /// Points appended by the decoder, structure of arrays.
 struct PointBuffer {
-  std::vector<float> xyz;             // [m], sensor frame
-  std::vector<uint64_t> t_ns;         // per point, sensor clock [ns]
+  std::vector<float> xyz;      // [m], sensor frame
+  std::vector<uint64_t> t_ns;  // per point, sensor clock [ns]
   std::vector<uint8_t> reflectivity;
   size_t size() const { return t_ns.size(); }
   void clear() {
@@ -78,8 +78,8 @@ struct LivoxDecoderOptions {
 struct LivoxDecodeStats {
   uint64_t packets = 0;  // decoded
   uint64_t imu_packets = 0;
-  uint64_t points = 0;   // appended
-  uint64_t absurd_points = 0;  // dropped inside otherwise valid packets
+  uint64_t points = 0;                // appended
+  uint64_t absurd_points = 0;         // dropped inside otherwise valid packets
   std::array<uint64_t, 7> skipped{};  // by PacketError
   uint64_t skipped_total() const;
 };

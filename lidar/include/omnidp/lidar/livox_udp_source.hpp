@@ -12,18 +12,19 @@
 namespace omnidp::lidar {
 
 struct LivoxUdpOptions {
-  std::string bind_address = "0.0.0.0";  // host address to listen on (tests: 127.0.0.1)
+  std::string bind_address = "0.0.0.0";   // host address to listen on (tests: 127.0.0.1)
   uint16_t point_port = kLivoxPointPort;  // 0: any free port (see point_port())
   uint16_t imu_port = kLivoxImuPort;      // 0: any free port
   bool receive_imu = true;
   FrameAssemblerOptions assembler;
   LivoxDecoderOptions decoder;
-  int socket_buffer_bytes = 8 << 20;      // kernel receive buffer, absorbs bursts
+  int socket_buffer_bytes = 8 << 20;  // kernel receive buffer, absorbs bursts
 };
 
 /// One frame: points of one period, with its time on the host clock.
 struct HostFrame {
-  int64_t t_ns = 0;  // host clock (dataset::host_time_ns) of the frame's last point (sensor time + offset)
+  int64_t t_ns =
+      0;  // host clock (omnidp::host_time_ns) of the frame's last point (sensor time + offset)
   AssembledFrame frame;
 };
 

@@ -11,9 +11,9 @@
 namespace omnidp::lidar {
 
 struct PrepareOptions {
-  double crop_radius_m = 1.3;  // drop points farther than this from the sensor origin [m]
-  int points_per_frame = 4096; // exact output count
-  bool self_filter = false;    // also drop points inside self_box (the robot's own body)
+  double crop_radius_m = 1.3;   // drop points farther than this from the sensor origin [m]
+  int points_per_frame = 4096;  // exact output count
+  bool self_filter = false;     // also drop points inside self_box (the robot's own body)
   // Box around the robot's torso and arms in the LiDAR's own frame [m]. The head MID-360 is
   // mounted upside down, so the body lies along the sensor's +z. Tune it with `omnidp sim`.
   std::array<float, 3> self_box_min{-0.30f, -0.40f, 0.05f};
@@ -39,7 +39,7 @@ PreparedFrame prepare_frame(std::span<const float> xyz, const PrepareOptions& op
                             std::mt19937_64& rng);
 
 /// Same, writing into `out` to reuse its buffers (no allocation once warm).
-void prepare_frame(std::span<const float> xyz, const PrepareOptions& options,
-                   std::mt19937_64& rng, PreparedFrame& out);
+void prepare_frame(std::span<const float> xyz, const PrepareOptions& options, std::mt19937_64& rng,
+                   PreparedFrame& out);
 
 }  // namespace omnidp::lidar

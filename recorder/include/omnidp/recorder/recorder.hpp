@@ -21,17 +21,17 @@ enum class LidarInput { kLivoxUdp, kPointCloud2 };
 
 struct RecorderOptions {
   std::filesystem::path out_dir = "episodes";
-  dataset::EpisodeWriterOptions writer;   // task, operator, sim, precision; joint names are set
-  robot::DdsOptions dds;                  // domain 1 on lo by default (the simulator)
+  dataset::EpisodeWriterOptions writer;  // task, operator, sim, precision; joint names are set
+  robot::DdsOptions dds;                 // domain 1 on lo by default (the simulator)
   LidarInput lidar_input = LidarInput::kLivoxUdp;
-  lidar::LivoxUdpOptions udp;             // default 0.0.0.0:56301 / :56401
+  lidar::LivoxUdpOptions udp;  // default 0.0.0.0:56301 / :56401
   std::string pointcloud2_topic = "rt/livox/lidar";
-  lidar::PrepareOptions prepare;          // 1.3 m, 4096 points
-  uint64_t seed = 1;                      // downsampling
-  size_t queue_capacity = 8192;           // items per queue; beyond it samples are dropped, counted
-  int64_t proprio_gap_ns = 20'000'000;    // a longer gap between joint-state samples is a warning
-  int32_t min_cropped_points = 0;         // fewer points left after the crop is a warning
-                                          // (0: points_per_frame, i.e. any frame that needs refill)
+  lidar::PrepareOptions prepare;        // 1.3 m, 4096 points
+  uint64_t seed = 1;                    // downsampling
+  size_t queue_capacity = 8192;         // items per queue; beyond it samples are dropped, counted
+  int64_t proprio_gap_ns = 20'000'000;  // a longer gap between joint-state samples is a warning
+  int32_t min_cropped_points = 0;       // fewer points left after the crop is a warning
+                                        // (0: points_per_frame, i.e. any frame that needs refill)
   void validate() const;
 };
 
@@ -40,28 +40,28 @@ struct RecorderStats {
   bool recording = false;
   double episode_s = 0;
   uint64_t proprio = 0, commands = 0, frames = 0, teleop = 0;  // written in this episode
-  uint64_t sparse_frames = 0;                        // fewer than min_cropped_points after the crop
-  uint64_t proprio_gaps = 0;                         // joint-state gaps longer than proprio_gap_ns
-  std::array<uint64_t, 2> hand_unheard_rows{};       // joint-state rows with the left / right Dex3
-                                                     // hand not heard (its joints NaN)
+  uint64_t sparse_frames = 0;                   // fewer than min_cropped_points after the crop
+  uint64_t proprio_gaps = 0;                    // joint-state gaps longer than proprio_gap_ns
+  std::array<uint64_t, 2> hand_unheard_rows{};  // joint-state rows with the left / right Dex3
+                                                // hand not heard (its joints NaN)
   int64_t max_proprio_gap_ns = 0;
-  uint64_t frame_gaps = 0;                           // LiDAR frame intervals over 3 periods (300 ms)
+  uint64_t frame_gaps = 0;  // LiDAR frame intervals over 3 periods (300 ms)
   int64_t max_frame_gap_ns = 0;
-  uint64_t frames_out_of_order = 0;                  // not after the previous frame: left out
-  uint64_t dropped = 0;                              // queue overflow, all streams
-  uint64_t lidar_invalid = 0;                        // skipped packets or malformed clouds
-  std::array<uint64_t, 7> lidar_rejected{};          // Livox packets skipped, by lidar::PacketError
-  uint64_t lidar_absurd_points = 0;                  // dropped inside otherwise valid packets
-  uint64_t lidar_late_points = 0;                    // arrived after their frame was emitted
-  uint64_t lidar_lost_packets = 0;                   // udp_cnt gaps
-  uint64_t lidar_clock_restarts = 0;                 // the sensor's clock went back (power cycle)
+  uint64_t frames_out_of_order = 0;          // not after the previous frame: left out
+  uint64_t dropped = 0;                      // queue overflow, all streams
+  uint64_t lidar_invalid = 0;                // skipped packets or malformed clouds
+  std::array<uint64_t, 7> lidar_rejected{};  // Livox packets skipped, by lidar::PacketError
+  uint64_t lidar_absurd_points = 0;          // dropped inside otherwise valid packets
+  uint64_t lidar_late_points = 0;            // arrived after their frame was emitted
+  uint64_t lidar_lost_packets = 0;           // udp_cnt gaps
+  uint64_t lidar_clock_restarts = 0;         // the sensor's clock went back (power cycle)
   uint64_t arm_sdk_crc_absent = 0, arm_sdk_crc_bad = 0;  // rt/arm_sdk commands recorded without
-                                                     // a (right) CRC, as the G1 accepts them
-  uint64_t commands_dropped = 0;                     // rt/arm_sdk / rt/lowcmd samples dropped
-                                                     // (rt/lowcmd without its CRC, invalid values)
+                                                         // a (right) CRC, as the G1 accepts them
+  uint64_t commands_dropped = 0;                         // rt/arm_sdk / rt/lowcmd samples dropped
+                                  // (rt/lowcmd without its CRC, invalid values)
   double proprio_hz = 0, frames_hz = 0, commands_hz = 0;
-  std::optional<uint64_t> disk_free_bytes;          // free space in out_dir; nullopt: could not be read
-  std::string error;                                 // the writer failed: what happened
+  std::optional<uint64_t> disk_free_bytes;  // free space in out_dir; nullopt: could not be read
+  std::string error;                        // the writer failed: what happened
 };
 
 class Recorder {
@@ -89,7 +89,7 @@ class Recorder {
   struct SaveResult {
     std::optional<std::filesystem::path> path;  // nullopt: finalizing failed (see error)
     std::string error;
-    RecorderStats stats;                        // counts of the saved episode, all rows included
+    RecorderStats stats;  // counts of the saved episode, all rows included
   };
   /// Stops recording now and lets the writer thread finish and finalize the episode, then calls
   /// `done` on that thread: a control loop never waits for the disk. Returns false if no episode

@@ -11,16 +11,17 @@ namespace omnidp::robot {
 
 enum class Arm { kLeft, kRight };
 
-using ArmVector = Eigen::Matrix<double, 7, 1>;   // shoulder pitch .. wrist yaw [rad]
-using ArmJacobian = Eigen::Matrix<double, 6, 7>; // rows: linear [m/rad], angular [rad/rad]
+using ArmVector = Eigen::Matrix<double, 7, 1>;    // shoulder pitch .. wrist yaw [rad]
+using ArmJacobian = Eigen::Matrix<double, 6, 7>;  // rows: linear [m/rad], angular [rad/rad]
 
 struct ArmChain {
   Arm arm = Arm::kLeft;
-  std::array<int, 7> joints{};             // episode indices (15..21 or 22..28)
-  std::array<Eigen::Isometry3d, 7> prev_T_joint;  // joint frame in the previous one (first: in torso)
-  std::array<Eigen::Vector3d, 7> axis;     // in each joint frame
+  std::array<int, 7> joints{};  // episode indices (15..21 or 22..28)
+  std::array<Eigen::Isometry3d, 7>
+      prev_T_joint;                     // joint frame in the previous one (first: in torso)
+  std::array<Eigen::Vector3d, 7> axis;  // in each joint frame
   Eigen::Isometry3d wrist_T_ee = Eigen::Isometry3d::Identity();  // ee in the wrist_yaw link
-  ArmVector lower, upper;                  // joint limits [rad]
+  ArmVector lower, upper;                                        // joint limits [rad]
 
   /// The chain torso_link → {left,right}_wrist_yaw_link → ee offset (in the wrist_yaw frame).
   /// Throws std::runtime_error if the model has no such chain of exactly 7 revolute joints.

@@ -12,21 +12,21 @@
 namespace omnidp::robot {
 
 struct CommandFilterOptions {
-  double ramp_up_s = 1.0;             // blend weight 0 -> 1 and pose blend after start [s]
-  double ramp_down_s = 1.0;           // blend weight 1 -> 0 after stop [s]
-  double arm_velocity_max = 2.0;      // cap on arm target speed [rad/s] (URDF limit if lower)
-  double hand_velocity_max = 8.0;     // cap on hand target speed [rad/s] (URDF limit if lower)
-  double max_step_s = 0.05;           // a longer gap between steps counts as this long [s]
+  double ramp_up_s = 1.0;          // blend weight 0 -> 1 and pose blend after start [s]
+  double ramp_down_s = 1.0;        // blend weight 1 -> 0 after stop [s]
+  double arm_velocity_max = 2.0;   // cap on arm target speed [rad/s] (URDF limit if lower)
+  double hand_velocity_max = 8.0;  // cap on hand target speed [rad/s] (URDF limit if lower)
+  double max_step_s = 0.05;        // a longer gap between steps counts as this long [s]
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };
 
 enum class FilterPhase {
-  kIdle,       // not started: nothing should be sent
-  kRampUp,     // weight rising, targets blending from the measured pose to the desired ones
-  kActive,     // full weight, targets as desired (clamped)
-  kRampDown,   // weight falling, targets held
-  kDone,       // weight reached 0 after stop: safe to stop sending
+  kIdle,      // not started: nothing should be sent
+  kRampUp,    // weight rising, targets blending from the measured pose to the desired ones
+  kActive,    // full weight, targets as desired (clamped)
+  kRampDown,  // weight falling, targets held
+  kDone,      // weight reached 0 after stop: safe to stop sending
 };
 const char* to_string(FilterPhase phase);
 

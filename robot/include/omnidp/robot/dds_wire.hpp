@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "omnidp/clock.hpp"
 #include "omnidp/robot/unitree_types.hpp"
 
 namespace omnidp::robot {
@@ -36,8 +37,8 @@ class DdsError : public std::runtime_error {
 };
 
 struct DdsOptions {
-  int domain_id = 1;          // 1: simulators (unitree_mujoco convention); 0: the real G1
-  std::string iface = "lo";   // interface name ("lo", "eth0") or IPv4 address; "" = all interfaces
+  int domain_id = 1;         // 1: simulators (unitree_mujoco convention); 0: the real G1
+  std::string iface = "lo";  // interface name ("lo", "eth0") or IPv4 address; "" = all interfaces
   std::vector<std::string> peers;  // extra unicast discovery peers (IPv4); lo adds 127.0.0.1
   std::string participant_name = "omnidp";
   /// Throws std::invalid_argument naming the bad field.
@@ -53,12 +54,12 @@ struct TopicStats {
   uint64_t crc_bad = 0;          // delivered although the CRC was wrong (rt/arm_sdk)
   uint64_t dropped_invalid = 0;  // non-finite values, wrong motor counts
   uint64_t published = 0;
-  uint64_t rejected = 0;         // publish() refused (non-finite, negative gains, counts)
-  int matched_writers = 0;       // writers currently matched, ours included
-  int other_writers = 0;         // writers of other participants on the topic, from discovery
-                                 // (read or not; a participant killed counts until its lease ends)
+  uint64_t rejected = 0;    // publish() refused (non-finite, negative gains, counts)
+  int matched_writers = 0;  // writers currently matched, ours included
+  int other_writers = 0;    // writers of other participants on the topic, from discovery
+                            // (read or not; a participant killed counts until its lease ends)
   int matched_readers = 0;
-  std::string last_problem;      // the latest drop or rejection reason
+  std::string last_problem;  // the latest drop or rejection reason
 };
 
 /// Owns one participant; readers and writers are created on first use of a topic.
@@ -112,9 +113,5 @@ class DdsWire {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-/// The host clock [UNIX ns] of every receive time stamp: dataset::host_time_ns(), UNIX time
-/// that a wall-clock step does not move (omnidp/dataset/host_clock.hpp).
-int64_t realtime_ns();
 
 }  // namespace omnidp::robot

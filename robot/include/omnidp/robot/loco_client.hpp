@@ -28,7 +28,7 @@ struct LocoReply {
   int64_t api_id = 0;
   int32_t code = loco::kErrClientTimeout;
   std::string data;     // JSON; empty for a time-out
-  int64_t sent_ns = 0;  // host clock (realtime_ns) when the request was written [ns]
+  int64_t sent_ns = 0;  // host clock (omnidp::host_time_ns) when the request was written [ns]
   bool ok() const { return code == loco::kOk; }
 };
 
@@ -65,7 +65,7 @@ class LocoClient {
   /// failed reply with code 3102). The reply comes from poll().
   int64_t send(int32_t api_id, const std::string& parameter);
   /// Replies to send()s that came since the last poll, and the time-outs due at `now_ns`
-  /// (host clock, realtime_ns), oldest first.
+  /// (host clock, omnidp::host_time_ns), oldest first.
   std::vector<LocoReply> poll(int64_t now_ns);
 
   /// Throwing shorthands (LocoError with one line; a refused SetVelocity also asks GetFsmId).

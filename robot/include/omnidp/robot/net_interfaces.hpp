@@ -8,8 +8,8 @@
 namespace omnidp::robot {
 
 struct NetInterface {
-  std::string name;       // "lo", "eth0"
-  std::string ipv4;       // "127.0.0.1"; empty when the interface has no IPv4 address
+  std::string name;  // "lo", "eth0"
+  std::string ipv4;  // "127.0.0.1"; empty when the interface has no IPv4 address
   bool up = false;
   bool loopback = false;
   bool multicast = false;  // DDS multicast discovery needs it

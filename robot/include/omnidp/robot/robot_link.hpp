@@ -3,9 +3,9 @@
 // locomotion command out. No DDS types past this header.
 
 #include <array>
-#include <limits>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -16,8 +16,10 @@
 
 namespace omnidp::robot {
 
-inline constexpr int kNumUpperBody = 28;  // joints 15..42: 14 arm, then 14 hand
-inline constexpr int kFirstUpperBodyJoint = 15;
+// Joints 15..42: 14 arm, then 14 hand (omnidp/g1_layout.hpp).
+using g1::kFirstUpperBodyJoint;
+using g1::kNumArmTargets;
+using g1::kNumUpperBody;
 
 /// Where arm targets go: rt/arm_sdk while a locomotion controller owns the legs (blend weight
 /// in motor slot 29), or rt/lowcmd in low-level mode (only the upper-body slots are enabled).
@@ -33,10 +35,10 @@ struct RobotLinkOptions {
   DdsOptions dds;
   ArmTopic arm_topic = ArmTopic::kArmSdk;
   LocoOutput loco_output = LocoOutput::kUnitree;
-  double loco_velocity_duration_s = 0.3;   // SetVelocity duration: the robot stops by itself
-                                           // this long after the last command [s]
-  double loco_keepalive_s = 0.1;           // SetVelocity resent at least this often while moving
-  double loco_timeout_s = 1.0;             // an unanswered loco request fails after this
+  double loco_velocity_duration_s = 0.3;  // SetVelocity duration: the robot stops by itself
+                                          // this long after the last command [s]
+  double loco_keepalive_s = 0.1;          // SetVelocity resent at least this often while moving
+  double loco_timeout_s = 1.0;            // an unanswered loco request fails after this
   // rt/arm_sdk carries the waist (slots 12..14) too, and the G1 applies those slots by the same
   // weight: left at kp 0 the waist would go limp. They hold the waist where it was measured at
   // the first send (0 before any state), at the gains Unitree's own arm example gives it
@@ -44,7 +46,7 @@ struct RobotLinkOptions {
   // xr_teleoperate's 300 / 3 rings in the simulator, whose waist has no motor friction).
   double waist_kp = 60.0, waist_kd = 1.5;
   int64_t stale_after_ns = 100'000'000;  // a stream older than this is stale [ns]
-  bool observe_commands = false;  // also deliver the commands on the wire (any sender)
+  bool observe_commands = false;         // also deliver the commands on the wire (any sender)
 };
 
 /// Targets of joints 15..42 (episode order): left arm, right arm, left hand, right hand.
@@ -57,13 +59,8 @@ struct UpperBodyCommand {
   double arm_sdk_weight = 1.0;              // rt/arm_sdk blend 0 (controller) .. 1 (us)
 };
 
-/// Locomotion command for the lower-body controller.
-struct LocoCommand {
-  double vx = 0;      // [m/s]
-  double vy = 0;      // [m/s]
-  double dyaw = 0;    // [rad/s]
-  double height = 0;  // [m]
-};
+/// Locomotion command for the lower-body controller (vx, vy [m/s], dyaw [rad/s], height [m]).
+using g1::LocoCommand;
 
 /// The command in force as seen on the wire (ours or another program's).
 struct ObservedCommand {
@@ -71,20 +68,21 @@ struct ObservedCommand {
   std::array<double, kNumUpperBody> q_target{};  // joints 15..42 [rad]
   /// vx, vy, dyaw, height, from rt/omnidp/loco_cmd or the loco service's requests (SetVelocity:
   /// zero once its duration has passed; SetStandHeight). The height is NaN until one was sent.
-  std::array<double, 4> loco{0, 0, 0, std::numeric_limits<double>::quiet_NaN()};
+  LocoCommand loco;
   /// Every joint told (episode order: body 0..28 — waist and legs too —, hands 29..42), in
   /// force; NaN for a joint never commanded.
   std::array<double, kNumJoints> q_target_all = unheard_joints();
   /// 1 for the joints set by a message since the previous call (rt/arm_sdk: 12..28, whatever
   /// each motor's mode, as the G1 applies them; rt/lowcmd: the slots with mode 1; hands: 7).
   std::array<uint8_t, kNumJoints> set_mask{};
-  double arm_weight = std::numeric_limits<double>::quiet_NaN();  // of the arm message in force:
+  double arm_weight =
+      std::numeric_limits<double>::quiet_NaN();  // of the arm message in force:
                                                  // rt/arm_sdk's motor_cmd[29].q, 1 for rt/lowcmd;
                                                  // NaN before the first arm message
 };
 
 struct Staleness {
-  bool body = true;        // no rt/lowstate within stale_after_ns (or never)
+  bool body = true;  // no rt/lowstate within stale_after_ns (or never)
   bool left_hand = true;
   bool right_hand = true;
   bool any() const { return body || left_hand || right_hand; }

@@ -24,9 +24,9 @@ struct JointInfo {
 /// One link of the kinematic tree, parents before children.
 struct LinkInfo {
   std::string name;
-  int parent = -1;                  // index into links(); -1 for the root (pelvis)
+  int parent = -1;  // index into links(); -1 for the root (pelvis)
   Eigen::Isometry3d parent_T_joint = Eigen::Isometry3d::Identity();  // joint origin in parent
-  int joint = -1;                   // episode index of the joint moving this link; -1 fixed
+  int joint = -1;  // episode index of the joint moving this link; -1 fixed
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // joint axis in the joint frame
 };
 

@@ -8,13 +8,15 @@
 #include <optional>
 #include <string>
 
+#include "omnidp/g1_layout.hpp"
 #include "omnidp/robot/unitree_types.hpp"
 
 namespace omnidp::robot {
 
-inline constexpr int kNumJoints = 43;     // body 0..28, left hand 29..35, right hand 36..42
-inline constexpr int kFirstLeftHand = 29;
-inline constexpr int kFirstRightHand = 36;
+// The joint layout (omnidp/g1_layout.hpp): body 0..28, left hand 29..35, right hand 36..42.
+using g1::kFirstLeftHand;
+using g1::kFirstRightHand;
+using g1::kNumJoints;
 
 enum class Hand { kLeft, kRight };
 
@@ -26,19 +28,20 @@ constexpr std::array<double, kNumJoints> unheard_joints() {
   return a;
 }
 
-/// Latest measured state, episode joint order. Times are the host clock at receipt [UNIX ns] (robot::realtime_ns).
+/// Latest measured state, episode joint order. Times are the host clock at receipt [UNIX ns]
+/// (omnidp/clock.hpp).
 struct RobotState {
-  int64_t t_ns = 0;                 // when the robot sent the rt/lowstate sample: its tick mapped
-                                    // to the host clock (robot/tick_clock.hpp); 0: none yet
-  int64_t receive_t_ns = 0;         // its receipt
-  int64_t left_hand_t_ns = 0;       // 0: no hand state yet (joints 29..35 are NaN)
+  int64_t t_ns = 0;            // when the robot sent the rt/lowstate sample: its tick mapped
+                               // to the host clock (robot/tick_clock.hpp); 0: none yet
+  int64_t receive_t_ns = 0;    // its receipt
+  int64_t left_hand_t_ns = 0;  // 0: no hand state yet (joints 29..35 are NaN)
   int64_t right_hand_t_ns = 0;
   std::array<double, kNumJoints> q = unheard_joints();    // [rad]
   std::array<double, kNumJoints> dq = unheard_joints();   // [rad/s]
   std::array<double, kNumJoints> tau = unheard_joints();  // [N·m]
-  std::array<double, 4> imu_quat{1, 0, 0, 0};  // torso/pelvis IMU, w x y z
-  std::array<double, 3> imu_gyro{};            // [rad/s]
-  std::array<double, 3> imu_acc{};             // [m/s²]
+  std::array<double, 4> imu_quat{1, 0, 0, 0};             // torso/pelvis IMU, w x y z
+  std::array<double, 3> imu_gyro{};                       // [rad/s]
+  std::array<double, 3> imu_acc{};                        // [m/s²]
   uint8_t mode_machine = 0;
   uint8_t mode_pr = 0;
   uint32_t tick = 0;

@@ -8,11 +8,13 @@
 #include <string>
 #include <vector>
 
+#include "omnidp/g1_layout.hpp"
+
 namespace omnidp::robot {
 
-inline constexpr int kMotorSlots = 35;        // motor arrays on the wire
-inline constexpr int kBodyJoints = 29;        // used body slots, unitree_sdk2 order
-inline constexpr int kHandJoints = 7;         // Dex3-1 motors per hand
+inline constexpr int kMotorSlots = 35;                  // motor arrays on the wire
+inline constexpr int kBodyJoints = g1::kNumBodyJoints;  // used body slots, unitree_sdk2 order
+inline constexpr int kHandJoints = g1::kNumHandJoints;  // Dex3-1 motors per hand
 inline constexpr int kArmSdkWeightSlot = 29;  // rt/arm_sdk: motor_cmd[29].q = blend weight 0..1
 
 struct MotorCommand {
@@ -28,12 +30,12 @@ struct MotorCommand {
 
 struct MotorState {
   uint8_t mode = 0;
-  float q = 0;        // [rad]
-  float dq = 0;       // [rad/s]
-  float ddq = 0;      // [rad/s²]
-  float tau_est = 0;  // [N·m]
+  float q = 0;                           // [rad]
+  float dq = 0;                          // [rad/s]
+  float ddq = 0;                         // [rad/s²]
+  float tau_est = 0;                     // [N·m]
   std::array<int16_t, 2> temperature{};  // [°C]
-  float vol = 0;      // [V]
+  float vol = 0;                         // [V]
   std::array<uint32_t, 2> sensor{};
   uint32_t motorstate = 0;
   std::array<uint32_t, 4> reserve{};
@@ -126,23 +128,23 @@ struct PointCloud2 {
 
 /// Our locomotion command message on rt/omnidp/loco_cmd.
 struct LocoCommandMessage {
-  int64_t t_ns = 0;     // send time [UNIX ns]
-  double vx = 0;        // [m/s]
-  double vy = 0;        // [m/s]
-  double dyaw = 0;      // [rad/s]
-  double height = 0;    // [m]
+  int64_t t_ns = 0;   // send time [UNIX ns]
+  double vx = 0;      // [m/s]
+  double vy = 0;      // [m/s]
+  double dyaw = 0;    // [rad/s]
+  double height = 0;  // [m]
   bool operator==(const LocoCommandMessage&) const = default;
 };
 
 /// unitree_api Request_ on rt/api/<service>/request (Unitree's RPC services, e.g. the G1's
 /// locomotion service "sport").
 struct ApiRequest {
-  int64_t id = 0;          // identity.id: unique per request (unitree_sdk2: a monotonic clock)
-  int64_t api_id = 0;      // identity.api_id, e.g. 7105 SetVelocity
-  int64_t lease_id = 0;    // lease.id; 0 = none
-  int32_t priority = 0;    // policy.priority
-  bool noreply = false;    // policy.noreply: the server does not answer
-  std::string parameter;   // JSON
+  int64_t id = 0;         // identity.id: unique per request (unitree_sdk2: a monotonic clock)
+  int64_t api_id = 0;     // identity.api_id, e.g. 7105 SetVelocity
+  int64_t lease_id = 0;   // lease.id; 0 = none
+  int32_t priority = 0;   // policy.priority
+  bool noreply = false;   // policy.noreply: the server does not answer
+  std::string parameter;  // JSON
   std::vector<uint8_t> binary;
   bool operator==(const ApiRequest&) const = default;
 };
@@ -150,10 +152,10 @@ struct ApiRequest {
 /// unitree_api Response_ on rt/api/<service>/response; every client reads every response and
 /// keeps those whose id it sent.
 struct ApiResponse {
-  int64_t id = 0;          // identity.id of the request answered
-  int64_t api_id = 0;      // identity.api_id of the request answered
-  int32_t code = 0;        // status.code: 0 success, else an error code (robot/loco_api.hpp)
-  std::string data;        // JSON
+  int64_t id = 0;      // identity.id of the request answered
+  int64_t api_id = 0;  // identity.api_id of the request answered
+  int32_t code = 0;    // status.code: 0 success, else an error code (robot/loco_api.hpp)
+  std::string data;    // JSON
   std::vector<uint8_t> binary;
   bool operator==(const ApiResponse&) const = default;
 };

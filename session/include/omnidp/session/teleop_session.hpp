@@ -19,16 +19,16 @@
 namespace omnidp::session {
 
 struct SessionOptions {
-  double rate_hz = 100.0;                     // control loop rate [Hz]
+  double rate_hz = 100.0;  // control loop rate [Hz]
   teleop::TeleopOptions teleop;
-  robot::RobotLinkOptions link;               // where the robot is (domain 1 on lo: the simulator)
+  robot::RobotLinkOptions link;  // where the robot is (domain 1 on lo: the simulator)
   std::optional<std::filesystem::path> save_xr_trace;  // save the XR session here
-  bool auto_start = false;                    // start an episode as soon as the robot is driven
-  double episode_duration_s = 0;              // > 0: save each episode after this long
-  int episode_duration_success = -1;          // the label of episodes saved that way
-  bool quit_when_source_ends = true;          // a replayed trace ended: ramp down and end
-  int max_episodes = 0;                       // > 0: end the session after this many saved
-  double robot_wait_s = 5.0;                  // give up when no robot state comes in this long
+  bool auto_start = false;            // start an episode as soon as the robot is driven
+  double episode_duration_s = 0;      // > 0: save each episode after this long
+  int episode_duration_success = -1;  // the label of episodes saved that way
+  bool quit_when_source_ends = true;  // a replayed trace ended: ramp down and end
+  int max_episodes = 0;               // > 0: end the session after this many saved
+  double robot_wait_s = 5.0;          // give up when no robot state comes in this long
   void validate() const;
 };
 
@@ -37,26 +37,26 @@ enum class Command { kStart, kSaveSuccess, kSaveFailure, kSaveUnlabelled, kDisca
 
 /// Percentiles over the last ~10 s of control steps [ms].
 struct LatencyStats {
-  double xr_age_p50 = 0, xr_age_p99 = 0;        // XR sample age when the step began
-  double ik_p50 = 0, ik_p99 = 0;                // both arms' IK
-  double publish_p50 = 0, publish_p99 = 0;      // writing the commands to DDS
+  double xr_age_p50 = 0, xr_age_p99 = 0;          // XR sample age when the step began
+  double ik_p50 = 0, ik_p99 = 0;                  // both arms' IK
+  double publish_p50 = 0, publish_p99 = 0;        // writing the commands to DDS
   double xr_to_wire_p50 = 0, xr_to_wire_p99 = 0;  // XR sample receipt -> last command written
-  double loop_hz = 0;                           // control steps in the last second (0: stopped)
-  double loop_hz_average = 0;                   // since the loop began
+  double loop_hz = 0;                             // control steps in the last second (0: stopped)
+  double loop_hz_average = 0;                     // since the loop began
 };
 
 struct SessionStatus {
   robot::FilterPhase phase = robot::FilterPhase::kIdle;
   bool xr_fresh = false, deadman = false;
   std::array<bool, 2> engaged{};
-  bool robot_ok = false;                        // fresh robot state
+  bool robot_ok = false;  // fresh robot state
   LatencyStats latency;
-  uint64_t steps = 0, overruns = 0;             // overruns: steps that took longer than 1/rate
-  uint64_t implausible_steps = 0;               // steps holding an arm on an implausible XR pose
+  uint64_t steps = 0, overruns = 0;  // overruns: steps that took longer than 1/rate
+  uint64_t implausible_steps = 0;    // steps holding an arm on an implausible XR pose
   int episodes_saved = 0, episodes_discarded = 0;
-  int episodes_failed = 0;                      // could not be finalized (a .partial stays)
-  int other_command_writers = 0;                // other programs' writers on rt/arm_sdk + rt/lowcmd
-  recorder::RecorderStats recorder;             // recording == false without a recorder
+  int episodes_failed = 0;           // could not be finalized (a .partial stays)
+  int other_command_writers = 0;     // other programs' writers on rt/arm_sdk + rt/lowcmd
+  recorder::RecorderStats recorder;  // recording == false without a recorder
 };
 
 /// One published step, for benchmarks: the XR frame's receipt time and when publishing ended.

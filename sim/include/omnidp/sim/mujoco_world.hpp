@@ -31,8 +31,9 @@ struct WorldOptions {
 struct MotorTarget {
   double q = 0, dq = 0, tau = 0, kp = 0, kd = 0;
   bool active = false;  // false: the joint is held where it was when it became inactive
-  double gravity_compensation = 0;  // share of the gravity torque (qfrc_bias) added, 0..1
-                                    // (the robot's own controller compensates; a user's PD does not)
+  double gravity_compensation =
+      0;  // share of the gravity torque (qfrc_bias) added, 0..1
+          // (the robot's own controller compensates; a user's PD does not)
 };
 
 /// The MID-360 pattern: 360° × (−7°..52°), non-repetitive (each frame samples new directions).
@@ -40,9 +41,9 @@ struct LidarModel {
   double elevation_min_deg = -7.0;
   double elevation_max_deg = 52.0;
   double max_range_m = 40.0;
-  double range_noise_m = 0.02;       // 1 sigma
+  double range_noise_m = 0.02;  // 1 sigma
   int points_per_second = 200000;
-  bool upside_down = true;           // mounted inverted on the G1 head (docs/lidar.md)
+  bool upside_down = true;  // mounted inverted on the G1 head (docs/lidar.md)
 };
 
 class World {
@@ -66,12 +67,13 @@ class World {
   void set_target(int joint, const MotorTarget& target);
   const MotorTarget& target(int joint) const;
 
-  std::array<double, kNumJoints> q() const;     // [rad], episode order
-  std::array<double, kNumJoints> dq() const;    // [rad/s]
-  std::array<double, kNumJoints> tau() const;   // applied motor torque [N·m]
+  std::array<double, kNumJoints> q() const;    // [rad], episode order
+  std::array<double, kNumJoints> dq() const;   // [rad/s]
+  std::array<double, kNumJoints> tau() const;  // applied motor torque [N·m]
   /// Torso IMU: orientation (w, x, y, z) in the world, angular velocity and specific force in
   /// the torso frame.
-  void imu(std::array<double, 4>& quat, std::array<double, 3>& gyro, std::array<double, 3>& acc) const;
+  void imu(std::array<double, 4>& quat, std::array<double, 3>& gyro,
+           std::array<double, 3>& acc) const;
 
   /// Pose of the LiDAR's own frame in the world (mid360_link, turned π about x when upside down).
   Eigen::Isometry3d lidar_pose(const LidarModel& lidar) const;

@@ -18,20 +18,20 @@
 namespace omnidp::sim {
 
 struct SimOptions {
-  robot::DdsOptions dds;             // domain 1 on lo by default (unitree_mujoco's convention)
+  robot::DdsOptions dds;  // domain 1 on lo by default (unitree_mujoco's convention)
   WorldOptions world;
   LidarModel lidar;
-  bool lidar_udp = true;             // Livox SDK2 packets
+  bool lidar_udp = true;  // Livox SDK2 packets
   std::string lidar_host = "127.0.0.1";
-  uint16_t lidar_port = 56301;       // point packets; IMU packets go to imu_port
+  uint16_t lidar_port = 56301;  // point packets; IMU packets go to imu_port
   uint16_t imu_port = 56401;
-  bool lidar_pointcloud2 = false;    // also publish 10 Hz PointCloud2 frames
+  bool lidar_pointcloud2 = false;  // also publish 10 Hz PointCloud2 frames
   std::string pointcloud2_topic = "rt/livox/lidar";
-  double speed = 1.0;                // real-time factor; 0: as fast as possible
-  double duration_s = 0;             // 0: until stopped
-  uint64_t seed = 1;                 // range noise
-  uint8_t mode_machine = 5;          // reported in rt/lowstate (G1 29-DoF)
-  double command_timeout_s = 0.5;    // commands older than this are dropped (joints hold)
+  double speed = 1.0;              // real-time factor; 0: as fast as possible
+  double duration_s = 0;           // 0: until stopped
+  uint64_t seed = 1;               // range noise
+  uint8_t mode_machine = 5;        // reported in rt/lowstate (G1 29-DoF)
+  double command_timeout_s = 0.5;  // commands older than this are dropped (joints hold)
   // The G1's own (locomotion) controller as far as rt/arm_sdk sees it: it holds the waist and
   // arms (joints 12..28) at this nominal pose [rad] with these gains, compensating gravity;
   // rt/arm_sdk targets are blended with it by their weight (docs/sim.md). Zero: the URDF's zero
@@ -54,14 +54,14 @@ struct SimStats {
   uint64_t hand_states = 0;
   uint64_t lidar_packets = 0;
   uint64_t lidar_points = 0;
-  uint64_t commands = 0;             // LowCmd/HandCmd/loco samples applied
+  uint64_t commands = 0;                // LowCmd/HandCmd/loco samples applied
   uint64_t lowcmd_refused_mode_pr = 0;  // rt/lowcmd with mode_pr 1 (ankle A/B motors): refused
-  LocoServiceStats loco;                 // rt/api/sport requests
+  LocoServiceStats loco;                // rt/api/sport requests
   /// Simulated time [s] stepped while a SetVelocity of the locomotion service was in force. Its
   /// duration runs on the host's clock, as on the robot; when the simulation lags behind real
   /// time and catches up, this differs from the requested duration.
   double loco_velocity_sim_s = 0;
-  std::array<double, 4> base_pose{};     // x, y, z [m], yaw [rad] at the end
+  std::array<double, 4> base_pose{};  // x, y, z [m], yaw [rad] at the end
 };
 
 class SimRunner {

@@ -16,12 +16,12 @@ namespace omnidp::sim {
 using dataset::JointVector;
 
 struct SyntheticEpisodeOptions {
-  double duration_s = 10.0;         // episode length [s]
-  double frame_rate_hz = 10.0;      // LiDAR frames [Hz]
-  double proprio_rate_hz = 500.0;   // rt/lowstate rate [Hz]
-  double command_rate_hz = 50.0;    // teleop command rate [Hz]; 0: no commands, no teleop
-  int rays_per_frame = 20000;       // raw points per frame before the crop
-  double range_noise_m = 0.02;      // 1-sigma range noise [m]
+  double duration_s = 10.0;        // episode length [s]
+  double frame_rate_hz = 10.0;     // LiDAR frames [Hz]
+  double proprio_rate_hz = 500.0;  // rt/lowstate rate [Hz]
+  double command_rate_hz = 50.0;   // teleop command rate [Hz]; 0: no commands, no teleop
+  int rays_per_frame = 20000;      // raw points per frame before the crop
+  double range_noise_m = 0.02;     // 1-sigma range noise [m]
   int points_per_frame = dataset::kDefaultPointsPerFrame;
   double crop_radius_m = dataset::kDefaultCropRadiusM;
   uint64_t seed = 1;
@@ -48,8 +48,7 @@ JointVector synthetic_joint_positions(double t_s);
 
 /// Appends the whole synthetic recording to `writer` in time order. `progress(done, total)` is
 /// called once per frame when given.
-void write_synthetic_episode(dataset::EpisodeWriter& writer,
-                             const SyntheticEpisodeOptions& options,
+void write_synthetic_episode(dataset::EpisodeWriter& writer, const SyntheticEpisodeOptions& options,
                              const std::function<void(int64_t, int64_t)>& progress = {});
 
 }  // namespace omnidp::sim

@@ -15,7 +15,7 @@ using robot::ArmVector;
 
 /// How Ipopt gets second derivatives (docs/teleop.md compares them).
 enum class IkHessian {
-  kGaussNewton,       // 2·(w_p JvᵀJv + w_r JwᵀJw) + 2·(w_reg + w_s)·I: cheap, positive definite
+  kGaussNewton,  // 2·(w_p JvᵀJv + w_r JwᵀJw) + 2·(w_reg + w_s)·I: cheap, positive definite
   kFiniteDifference,  // exact Hessian by central differences of the analytic gradient
   kLimitedMemory,     // Ipopt's L-BFGS
 };
@@ -25,35 +25,35 @@ struct ArmIkOptions {
   double w_rotation = 1.0;         // weight of ‖log(R*ᵀR)‖² [1/rad²]
   double w_regularization = 0.02;  // weight of ‖q − q_rest‖² [1/rad²]
   double w_smoothness = 0.1;       // weight of ‖q − q_prev‖² (q_prev = last good solution)
-  ArmVector q_rest = ArmVector::Zero();  // [rad]
+  ArmVector q_rest = ArmVector::Zero();              // [rad]
   IkHessian hessian = IkHessian::kFiniteDifference;  // fastest at equal accuracy (measured)
   int max_iterations = 50;
-  double max_cpu_time_s = 0.01;    // per solve [s]
-  double tolerance = 1e-7;         // Ipopt's convergence tolerance
-  double reached_position_m = 1e-3;     // "reached": position error at most this [m]
+  double max_cpu_time_s = 0.01;             // per solve [s]
+  double tolerance = 1e-7;                  // Ipopt's convergence tolerance
+  double reached_position_m = 1e-3;         // "reached": position error at most this [m]
   double reached_rotation_rad = 0.0174533;  // ... and rotation error at most this (1°)
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };
 
 enum class IkStatus {
-  kConverged,        // Ipopt converged (the target may still be out of reach: see reached)
-  kNotConverged,     // iteration or time cap; the best feasible iterate is returned if sane
-  kInvalidTarget,    // non-finite target pose: nothing solved
-  kSolverError,      // Ipopt failed or produced a non-finite point
+  kConverged,      // Ipopt converged (the target may still be out of reach: see reached)
+  kNotConverged,   // iteration or time cap; the best feasible iterate is returned if sane
+  kInvalidTarget,  // non-finite target pose: nothing solved
+  kSolverError,    // Ipopt failed or produced a non-finite point
 };
 const char* to_string(IkStatus s);
 
 struct IkResult {
   ArmVector q = ArmVector::Zero();  // always finite and within the limits
   IkStatus status = IkStatus::kSolverError;
-  bool reached = false;             // pose errors within the reached_* tolerances
-  bool held = false;                // q is the last good solution (the solve failed)
+  bool reached = false;  // pose errors within the reached_* tolerances
+  bool held = false;     // q is the last good solution (the solve failed)
   int iterations = 0;
   double solve_time_s = 0;
   double position_error_m = 0;
   double rotation_error_rad = 0;
-  std::string message;              // why, when not converged/reached
+  std::string message;  // why, when not converged/reached
   /// What the episode records as ik_ok: converged and within tolerance.
   bool ok() const { return status == IkStatus::kConverged && reached; }
 };

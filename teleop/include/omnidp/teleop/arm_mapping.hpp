@@ -10,9 +10,9 @@
 namespace omnidp::teleop {
 
 struct ArmMappingOptions {
-  double scale = 1.0;            // operator hand motion -> robot wrist motion (position only)
-  double engage_grip = 0.6;      // grip above this engages the clutch
-  double release_grip = 0.4;     // ... below this releases it (hysteresis)
+  double scale = 1.0;         // operator hand motion -> robot wrist motion (position only)
+  double engage_grip = 0.6;   // grip above this engages the clutch
+  double release_grip = 0.4;  // ... below this releases it (hysteresis)
   void validate() const;
 };
 
@@ -47,7 +47,7 @@ struct TrackingGateOptions {
   double max_controller_from_head_m = 1.5;  // a hand farther than this from the headset [m]
   double max_head_from_origin_m = 20.0;     // the headset farther than this from the XR origin [m]
   double max_speed_m_s = 10.0;              // faster than a person moves a hand or the head [m/s]
-  double jitter_m = 0.05;                   // slack on the speed bound for closely spaced samples [m]
+  double jitter_m = 0.05;  // slack on the speed bound for closely spaced samples [m]
   void validate() const;
 };
 

@@ -35,14 +35,14 @@ struct TeleopOptions {
 
 /// What one step produced.
 struct TeleopStep {
-  robot::UpperBodyCommand command;       // filtered: send it
-  robot::LocoCommand loco;               // send it
-  dataset::TeleopSample sample;          // /raw/teleop row (latency_ns[2] is the caller's)
-  bool xr_fresh = false;                 // an XR sample younger than xr_timeout_ns was used
-  bool deadman = false;                  // a grip is held on a fresh sample
-  std::array<bool, 2> engaged{};         // left, right clutch
-  std::array<bool, 2> implausible{};     // left, right pose rejected by the tracking gate (held)
-  std::array<IkResult, 2> ik;            // this step's solves (held results when not solved)
+  robot::UpperBodyCommand command;    // filtered: send it
+  robot::LocoCommand loco;            // send it
+  dataset::TeleopSample sample;       // /raw/teleop row (latency_ns[2] is the caller's)
+  bool xr_fresh = false;              // an XR sample younger than xr_timeout_ns was used
+  bool deadman = false;               // a grip is held on a fresh sample
+  std::array<bool, 2> engaged{};      // left, right clutch
+  std::array<bool, 2> implausible{};  // left, right pose rejected by the tracking gate (held)
+  std::array<IkResult, 2> ik;         // this step's solves (held results when not solved)
   robot::FilterPhase phase = robot::FilterPhase::kIdle;
 };
 
@@ -63,7 +63,8 @@ class TeleopController {
   /// One step. `t_ns` (host clock, like the XR frame's receipt time) judges the XR
   /// frame's age and stamps the teleop row; `steady_ns` paces the filter. `xr` may be null or
   /// stale (then arms and hands hold, walking stops).
-  TeleopStep step(const XrFrame* xr, const robot::RobotState& measured, int64_t t_ns, int64_t steady_ns);
+  TeleopStep step(const XrFrame* xr, const robot::RobotState& measured, int64_t t_ns,
+                  int64_t steady_ns);
   /// The same with one clock for both (tests).
   TeleopStep step(const XrFrame* xr, const robot::RobotState& measured, int64_t t_ns) {
     return step(xr, measured, t_ns, t_ns);

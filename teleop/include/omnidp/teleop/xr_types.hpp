@@ -14,19 +14,19 @@ struct XrPose {
 };
 
 struct XrController {
-  XrPose head_T_controller;        // controller pose relative to the headset (OpenXR axes)
-  double trigger = 0;              // index trigger 0..1
-  double grip = 0;                 // squeeze 0..1
-  bool thumb = false;              // thumb on the thumbstick / thumb rest
+  XrPose head_T_controller;  // controller pose relative to the headset (OpenXR axes)
+  double trigger = 0;        // index trigger 0..1
+  double grip = 0;           // squeeze 0..1
+  bool thumb = false;        // thumb on the thumbstick / thumb rest
   Eigen::Vector2d stick = Eigen::Vector2d::Zero();  // x: right +, y: forward (pushed up) +; -1..1
-  bool button_lower = false;       // A / X
-  bool button_upper = false;       // B / Y
-  bool stick_click = false;        // thumbstick pressed
+  bool button_lower = false;                        // A / X
+  bool button_upper = false;                        // B / Y
+  bool stick_click = false;                         // thumbstick pressed
 };
 
 struct XrFrame {
-  int64_t t_ns = 0;                // host receipt [ns]
-  XrPose world_T_head;             // headset in the XR world (OpenXR axes)
+  int64_t t_ns = 0;     // host receipt [ns]
+  XrPose world_T_head;  // headset in the XR world (OpenXR axes)
   XrController left, right;
 };
 

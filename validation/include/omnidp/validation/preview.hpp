@@ -10,8 +10,8 @@
 namespace omnidp::validation {
 
 struct PreviewOptions {
-  int64_t frame = -1;   // which LiDAR frame; -1: the middle one
-  int panel_px = 480;   // each of the two panels is this square
+  int64_t frame = -1;  // which LiDAR frame; -1: the middle one
+  int panel_px = 480;  // each of the two panels is this square
 };
 
 /// Throws dataset::FormatError / EpisodeError for unreadable episodes.

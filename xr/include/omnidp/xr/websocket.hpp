@@ -3,15 +3,22 @@
 
 #include <cstdint>
 #include <optional>
-#include <stdexcept>
 #include <span>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
 
 namespace omnidp::xr::ws {
 
-enum class Opcode : uint8_t { kContinuation = 0, kText = 1, kBinary = 2, kClose = 8, kPing = 9, kPong = 10 };
+enum class Opcode : uint8_t {
+  kContinuation = 0,
+  kText = 1,
+  kBinary = 2,
+  kClose = 8,
+  kPing = 9,
+  kPong = 10
+};
 
 /// Sec-WebSocket-Accept for a client's Sec-WebSocket-Key.
 std::string accept_key(std::string_view client_key);
@@ -19,8 +26,8 @@ std::string accept_key(std::string_view client_key);
 struct Frame {
   bool fin = true;
   Opcode opcode = Opcode::kText;
-  std::string payload;   // unmasked
-  size_t size = 0;       // bytes the frame took in the input
+  std::string payload;  // unmasked
+  size_t size = 0;      // bytes the frame took in the input
 };
 
 /// Close status codes (RFC 6455 7.4.1).
@@ -37,7 +44,8 @@ inline constexpr uint16_t kMessageTooBig = 1009;
 /// A violation of RFC 6455 by the peer: the connection is closed with `code`.
 class ProtocolError : public std::runtime_error {
  public:
-  ProtocolError(uint16_t code, const std::string& what) : std::runtime_error("WebSocket: " + what), code_(code) {}
+  ProtocolError(uint16_t code, const std::string& what)
+      : std::runtime_error("WebSocket: " + what), code_(code) {}
   uint16_t code() const { return code_; }
 
  private:
@@ -49,7 +57,8 @@ class ProtocolError : public std::runtime_error {
 /// opcode, a 64-bit length with its top bit set, a fragmented control frame or one over 125
 /// bytes; (1009) for a payload over `max_payload` bytes. The payload is checked before any of it
 /// needs to arrive.
-std::optional<Frame> parse_frame(std::span<const uint8_t> data, size_t max_payload, bool require_mask = true);
+std::optional<Frame> parse_frame(std::span<const uint8_t> data, size_t max_payload,
+                                 bool require_mask = true);
 
 /// True if `s` is well-formed UTF-8 (no overlong forms, surrogates or code points > U+10FFFF).
 bool valid_utf8(std::string_view s);
@@ -58,7 +67,7 @@ bool valid_utf8(std::string_view s);
 struct Event {
   enum class Kind { kText, kPing, kPong, kClose };
   Kind kind = Kind::kText;
-  std::string payload;   // text message, ping/pong data, close reason
+  std::string payload;      // text message, ping/pong data, close reason
   uint16_t close_code = 0;  // kClose: the peer's code (1005: none given)
 };
 
@@ -84,6 +93,7 @@ std::vector<uint8_t> encode_close(uint16_t code, std::string_view reason);
 /// A server frame (unmasked), FIN set.
 std::vector<uint8_t> encode_frame(Opcode opcode, std::string_view payload);
 /// A client frame (masked with `mask`): what browsers send (tests). `fin` false: a fragment.
-std::vector<uint8_t> encode_client_frame(Opcode opcode, std::string_view payload, uint32_t mask, bool fin = true);
+std::vector<uint8_t> encode_client_frame(Opcode opcode, std::string_view payload, uint32_t mask,
+                                         bool fin = true);
 
 }  // namespace omnidp::xr::ws

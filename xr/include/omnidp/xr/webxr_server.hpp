@@ -19,36 +19,37 @@
 namespace omnidp::xr {
 
 struct WebXrServerOptions {
-  std::string host = "127.0.0.1";    // 0.0.0.0 lets the headset in over the network
-  uint16_t port = 8443;              // 0: any free port
-  std::filesystem::path cert_dir;    // cert.pem + key.pem; made here if missing
-  std::string token;                 // empty: 128 random bits, hex; else >= 128 bits (check_token)
+  std::string host = "127.0.0.1";  // 0.0.0.0 lets the headset in over the network
+  uint16_t port = 8443;            // 0: any free port
+  std::filesystem::path cert_dir;  // cert.pem + key.pem; made here if missing
+  std::string token;               // empty: 128 random bits, hex; else >= 128 bits (check_token)
   size_t max_message_bytes = 65536;
   // Every connection has one deadline from accept to a complete request (TLS handshake + HTTP
   // header), however the peer trickles its bytes; then it is closed.
   int64_t handshake_timeout_ms = 5000;
-  int64_t write_timeout_ms = 2000;   // a page that takes no bytes for this long is dropped
-  int64_t ping_interval_ms = 1000;   // the server pings each page; the browser answers
-  int64_t dead_link_ms = 3000;       // nothing heard (frames, pongs) for this long: dead link
-  int64_t owner_idle_ms = 1000;      // the driving page silent this long: another streaming page drives
-  size_t max_pending = 32;           // connections that have not shown the token yet; a new one
-                                     // closes the oldest of them (slow peers cannot lock out the headset)
-  size_t max_sessions = 4;           // open pages (WebSocket sessions), kept apart from the above
+  int64_t write_timeout_ms = 2000;  // a page that takes no bytes for this long is dropped
+  int64_t ping_interval_ms = 1000;  // the server pings each page; the browser answers
+  int64_t dead_link_ms = 3000;      // nothing heard (frames, pongs) for this long: dead link
+  int64_t owner_idle_ms = 1000;  // the driving page silent this long: another streaming page drives
+  size_t max_pending = 32;       // connections that have not shown the token yet; a new one
+                            // closes the oldest of them (slow peers cannot lock out the headset)
+  size_t max_sessions = 4;             // open pages (WebSocket sessions), kept apart from the above
   int64_t repeat_interval_ms = 10000;  // one terminal line per kind of repeated event this often
 };
 
 struct WebXrStats {
-  uint64_t connections = 0;      // TLS connections accepted
-  uint64_t sessions = 0;         // WebSocket upgrades with the right token
-  uint64_t refused = 0;          // wrong or missing token
-  uint64_t messages = 0;         // XR frames received
-  uint64_t bad_messages = 0;     // unparseable frames (the last error is kept)
-  uint64_t bad_requests = 0;     // malformed HTTP requests (answered 400, 414, 431 or 505)
-  uint64_t protocol_errors = 0;  // WebSocket sessions closed for breaking RFC 6455 (1002, 1003, 1007, 1009)
-  uint64_t timed_out = 0;        // closed at the handshake/request deadline part-way through
-  uint64_t idle_closed = 0;      // closed at the deadline without a byte of a request (spare sockets)
-  uint64_t evicted = 0;          // pending connections closed to make room for a newer one
-  uint64_t take_overs = 0;       // explicit take-overs from a page
+  uint64_t connections = 0;   // TLS connections accepted
+  uint64_t sessions = 0;      // WebSocket upgrades with the right token
+  uint64_t refused = 0;       // wrong or missing token
+  uint64_t messages = 0;      // XR frames received
+  uint64_t bad_messages = 0;  // unparseable frames (the last error is kept)
+  uint64_t bad_requests = 0;  // malformed HTTP requests (answered 400, 414, 431 or 505)
+  uint64_t protocol_errors =
+      0;  // WebSocket sessions closed for breaking RFC 6455 (1002, 1003, 1007, 1009)
+  uint64_t timed_out = 0;    // closed at the handshake/request deadline part-way through
+  uint64_t idle_closed = 0;  // closed at the deadline without a byte of a request (spare sockets)
+  uint64_t evicted = 0;      // pending connections closed to make room for a newer one
+  uint64_t take_overs = 0;   // explicit take-overs from a page
   uint64_t frames_not_driving = 0;  // frames from a page while another one drives (dropped)
   std::string last_error;
 };
@@ -57,8 +58,8 @@ struct WebXrStats {
 std::filesystem::path default_cert_dir();
 
 struct CertificateResult {
-  bool made = false;   // made now (first run, or remade: the old one lacked an address)
-  std::string note;    // what happened, for the operator ("" when an existing pair was fine)
+  bool made = false;  // made now (first run, or remade: the old one lacked an address)
+  std::string note;   // what happened, for the operator ("" when an existing pair was fine)
 };
 
 /// Makes cert.pem (self-signed, EC P-256, SAN localhost, 127.0.0.1 and `host`, or every IPv4
@@ -66,7 +67,8 @@ struct CertificateResult {
 /// self-signed one of ours that lacks one of those addresses is remade; a certificate of the
 /// user's is kept (the note says what it lacks). Throws std::runtime_error, also for a key.pem
 /// that group or others may read.
-CertificateResult ensure_self_signed_certificate(const std::filesystem::path& dir, const std::string& host);
+CertificateResult ensure_self_signed_certificate(const std::filesystem::path& dir,
+                                                 const std::string& host);
 
 /// Estimated entropy of a token [bits]: its length times log2 of the alphabet its characters
 /// come from (hex, digits, letters, '-' and '_').

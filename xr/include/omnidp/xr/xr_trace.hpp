@@ -18,7 +18,9 @@ inline constexpr std::string_view kTraceHeaderKey = "omnidp_xr_trace";  // {"omn
 
 struct XrTrace {
   std::vector<teleop::XrFrame> frames;  // t_ns never decreasing
-  int64_t duration_ns() const { return frames.empty() ? 0 : frames.back().t_ns - frames.front().t_ns; }
+  int64_t duration_ns() const {
+    return frames.empty() ? 0 : frames.back().t_ns - frames.front().t_ns;
+  }
 };
 
 /// Parses trace text; `source` names it in errors ("file:line: field: problem"). Throws XrError.

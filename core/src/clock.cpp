@@ -1,8 +1,8 @@
-#include "omnidp/dataset/host_clock.hpp"
+#include "omnidp/clock.hpp"
 
 #include <time.h>
 
-namespace omnidp::dataset {
+namespace omnidp {
 namespace {
 
 int64_t read_ns(clockid_t clock) {
@@ -30,9 +30,11 @@ int64_t host_time_ns() {
   return read_ns(CLOCK_MONOTONIC) + offset;
 }
 
+int64_t monotonic_ns() { return read_ns(CLOCK_MONOTONIC); }
+
 int64_t wall_clock_step_ns() {
   const int64_t host = host_time_ns();
   return read_ns(CLOCK_REALTIME) - host;
 }
 
-}  // namespace omnidp::dataset
+}  // namespace omnidp
