@@ -6,8 +6,9 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_S
 # configure_file rewrites the file only when the scene changed (no rebuild on every configure).
 configure_file(scenes/table_scene.inc.in ${CMAKE_CURRENT_BINARY_DIR}/generated/table_scene.inc @ONLY)
 
-add_library(omnidp_sim src/synthetic_episode.cpp src/mujoco_world.cpp src/sim_runner.cpp src/loco_service.cpp)
+add_library(omnidp_sim src/synthetic_episode.cpp src/mujoco_world.cpp src/sim_runner.cpp src/loco_service.cpp
+  src/embedded_sim.cpp)
 add_library(omnidp::sim ALIAS omnidp_sim)
 target_include_directories(omnidp_sim PUBLIC include
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${MUJOCO_INCLUDE_DIR})
-target_link_libraries(omnidp_sim PUBLIC omnidp::dataset omnidp::robot PRIVATE omnidp::lidar ${MUJOCO_LIBRARY})
+target_link_libraries(omnidp_sim PUBLIC omnidp::dataset omnidp::robot PRIVATE omnidp::lidar ${MUJOCO_LIBRARY} Threads::Threads)

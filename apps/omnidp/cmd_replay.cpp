@@ -154,7 +154,7 @@ Run add_replay(CLI::App& app) {
     const auto r = replay::run_replay(link, timeline, o, stop);
     std::optional<std::filesystem::path> recorded;
     if (rec) recorded = rec->stop_episode(-1);
-    robot.stop_sim();
+    const auto sim_error = robot.stop_sim();
     std::printf("%-28s %10s %10s\n", "joint", "rms [rad]", "max [rad]");
     double worst_rms = 0;
     for (const auto& j : r.joints) {
@@ -170,6 +170,10 @@ Run add_replay(CLI::App& app) {
     if (!r.completed)
       std::printf("abort: %s (the arms were held, then handed back)\n", r.abort_reason.c_str());
     if (recorded) std::printf("recorded: %s\n", recorded->string().c_str());
+    if (sim_error) {
+      std::fprintf(stderr, "omnidp replay: error: %s\n", sim_error->c_str());
+      return 1;
+    }
     return r.completed ? 0 : 3;
   };
 }

@@ -140,7 +140,7 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
   done = true;
   status_thread.join();
   keys.reset();
-  robot.stop_sim();
+  const auto sim_error = robot.stop_sim();
   if (server) server->flush_events();
   const auto st = session.status();
   const auto ms = [](double v) {
@@ -171,6 +171,10 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
   for (const auto& p : session.saved()) std::cout << p.string() << "\n";
   if (saved) *saved = session.saved();
   if ((rec && rec->failed()) || st.episodes_failed > 0) rc = 1;
+  if (sim_error) {
+    printer.line("error: " + *sim_error);
+    rc = 1;
+  }
   if (st.episodes_failed > 0)
     printer.line(std::to_string(st.episodes_failed) +
                  " episode(s) could not be saved: run omnidp recover " + cfg.record_dir.string() +

@@ -152,7 +152,9 @@ std::string source_description(const TeleopRunConfig& cfg, xr::XrSource& source)
 EmbeddedRobot::EmbeddedRobot(const TeleopRunConfig& cfg)
     : sim_(!cfg.robot), dds_(cfg.dds), seed_(cfg.seed) {}
 
-EmbeddedRobot::~EmbeddedRobot() { stop_sim(); }
+EmbeddedRobot::~EmbeddedRobot() {
+  if (sim_thread_) sim_thread_->stop();
+}
 
 std::string EmbeddedRobot::description() const {
   return sim_ ? "embedded simulator (DDS domain " + std::to_string(dds_.domain_id) + ")"
@@ -190,7 +192,7 @@ std::unique_ptr<recorder::Recorder> EmbeddedRobot::make_recorder(const TeleopRun
 }
 
 void EmbeddedRobot::start_sim() {
-  if (!sim_ || runner_) return;
+  if (!sim_ || sim_thread_) return;
   sim::SimOptions so;
   so.dds = dds_;
   so.seed = seed_;
@@ -200,15 +202,16 @@ void EmbeddedRobot::start_sim() {
   } else {
     so.lidar_udp = false;  // nobody records: no packets
   }
-  runner_ = std::make_unique<sim::SimRunner>(so);
-  stop_ = false;
-  thread_ = std::thread([this] { runner_->run(stop_); });
+  sim_thread_ = std::make_unique<sim::EmbeddedSim>(so);
 }
 
-void EmbeddedRobot::stop_sim() {
-  stop_ = true;
-  if (thread_.joinable()) thread_.join();
-  runner_.reset();
+std::optional<std::string> EmbeddedRobot::stop_sim() {
+  if (!sim_thread_) return std::nullopt;
+  sim_thread_->stop();
+  auto error = sim_thread_->error();
+  sim_thread_.reset();
+  if (error) *error = "the embedded simulator stopped on an error: " + *error;
+  return error;
 }
 
 }  // namespace omnidp::app

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -12,7 +13,7 @@
 #include "commands.hpp"
 #include "omnidp/recorder/recorder.hpp"
 #include "omnidp/session/teleop_session.hpp"
-#include "omnidp/sim/sim_runner.hpp"
+#include "omnidp/sim/embedded_sim.hpp"
 #include "omnidp/xr/webxr_server.hpp"
 #include "omnidp/xr/xr_trace.hpp"
 
@@ -46,7 +47,8 @@ void add_teleop_options(CLI::App& cmd, TeleopRunConfig& cfg);
 std::unique_ptr<xr::XrSource> make_xr_source(const TeleopRunConfig& cfg);
 std::string source_description(const TeleopRunConfig& cfg, xr::XrSource& source);
 
-/// The simulator in this process (default) or nothing (--robot).
+/// The robot a command drives: the simulator in this process (default, sim::EmbeddedSim) or
+/// the one on the wire (--robot: nothing to run here).
 class EmbeddedRobot {
  public:
   explicit EmbeddedRobot(const TeleopRunConfig& cfg);
@@ -60,7 +62,8 @@ class EmbeddedRobot {
   }
   bool simulated() const { return sim_; }
   void start_sim();
-  void stop_sim();
+  /// Stops the simulator; returns why its thread had ended on its own (an error), if it had.
+  std::optional<std::string> stop_sim();
   robot::DdsOptions dds() const { return dds_; }
   std::string description() const;
 
@@ -69,9 +72,7 @@ class EmbeddedRobot {
   robot::DdsOptions dds_;
   uint16_t lidar_port_ = 0, imu_port_ = 0;
   uint64_t seed_ = 1;
-  std::unique_ptr<sim::SimRunner> runner_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
+  std::unique_ptr<sim::EmbeddedSim> sim_thread_;
 };
 
 /// Runs one session; the saved episodes go to stdout (and *saved). Returns the exit code.
