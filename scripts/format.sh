@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Formats every tracked C++ file with .clang-format (Debian 12's clang-format 14).
+# Formats every C++ file of the work tree that git does not ignore (tracked or new) with
+# .clang-format (Debian 12's clang-format 14).
 #   format.sh           rewrites the files in place
 #   format.sh --check   changes nothing; lists each file that differs and exits 1 if any does
 set -euo pipefail
 cd "$(dirname "$0")/.."
-mapfile -t files < <(git ls-files '*.cpp' '*.hpp' '*.h' '*.cc')
+mapfile -t files < <(git ls-files --cached --others --exclude-standard '*.cpp' '*.hpp' '*.h' '*.cc')
 if [ "${1:-}" = --check ]; then
   bad=()
   for f in "${files[@]}"; do

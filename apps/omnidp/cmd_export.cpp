@@ -13,6 +13,7 @@ struct ExportConfig {
   std::vector<std::string> paths;
   std::string out;
   std::string episodes;
+  std::string state = "qpos", action = "upper";  // parsed into options.state / action
   converters::ExportOptions options;
 };
 
@@ -58,11 +59,14 @@ Run add_export(CLI::App& app) {
   cmd->add_option("--points", cfg->options.points,
                   "Points per frame to keep (1..4096; a prefix of the uniform sample)")
       ->capture_default_str();
-  cmd->add_option("--state", cfg->options.state,
-                  "State parts, comma-separated: qpos (43), upper (28), arms, hands (14), loco (4)")
+  cmd->add_option(
+         "--state", cfg->state,
+         "State parts, comma-separated: qpos (43), upper (28), arms, hands (14), loco (4), "
+         "loco_velocity (3)")
       ->capture_default_str();
-  cmd->add_option("--action", cfg->options.action,
-                  "Action parts, comma-separated: upper (28), arms, hands (14), loco (4)")
+  cmd->add_option("--action", cfg->action,
+                  "Action parts, comma-separated: upper (28), arms, hands (14), loco (4), "
+                  "loco_velocity (3)")
       ->capture_default_str();
   cmd->add_flag("--success-only", cfg->options.success_only, "Only episodes labelled success");
   cmd->add_option("--episodes", cfg->episodes, "Only these episode indices, e.g. 0,2-5");
@@ -90,6 +94,8 @@ Run add_export(CLI::App& app) {
                                               cfg->paths.end() - (last_is_output ? 1 : 0));
     const std::filesystem::path output = last_is_output ? cfg->paths.back() : cfg->out;
     if (!cfg->episodes.empty()) cfg->options.episode_indices = parse_indices(cfg->episodes);
+    cfg->options.state = converters::parse_state_selection(cfg->state);
+    cfg->options.action = converters::parse_action_selection(cfg->action);
     const auto format = cfg->to == "dp3-zarr"   ? converters::ExportFormat::kDp3Zarr
                         : cfg->to == "act-hdf5" ? converters::ExportFormat::kActHdf5
                                                 : converters::ExportFormat::kRobomimic;

@@ -8,9 +8,9 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "h5.hpp"
 #include "omnidp/dataset/errors.hpp"
 #include "omnidp/dataset/format.hpp"
+#include "omnidp/dataset/h5.hpp"
 #include "omnidp/dataset/schema.hpp"
 #include "omnidp/dataset/zstd_filter.hpp"
 #include "zstd_codec.hpp"

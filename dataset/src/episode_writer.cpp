@@ -14,11 +14,11 @@
 #include <vector>
 
 #include "file_lock.hpp"
-#include "h5.hpp"
 #include "omnidp/clock.hpp"
 #include "omnidp/dataset/episode_reader.hpp"
 #include "omnidp/dataset/errors.hpp"
 #include "omnidp/dataset/frame_alignment.hpp"
+#include "omnidp/dataset/h5.hpp"
 #include "omnidp/dataset/schema.hpp"
 #include "omnidp/dataset/zstd_filter.hpp"
 

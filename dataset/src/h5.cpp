@@ -1,4 +1,4 @@
-#include "h5.hpp"
+#include "omnidp/dataset/h5.hpp"
 
 #include <algorithm>
 #include <filesystem>
@@ -284,6 +284,59 @@ void read_rows(hid_t dset, hid_t mem_type, hsize_t row0, hsize_t nrows, void* ou
   Handle mem_space;
   Handle file_space = select_rows(dset, row0, nrows, mem_space);
   check_status(H5Dread(dset, mem_type, mem_space, file_space, H5P_DEFAULT, out), "read rows");
+}
+
+namespace {
+Handle intermediate_groups_plist() {
+  Handle lcpl(check(H5Pcreate(H5P_LINK_CREATE), "link creation property list"));
+  check_status(H5Pset_create_intermediate_group(lcpl, 1), "intermediate groups");
+  return lcpl;
+}
+}  // namespace
+
+hid_t create_groups(hid_t loc, const std::string& path) {
+  if (exists(loc, path)) return check(H5Gopen2(loc, path.c_str(), H5P_DEFAULT), "open " + path);
+  Handle lcpl = intermediate_groups_plist();
+  return check(H5Gcreate2(loc, path.c_str(), lcpl, H5P_DEFAULT, H5P_DEFAULT), "create " + path);
+}
+
+hid_t create_fixed(hid_t loc, const std::string& name, hid_t type, const std::vector<hsize_t>& dims,
+                   const std::vector<hsize_t>& chunk_dims) {
+  Handle space(check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                     "dataspace of " + name));
+  Handle dcpl(check(H5Pcreate(H5P_DATASET_CREATE), "dataset creation property list"));
+  const bool empty = std::find(dims.begin(), dims.end(), hsize_t{0}) != dims.end();
+  if (!chunk_dims.empty() && !empty)
+    check_status(H5Pset_chunk(dcpl, static_cast<int>(chunk_dims.size()), chunk_dims.data()),
+                 "chunks of " + name);
+  Handle lcpl = intermediate_groups_plist();
+  return check(H5Dcreate2(loc, name.c_str(), type, space, lcpl, dcpl, H5P_DEFAULT),
+               "create " + name);
+}
+
+void write_array(hid_t loc, const std::string& name, hid_t mem_type, const void* data,
+                 const std::vector<hsize_t>& dims) {
+  Handle d(create_fixed(loc, name, mem_type, dims));
+  const bool empty = std::find(dims.begin(), dims.end(), hsize_t{0}) != dims.end();
+  if (!empty)
+    check_status(H5Dwrite(d, mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write " + name);
+}
+
+void write_rows(hid_t dset, hid_t mem_type, hsize_t row0, hsize_t nrows, const void* data) {
+  if (nrows == 0) return;
+  Handle mem_space;
+  Handle file_space = select_rows(dset, row0, nrows, mem_space);
+  check_status(H5Dwrite(dset, mem_type, mem_space, file_space, H5P_DEFAULT, data), "write rows");
+}
+
+void write_bool_attr(hid_t obj, const char* name, bool value) {
+  Handle type(check(H5Tenum_create(H5T_NATIVE_INT8), "bool type"));
+  const int8_t no = 0, yes = 1;
+  check_status(H5Tenum_insert(type, "FALSE", &no), "bool type");
+  check_status(H5Tenum_insert(type, "TRUE", &yes), "bool type");
+  Handle space(H5Screate(H5S_SCALAR));
+  const int8_t v = value ? 1 : 0;
+  write_attr_raw(obj, name, type, space, &v);
 }
 
 void write_strings(hid_t loc, const char* name, const std::vector<std::string>& values) {

@@ -7,11 +7,11 @@
 #include <optional>
 
 #include "file_lock.hpp"
-#include "h5.hpp"
 #include "omnidp/dataset/episode_reader.hpp"
 #include "omnidp/dataset/episode_writer.hpp"
 #include "omnidp/dataset/errors.hpp"
 #include "omnidp/dataset/format.hpp"
+#include "omnidp/dataset/h5.hpp"
 #include "omnidp/dataset/schema.hpp"
 #include "omnidp/dataset/zstd_filter.hpp"
 

@@ -1,15 +1,17 @@
 #include "omnidp/inference/policy.hpp"
 
-#include <hdf5.h>
-
 #include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
+
+#include "omnidp/dataset/h5.hpp"
 
 namespace omnidp::inference {
 
 namespace {
+namespace h5 = dataset::h5;
 using Vec = Eigen::VectorXf;
 
 struct Tensor {
@@ -17,25 +19,52 @@ struct Tensor {
   std::vector<float> data;
 };
 
-herr_t collect(hid_t loc, const char* name, const H5O_info_t* info, void* op) {
+// Every dataset of the weight file, read as float32 (H5Ovisit2's callback: no exception leaves
+// it; -1 stops the visit).
+herr_t collect(hid_t loc, const char* name, const H5O_info_t* info, void* op) noexcept {
   if (info->type != H5O_TYPE_DATASET) return 0;
-  auto& out = *static_cast<std::map<std::string, Tensor>*>(op);
-  const hid_t d = H5Dopen2(loc, name, H5P_DEFAULT);
-  if (d < 0) return -1;
-  const hid_t s = H5Dget_space(d);
-  Tensor t;
-  t.shape.resize(static_cast<size_t>(H5Sget_simple_extent_ndims(s)));
-  H5Sget_simple_extent_dims(s, t.shape.data(), nullptr);
-  hsize_t n = 1;
-  for (hsize_t v : t.shape) n *= v;
-  t.data.resize(n);
-  const herr_t r =
-      n ? H5Dread(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, t.data.data()) : 0;
-  H5Sclose(s);
-  H5Dclose(d);
-  if (r < 0) return -1;
-  out[name] = std::move(t);
-  return 0;
+  try {
+    h5::Handle d(H5Dopen2(loc, name, H5P_DEFAULT));
+    if (!d.valid()) return -1;
+    h5::Handle space(H5Dget_space(d));
+    const int rank = space.valid() ? H5Sget_simple_extent_ndims(space) : -1;
+    if (rank < 0) return -1;
+    Tensor t;
+    t.shape.resize(static_cast<size_t>(rank));
+    H5Sget_simple_extent_dims(space, t.shape.data(), nullptr);
+    hsize_t n = 1;
+    for (hsize_t v : t.shape) n *= v;
+    t.data.resize(n);
+    if (n && H5Dread(d, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, t.data.data()) < 0)
+      return -1;
+    (*static_cast<std::map<std::string, Tensor>*>(op))[name] = std::move(t);
+    return 0;
+  } catch (const std::exception&) {  // a shape too large to hold
+    return -1;
+  }
+}
+
+// The weight file's JSON config attribute and its tensors; throws naming the file.
+std::string read_weight_file(const std::string& file, std::map<std::string, Tensor>& tensors) {
+  h5::quiet_errors();  // our messages say what failed; HDF5's stack would not
+  h5::Handle f(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
+  if (!f.valid()) {
+    H5Eclear2(H5E_DEFAULT);
+    throw std::runtime_error(file + ": cannot open the weight file (not HDF5?)");
+  }
+  std::optional<std::string> config;
+  try {
+    config = h5::read_attr_string(f, "config");
+  } catch (const std::exception&) {
+    H5Eclear2(H5E_DEFAULT);
+  }
+  if (!config || config->empty())
+    throw std::runtime_error(file + ": no 'config' attribute: not an omnidp policy weight file");
+  if (H5Ovisit2(f, H5_INDEX_NAME, H5_ITER_NATIVE, collect, &tensors, H5O_INFO_BASIC) < 0) {
+    H5Eclear2(H5E_DEFAULT);
+    throw std::runtime_error(file + ": reading the tensors failed (not float32 datasets?)");
+  }
+  return *config;
 }
 
 // mish(x) = x tanh(softplus(x)) = x n / (n + 2) with n = e^x (e^x + 2): one exp, vectorised.
@@ -261,42 +290,7 @@ Policy Policy::load(const std::filesystem::path& path) {
   Policy p;
   Impl& m = *p.impl_;
   m.file = path.string();
-  H5E_auto2_t quiet_fn = nullptr;
-  void* quiet_data = nullptr;
-  H5Eget_auto2(H5E_DEFAULT, &quiet_fn, &quiet_data);
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  H5Eset_auto2(H5E_DEFAULT, quiet_fn, quiet_data);
-  if (f < 0) throw std::runtime_error(m.file + ": cannot open the weight file (not HDF5?)");
-  std::string config_text;
-  if (H5Aexists(f, "config") > 0) {
-    const hid_t a = H5Aopen(f, "config", H5P_DEFAULT);
-    const hid_t type = H5Aget_type(a);
-    if (H5Tis_variable_str(type) > 0) {
-      char* s = nullptr;
-      const hid_t mem = H5Tcopy(H5T_C_S1);
-      H5Tset_size(mem, H5T_VARIABLE);
-      H5Tset_cset(mem, H5Tget_cset(type));
-      if (H5Aread(a, mem, &s) >= 0 && s) config_text = s;
-      if (s) H5free_memory(s);
-      H5Tclose(mem);
-    }
-    H5Tclose(type);
-    H5Aclose(a);
-  }
-  if (config_text.empty()) {
-    H5Fclose(f);
-    throw std::runtime_error(m.file + ": no 'config' attribute: not an omnidp policy weight file");
-  }
-  H5E_auto2_t print_errors = nullptr;  // our message says what failed; HDF5's stack would not
-  void* print_data = nullptr;
-  H5Eget_auto2(H5E_DEFAULT, &print_errors, &print_data);
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const herr_t r = H5Ovisit2(f, H5_INDEX_NAME, H5_ITER_NATIVE, collect, &m.t, H5O_INFO_BASIC);
-  H5Eset_auto2(H5E_DEFAULT, print_errors, print_data);
-  H5Fclose(f);
-  if (r < 0)
-    throw std::runtime_error(m.file + ": reading the tensors failed (not float32 datasets?)");
+  const std::string config_text = read_weight_file(m.file, m.t);
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(config_text);

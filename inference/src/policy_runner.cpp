@@ -52,7 +52,7 @@ struct PolicyRunner::Impl {
   std::deque<std::pair<int64_t, std::vector<float>>> window;
   uint64_t frames_seen = 0;
   std::shared_ptr<const Chunk> chunk;
-  std::string fault;  // set by the policy thread: the control loop aborts
+  std::string fault;      // set by the policy thread: the control loop aborts
   std::string state_gap;  // why the last frame was not stepped (an incomplete joint state)
   std::vector<double> step_ms;
   bool done = false;
@@ -157,8 +157,8 @@ replay::SourceStatus PolicyRunner::Impl::target(int64_t play_ns, const robot::Ro
     q = *hold_pose;
     if (play_ns > static_cast<int64_t>(o.first_chunk_s * 1e9)) {
       std::snprintf(limit, sizeof limit, "%g", o.first_chunk_s);
-      why = std::string("no action chunk within ") + limit + " s: " +
-            (gap.empty() ? "are LiDAR frames arriving? (check --lidar-udp)" : gap);
+      why = std::string("no action chunk within ") + limit +
+            " s: " + (gap.empty() ? "are LiDAR frames arriving? (check --lidar-udp)" : gap);
       return replay::SourceStatus::kAbort;
     }
     return replay::SourceStatus::kPlay;
@@ -166,8 +166,7 @@ replay::SourceStatus PolicyRunner::Impl::target(int64_t play_ns, const robot::Ro
   const int64_t now = host_time_ns();
   if (now - ch->t_ns > static_cast<int64_t>(o.chunk_timeout_s * 1e9)) {
     std::snprintf(limit, sizeof limit, "%g", o.chunk_timeout_s);
-    why = std::string("no new action chunk for ") + limit +
-          " s (" +
+    why = std::string("no new action chunk for ") + limit + " s (" +
           (gap.empty() ? "LiDAR frames stopped or the policy is too slow: --chunk-timeout" : gap) +
           ")";
     return replay::SourceStatus::kAbort;

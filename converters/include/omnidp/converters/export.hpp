@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "omnidp/converters/selection.hpp"
+
 namespace omnidp::converters {
 
 enum class ExportFormat { kDp3Zarr, kActHdf5, kRobomimic };
@@ -21,15 +23,14 @@ struct ExportProgress {
 };
 
 struct ExportOptions {
-  int points = 4096;  // points per frame kept (a prefix of the uniform sample)
-  std::string state =
-      "qpos";  // comma-separated parts: qpos, upper, arms, hands, loco, loco_velocity
-  std::string action = "upper";  // comma-separated parts: upper, arms, hands, loco, loco_velocity
-  bool success_only = false;     // only episodes labelled success = 1
-  std::vector<int> episode_indices;  // only these episode indices (empty: all)
-  int jobs = 0;                      // worker threads; 0: all cores
-  bool force = false;                // replace an existing output
-  bool skip_invalid = false;         // skip episodes that cannot be read instead of failing
+  int points = 4096;                       // points per frame kept (a prefix of the uniform sample)
+  StateSelection state{StatePart::kQpos};  // the state's parts (selection.hpp)
+  ActionSelection action{ActionPart::kUpper};  // the action's parts
+  bool success_only = false;                   // only episodes labelled success = 1
+  std::vector<int> episode_indices;            // only these episode indices (empty: all)
+  int jobs = 0;                                // worker threads; 0: all cores
+  bool force = false;                          // replace an existing output
+  bool skip_invalid = false;  // skip episodes that cannot be read instead of failing
   // Leave out each episode's leading and trailing frames whose action was sent below this
   // arm weight (/action_weight: the take-over and hand-back ramps, and frames before the first
   // command). Frames below it in the middle stay (the sequence is not cut) and are counted.
@@ -67,9 +68,5 @@ std::vector<std::filesystem::path> list_episodes(const std::vector<std::filesyst
 /// Throws std::runtime_error (or dataset::FormatError) naming the episode and what is wrong.
 ExportResult export_episodes(ExportFormat format, const std::vector<std::filesystem::path>& inputs,
                              const std::filesystem::path& output, const ExportOptions& options);
-
-/// Width of a state/action spec ("qpos,loco" -> 47); throws std::invalid_argument for unknown
-/// parts.
-int spec_width(const std::string& spec, bool action);
 
 }  // namespace omnidp::converters

@@ -14,18 +14,34 @@
 
 namespace omnidp::inference {
 
+/// The network's shape, read from the weight file's `config` attribute (JSON keys of the same
+/// names; `prediction_type` "epsilon" | "sample" gives predict_epsilon). The defaults are those of
+/// inference/python/omnidp_policy.py's DEFAULT_CONFIG. Layout in docs/inference.md.
 struct PolicyConfig {
-  int frames = 3, points = 1024;
-  std::vector<int> stage_dims{64, 128};
-  int feature_dim = 128, attention_hidden = 64;
-  bool attention_uses_feature = true;
-  int state_dim = 43, action_dim = 28, horizon = 16;
-  int step_embed_dim = 64;
-  std::vector<int> down_dims{64, 128};
-  int kernel_size = 5, n_groups = 8;
-  int train_timesteps = 100, inference_steps = 10;
-  bool predict_epsilon = true;  // else the network predicts the clean sample
-  bool clip_sample = true;
+  // Observation: T frames of P points (metres, the LiDAR's frame), oldest first; frame k's age
+  // is τ = (T−1−k)/(T−1), newest 0.
+  int frames = 3;     ///< T
+  int points = 1024;  ///< P: the first P points of a recorded (uniformly sampled) frame
+  // Point encoder: per point Linear → LayerNorm → ReLU, one stage per width; every stage after
+  // the first also sees the max over all T·P points of the previous stage.
+  std::vector<int> stage_dims{64, 128};  ///< stage widths
+  int feature_dim = 128;                 ///< per-point feature and global feature width
+  int attention_hidden = 64;             ///< hidden width of the attention logit MLP
+  bool attention_uses_feature = true;    ///< logit from [feature, τ]; false: from τ alone
+  // Decoder: a 1-D temporal conv U-Net over a chunk [horizon × action_dim], FiLM-conditioned on
+  // [step embedding, global feature, state].
+  int state_dim = 43;       ///< joint state, radians, in /observations/qpos order
+  int action_dim = 28;      ///< joint targets, radians, in /action order (arms 14, hands 14)
+  int horizon = 16;         ///< chunk rows, one per frame (10 Hz: 1.6 s)
+  int step_embed_dim = 64;  ///< sinusoidal diffusion-step embedding width
+  std::vector<int> down_dims{64, 128};  ///< U-Net level widths (stride-2 down, transposed up)
+  int kernel_size = 5;                  ///< Conv1d kernel along time
+  int n_groups = 8;                     ///< GroupNorm groups
+  // Sampler: DDIM (η = 0) over a squared-cosine schedule.
+  int train_timesteps = 100;    ///< diffusion steps of the schedule
+  int inference_steps = 10;     ///< DDIM steps per chunk (t = 90, 80, … 0 for 100 / 10)
+  bool predict_epsilon = true;  ///< the network predicts the noise; false: the clean sample
+  bool clip_sample = true;      ///< x₀ clipped to [−1, 1] (actions scaled by action_min/max)
 };
 
 /// Row-major float matrix: one row per point / time step.

@@ -1,5 +1,8 @@
 #pragma once
-// Thin RAII and checking layer over the HDF5 C API; private to the dataset component.
+// Thin RAII and checking layer over the HDF5 C API: the project's one HDF5 wrapper, a library
+// of its own (omnidp::h5) shared by the episode format (dataset), the exporters (converters) and
+// the policy weights (inference). Not part of the episode API: include it only where HDF5 is
+// read or written directly. Failures throw dataset::EpisodeError("<context>: <HDF5's words>").
 
 #include <hdf5.h>
 
@@ -72,6 +75,24 @@ std::vector<hsize_t> dims(hid_t dset);
 
 /// Grows a row dataset by `nrows` rows and writes them from `data` (row-major).
 void append_rows(hid_t dset, hid_t mem_type, hsize_t rows_before, hsize_t nrows, const void* data);
+
+/// Creates the groups of `path` that are missing (like `mkdir -p`); returns the last one.
+hid_t create_groups(hid_t loc, const std::string& path);
+
+/// Creates a fixed-shape dataset `name` (missing groups created), chunked by `chunk_dims` when
+/// given (same rank; needed for a dataset written row by row), contiguous otherwise.
+hid_t create_fixed(hid_t loc, const std::string& name, hid_t type, const std::vector<hsize_t>& dims,
+                   const std::vector<hsize_t>& chunk_dims = {});
+
+/// A fixed-shape dataset `name` of `dims`, written whole from `data` (row-major).
+void write_array(hid_t loc, const std::string& name, hid_t mem_type, const void* data,
+                 const std::vector<hsize_t>& dims);
+
+/// Writes rows [row0, row0 + nrows) of an existing dataset from `data` (row-major).
+void write_rows(hid_t dset, hid_t mem_type, hsize_t row0, hsize_t nrows, const void* data);
+
+/// A scalar numpy bool as h5py stores it (an int8 enum FALSE = 0, TRUE = 1).
+void write_bool_attr(hid_t obj, const char* name, bool value);
 
 /// Reads rows [row0, row0 + nrows) into `out` (row-major).
 void read_rows(hid_t dset, hid_t mem_type, hsize_t row0, hsize_t nrows, void* out);

@@ -1,0 +1,202 @@
+// dp3-zarr: the DP3 / iDP3 ReplayBuffer layout (docs/converters.md). Point clouds are the bulk:
+// one worker task per zarr chunk decodes the stored frames, keeps P points and compresses.
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <thread>
+
+#include "export_sink.hpp"
+#include "omnidp/converters/zarr_array.hpp"
+
+namespace omnidp::converters::detail {
+
+namespace {
+
+// A few worker threads with a bounded backlog; the first error is rethrown by wait().
+class Workers {
+ public:
+  explicit Workers(int n) {
+    for (int i = 0; i < n; ++i) threads_.emplace_back([this] { loop(); });
+    limit_ = static_cast<size_t>(2 * n);
+  }
+  ~Workers() {
+    {
+      std::lock_guard lock(m_);
+      quit_ = true;
+    }
+    cv_.notify_all();
+    for (auto& t : threads_) t.join();
+  }
+  void submit(std::function<void()> task) {
+    std::unique_lock lock(m_);
+    space_.wait(lock, [&] { return tasks_.size() < limit_ || error_; });
+    if (error_) std::rethrow_exception(error_);
+    tasks_.push_back(std::move(task));
+    cv_.notify_one();
+  }
+  void wait() {
+    std::unique_lock lock(m_);
+    done_.wait(lock, [&] { return (tasks_.empty() && running_ == 0) || error_; });
+    if (error_) std::rethrow_exception(error_);
+  }
+
+ private:
+  void loop() {
+    std::unique_lock lock(m_);
+    for (;;) {
+      cv_.wait(lock, [&] { return quit_ || !tasks_.empty(); });
+      if (tasks_.empty()) return;
+      auto task = std::move(tasks_.front());
+      tasks_.pop_front();
+      ++running_;
+      space_.notify_one();
+      lock.unlock();
+      try {
+        task();
+      } catch (...) {
+        std::lock_guard g(m_);
+        if (!error_) error_ = std::current_exception();
+      }
+      lock.lock();
+      --running_;
+      done_.notify_all();
+      space_.notify_all();
+    }
+  }
+  std::mutex m_;
+  std::condition_variable cv_, space_, done_;
+  std::deque<std::function<void()>> tasks_;
+  std::vector<std::thread> threads_;
+  size_t limit_ = 2, running_ = 0;
+  bool quit_ = false;
+  std::exception_ptr error_;
+};
+
+constexpr int kStoredPoints = 4096;  // frames stored as float32 chunks of this many points
+
+class Dp3ZarrSink final : public ExportSink {
+ public:
+  Dp3ZarrSink(const std::filesystem::path& root, const ExportLayout& layout, const ExportOptions& o,
+              int jobs)
+      : P_(layout.points),
+        groups_(make_groups(root)),
+        pc_(root / "data" / "point_cloud",
+            zarr(o, ZarrDtype::kFloat32, {static_cast<uint64_t>(P_), 3})),
+        state_(root / "data" / "state",
+               zarr(o, ZarrDtype::kFloat32, {static_cast<uint64_t>(layout.state_dim)})),
+        action_(root / "data" / "action",
+                zarr(o, ZarrDtype::kFloat32, {static_cast<uint64_t>(layout.action_dim)})),
+        ends_(root / "meta" / "episode_ends", zarr(o, ZarrDtype::kInt64, {})),
+        workers_(jobs),
+        batch_(std::make_shared<Batch>()) {}
+
+  bool wants_qvel() const override { return false; }
+
+  void write(const Sequence& s) override {
+    const dataset::EpisodeReader& r = s.episode;
+    const int ppf = r.attributes().points_per_frame;
+    const bool fast = r.fast_point_chunks() && ppf == kStoredPoints;
+    xyz_.resize(static_cast<size_t>(ppf) * 3);
+    for (int64_t k = s.first_frame; k < s.first_frame + s.frames; ++k) {
+      if (fast) {
+        batch_->stored.push_back(r.read_point_chunk(k));
+        batch_->is_stored.push_back(true);
+        batch_->offset.push_back(0);
+      } else {
+        r.read_points(k, xyz_);
+        batch_->offset.push_back(batch_->decoded.size());
+        batch_->decoded.insert(batch_->decoded.end(), xyz_.begin(),
+                               xyz_.begin() + static_cast<long>(P_) * 3);
+        batch_->is_stored.push_back(false);
+      }
+      if (++frames_in_batch_ == pc_.chunk_rows()) flush();
+    }
+    const std::vector<float> s32(s.state.begin(), s.state.end()),
+        a32(s.action.begin(), s.action.end());
+    state_.append(s32.data(), static_cast<uint64_t>(s.frames));
+    action_.append(a32.data(), static_cast<uint64_t>(s.frames));
+    end_ += s.frames;
+    ends_.append(&end_, 1);
+  }
+
+  uint64_t finish() override {
+    flush();
+    workers_.wait();
+    pc_.finish(end_);
+    state_.finish();
+    action_.finish();
+    ends_.finish();
+    return pc_.bytes_written() + state_.bytes_written() + action_.bytes_written() +
+           ends_.bytes_written();
+  }
+
+ private:
+  // Frames of one zarr chunk: stored chunks decoded by the worker, or points read through HDF5
+  // (scale-offset files, other point counts).
+  struct Batch {
+    std::vector<dataset::StoredPointChunk> stored;
+    std::vector<float> decoded;
+    std::vector<bool> is_stored;
+    std::vector<size_t> offset;
+  };
+
+  static bool make_groups(const std::filesystem::path& root) {
+    write_zarr_group(root);
+    write_zarr_group(root / "data");
+    write_zarr_group(root / "meta");
+    return true;
+  }
+  static ZarrArrayOptions zarr(const ExportOptions& o, ZarrDtype t, std::vector<uint64_t> row) {
+    ZarrArrayOptions z;
+    z.dtype = t;
+    z.row_shape = std::move(row);
+    z.cname = o.compressor;
+    z.clevel = o.clevel;
+    return z;
+  }
+
+  void flush() {
+    if (frames_in_batch_ == 0) return;
+    const uint64_t index = chunk_index_++, rows = frames_in_batch_;
+    workers_.submit([&pc = pc_, b = std::move(batch_), index, rows, P = P_] {
+      std::vector<float> chunk_data(rows * P * 3);
+      thread_local std::vector<float> frame;
+      size_t stored_i = 0;
+      for (uint64_t f = 0; f < rows; ++f) {
+        const float* src;
+        if (b->is_stored[f]) {
+          frame.resize(static_cast<size_t>(kStoredPoints) * 3);
+          dataset::decode_point_chunk(b->stored[stored_i++], frame);
+          src = frame.data();
+        } else {
+          src = &b->decoded[b->offset[f]];
+        }
+        std::copy_n(src, static_cast<size_t>(P) * 3, &chunk_data[f * P * 3]);
+      }
+      pc.write_chunk(index, chunk_data.data(), rows);
+    });
+    batch_ = std::make_shared<Batch>();
+    frames_in_batch_ = 0;
+  }
+
+  const int P_;
+  bool groups_;  // the zarr groups, made before the arrays in them
+  ZarrArrayWriter pc_, state_, action_, ends_;
+  Workers workers_;  // after the arrays: joined before they go
+  std::shared_ptr<Batch> batch_;
+  uint64_t chunk_index_ = 0, frames_in_batch_ = 0;
+  int64_t end_ = 0;
+  std::vector<float> xyz_;
+};
+
+}  // namespace
+
+std::unique_ptr<ExportSink> make_dp3_zarr_sink(const std::filesystem::path& root,
+                                               const ExportLayout& layout,
+                                               const ExportOptions& options, int jobs) {
+  return std::make_unique<Dp3ZarrSink>(root, layout, options, jobs);
+}
+
+}  // namespace omnidp::converters::detail
