@@ -5,7 +5,10 @@
 #   format.sh --check   changes nothing; lists each file that differs and exits 1 if any does
 set -euo pipefail
 cd "$(dirname "$0")/.."
-mapfile -t files < <(git ls-files --cached --others --exclude-standard '*.cpp' '*.hpp' '*.h' '*.cc')
+files=()
+while IFS= read -r f; do
+  [ -f "$f" ] && files+=("$f")  # a tracked file deleted in the work tree is not checked
+done < <(git ls-files --cached --others --exclude-standard '*.cpp' '*.hpp' '*.h' '*.cc')
 if [ "${1:-}" = --check ]; then
   bad=()
   for f in "${files[@]}"; do
