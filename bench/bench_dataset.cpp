@@ -135,12 +135,11 @@ void BM_EpisodeWriter(benchmark::State& state) {
   for (auto _ : state) {
     fs::remove_all(dir);
     EpisodeWriterOptions o;
-    o.joint_names = omnidp::robot::RobotModel::g1().joint_names();
     o.zstd_level = level;
     o.lidar_precision = mm ? LidarPrecision::kMillimetre : LidarPrecision::kFloat32;
     o.start_time_ns = 0;
     o.compact_on_finalize = compact;
-    EpisodeWriter w(dir, o);
+    EpisodeWriter w(dir, omnidp::robot::RobotModel::g1().joint_names(), o);
     ProprioSample s;
     CommandSample c;
     TeleopSample tp;
@@ -193,13 +192,12 @@ BENCHMARK(BM_EpisodeWriter)
 void BM_EpisodeOpen(benchmark::State& state) {
   const fs::path dir = bench_dir() / "open";
   EpisodeWriterOptions o;
-  o.joint_names = omnidp::robot::RobotModel::g1().joint_names();
   o.sync_to_disk = state.range(0) == 1;
   for (auto _ : state) {
     state.PauseTiming();
     fs::remove_all(dir);
     state.ResumeTiming();
-    EpisodeWriter w(dir, o);
+    EpisodeWriter w(dir, omnidp::robot::RobotModel::g1().joint_names(), o);
     benchmark::DoNotOptimize(w.episode_index());
     state.PauseTiming();
     w.finalize();

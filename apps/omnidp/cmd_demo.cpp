@@ -27,7 +27,6 @@ struct DemoConfig {
 
 int synthetic_demo(const DemoConfig& cfg, dataset::LidarPrecision precision) {
   dataset::EpisodeWriterOptions wo;
-  wo.joint_names = robot::RobotModel::g1().joint_names();
   wo.task = "demo: synthetic table scene";
   wo.operator_name = "omnidp demo";
   wo.sim = true;
@@ -36,7 +35,7 @@ int synthetic_demo(const DemoConfig& cfg, dataset::LidarPrecision precision) {
   so.duration_s = cfg.duration_s;
   so.seed = cfg.seed;
   wo.start_time_ns = so.start_time_ns;
-  dataset::EpisodeWriter writer(cfg.out, wo);
+  dataset::EpisodeWriter writer(cfg.out, robot::RobotModel::g1().joint_names(), wo);
   std::cerr << "omnidp demo: writing " << writer.path().string() << "\n";
   sim::write_synthetic_episode(writer, so);
   writer.set_success(1);

@@ -94,7 +94,6 @@ ImportResult import_xr_teleoperate(const std::filesystem::path& dir,
   if (fps <= 0) fps = 30.0;
 
   dataset::EpisodeWriterOptions wo;
-  wo.joint_names = robot::RobotModel::g1().joint_names();
   if (doc.contains("text") && doc["text"].is_object()) wo.task = doc["text"].value("goal", "");
   wo.operator_name = options.operator_name;
   wo.sim = info.contains("sim_state") && info["sim_state"].is_string() &&
@@ -118,7 +117,8 @@ ImportResult import_xr_teleoperate(const std::filesystem::path& dir,
   }
   wo.start_time_ns = start;
   wo.sync_to_disk = false;
-  auto writer = std::make_unique<dataset::EpisodeWriter>(out_dir, wo);
+  auto writer =
+      std::make_unique<dataset::EpisodeWriter>(out_dir, robot::RobotModel::g1().joint_names(), wo);
   dataset::EpisodeWriter& w = *writer;
   // A failed import leaves nothing: the partial would take an index and `recover` would turn it
   // into a truncated episode.

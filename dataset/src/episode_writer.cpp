@@ -159,11 +159,9 @@ void check_extra_key(const std::string& key, const char* what) {
     if (key == own || key.empty())
       throw std::invalid_argument(std::string(what) + ": '" + key + "' is not free for extra use");
 }
-}  // namespace
 
-void EpisodeWriterOptions::validate() const {
+void check_joint_names(const std::vector<std::string>& joint_names) {
   auto bad = [](const std::string& what) { throw std::invalid_argument(what); };
-  for (const auto& [key, value] : extra_attributes) check_extra_key(key, "extra_attributes");
   if (joint_names.size() != kNumJoints)
     bad("joint_names must hold the " + std::to_string(kNumJoints) + " joint names, has " +
         std::to_string(joint_names.size()));
@@ -172,6 +170,12 @@ void EpisodeWriterOptions::validate() const {
     for (size_t j = 0; j < i; ++j)
       if (joint_names[i] == joint_names[j]) bad("joint_names has " + joint_names[i] + " twice");
   }
+}
+}  // namespace
+
+void EpisodeWriterOptions::validate() const {
+  auto bad = [](const std::string& what) { throw std::invalid_argument(what); };
+  for (const auto& [key, value] : extra_attributes) check_extra_key(key, "extra_attributes");
   if (points_per_frame <= 0) bad("points_per_frame must be positive");
   if (!(crop_radius_m > 0) || !std::isfinite(crop_radius_m)) bad("crop_radius_m must be > 0");
   if (zstd_level < 1 || zstd_level > 19) bad("zstd_level must be in 1..19");
@@ -185,6 +189,7 @@ void EpisodeWriterOptions::validate() const {
 
 struct EpisodeWriter::Impl {
   EpisodeWriterOptions options;
+  std::vector<std::string> joint_names;  // 43, episode order
   std::filesystem::path file_path;
   int index = 0;
   h5::Handle file;
@@ -290,7 +295,7 @@ void EpisodeWriter::Impl::create(const std::filesystem::path& path) {
     auto teleop = group(path::kTeleop);
     auto lidar = group(path::kLidar);
 
-    const std::vector<std::string>& names = options.joint_names;
+    const std::vector<std::string>& names = joint_names;
     h5::write_strings(file, path::kJointNames, names);
     h5::write_strings(file, path::kActionNames,
                       std::vector<std::string>(names.begin() + kFirstActionJoint, names.end()));
@@ -491,10 +496,13 @@ void prepare_dataset_directory(const std::filesystem::path& dir) {
 
 EpisodeWriter::EpisodeWriter(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
-EpisodeWriter::EpisodeWriter(const std::filesystem::path& dir, const EpisodeWriterOptions& options)
+EpisodeWriter::EpisodeWriter(const std::filesystem::path& dir, std::vector<std::string> joint_names,
+                             const EpisodeWriterOptions& options)
     : impl_(std::make_unique<Impl>()) {
+  check_joint_names(joint_names);
   options.validate();
   impl_->options = options;
+  impl_->joint_names = std::move(joint_names);
   impl_->start_time_ns = options.start_time_ns.value_or(host_time_ns());
   prepare_dataset_directory(dir);
   // Another writer may take the same index between the scan and the create: try the next one.
@@ -514,11 +522,14 @@ EpisodeWriter::EpisodeWriter(const std::filesystem::path& dir, const EpisodeWrit
 }
 
 std::unique_ptr<EpisodeWriter> EpisodeWriter::create_at(const std::filesystem::path& file,
+                                                        std::vector<std::string> joint_names,
                                                         const EpisodeWriterOptions& options) {
+  check_joint_names(joint_names);
   options.validate();
   if (!options.episode_index) throw std::invalid_argument("create_at needs options.episode_index");
   auto impl = std::make_unique<Impl>();
   impl->options = options;
+  impl->joint_names = std::move(joint_names);
   impl->index = *options.episode_index;
   impl->start_time_ns = options.start_time_ns.value_or(host_time_ns());
   impl->create(file);

@@ -116,13 +116,16 @@ void copy_row(const std::vector<double>& v, hsize_t r, std::array<double, W>& ou
   std::copy_n(v.begin() + r * W, W, out.begin());
 }
 
+// The joint names the partial file holds (empty when it has none: the writer refuses that).
+std::vector<std::string> joint_names_of(hid_t file) {
+  if (!h5::exists(file, path::kJointNames)) return {};
+  h5::Handle names(H5Dopen2(file, path::kJointNames, H5P_DEFAULT));
+  return names.valid() ? h5::read_strings(names) : std::vector<std::string>{};
+}
+
 EpisodeWriterOptions options_from(hid_t file, int index) {
   EpisodeWriterOptions o;
   o.episode_index = index;
-  if (h5::exists(file, path::kJointNames)) {
-    h5::Handle names(H5Dopen2(file, path::kJointNames, H5P_DEFAULT));
-    if (names.valid()) o.joint_names = h5::read_strings(names);
-  }
   o.task = h5::read_attr_string(file, "task").value_or("");
   o.operator_name = h5::read_attr_string(file, "operator").value_or("");
   o.notes = h5::read_attr_string(file, "notes").value_or("");
@@ -233,7 +236,7 @@ RecoveryResult recover_episode(const std::filesystem::path& partial) {
   const auto temp = partial.parent_path() / (episode_file_name(*index) + ".recovering");
   std::error_code ec;
   std::filesystem::remove(temp, ec);  // left by an interrupted recovery
-  auto writer = EpisodeWriter::create_at(temp, options);
+  auto writer = EpisodeWriter::create_at(temp, joint_names_of(src), options);
   writer->set_success(
       static_cast<int>(std::clamp<int64_t>(h5::read_attr_int(src, "success").value_or(-1), -1, 1)));
 

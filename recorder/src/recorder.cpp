@@ -44,6 +44,7 @@ using Item =
 
 struct Recorder::Impl {
   RecorderOptions options;
+  std::vector<std::string> joint_names;  // the robot model's 43, episode order
 
   // One bounded queue; producers (DDS and LiDAR threads) never block, the writer thread drains.
   mutable std::mutex mutex;
@@ -392,10 +393,10 @@ Recorder::Recorder(const RecorderOptions& options) : impl_(std::make_unique<Impl
   m.options = options;
   // Say so now, not after the wait for the robot and the first press of start.
   dataset::prepare_dataset_directory(options.out_dir);
-  m.options.writer.joint_names = robot::RobotModel::g1().joint_names();
   m.options.writer.points_per_frame = options.prepare.points_per_frame;
   m.options.writer.crop_radius_m = options.prepare.crop_radius_m;
   m.options.writer.validate();
+  m.joint_names = robot::RobotModel::g1().joint_names();
   m.rng.seed(options.seed);
   robot::RobotLinkOptions lo;
   lo.dds = options.dds;
@@ -507,7 +508,7 @@ void Recorder::start_episode() {
   // LiDAR threads, and a simulator delivering to them inside its publish(), never wait for it.
   std::unique_ptr<dataset::EpisodeWriter> writer;
   try {
-    writer = std::make_unique<dataset::EpisodeWriter>(m.options.out_dir, wo);
+    writer = std::make_unique<dataset::EpisodeWriter>(m.options.out_dir, m.joint_names, wo);
   } catch (...) {
     std::lock_guard lock(m.mutex);
     m.starting = false;

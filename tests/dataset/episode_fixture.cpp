@@ -80,13 +80,12 @@ struct Fixture {
 
 int write_mode(const std::string& dir, int64_t nframes, bool mm, bool announce) {
   EpisodeWriterOptions o;
-  o.joint_names = g1_joint_names();
   o.task = "fixture";
   o.operator_name = "tests";
   o.start_time_ns = kFixtureStartNs;
   o.sync_to_disk = false;
   if (mm) o.lidar_precision = LidarPrecision::kMillimetre;
-  EpisodeWriter w(dir, o);
+  EpisodeWriter w(dir, g1_joint_names(), o);
   Fixture fx{w, o.points_per_frame, 0, 0, 0, {}};
   const int64_t end = kFixtureStartNs + nframes * kFixtureFrameDtNs;
   int64_t next_frame = kFixtureStartNs + kFixtureFrameDtNs / 2;
@@ -118,9 +117,8 @@ int write_mode(const std::string& dir, int64_t nframes, bool mm, bool announce) 
 
 int crash_mode(const std::string& dir) {
   EpisodeWriterOptions o;
-  o.joint_names = g1_joint_names();
   o.task = "crash";
-  EpisodeWriter w(dir, o);
+  EpisodeWriter w(dir, g1_joint_names(), o);
   Fixture fx{w, o.points_per_frame, 0, 0, 0, {}};
   auto open_log = [&](const char* name) {
     return ::open((dir + "/" + name + ".times").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);

@@ -23,7 +23,6 @@ namespace {
 
 EpisodeWriterOptions small_options() {
   EpisodeWriterOptions o;
-  o.joint_names = g1_joint_names();
   o.points_per_frame = 8;
   o.sync_to_disk = false;
   o.start_time_ns = 0;
@@ -87,7 +86,7 @@ TEST(EpisodeWriter, FixtureEpisodeReadsBackExactly) {
 
 TEST(EpisodeWriter, FrameAlignedRowsFollowTheContract) {
   TempDir dir;
-  EpisodeWriter w(dir.path(), small_options());
+  EpisodeWriter w(dir.path(), g1_joint_names(), small_options());
   ProprioSample s;
   s.t_ns = 0;
   s.q.fill(0.0);
@@ -129,7 +128,7 @@ TEST(EpisodeWriter, InterpolatesQposAcrossReadBlockBoundaries) {
   // Frames whose bracketing joint-state rows lie in different read blocks (500 rows) of the
   // finalize pass: q is linear in the row number, so interpolation is exact.
   TempDir dir;
-  EpisodeWriter w(dir.path(), small_options());
+  EpisodeWriter w(dir.path(), g1_joint_names(), small_options());
   ProprioSample s;
   for (int row = 0; row < 1600; ++row) {
     s.t_ns = row * 1000;
@@ -151,7 +150,7 @@ TEST(EpisodeWriter, InterpolatesQposAcrossReadBlockBoundaries) {
 TEST(EpisodeWriter, QposIsNaNWhereTheJointStateFellSilent) {
   // Joint states every 2 ms, except a 1 s silence from 100 ms on; frames every 50 ms.
   TempDir dir;
-  EpisodeWriter w(dir.path(), small_options());
+  EpisodeWriter w(dir.path(), g1_joint_names(), small_options());
   ProprioSample s;
   std::vector<int64_t> proprio_t;
   for (int64_t t = 0; t <= 1'500'000'000; t += 2'000'000) {
@@ -203,7 +202,7 @@ std::filesystem::path write_flushed_episode(const std::filesystem::path& dir, bo
   o.task = "compaction";
   o.notes = "notes survive the copy";
   o.extra_attributes = {{"source", "test"}};
-  EpisodeWriter w(dir, o);
+  EpisodeWriter w(dir, g1_joint_names(), o);
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0.0, 0.01);
   std::uniform_real_distribution<float> coord(-1.0f, 1.0f);
@@ -273,8 +272,8 @@ TEST(EpisodeWriter, FinalizeLeavesNoUnusedSpace) {
 TEST(EpisodeWriter, TakesTheNextFreeIndexAndNeverOverwrites) {
   TempDir dir;
   auto o = small_options();
-  EpisodeWriter a(dir.path(), o);
-  EpisodeWriter b(dir.path(), o);
+  EpisodeWriter a(dir.path(), g1_joint_names(), o);
+  EpisodeWriter b(dir.path(), g1_joint_names(), o);
   EXPECT_EQ(a.episode_index(), 0);
   EXPECT_EQ(b.episode_index(), 1);
   EXPECT_EQ(a.path().filename(), "episode_000000.h5.partial");
@@ -282,15 +281,15 @@ TEST(EpisodeWriter, TakesTheNextFreeIndexAndNeverOverwrites) {
   EXPECT_EQ(a.finalize().filename(), "episode_000000.h5");
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "episode_000000.h5.partial"));
   o.episode_index = 0;
-  EXPECT_THROW(EpisodeWriter(dir.path(), o), EpisodeError);
+  EXPECT_THROW(EpisodeWriter(dir.path(), g1_joint_names(), o), EpisodeError);
   o.episode_index.reset();
-  EpisodeWriter c(dir.path(), o);
+  EpisodeWriter c(dir.path(), g1_joint_names(), o);
   EXPECT_EQ(c.episode_index(), 2);
 }
 
 TEST(EpisodeWriter, RejectsBadFramesWithContext) {
   TempDir dir;
-  EpisodeWriter w(dir.path(), small_options());
+  EpisodeWriter w(dir.path(), g1_joint_names(), small_options());
   auto message = [&](int64_t t, const std::vector<float>& xyz) {
     try {
       append_frame(w, t, xyz);
@@ -320,7 +319,7 @@ TEST(EpisodeWriter, RejectsBadFramesWithContext) {
 
 TEST(EpisodeWriter, AppendAfterFinalizeThrows) {
   TempDir dir;
-  EpisodeWriter w(dir.path(), small_options());
+  EpisodeWriter w(dir.path(), g1_joint_names(), small_options());
   w.finalize();
   EXPECT_THROW(append_frame(w, 1, cloud(8, 0.0f)), EpisodeError);
   EXPECT_THROW(w.finalize(), EpisodeError);
@@ -328,7 +327,7 @@ TEST(EpisodeWriter, AppendAfterFinalizeThrows) {
 
 TEST(EpisodeWriter, EmptyEpisodeIsValid) {
   TempDir dir;
-  EpisodeWriter w(dir.path(), small_options());
+  EpisodeWriter w(dir.path(), g1_joint_names(), small_options());
   EpisodeReader r(w.finalize());
   EXPECT_EQ(r.num_frames(), 0);
   EXPECT_EQ(r.num_rows(Stream::kProprio), 0);
@@ -341,10 +340,9 @@ TEST(EpisodeWriter, MillimetrePrecisionIsSmallerAndWithinHalfAMillimetre) {
   so.duration_s = 2.0;
   auto write = [&](LidarPrecision precision) {
     EpisodeWriterOptions o;
-    o.joint_names = g1_joint_names();
     o.sync_to_disk = false;
     o.lidar_precision = precision;
-    EpisodeWriter w(dir.path(), o);
+    EpisodeWriter w(dir.path(), g1_joint_names(), o);
     write_synthetic_episode(w, so);
     return w.finalize();
   };
@@ -370,17 +368,7 @@ TEST(EpisodeWriter, MillimetrePrecisionIsSmallerAndWithinHalfAMillimetre) {
 
 TEST(EpisodeWriterOptions, ValidateNamesTheBadField) {
   EpisodeWriterOptions o;
-  EXPECT_THROW(o.validate(), std::invalid_argument);  // no joint names
-  o.joint_names = g1_joint_names();
   o.validate();
-  o.joint_names[5] = o.joint_names[4];
-  try {
-    o.validate();
-    FAIL();
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("twice"), std::string::npos);
-  }
-  o.joint_names = g1_joint_names();
   o.flush_interval_ns = 2'000'000'000;
   try {
     o.validate();
@@ -389,9 +377,30 @@ TEST(EpisodeWriterOptions, ValidateNamesTheBadField) {
     EXPECT_NE(std::string(e.what()).find("flush_interval_ns"), std::string::npos);
   }
   o = {};
-  o.joint_names = g1_joint_names();
   o.zstd_level = 0;
   EXPECT_THROW(o.validate(), std::invalid_argument);
+}
+
+// The joint names are the writer's required argument: 43, none empty, each once.
+TEST(EpisodeWriter, RefusesBadJointNamesBeforeMakingAFile) {
+  TempDir dir;
+  auto refused = [&](std::vector<std::string> names, const std::string& expected) {
+    try {
+      EpisodeWriter w(dir.path(), std::move(names), small_options());
+      ADD_FAILURE() << "accepted names; expected: " << expected;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    }
+  };
+  refused({}, "must hold the 43 joint names, has 0");
+  auto names = g1_joint_names();
+  names[5] = names[4];
+  refused(names, "has " + names[4] + " twice");
+  names = g1_joint_names();
+  names[7].clear();
+  refused(names, "joint_names[7] is empty");
+  EXPECT_TRUE(std::filesystem::is_empty(dir.path()));
+  EpisodeWriter w(dir.path(), g1_joint_names(), small_options());
 }
 
 TEST(EpisodeReader, DirectChunkDecodingEqualsTheFilterPipeline) {

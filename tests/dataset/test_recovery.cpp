@@ -152,11 +152,10 @@ TEST(Recovery, WriterDestroyedWithoutFinalizeKeepsEverything) {
   std::filesystem::path partial;
   {
     EpisodeWriterOptions o;
-    o.joint_names = g1_joint_names();
     o.points_per_frame = 4;
     o.sync_to_disk = false;
     o.task = "abandoned";
-    EpisodeWriter w(dir.path(), o);
+    EpisodeWriter w(dir.path(), g1_joint_names(), o);
     partial = w.path();
     std::vector<float> xyz(12, 0.25f);
     for (int k = 0; k < 25; ++k) {
@@ -241,11 +240,11 @@ TEST(Recovery, APartialLeftBesideItsFinishedEpisodeIsRemovedAnOtherOneIsRefused)
   const auto other_episode = write_fixture(other.path(), 5);
   {
     EpisodeWriterOptions o;
-    o.joint_names = g1_joint_names();
     o.sync_to_disk = false;
     o.start_time_ns = 123;
     o.episode_index = 0;
-    auto w = EpisodeWriter::create_at(other.path() / "episode_000000.h5.partial", o);
+    auto w =
+        EpisodeWriter::create_at(other.path() / "episode_000000.h5.partial", g1_joint_names(), o);
     w->flush();
   }  // destroyed without finalize: a .partial, status "writing"
   try {
@@ -262,9 +261,8 @@ TEST(Recovery, APartialLeftBesideItsFinishedEpisodeIsRemovedAnOtherOneIsRefused)
 TEST(Recovery, RefusesAPartialAWriterInThisProcessHoldsAndACompleteOneOfAnotherRecording) {
   TempDir dir;
   EpisodeWriterOptions o;
-  o.joint_names = g1_joint_names();
   o.sync_to_disk = false;
-  EpisodeWriter live(dir.path(), o);
+  EpisodeWriter live(dir.path(), g1_joint_names(), o);
   live.flush();
   // The lock is the writer's descriptor's own, not the process's: seen here too, and kept
   // through finalize's close and compact copy until the .partial is gone.
@@ -280,9 +278,9 @@ TEST(Recovery, RefusesAPartialAWriterInThisProcessHoldsAndACompleteOneOfAnotherR
   // A complete .partial whose times differ from the episode beside it is another recording.
   TempDir other, elsewhere;
   o.start_time_ns = 1000;
-  const auto other_episode = EpisodeWriter(other.path(), o).finalize();
+  const auto other_episode = EpisodeWriter(other.path(), g1_joint_names(), o).finalize();
   o.start_time_ns = 2000;
-  std::filesystem::copy_file(EpisodeWriter(elsewhere.path(), o).finalize(),
+  std::filesystem::copy_file(EpisodeWriter(elsewhere.path(), g1_joint_names(), o).finalize(),
                              other.path() / "episode_000000.h5.partial");
   try {
     recover_episode(other.path() / "episode_000000.h5.partial");

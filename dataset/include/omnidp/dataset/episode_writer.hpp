@@ -22,9 +22,6 @@ enum class LidarPrecision {
 };
 
 struct EpisodeWriterOptions {
-  /// The 43 joint names in episode order, as the robot model gives them
-  /// (robot::RobotModel::joints(), read from the URDF). Required.
-  std::vector<std::string> joint_names;
   std::string task;                                     // free text, may be empty
   std::string operator_name;                            // free text, may be empty
   std::string notes;                                    // free text (root attribute 'notes', extra)
@@ -56,12 +53,16 @@ void prepare_dataset_directory(const std::filesystem::path& dir);
 /// since the last flush (flush_interval_ns). Flushes happen inside the append calls and poll().
 class EpisodeWriter {
  public:
-  /// Creates the next free episode in `dir` (created if missing). Throws EpisodeError.
-  explicit EpisodeWriter(const std::filesystem::path& dir,
-                         const EpisodeWriterOptions& options = {});
+  /// Creates the next free episode in `dir` (created if missing). `joint_names`: the 43 joint
+  /// names in episode order, as the robot model gives them (robot::RobotModel::joint_names(),
+  /// read from the URDF), each once. Throws std::invalid_argument on bad names or options,
+  /// EpisodeError on the file.
+  EpisodeWriter(const std::filesystem::path& dir, std::vector<std::string> joint_names,
+                const EpisodeWriterOptions& options = {});
   /// Creates exactly `file` (any name; finalize() renames it to episode_<index>.h5 beside it).
   /// `options.episode_index` must be set. Used by recovery.
   static std::unique_ptr<EpisodeWriter> create_at(const std::filesystem::path& file,
+                                                  std::vector<std::string> joint_names,
                                                   const EpisodeWriterOptions& options);
   ~EpisodeWriter();  // not finalized: flushes and closes, the .partial stays for recovery
   EpisodeWriter(const EpisodeWriter&) = delete;
