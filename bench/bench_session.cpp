@@ -24,7 +24,7 @@ namespace {
 class FreshSource final : public xr::XrSource {
  public:
   explicit FreshSource(xr::XrTrace t) : player_(std::move(t), omnidp::host_time_ns()) {}
-  std::optional<teleop::XrFrame> latest(int64_t now_ns) override {
+  std::optional<xr::XrFrame> latest(int64_t now_ns) override {
     auto f = player_.latest(now_ns);
     if (f) f->t_ns = omnidp::host_time_ns();
     return f;

@@ -1,8 +1,9 @@
-# xr: XR input — the message format, traces (save / replay) and the WebXR server.
-add_library(omnidp_xr src/xr_message.cpp src/xr_trace.cpp)
+# xr: XR input — the frame type, the message format, traces (save / replay) and the WebXR
+# server. A source: it knows nothing of the robot or the IK.
+add_library(omnidp_xr src/xr_types.cpp src/xr_message.cpp src/xr_trace.cpp)
 add_library(omnidp::xr ALIAS omnidp_xr)
 target_include_directories(omnidp_xr PUBLIC include)
-target_link_libraries(omnidp_xr PUBLIC omnidp::teleop PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(omnidp_xr PUBLIC Eigen3::Eigen PRIVATE omnidp::core nlohmann_json::nlohmann_json)
 
 # The bundled trace compiled in (xr/traces/ stays the source): `--xr-trace pick-and-place`.
 set(pick_and_place ${CMAKE_CURRENT_SOURCE_DIR}/traces/pick_and_place.xrtrace)
@@ -19,7 +20,8 @@ configure_file(web/embed.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/webxr_page.cpp @ONLY
 find_package(OpenSSL REQUIRED)
 find_package(Threads REQUIRED)
 target_sources(omnidp_xr PRIVATE src/http_request.cpp src/websocket.cpp src/webxr_server.cpp ${CMAKE_CURRENT_BINARY_DIR}/webxr_page.cpp)
-target_link_libraries(omnidp_xr PRIVATE OpenSSL::SSL OpenSSL::Crypto Threads::Threads)
+# robot: only its list of network interfaces (the addresses the page is served on).
+target_link_libraries(omnidp_xr PRIVATE omnidp::robot OpenSSL::SSL OpenSSL::Crypto Threads::Threads)
 
 # Regenerates the bundled trace from its script (a maintainer's tool, not installed).
 add_executable(make_bundled_trace traces/make_bundled_trace.cpp)

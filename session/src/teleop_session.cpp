@@ -344,7 +344,7 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
         std::lock_guard lock(m.mutex);
         pending.swap(m.commands);
       }
-      const std::optional<teleop::XrFrame> xr = m.source.latest(now);
+      const std::optional<xr::XrFrame> xr = m.source.latest(now);
       const bool new_frame = xr && xr->t_ns != m.last_xr_t_ns;
       if (new_frame) {
         m.last_xr_t_ns = xr->t_ns;

@@ -8,28 +8,6 @@
 
 namespace omnidp::teleop {
 
-Eigen::Isometry3d XrPose::isometry() const {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = orientation.normalized().toRotationMatrix();
-  t.translation() = position;
-  return t;
-}
-
-Eigen::Matrix3d robot_from_openxr() {
-  Eigen::Matrix3d b;
-  // robot x = −xr z (forward), robot y = −xr x (left), robot z = xr y (up)
-  b << 0, 0, -1, -1, 0, 0, 0, 1, 0;
-  return b;
-}
-
-Eigen::Isometry3d to_robot_axes(const Eigen::Isometry3d& p) {
-  const Eigen::Matrix3d b = robot_from_openxr();
-  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
-  out.linear() = b * p.linear() * b.transpose();
-  out.translation() = b * p.translation();
-  return out;
-}
-
 void ArmMappingOptions::validate() const {
   if (!(scale > 0) || !std::isfinite(scale)) throw std::invalid_argument("scale must be > 0");
   if (!(release_grip < engage_grip))
@@ -43,7 +21,7 @@ void ArmMapping::calibrate(const Eigen::Isometry3d& torso_T_wrist_neutral) {
   engaged_ = false;
 }
 
-const Eigen::Isometry3d& ArmMapping::update(const XrController& c) {
+const Eigen::Isometry3d& ArmMapping::update(const xr::XrController& c) {
   const bool tracked = c.head_T_controller.valid && c.head_T_controller.position.allFinite() &&
                        c.head_T_controller.orientation.coeffs().allFinite();
   const bool want = engaged_ ? c.grip > options_.release_grip : c.grip >= options_.engage_grip;
@@ -51,7 +29,7 @@ const Eigen::Isometry3d& ArmMapping::update(const XrController& c) {
     engaged_ = false;
     return target_;
   }
-  const Eigen::Isometry3d ctrl = to_robot_axes(c.head_T_controller.isometry());
+  const Eigen::Isometry3d ctrl = xr::to_robot_axes(c.head_T_controller.isometry());
   if (!engaged_) {  // engage: anchor both where they are now
     engaged_ = true;
     anchor_controller_ = ctrl;
@@ -77,7 +55,7 @@ HandMapping::HandMapping(const robot::RobotModel& model, robot::Hand hand) : han
   }
 }
 
-HandTargets HandMapping::map(const XrController& c) const {
+HandTargets HandMapping::map(const xr::XrController& c) const {
   const double close = std::clamp(std::isfinite(c.trigger) ? c.trigger : 0.0, 0.0, 1.0);
   HandTargets q{};
   // Slot 0: thumb opposition, half of its range toward the palm while the thumb is down.
@@ -114,7 +92,7 @@ LocoMapping::LocoMapping(const LocoMappingOptions& options) : options_(options) 
   u_ = {0, 0, 0, options.height_default};
 }
 
-g1::LocoCommand LocoMapping::update(const XrController& left, const XrController& right,
+g1::LocoCommand LocoMapping::update(const xr::XrController& left, const xr::XrController& right,
                                     double dt_s) {
   const auto& o = options_;
   if (!(dt_s > 0) || !std::isfinite(dt_s)) return u_;
@@ -152,7 +130,7 @@ TrackingGate::TrackingGate(double max_distance_m, const TrackingGateOptions& opt
     throw std::invalid_argument("tracking gate: max_distance_m must be > 0");
 }
 
-bool TrackingGate::plausible(const XrPose& pose, int64_t t_ns) {
+bool TrackingGate::plausible(const xr::XrPose& pose, int64_t t_ns) {
   if (!pose.valid) return false;
   const Eigen::Vector3d& p = pose.position;
   bool ok = p.allFinite() && pose.orientation.coeffs().allFinite() && p.norm() <= max_distance_m_;

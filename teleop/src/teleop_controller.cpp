@@ -95,7 +95,7 @@ void TeleopController::start(const robot::RobotState& measured, int64_t steady_n
     bool heard = true;
     for (int i = 0; i < 7; ++i)
       heard = heard && std::isfinite(measured.q[g1::kFirstLeftHand + g1::kNumHandJoints * a + i]);
-    m.hand_q[a] = m.hand[a].map(XrController{});
+    m.hand_q[a] = m.hand[a].map(xr::XrController{});
     if (heard)
       for (int i = 0; i < 7; ++i)
         m.hand_q[a][i] = measured.q[g1::kFirstLeftHand + g1::kNumHandJoints * a + i];
@@ -117,7 +117,7 @@ void TeleopController::stop(int64_t steady_ns) {
   impl_->loco.stop();
 }
 
-TeleopStep TeleopController::step(const XrFrame* xr, const robot::RobotState& measured,
+TeleopStep TeleopController::step(const xr::XrFrame* xr, const robot::RobotState& measured,
                                   int64_t t_ns, int64_t steady_ns) {
   Impl& m = *impl_;
   if (!m.started) start(measured, steady_ns);
@@ -127,15 +127,15 @@ TeleopStep TeleopController::step(const XrFrame* xr, const robot::RobotState& me
   const bool stopping = m.filter.phase() == robot::FilterPhase::kRampDown ||
                         m.filter.phase() == robot::FilterPhase::kDone;
   out.xr_fresh = xr != nullptr && t_ns - xr->t_ns <= m.options.xr_timeout_ns && !stopping;
-  const XrController* ctrl[2] = {nullptr, nullptr};
-  std::array<XrController, 2> gated;
+  const xr::XrController* ctrl[2] = {nullptr, nullptr};
+  std::array<xr::XrController, 2> gated;
   if (out.xr_fresh) {
     if (xr->t_ns != m.gated_t_ns) {  // a new frame: judge its poses once
       m.gated_t_ns = xr->t_ns;
       const bool head_ok =
           m.head_gate.plausible(xr->world_T_head, xr->t_ns) || !xr->world_T_head.valid;
       for (int a = 0; a < 2; ++a) {
-        const XrPose& p = (a == 0 ? xr->left : xr->right).head_T_controller;
+        const xr::XrPose& p = (a == 0 ? xr->left : xr->right).head_T_controller;
         m.implausible[a] = p.valid && !(head_ok && m.hand_gate[a].plausible(p, xr->t_ns));
       }
     }
@@ -155,7 +155,7 @@ TeleopStep TeleopController::step(const XrFrame* xr, const robot::RobotState& me
       m.hand_q[a] = m.hand[a].map(*ctrl[a]);
     } else if (m.mapping[a].engaged()) {
       // Lost or stale tracking releases the clutch: the target stays where it is.
-      XrController released;
+      xr::XrController released;
       m.mapping[a].update(released);
     }
     out.engaged[a] = m.mapping[a].engaged();
@@ -196,7 +196,7 @@ TeleopStep TeleopController::step(const XrFrame* xr, const robot::RobotState& me
   dataset::TeleopSample& s = out.sample;
   s.t_ns = t_ns;
   if (xr != nullptr && xr->world_T_head.valid)
-    s.head_pose = to_pose7(to_robot_axes(xr->world_T_head.isometry()));
+    s.head_pose = to_pose7(xr::to_robot_axes(xr->world_T_head.isometry()));
   s.left_wrist_target = to_pose7(m.mapping[0].target());
   s.right_wrist_target = to_pose7(m.mapping[1].target());
   for (int a = 0; a < 2; ++a)
@@ -207,7 +207,7 @@ TeleopStep TeleopController::step(const XrFrame* xr, const robot::RobotState& me
   return out;
 }
 
-EpisodeEvent EpisodeButtons::update(const XrFrame& frame) {
+EpisodeEvent EpisodeButtons::update(const xr::XrFrame& frame) {
   const bool x = frame.left.button_lower, y = frame.left.button_upper,
              click = frame.left.stick_click;
   EpisodeEvent e = EpisodeEvent::kNone;

@@ -5,7 +5,7 @@
 #include "omnidp/xr/xr_message.hpp"
 
 namespace {
-void check_pose(const omnidp::teleop::XrPose& p) {
+void check_pose(const omnidp::xr::XrPose& p) {
   if (!p.valid) return;
   FUZZ_CHECK(p.position.allFinite(), "a parsed pose has a non-finite position");
   FUZZ_CHECK(p.orientation.coeffs().allFinite(), "a parsed pose has a non-finite orientation");
@@ -18,7 +18,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace omnidp;
   try {
     const auto msg = xr::parse_page_message(fuzz::as_text(data, size), 0);
-    if (const auto* f = std::get_if<teleop::XrFrame>(&msg)) {
+    if (const auto* f = std::get_if<xr::XrFrame>(&msg)) {
       check_pose(f->world_T_head);
       for (const auto* c : {&f->left, &f->right}) {
         check_pose(c->head_T_controller);

@@ -24,7 +24,7 @@ namespace {
 // No operator: the arms hold where they are.
 class NoXr final : public xr::XrSource {
  public:
-  std::optional<teleop::XrFrame> latest(int64_t) override { return std::nullopt; }
+  std::optional<xr::XrFrame> latest(int64_t) override { return std::nullopt; }
   bool finished(int64_t) const override { return false; }
 };
 
@@ -168,13 +168,13 @@ namespace {
 class StickOperator final : public xr::XrSource {
  public:
   std::atomic<bool> walking{false};
-  std::optional<teleop::XrFrame> latest(int64_t now_ns) override {
-    teleop::XrFrame f;
+  std::optional<xr::XrFrame> latest(int64_t now_ns) override {
+    xr::XrFrame f;
     f.t_ns = now_ns;
     f.world_T_head.valid = true;
     f.world_T_head.position = {0, 1.6, 0};
     for (int a = 0; a < 2; ++a) {
-      teleop::XrController& c = a == 0 ? f.left : f.right;
+      xr::XrController& c = a == 0 ? f.left : f.right;
       c.head_T_controller.valid = true;
       c.head_T_controller.position = {a == 0 ? -0.2 : 0.2, -0.35, -0.3};
     }

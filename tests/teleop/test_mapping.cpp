@@ -13,8 +13,8 @@ using namespace omnidp;
 using namespace omnidp::teleop;
 
 namespace {
-XrController at(Eigen::Vector3d xr_position, double yaw_about_xr_up = 0, double grip = 1.0) {
-  XrController c;
+xr::XrController at(Eigen::Vector3d xr_position, double yaw_about_xr_up = 0, double grip = 1.0) {
+  xr::XrController c;
   c.head_T_controller.valid = true;
   c.head_T_controller.position = xr_position;
   c.head_T_controller.orientation = Eigen::AngleAxisd(yaw_about_xr_up, Eigen::Vector3d::UnitY());
@@ -24,7 +24,7 @@ XrController at(Eigen::Vector3d xr_position, double yaw_about_xr_up = 0, double 
 }  // namespace
 
 TEST(XrAxes, OpenXrForwardRightUpBecomeRobotXMinusYZ) {
-  const Eigen::Matrix3d b = robot_from_openxr();
+  const Eigen::Matrix3d b = xr::robot_from_openxr();
   EXPECT_TRUE((b * Eigen::Vector3d(0, 0, -1)).isApprox(Eigen::Vector3d(1, 0, 0)));
   EXPECT_TRUE((b * Eigen::Vector3d(1, 0, 0)).isApprox(Eigen::Vector3d(0, -1, 0)));
   EXPECT_TRUE((b * Eigen::Vector3d(0, 1, 0)).isApprox(Eigen::Vector3d(0, 0, 1)));
@@ -36,7 +36,7 @@ TEST(XrAxes, ControllerPoseByHand) {
   Eigen::Isometry3d p = Eigen::Isometry3d::Identity();
   p.translation() << 0.2, -0.1, -0.3;
   p.linear() = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
-  const Eigen::Isometry3d r = to_robot_axes(p);
+  const Eigen::Isometry3d r = xr::to_robot_axes(p);
   EXPECT_TRUE(r.translation().isApprox(Eigen::Vector3d(0.3, -0.2, -0.1)));
   // Turning left in OpenXR (about +y) is turning left for the robot (about +z).
   EXPECT_TRUE(r.linear().isApprox(
@@ -77,18 +77,18 @@ TEST(ArmMapping, LostTrackingHoldsAndDisengages) {
   ArmMapping m;
   m.calibrate(Eigen::Isometry3d::Identity());
   m.update(at({0, 0, 0}));
-  XrController lost = at({0.3, 0.3, 0.3});
+  xr::XrController lost = at({0.3, 0.3, 0.3});
   lost.head_T_controller.valid = false;
   EXPECT_TRUE(m.update(lost).isApprox(Eigen::Isometry3d::Identity()));
   EXPECT_FALSE(m.engaged());
-  XrController nan = at({std::numeric_limits<double>::quiet_NaN(), 0, 0});
+  xr::XrController nan = at({std::numeric_limits<double>::quiet_NaN(), 0, 0});
   EXPECT_TRUE(m.update(nan).matrix().allFinite());
 }
 
 TEST(HandMapping, TriggerClosesWithinTheUrdfLimitsBothHandsMirrored) {
   const auto& model = robot::RobotModel::g1();
   const HandMapping left(model, robot::Hand::kLeft), right(model, robot::Hand::kRight);
-  XrController c;
+  xr::XrController c;
   EXPECT_EQ(left.map(c), (HandTargets{0, 0, 0, 0, 0, 0, 0}));
   c.trigger = 1.0;
   const HandTargets l = left.map(c), r = right.map(c);
@@ -122,7 +122,7 @@ TEST(LocoMapping, DeadZoneCapsAndRateLimits) {
   EXPECT_EQ(apply_dead_zone(std::numeric_limits<double>::quiet_NaN(), 0.12), 0.0);
   LocoMappingOptions o;
   LocoMapping loco(o);
-  XrController left, right;
+  xr::XrController left, right;
   left.stick = {0.0, 1.0};   // full forward
   right.stick = {1.0, 0.0};  // full right turn
   auto u = loco.update(left, right, 0.1);

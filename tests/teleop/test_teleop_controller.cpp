@@ -24,13 +24,13 @@ robot::RobotState measured_state() {
 
 // Both controllers 30 cm in front of and 20 cm (less up_m) below the head, left/right of it; OpenXR
 // axes.
-XrFrame xr_frame(int64_t t_ns, double grip, double up_m = 0, double stick_y = 0) {
-  XrFrame f;
+xr::XrFrame xr_frame(int64_t t_ns, double grip, double up_m = 0, double stick_y = 0) {
+  xr::XrFrame f;
   f.t_ns = t_ns;
   f.world_T_head.valid = true;
   f.world_T_head.position = {0, 1.6, 0};
   for (int a = 0; a < 2; ++a) {
-    XrController& c = a == 0 ? f.left : f.right;
+    xr::XrController& c = a == 0 ? f.left : f.right;
     c.head_T_controller.valid = true;
     c.head_T_controller.position = {a == 0 ? -0.2 : 0.2, -0.2 + up_m, -0.3};
     c.grip = grip;
@@ -76,7 +76,7 @@ TEST(TeleopController, TakesOverFromTheMeasuredPoseThenFollowsTheEngagedControll
   // Engage the grips without moving: the arms stay where they are through the ramp.
   for (int k = 1; k <= 30; ++k) {
     t = kT0 + k * 10 * kMs;
-    const XrFrame f = xr_frame(t, 1.0);
+    const xr::XrFrame f = xr_frame(t, 1.0);
     st = tc.step(&f, s, t);
   }
   EXPECT_EQ(st.phase, robot::FilterPhase::kActive);
@@ -87,7 +87,7 @@ TEST(TeleopController, TakesOverFromTheMeasuredPoseThenFollowsTheEngagedControll
   // Raise both controllers 6 cm (OpenXR +y): the left wrist rises 6 cm (robot +z).
   for (int k = 1; k <= 100; ++k) {
     t += 10 * kMs;
-    const XrFrame f = xr_frame(t, 1.0, 0.06 * std::min(1.0, k / 50.0));
+    const xr::XrFrame f = xr_frame(t, 1.0, 0.06 * std::min(1.0, k / 50.0));
     st = tc.step(&f, s, t);
   }
   const Eigen::Vector3d moved = left_wrist(st.command) - neutral;
@@ -103,7 +103,7 @@ TEST(TeleopController, TakesOverFromTheMeasuredPoseThenFollowsTheEngagedControll
   const auto held = st.command.q;
   for (int k = 1; k <= 20; ++k) {
     t += 10 * kMs;
-    const XrFrame f = xr_frame(t, 0.0, 0.3);
+    const xr::XrFrame f = xr_frame(t, 0.0, 0.3);
     st = tc.step(&f, s, t);
   }
   for (int i = 0; i < 14; ++i) EXPECT_NEAR(st.command.q[i], held[i], 1e-6);
@@ -131,20 +131,20 @@ TEST(TeleopController, WalksOnlyWithTheDeadManHeldAndFreshXr) {
   TeleopStep st;
   for (int k = 0; k < 100; ++k) {  // stick forward, grips open: no motion
     t += 10 * kMs;
-    const XrFrame f = xr_frame(t, 0.0, 0, 1.0);
+    const xr::XrFrame f = xr_frame(t, 0.0, 0, 1.0);
     st = tc.step(&f, s, t);
   }
   EXPECT_FALSE(st.deadman);
   EXPECT_EQ(st.loco.vx, 0.0);
   for (int k = 0; k < 100; ++k) {  // grip held: accelerates to the cap
     t += 10 * kMs;
-    const XrFrame f = xr_frame(t, 1.0, 0, 1.0);
+    const xr::XrFrame f = xr_frame(t, 1.0, 0, 1.0);
     st = tc.step(&f, s, t);
   }
   EXPECT_NEAR(st.loco.vx, o.loco.vx_forward_max, 1e-9);
   EXPECT_NEAR(st.loco.height, o.loco.height_default, 1e-9);
   // The XR stream stops: after the timeout the command stops at once.
-  const XrFrame last = xr_frame(t, 1.0, 0, 1.0);
+  const xr::XrFrame last = xr_frame(t, 1.0, 0, 1.0);
   t += o.xr_timeout_ns + 10 * kMs;
   st = tc.step(&last, s, t);
   EXPECT_FALSE(st.xr_fresh);
@@ -154,7 +154,7 @@ TEST(TeleopController, WalksOnlyWithTheDeadManHeldAndFreshXr) {
 
 TEST(EpisodeButtons, PressEdgesAreEventsDebounced) {
   EpisodeButtons b(300 * kMs);
-  XrFrame f;
+  xr::XrFrame f;
   f.t_ns = kT0;
   EXPECT_EQ(b.update(f), EpisodeEvent::kNone);
   f.left.button_lower = true;
@@ -191,7 +191,7 @@ TEST(TeleopController, ImplausiblePosesHoldTheArm) {
   TeleopStep st;
   for (int k = 1; k <= 30; ++k) {  // engage, ramp in
     t += 10 * kMs;
-    const XrFrame f = xr_frame(t, 1.0);
+    const xr::XrFrame f = xr_frame(t, 1.0);
     st = tc.step(&f, s, t);
   }
   ASSERT_TRUE(st.engaged[1]);
@@ -206,7 +206,7 @@ TEST(TeleopController, ImplausiblePosesHoldTheArm) {
   // 1 s at 1e6 m (in the head frame: the WebXR world position minus the head's).
   for (int k = 1; k <= 100; ++k) {
     t += 10 * kMs;
-    XrFrame f = xr_frame(t, 1.0);
+    xr::XrFrame f = xr_frame(t, 1.0);
     f.right.head_T_controller.position = {1e6, 1e6, 1e6};
     st = tc.step(&f, s, t);
     EXPECT_TRUE(st.implausible[1]) << "step " << k;
@@ -217,7 +217,7 @@ TEST(TeleopController, ImplausiblePosesHoldTheArm) {
 
   // Within reach but 0.5 m in 10 ms (50 m/s): a jump, not a hand.
   t += 10 * kMs;
-  XrFrame jump = xr_frame(t, 1.0);
+  xr::XrFrame jump = xr_frame(t, 1.0);
   st = tc.step(&jump, s, t);  // back where it was: plausible, re-anchors
   EXPECT_FALSE(st.implausible[1]);
   for (int k = 1; k <= 30; ++k) {
@@ -233,7 +233,7 @@ TEST(TeleopController, ImplausiblePosesHoldTheArm) {
   // The arm follows a real motion again.
   for (int k = 1; k <= 60; ++k) {
     t += 10 * kMs;
-    XrFrame f = xr_frame(t, 1.0, 0.05 * std::min(1.0, k / 30.0));
+    xr::XrFrame f = xr_frame(t, 1.0, 0.05 * std::min(1.0, k / 30.0));
     f.right.head_T_controller.position.x() += 0.5;
     st = tc.step(&f, s, t);
     EXPECT_FALSE(st.implausible[1]);
@@ -244,7 +244,7 @@ TEST(TeleopController, ImplausiblePosesHoldTheArm) {
 
 TEST(TrackingGate, BoundsAndSpeed) {
   TrackingGate g(1.5);
-  XrPose p;
+  xr::XrPose p;
   p.valid = true;
   p.position = {0.2, -0.2, -0.3};
   EXPECT_TRUE(g.plausible(p, 0));

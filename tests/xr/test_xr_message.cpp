@@ -11,13 +11,13 @@ using namespace omnidp::xr;
 using omnidp::test::TempDir;
 
 namespace {
-void expect_frames_equal(const teleop::XrFrame& a, const teleop::XrFrame& b) {
+void expect_frames_equal(const xr::XrFrame& a, const xr::XrFrame& b) {
   EXPECT_EQ(a.t_ns, b.t_ns);
   EXPECT_EQ(a.world_T_head.valid, b.world_T_head.valid);
   EXPECT_TRUE(a.world_T_head.isometry().isApprox(b.world_T_head.isometry(), 1e-5));
   for (int s = 0; s < 2; ++s) {
-    const teleop::XrController& x = s ? a.right : a.left;
-    const teleop::XrController& y = s ? b.right : b.left;
+    const xr::XrController& x = s ? a.right : a.left;
+    const xr::XrController& y = s ? b.right : b.left;
     EXPECT_EQ(x.head_T_controller.valid, y.head_T_controller.valid);
     if (x.head_T_controller.valid) {
       EXPECT_TRUE(x.head_T_controller.isometry().isApprox(y.head_T_controller.isometry(), 1e-5));
@@ -39,7 +39,7 @@ TEST(XrMessage, ControllersAreRelativeToTheHead) {
       R"({"head": {"p": [0, 1.6, 0], "q": [0, 0.7071067811865476, 0, 0.7071067811865476]},
     "right": {"p": [-0.5, 1.6, 0], "q": [0, 0, 0, 1], "trigger": 0.25, "grip": 1.5, "stick": [0.1, -0.2],
               "lower": true}, "left": null})";
-  const teleop::XrFrame f = parse_xr_message(msg, 42);
+  const xr::XrFrame f = parse_xr_message(msg, 42);
   EXPECT_EQ(f.t_ns, 42);
   ASSERT_TRUE(f.right.head_T_controller.valid);
   EXPECT_TRUE(f.right.head_T_controller.position.isApprox(Eigen::Vector3d(0, 0, -0.5), 1e-9))

@@ -32,7 +32,6 @@
 #include <thread>
 
 #include "omnidp/clock.hpp"
-#include "omnidp/robot/dds_wire.hpp"
 #include "omnidp/robot/net_interfaces.hpp"
 #include "omnidp/xr/http_request.hpp"
 #include "omnidp/xr/websocket.hpp"
@@ -299,7 +298,7 @@ struct WebXrServer::Impl {
   };
 
   mutable std::mutex mutex;
-  std::optional<teleop::XrFrame> latest;
+  std::optional<xr::XrFrame> latest;
   WebXrStats stats;
   std::function<void(const std::string&)> event_cb;
   std::vector<std::string> early_events;  // told before a callback was set
@@ -533,7 +532,7 @@ struct WebXrServer::Impl {
   // page is dropped while the driver streams; it takes over only when the driver has been silent
   // for options.owner_idle_ms (unless it lost the robot to an explicit take-over), or on its
   // page's explicit take-over.
-  void receive_frame(Connection& c, teleop::XrFrame&& f) {
+  void receive_frame(Connection& c, xr::XrFrame&& f) {
     std::string told;
     {
       std::lock_guard lock(mutex);
@@ -920,7 +919,7 @@ struct WebXrServer::Impl {
     const int64_t t = omnidp::host_time_ns();
     try {
       auto msg = parse_page_message(text, t);
-      if (auto* f = std::get_if<teleop::XrFrame>(&msg)) {
+      if (auto* f = std::get_if<xr::XrFrame>(&msg)) {
         f->t_ns = t;  // receipt on the host clock, whatever the headset's clock says
         receive_frame(c, std::move(*f));
       } else {
@@ -1071,7 +1070,7 @@ WebXrServer::~WebXrServer() {
   SSL_CTX_free(m.ctx);
 }
 
-std::optional<teleop::XrFrame> WebXrServer::latest(int64_t) {
+std::optional<xr::XrFrame> WebXrServer::latest(int64_t) {
   std::lock_guard lock(impl_->mutex);
   return impl_->latest;
 }

@@ -6,9 +6,9 @@
 namespace omnidp::xr {
 
 using nlohmann::json;
-using teleop::XrController;
-using teleop::XrFrame;
-using teleop::XrPose;
+using xr::XrController;
+using xr::XrFrame;
+using xr::XrPose;
 
 namespace {
 constexpr double kMaxTrackedPositionM = 100;

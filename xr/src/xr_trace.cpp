@@ -33,7 +33,7 @@ XrTrace parse_xr_trace(std::string_view text, const std::string& source) {
       header = true;
       continue;
     }
-    teleop::XrFrame f;
+    xr::XrFrame f;
     try {
       f = parse_xr_message(line, INT64_MIN);
     } catch (const XrError& e) {
@@ -62,7 +62,7 @@ XrTraceWriter::XrTraceWriter(const std::filesystem::path& path) : path_(path) {
   out_ << "{\"" << kTraceHeaderKey << "\": 1}\n" << std::flush;
 }
 
-void XrTraceWriter::append(const teleop::XrFrame& frame) {
+void XrTraceWriter::append(const xr::XrFrame& frame) {
   out_ << format_xr_message(frame) << '\n' << std::flush;
   if (!out_) throw XrError(path_.string() + ": write failed (disk full?)");
   ++frames_;
@@ -81,7 +81,7 @@ void XrTracePlayer::restart(int64_t start_ns) {
   next_ = 0;
 }
 
-std::optional<teleop::XrFrame> XrTracePlayer::latest(int64_t now_ns) {
+std::optional<xr::XrFrame> XrTracePlayer::latest(int64_t now_ns) {
   if (trace_.frames.empty()) return std::nullopt;
   const int64_t period = trace_.duration_ns() + pause_ns_;
   while (play_ + 1 < plays_ && now_ns - start_ns_ >= period) {
@@ -95,7 +95,7 @@ std::optional<teleop::XrFrame> XrTracePlayer::latest(int64_t now_ns) {
   while (next_ < trace_.frames.size() && trace_.frames[next_].t_ns - t0 <= now_ns - start_ns_)
     ++next_;
   if (next_ == 0) return std::nullopt;
-  teleop::XrFrame f = trace_.frames[next_ - 1];
+  xr::XrFrame f = trace_.frames[next_ - 1];
   f.t_ns = start_ns_ + (f.t_ns - t0);
   return f;
 }
@@ -148,7 +148,7 @@ XrTrace synthetic_pick_and_place_trace(int64_t start_ns, double rate_hz) {
   const int n = static_cast<int>(duration_s * rate_hz);
   for (int k = 0; k <= n; ++k) {
     const double t = k / rate_hz;
-    teleop::XrFrame f;
+    xr::XrFrame f;
     f.t_ns = start_ns + static_cast<int64_t>(std::llround(t * 1e9));
     f.world_T_head.valid = true;
     f.world_T_head.position = {0.0, 1.55, 0.0};

@@ -5,7 +5,7 @@
 #include <Eigen/Geometry>
 #include <optional>
 
-#include "omnidp/teleop/xr_types.hpp"
+#include "omnidp/xr/xr_types.hpp"
 
 namespace omnidp::teleop {
 
@@ -28,7 +28,7 @@ class ArmMapping {
   /// Sets the robot's neutral wrist pose (torso_link), the target until first engagement.
   void calibrate(const Eigen::Isometry3d& torso_T_wrist_neutral);
   /// Advances with one controller sample; returns the wrist target in torso_link.
-  const Eigen::Isometry3d& update(const XrController& controller);
+  const Eigen::Isometry3d& update(const xr::XrController& controller);
   bool engaged() const { return engaged_; }
   const Eigen::Isometry3d& target() const { return target_; }
 
@@ -59,7 +59,7 @@ class TrackingGate {
  public:
   TrackingGate(double max_distance_m, const TrackingGateOptions& options = {});
   /// `pose` at host time `t_ns`; an invalid pose is neither plausible nor remembered.
-  bool plausible(const XrPose& pose, int64_t t_ns);
+  bool plausible(const xr::XrPose& pose, int64_t t_ns);
   uint64_t rejected() const { return rejected_; }
 
  private:

@@ -5,7 +5,7 @@
 
 #include "omnidp/robot/robot_model.hpp"
 #include "omnidp/robot/robot_state.hpp"
-#include "omnidp/teleop/xr_types.hpp"
+#include "omnidp/xr/xr_types.hpp"
 
 namespace omnidp::teleop {
 
@@ -19,7 +19,7 @@ class HandMapping {
  public:
   /// `hand` is robot::Hand::kLeft or kRight; limits from joints 29..35 or 36..42 of `model`.
   HandMapping(const robot::RobotModel& model, robot::Hand hand);
-  HandTargets map(const XrController& controller) const;
+  HandTargets map(const xr::XrController& controller) const;
   const HandTargets& lower() const { return lower_; }
   const HandTargets& upper() const { return upper_; }
 

@@ -4,7 +4,7 @@
 #include <array>
 
 #include "omnidp/g1_layout.hpp"
-#include "omnidp/teleop/xr_types.hpp"
+#include "omnidp/xr/xr_types.hpp"
 
 namespace omnidp::teleop {
 
@@ -29,7 +29,7 @@ class LocoMapping {
  public:
   explicit LocoMapping(const LocoMappingOptions& options = {});
   /// One step of `dt_s` seconds; returns the command (vx, vy, dyaw, height).
-  g1::LocoCommand update(const XrController& left, const XrController& right, double dt_s);
+  g1::LocoCommand update(const xr::XrController& left, const xr::XrController& right, double dt_s);
   /// Zero velocities at once (dead-man released); the height is kept.
   void stop();
   const g1::LocoCommand& command() const { return u_; }

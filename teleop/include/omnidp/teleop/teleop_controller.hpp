@@ -17,7 +17,7 @@
 #include "omnidp/teleop/arm_mapping.hpp"
 #include "omnidp/teleop/hand_mapping.hpp"
 #include "omnidp/teleop/loco_mapping.hpp"
-#include "omnidp/teleop/xr_types.hpp"
+#include "omnidp/xr/xr_types.hpp"
 
 namespace omnidp::teleop {
 
@@ -63,10 +63,10 @@ class TeleopController {
   /// One step. `t_ns` (host clock, like the XR frame's receipt time) judges the XR
   /// frame's age and stamps the teleop row; `steady_ns` paces the filter. `xr` may be null or
   /// stale (then arms and hands hold, walking stops).
-  TeleopStep step(const XrFrame* xr, const robot::RobotState& measured, int64_t t_ns,
+  TeleopStep step(const xr::XrFrame* xr, const robot::RobotState& measured, int64_t t_ns,
                   int64_t steady_ns);
   /// The same with one clock for both (tests).
-  TeleopStep step(const XrFrame* xr, const robot::RobotState& measured, int64_t t_ns) {
+  TeleopStep step(const xr::XrFrame* xr, const robot::RobotState& measured, int64_t t_ns) {
     return step(xr, measured, t_ns, t_ns);
   }
   /// After stop(): the ramp-down is over, nothing more needs to be sent.
@@ -87,7 +87,7 @@ enum class EpisodeEvent { kNone, kStartOrSave, kSaveFailure, kDiscard };
 class EpisodeButtons {
  public:
   explicit EpisodeButtons(int64_t debounce_ns = 300'000'000) : debounce_ns_(debounce_ns) {}
-  EpisodeEvent update(const XrFrame& frame);
+  EpisodeEvent update(const xr::XrFrame& frame);
 
  private:
   int64_t debounce_ns_;

@@ -86,7 +86,7 @@ class WebXrServer final : public XrSource {
   WebXrServer(const WebXrServer&) = delete;
   WebXrServer& operator=(const WebXrServer&) = delete;
 
-  std::optional<teleop::XrFrame> latest(int64_t now_ns) override;
+  std::optional<xr::XrFrame> latest(int64_t now_ns) override;
   bool finished(int64_t) const override { return false; }
 
   /// The page to open in the headset's browser, token included.

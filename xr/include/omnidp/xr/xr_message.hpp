@@ -7,7 +7,7 @@
 #include <string_view>
 #include <variant>
 
-#include "omnidp/teleop/xr_types.hpp"
+#include "omnidp/xr/xr_types.hpp"
 
 namespace omnidp::xr {
 
@@ -21,7 +21,7 @@ class XrError : public std::runtime_error {
 /// WebXR gives them); controllers are re-expressed relative to the head. A missing or null
 /// "head"/"left"/"right" is an untracked pose. `t_ns` is the receipt time stamped on the frame
 /// unless the message has its own "t_ns". Throws XrError naming the bad field.
-teleop::XrFrame parse_xr_message(std::string_view json, int64_t t_ns);
+xr::XrFrame parse_xr_message(std::string_view json, int64_t t_ns);
 
 /// A control message from the page, {"type": "take_over"}: this page takes the robot over from
 /// the page that drives it (docs/teleop.md, "Who drives").
@@ -31,9 +31,9 @@ struct XrControl {
 
 /// What the WebXR page sends: an XR frame (as parse_xr_message), or a control message when the
 /// object has a "type". Throws XrError naming the bad field or the unknown type.
-std::variant<teleop::XrFrame, XrControl> parse_page_message(std::string_view json, int64_t t_ns);
+std::variant<xr::XrFrame, XrControl> parse_page_message(std::string_view json, int64_t t_ns);
 
 /// The message for a frame, with its "t_ns" (one trace line, no newline).
-std::string format_xr_message(const teleop::XrFrame& frame);
+std::string format_xr_message(const xr::XrFrame& frame);
 
 }  // namespace omnidp::xr

@@ -10,14 +10,14 @@
 #include <string_view>
 #include <vector>
 
-#include "omnidp/teleop/xr_types.hpp"
+#include "omnidp/xr/xr_types.hpp"
 
 namespace omnidp::xr {
 
 inline constexpr std::string_view kTraceHeaderKey = "omnidp_xr_trace";  // {"omnidp_xr_trace": 1}
 
 struct XrTrace {
-  std::vector<teleop::XrFrame> frames;  // t_ns never decreasing
+  std::vector<xr::XrFrame> frames;  // t_ns never decreasing
   int64_t duration_ns() const {
     return frames.empty() ? 0 : frames.back().t_ns - frames.front().t_ns;
   }
@@ -33,7 +33,7 @@ class XrTraceWriter {
  public:
   /// Creates or truncates the file. Throws XrError if it cannot.
   explicit XrTraceWriter(const std::filesystem::path& path);
-  void append(const teleop::XrFrame& frame);
+  void append(const xr::XrFrame& frame);
   uint64_t frames() const { return frames_; }
   const std::filesystem::path& path() const { return path_; }
 
@@ -48,7 +48,7 @@ class XrSource {
  public:
   virtual ~XrSource() = default;
   /// The newest frame at `now_ns` (host clock), or nullopt before the first one.
-  virtual std::optional<teleop::XrFrame> latest(int64_t now_ns) = 0;
+  virtual std::optional<xr::XrFrame> latest(int64_t now_ns) = 0;
   /// True when no more frames will come (a trace played to its end).
   virtual bool finished(int64_t now_ns) const = 0;
   /// Called once by the session when its control loop starts (the robot is heard). A trace
@@ -61,7 +61,7 @@ class XrSource {
 class XrTracePlayer final : public XrSource {
  public:
   XrTracePlayer(XrTrace trace, int64_t start_ns, int plays = 1, int64_t pause_ns = 1'000'000'000);
-  std::optional<teleop::XrFrame> latest(int64_t now_ns) override;
+  std::optional<xr::XrFrame> latest(int64_t now_ns) override;
   bool finished(int64_t now_ns) const override;
   /// Restarts the replay at `now_ns`.
   void start(int64_t now_ns) override { restart(now_ns); }

@@ -1,10 +1,11 @@
 #pragma once
-// What the XR headset delivers each frame, in OpenXR conventions (x right, y up, z back).
+// What the XR headset delivers each frame, in OpenXR conventions (x right, y up, z back): the
+// type every XR source (WebXR server, trace player) produces and the teleop mapping consumes.
 
 #include <Eigen/Geometry>
 #include <cstdint>
 
-namespace omnidp::teleop {
+namespace omnidp::xr {
 
 struct XrPose {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // [m]
@@ -37,4 +38,4 @@ Eigen::Matrix3d robot_from_openxr();
 /// controller's own frame, so the controller's forward −z becomes the robot's +x).
 Eigen::Isometry3d to_robot_axes(const Eigen::Isometry3d& openxr_pose);
 
-}  // namespace omnidp::teleop
+}  // namespace omnidp::xr
