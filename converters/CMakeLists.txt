@@ -12,5 +12,5 @@ add_library(omnidp_converters
   src/zarr_array.cpp)
 add_library(omnidp::converters ALIAS omnidp_converters)
 target_include_directories(omnidp_converters PUBLIC include PRIVATE ${HDF5_C_INCLUDE_DIRS})
-target_link_libraries(omnidp_converters PUBLIC omnidp::dataset omnidp::robot
-                      PRIVATE omnidp::h5 ${BLOSC_LIBRARY} ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json Threads::Threads)
+# Its header names only standard types: every link is private.
+target_link_libraries(omnidp_converters PRIVATE omnidp::dataset omnidp::robot omnidp::h5 ${BLOSC_LIBRARY} ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json Threads::Threads)

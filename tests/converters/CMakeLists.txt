@@ -6,5 +6,5 @@ set_tests_properties(converters.export PROPERTIES TIMEOUT 300)
 # The typed state/action selection of the exporters.
 include(GoogleTest)
 add_executable(test_converters test_selection.cpp)
-target_link_libraries(test_converters PRIVATE omnidp::converters GTest::gtest_main)
+target_link_libraries(test_converters PRIVATE omnidp::converters omnidp::core GTest::gtest_main)
 gtest_discover_tests(test_converters DISCOVERY_TIMEOUT 60)
