@@ -1,5 +1,6 @@
 # Helpers every suite shares (tests/common).
 include_directories(${CMAKE_CURRENT_SOURCE_DIR}/common)
+add_subdirectory(core)
 add_subdirectory(dataset)
 add_subdirectory(apps)
 add_subdirectory(robot)

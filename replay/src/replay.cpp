@@ -1,14 +1,13 @@
 #include "omnidp/replay/replay.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
-#include <thread>
 
 #include "omnidp/clock.hpp"
 #include "omnidp/dataset/episode_reader.hpp"
 #include "omnidp/dataset/errors.hpp"
+#include "omnidp/pacer.hpp"
 
 namespace omnidp::replay {
 
@@ -90,6 +89,11 @@ void ReplayOptions::validate() const {
   if (!(max_tracking_error_rad > 0))
     throw std::invalid_argument("replay: max_tracking_error_rad must be > 0");
   if (stale_after_ns <= 0) throw std::invalid_argument("replay: stale_after_ns must be > 0");
+  try {
+    gains.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("replay: ") + e.what());
+  }
 }
 
 ReplayReport run_replay(robot::RobotLink& link, const Timeline& tl, const ReplayOptions& o,
@@ -111,11 +115,6 @@ ReplayReport run_replay(robot::RobotLink& link, const Timeline& tl, const Replay
 ReplayReport run_targets(robot::RobotLink& link, const TargetSource& source, const ReplayOptions& o,
                          const std::atomic<bool>& stop) {
   o.validate();
-  using clock = std::chrono::steady_clock;
-  auto mono = [] {
-    return std::chrono::duration_cast<std::chrono::nanoseconds>(clock::now().time_since_epoch())
-        .count();
-  };
   const auto& model = robot::RobotModel::g1();
   robot::CommandFilter filter(model, o.filter);
   ReplayReport rep;
@@ -124,41 +123,29 @@ ReplayReport run_targets(robot::RobotLink& link, const TargetSource& source, con
     if (!s || omnidp::host_time_ns() - s->t_ns > o.stale_after_ns) return std::nullopt;
     return s;
   };
-  const auto wait_end = clock::now() + std::chrono::duration<double>(o.robot_wait_s);
-  std::optional<robot::RobotState> s;
-  while (!(s = fresh_state())) {
-    if (stop) {
-      rep.abort_reason = "stopped before the robot answered";
-      return rep;
-    }
-    if (clock::now() > wait_end)
-      throw std::runtime_error("no fresh robot state (rt/lowstate) within " +
-                               std::to_string(o.robot_wait_s) +
-                               " s: is the robot or `omnidp sim` running? (try omnidp doctor)");
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::optional<robot::RobotState> s = link.wait_for_state(o.robot_wait_s, o.stale_after_ns, stop);
+  if (!s) {
+    rep.abort_reason = "stopped before the robot answered";
+    return rep;
   }
   // Another program commanding the arms would fight this one: stop if one shows up.
-  int64_t next_writer_check = 0;
+  robot::OtherWriterWatch other_writers;
   std::array<double, robot::kNumUpperBody> q_now{};
   for (int i = 0; i < robot::kNumUpperBody; ++i) q_now[i] = s->q[robot::kFirstUpperBodyJoint + i];
-  filter.start(q_now, mono());
+  filter.start(q_now, monotonic_ns());
 
   robot::UpperBodyCommand desired;
-  for (int i = 0; i < robot::kNumUpperBody; ++i) {
-    desired.kp[i] = i < robot::kNumArmTargets ? o.arm_kp : o.hand_kp;
-    desired.kd[i] = i < robot::kNumArmTargets ? o.arm_kd : o.hand_kd;
-  }
+  robot::set_gains(desired, o.gains);
   robot::LocoCommand loco;
   std::array<double, robot::kNumUpperBody> sum_sq{}, max_err{};
   uint64_t samples = 0;
-  const auto period = std::chrono::nanoseconds(static_cast<int64_t>(1e9 / o.rate_hz));
-  auto next = clock::now();
+  FixedRatePacer pacer(o.rate_hz);
   int64_t play_start = -1, error_since = -1, hold_until = -1;
   bool holding = false, ramping_down = false;
   robot::UpperBodyCommand out;
   robot::RobotState last_state = *s;
   for (;;) {
-    const int64_t m = mono();
+    const int64_t m = monotonic_ns();
     s = fresh_state();
     auto abort = [&](const std::string& why) {
       if (holding || ramping_down) return;
@@ -179,13 +166,9 @@ ReplayReport run_targets(robot::RobotLink& link, const TargetSource& source, con
       abort("robot state stale (no rt/lowstate for " +
             std::to_string(o.stale_after_ns / 1'000'000) + " ms)");
     if (stop) abort("stopped (Ctrl-C)");
-    if (m >= next_writer_check) {
-      next_writer_check = m + 500'000'000;
-      const auto others = link.other_command_writers();
-      if (others.total() > 0)
-        abort("another program is commanding the robot (" + others.describe() +
-              "): stop it first (omnidp doctor lists them)");
-    }
+    if (const auto others = other_writers.poll(link, m); others && others->total() > 0)
+      abort("another program is commanding the robot (" + others->describe() +
+            "): stop it first (omnidp doctor lists them)");
     if (s) last_state = *s;
     if (!holding && !ramping_down) {
       if (filter.phase() == robot::FilterPhase::kActive && play_start < 0) play_start = m;
@@ -234,9 +217,7 @@ ReplayReport run_targets(robot::RobotLink& link, const TargetSource& source, con
       }
     }
     if (ramping_down && filter.phase() == robot::FilterPhase::kDone) break;
-    next += period;
-    if (clock::now() > next) next = clock::now();
-    std::this_thread::sleep_until(next);
+    pacer.wait();
   }
   rep.clamped = filter.clamped();
   for (int i = 0; i < robot::kNumUpperBody; ++i)

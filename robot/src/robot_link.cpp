@@ -1,8 +1,12 @@
 #include "omnidp/robot/robot_link.hpp"
 
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <cstdio>
 #include <map>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 
 #include "omnidp/clock.hpp"
@@ -23,6 +27,7 @@ struct RobotLink::Impl {
   RobotLinkOptions options;
   std::unique_ptr<DdsWire> wire;
   mutable std::mutex mutex;
+  mutable std::condition_variable state_arrived;  // at every rt/lowstate
   // Hand states may come before the first rt/lowstate: they are kept here, but state() stays
   // nullopt (and no command copies a mode_machine of 0) until the body is heard.
   RobotState state;
@@ -189,6 +194,7 @@ RobotLink::RobotLink(const RobotLinkOptions& options) : impl_(std::make_unique<I
       s = self.state;
       cb = self.state_cb;
     }
+    self.state_arrived.notify_all();
     mark_unheard_hands(s, self.options.stale_after_ns);
     if (cb) cb(s);
   });
@@ -433,5 +439,56 @@ std::string OtherCommandWriters::describe() const {
 
 TopicStats RobotLink::stats(const std::string& topic) const { return impl_->wire->stats(topic); }
 DdsWire& RobotLink::wire() { return *impl_->wire; }
+
+void UpperBodyGains::validate() const {
+  for (double g : {arm_kp, arm_kd, hand_kp, hand_kd})
+    if (!std::isfinite(g) || g < 0)
+      throw std::invalid_argument("PD gains must be finite and >= 0 (arm kp " +
+                                  std::to_string(arm_kp) + ", kd " + std::to_string(arm_kd) +
+                                  "; hand kp " + std::to_string(hand_kp) + ", kd " +
+                                  std::to_string(hand_kd) + ")");
+}
+
+void set_gains(UpperBodyCommand& command, const UpperBodyGains& gains) {
+  for (int i = 0; i < kNumUpperBody; ++i) {
+    command.kp[i] = i < kNumArmTargets ? gains.arm_kp : gains.hand_kp;
+    command.kd[i] = i < kNumArmTargets ? gains.arm_kd : gains.hand_kd;
+  }
+}
+
+std::optional<RobotState> RobotLink::wait_for_state(double timeout_s, int64_t max_age_ns,
+                                                    const std::atomic<bool>& stop) const {
+  const Impl& m = *impl_;
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                             std::chrono::duration<double>(timeout_s));
+  std::unique_lock lock(m.mutex);
+  for (;;) {
+    if (m.body_heard && host_time_ns() - m.state.t_ns <= max_age_ns) {
+      RobotState s = m.state;
+      lock.unlock();
+      mark_unheard_hands(s, m.options.stale_after_ns);
+      return s;
+    }
+    if (stop) return std::nullopt;
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= deadline) {
+      char within[32];
+      std::snprintf(within, sizeof within, "%.1f", timeout_s);
+      throw std::runtime_error(
+          std::string(m.body_heard ? "no fresh robot state" : "no robot state") +
+          " (rt/lowstate) on DDS domain " + std::to_string(m.options.dds.domain_id) + " within " +
+          within + " s: is the robot or `omnidp sim` running? (try omnidp doctor)");
+    }
+    // `stop` is set by another thread without a notification: look at it every 10 ms.
+    m.state_arrived.wait_until(lock, std::min(deadline, now + std::chrono::milliseconds(10)));
+  }
+}
+
+std::optional<OtherCommandWriters> OtherWriterWatch::poll(const RobotLink& link, int64_t mono_ns) {
+  if (mono_ns < next_ns_) return std::nullopt;
+  next_ns_ = mono_ns + interval_ns_;
+  return link.other_command_writers();
+}
 
 }  // namespace omnidp::robot

@@ -5,11 +5,13 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
 
 #include "omnidp/clock.hpp"
+#include "omnidp/pacer.hpp"
 
 namespace omnidp::session {
 
@@ -94,8 +96,7 @@ struct TeleopSession::Impl {
   Impl(const SessionOptions& o, xr::XrSource& s, recorder::Recorder* r)
       : options(o), source(s), recorder(r) {}
 
-  void check_other_writers() {
-    const robot::OtherCommandWriters others = link->other_command_writers();
+  void report_other_writers(const robot::OtherCommandWriters& others) {
     int before;
     {
       std::lock_guard lock(mutex);
@@ -285,16 +286,8 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
   using clock = std::chrono::steady_clock;
   // Wait for the robot (DDS discovery takes up to ~0.5 s), and briefly for the hands: the
   // filter starts from the measured pose, and an unheard hand would start from 0.
-  const auto wait_end = clock::now() + std::chrono::duration<double>(m.options.robot_wait_s);
-  while (!m.link->state()) {
-    if (stop) return;
-    if (clock::now() >= wait_end)
-      throw std::runtime_error("no robot state (rt/lowstate) on DDS domain " +
-                               std::to_string(m.options.link.dds.domain_id) + " within " +
-                               std::to_string(m.options.robot_wait_s) +
-                               " s: is the robot or `omnidp sim` running? (try omnidp doctor)");
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  if (!m.link->wait_for_state(m.options.robot_wait_s, std::numeric_limits<int64_t>::max(), stop))
+    return;
   const auto hands_end = clock::now() + std::chrono::seconds(1);
   while (m.link->staleness(host_time_ns()).left_hand ||
          m.link->staleness(host_time_ns()).right_hand) {
@@ -315,11 +308,10 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
   if (auto why = m.link->check_loco_service()) m.say("warning: " + *why);
 
   // Two programs commanding the arms make them fight (each blends its own targets): say so.
-  int64_t next_writer_check = 0;
+  robot::OtherWriterWatch other_writers;
   double loco_height = m.options.teleop.loco.height_default;  // the last height sent
 
-  const auto period = std::chrono::nanoseconds(static_cast<int64_t>(1e9 / m.options.rate_hz));
-  auto next = clock::now();
+  FixedRatePacer pacer(m.options.rate_hz);
   bool ending = false, warned_stale = false, started = false;
   int64_t ending_since = 0;
   std::exception_ptr failure;
@@ -393,10 +385,7 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
           begin_ending(mono);
       }
 
-      if (mono >= next_writer_check) {
-        next_writer_check = mono + 500'000'000;
-        m.check_other_writers();
-      }
+      if (const auto others = other_writers.poll(*m.link, mono)) m.report_other_writers(*others);
       for (const std::string& p : m.link->take_loco_problems()) m.say("warning: walking: " + p);
 
       const auto state = m.link->state();
@@ -486,13 +475,10 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
                        static_cast<int64_t>((m.options.teleop.filter.ramp_down_s + 2.0) * 1e9)))
       break;
 
-    next += period;
-    if (clock::now() > next) {
+    if (!pacer.wait()) {  // an overrun: no burst of late steps follows
       std::lock_guard lock(m.mutex);
       ++m.status.overruns;
-      next = clock::now();  // do not try to catch up with a burst
     }
-    std::this_thread::sleep_until(next);
   }
   // A save in progress finishes before the session reports.
   if (m.recorder) {

@@ -17,9 +17,11 @@ void TeleopOptions::validate() const {
   filter.validate();
   tracking.validate();
   if (xr_timeout_ns <= 0) throw std::invalid_argument("teleop: xr_timeout_ns must be > 0");
-  for (double g : {arm_kp, arm_kd, hand_kp, hand_kd})
-    if (!std::isfinite(g) || g < 0)
-      throw std::invalid_argument("teleop: PD gains must be finite and >= 0");
+  try {
+    gains.validate();
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("teleop: ") + e.what());
+  }
 }
 
 dataset::Pose7 to_pose7(const Eigen::Isometry3d& pose) {
@@ -177,10 +179,7 @@ TeleopStep TeleopController::step(const xr::XrFrame* xr, const robot::RobotState
       desired.q[g1::kNumArmJoints * a + i] = m.solved[a].q[i];
       desired.q[g1::kNumArmTargets + g1::kNumHandJoints * a + i] = m.hand_q[a][i];
     }
-  for (int i = 0; i < robot::kNumUpperBody; ++i) {
-    desired.kp[i] = i < g1::kNumArmTargets ? m.options.arm_kp : m.options.hand_kp;
-    desired.kd[i] = i < g1::kNumArmTargets ? m.options.arm_kd : m.options.hand_kd;
-  }
+  robot::set_gains(desired, m.options.gains);
   out.command = m.filter.apply(desired, steady_ns);
   out.phase = m.filter.phase();
 

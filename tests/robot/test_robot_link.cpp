@@ -102,6 +102,45 @@ TEST(RobotLink, AssemblesThe43JointStateAndTracksStaleness) {
   EXPECT_TRUE(st.left_hand);
 }
 
+// wait_for_state: the one wait for the robot of the session, replay and run-policy.
+TEST(RobotLink, WaitsForAFreshStateAndNamesTopicAndDomainWhenNoneComes) {
+  const int domain = test_domain(33);
+  RobotLinkOptions o;
+  o.dds = loopback_options(domain);
+  RobotLink link(o);
+  std::atomic<bool> stop{false};
+  try {
+    link.wait_for_state(0.2, 100'000'000, stop);
+    ADD_FAILURE() << "a state without a robot";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("no robot state (rt/lowstate) on DDS domain " + std::to_string(domain) +
+                        " within 0.2 s"),
+              std::string::npos)
+        << what;
+  }
+  stop = true;
+  EXPECT_FALSE(link.wait_for_state(60.0, 100'000'000, stop));  // at once, not after 60 s
+  stop = false;
+  FakeRobot robot(domain);
+  const auto s = link.wait_for_state(30.0, 100'000'000, stop);
+  ASSERT_TRUE(s);
+  EXPECT_LE(omnidp::host_time_ns() - s->t_ns, 1'000'000'000);
+  EXPECT_FLOAT_EQ(s->q[28], 0.28f);
+  robot.stop();
+  // The robot is gone: its last state gets old and no longer counts as fresh.
+  ASSERT_TRUE(wait_for([&] {
+    auto last = link.state();
+    return last && omnidp::host_time_ns() - last->t_ns > 100'000'000;
+  }));
+  try {
+    link.wait_for_state(0.1, 100'000'000, stop);
+    ADD_FAILURE() << "a stale state counted as fresh";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no fresh robot state"), std::string::npos) << e.what();
+  }
+}
+
 TEST(RobotLink, SendsArmSdkAndHandTargetsWithCrcAndBlendWeight) {
   const int domain = test_domain(22);
   FakeRobot robot(domain);

@@ -42,9 +42,9 @@ struct ReplayOptions {
   double tracking_error_time_s = 0.3;   // ... for this long
   int64_t stale_after_ns = 100'000'000;
   double robot_wait_s = 5.0;
-  double hold_s = 1.0;    // after an abort: hold this long, then ramp the weight down
-  bool send_loco = true;  // the lower body follows the recorded loco command
-  double arm_kp = 80, arm_kd = 3, hand_kp = 2, hand_kd = 0.1;
+  double hold_s = 1.0;          // after an abort: hold this long, then ramp the weight down
+  bool send_loco = true;        // the lower body follows the recorded loco command
+  robot::UpperBodyGains gains;  // PD gains sent with the arm and hand targets
   void validate() const;
 };
 

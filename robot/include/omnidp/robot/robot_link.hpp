@@ -3,6 +3,7 @@
 // locomotion command out. No DDS types past this header.
 
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -59,6 +60,19 @@ struct UpperBodyCommand {
   double arm_sdk_weight = 1.0;              // rt/arm_sdk blend 0 (controller) .. 1 (us)
 };
 
+/// PD gains sent with upper-body targets: the arms' (command slots 0..13, joints 15..28) and the
+/// hands' (slots 14..27, joints 29..42).
+struct UpperBodyGains {
+  double arm_kp = 80, arm_kd = 3;     // [N·m/rad, N·m·s/rad]
+  double hand_kp = 2, hand_kd = 0.1;  // [N·m/rad, N·m·s/rad]
+  /// Throws std::invalid_argument unless every gain is finite and >= 0.
+  void validate() const;
+};
+
+/// Sets command.kp and command.kd from the gains, arm gains for the arm slots, hand gains for
+/// the hand slots.
+void set_gains(UpperBodyCommand& command, const UpperBodyGains& gains);
+
 /// Locomotion command for the lower-body controller (vx, vy [m/s], dyaw [rad/s], height [m]).
 using g1::LocoCommand;
 
@@ -114,6 +128,11 @@ class RobotLink {
   /// for 50 ms, so a teleop step (hands, loco, then arms) is one call.
   void on_command(std::function<void(const ObservedCommand&)> callback);
   Staleness staleness(int64_t now_ns) const;
+  /// Waits for a state at most max_age_ns old (its t_ns against host_time_ns()), up to
+  /// timeout_s. Returns it; nullopt when `stop` was set first. Throws std::runtime_error naming
+  /// rt/lowstate and the DDS domain after timeout_s.
+  std::optional<RobotState> wait_for_state(double timeout_s, int64_t max_age_ns,
+                                           const std::atomic<bool>& stop) const;
 
   /// Sends arm targets (rt/arm_sdk or rt/lowcmd, CRC set, mode_machine copied from the robot)
   /// and both hands' targets. Returns false, sending nothing, for non-finite values, negative
@@ -143,6 +162,19 @@ class RobotLink {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+};
+
+/// Looks at RobotLink::other_command_writers() every interval_ns (discovery changes slowly, and
+/// the look takes a lock in DDS): poll() returns what it saw when a look was due, else nullopt.
+class OtherWriterWatch {
+ public:
+  explicit OtherWriterWatch(int64_t interval_ns = 500'000'000) : interval_ns_(interval_ns) {}
+  /// mono_ns: monotonic_ns() now.
+  std::optional<OtherCommandWriters> poll(const RobotLink& link, int64_t mono_ns);
+
+ private:
+  int64_t interval_ns_;
+  int64_t next_ns_ = std::numeric_limits<int64_t>::min();
 };
 
 }  // namespace omnidp::robot

@@ -28,8 +28,7 @@ struct TeleopOptions {
   robot::CommandFilterOptions filter;
   TrackingGateOptions tracking;         // implausible poses count as tracking lost
   int64_t xr_timeout_ns = 200'000'000;  // an older XR sample counts as lost: hold, stop walking
-  double arm_kp = 80, arm_kd = 3;       // PD gains sent with arm targets [N·m/rad, N·m·s/rad]
-  double hand_kp = 2, hand_kd = 0.1;    // ... with hand targets
+  robot::UpperBodyGains gains;          // PD gains sent with the arm and hand targets
   void validate() const;
 };
 
