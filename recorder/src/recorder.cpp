@@ -466,12 +466,13 @@ Recorder::~Recorder() {
 }
 
 bool Recorder::wait_for_robot(double timeout_s) const {
-  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (!impl_->link->state()) {
-    if (std::chrono::steady_clock::now() >= end) return false;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  const std::atomic<bool> never{false};
+  try {
+    return impl_->link->wait_for_state(timeout_s, std::numeric_limits<int64_t>::max(), never)
+        .has_value();
+  } catch (const std::runtime_error&) {
+    return false;  // the caller says what it waited for
   }
-  return true;
 }
 
 void Recorder::start_episode() {
