@@ -28,6 +28,16 @@ void add_dds_options(CLI::App& cmd, robot::DdsOptions& dds) {
       ->capture_default_str();
 }
 
+void add_robot_or_sim_options(CLI::App& cmd, bool& robot, robot::DdsOptions& dds) {
+  cmd.add_flag(
+      "--robot", robot,
+      "The G1 on the wire instead of the embedded simulator: DDS domain 0 on the interface with a "
+      "192.168.123.x address (unless --domain / --iface)");
+  cmd.add_flag(
+      "--sim", [&robot](int64_t) { robot = false; }, "The embedded simulator (default)");
+  add_dds_options(cmd, dds);
+}
+
 void apply_robot_defaults(const CLI::App& cmd, robot::DdsOptions& dds) {
   if (cmd.count("--domain") == 0) dds.domain_id = 0;
   if (cmd.count("--iface") == 0) {

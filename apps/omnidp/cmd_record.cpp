@@ -8,7 +8,7 @@
 
 #include "commands.hpp"
 #include "omnidp/lidar/livox_packet.hpp"
-#include "omnidp/recorder/recorder.hpp"
+#include "omnidp/recorder/wire_input.hpp"
 #include "terminal.hpp"
 
 namespace omnidp::app {
@@ -16,7 +16,7 @@ namespace omnidp::app {
 namespace {
 
 struct RecordConfig {
-  recorder::RecorderOptions options;
+  recorder::WireRecorderOptions options;
   double duration_s = 0;
   std::string lidar_udp = "0.0.0.0:56301";
   bool verify_crc = false;
@@ -60,7 +60,7 @@ Run add_record(CLI::App& app) {
       ->capture_default_str();
   return [cfg, cmd]() {
     if (cfg->robot) apply_robot_defaults(*cmd, cfg->options.dds);
-    recorder::RecorderOptions o = cfg->options;
+    recorder::WireRecorderOptions o = cfg->options;
     if (!cfg->lidar_topic.empty()) {
       o.lidar_input = recorder::LidarInput::kPointCloud2;
       o.pointcloud2_topic = cfg->lidar_topic;
@@ -76,7 +76,7 @@ Run add_record(CLI::App& app) {
     // One thread writes the terminal: a stalled terminal never stalls the writer thread. Made
     // before the recorder, so it outlives the recorder's warning callback on every path.
     auto printer = std::make_unique<TerminalPrinter>("omnidp record", tty);
-    recorder::Recorder rec(o);
+    recorder::WireRecorder rec(o);
     // Discovery takes a moment: start when the robot is heard (or after 2 s regardless).
     if (!rec.wait_for_robot(2.0))
       std::cerr << "omnidp record: no rt/lowstate yet on domain " << o.dds.domain_id

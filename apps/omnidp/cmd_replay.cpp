@@ -56,13 +56,7 @@ Run add_replay(CLI::App& app) {
                                  "robot, safely, recording what the "
                                  "robot did; then a per-joint tracking report");
   cmd->add_option("episode", cfg->episode, "Episode file")->required()->check(CLI::ExistingFile);
-  cmd->add_flag(
-      "--robot", cfg->robot,
-      "The G1 on the wire instead of the embedded simulator: DDS domain 0 on the interface with a "
-      "192.168.123.x address (unless --domain / --iface)");
-  cmd->add_flag(
-      "--sim", [cfg](int64_t) { cfg->robot = false; }, "The embedded simulator (default)");
-  add_dds_options(*cmd, cfg->dds);
+  add_robot_or_sim_options(*cmd, cfg->robot, cfg->dds);
   cmd->add_option("--source", cfg->source,
                   "command: /raw/command at its own rate; action: the 10 Hz /action")
       ->check(CLI::IsMember({"command", "action"}))
@@ -135,7 +129,7 @@ Run add_replay(CLI::App& app) {
       t.record_dir = cfg->record_dir.empty() ? episode.parent_path() / "replays"
                                              : std::filesystem::path(cfg->record_dir);
     EmbeddedRobot robot(t);
-    std::unique_ptr<recorder::Recorder> rec;
+    std::unique_ptr<recorder::WireRecorder> rec;
     if (!t.record_dir.empty()) rec = robot.make_recorder(t);
     robot.start_sim();
     robot::RobotLinkOptions lo;

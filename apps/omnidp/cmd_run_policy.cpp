@@ -43,13 +43,7 @@ Run add_run_policy(CLI::App& app) {
   cmd->add_option("--weights", cfg->weights, "Policy weight file")
       ->required()
       ->check(CLI::ExistingFile);
-  cmd->add_flag(
-      "--robot", cfg->robot,
-      "The G1 on the wire instead of the embedded simulator: DDS domain 0 on the interface with a "
-      "192.168.123.x address (unless --domain / --iface)");
-  cmd->add_flag(
-      "--sim", [cfg](int64_t) { cfg->robot = false; }, "The embedded simulator (default)");
-  add_dds_options(*cmd, cfg->dds);
+  add_robot_or_sim_options(*cmd, cfg->robot, cfg->dds);
   cmd->add_option("--lidar-udp", cfg->lidar_udp, "With --robot: [HOST:]PORT of the MID-360 packets")
       ->capture_default_str();
   cmd->add_option("--duration", cfg->duration_s, "Run this long [s] (0: until Ctrl-C)")

@@ -89,7 +89,7 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
   TerminalPrinter printer(prog, tty);
   auto source = make_xr_source(cfg);
   EmbeddedRobot robot(cfg);
-  std::unique_ptr<recorder::Recorder> rec;
+  std::unique_ptr<recorder::WireRecorder> rec;
   if (!cfg.record_dir.empty()) rec = robot.make_recorder(cfg);
   robot.start_sim();
   session::SessionOptions so = cfg.session;

@@ -32,6 +32,8 @@ Run add_run_policy(CLI::App& app);
 
 /// --domain and --iface (cmd_doctor.cpp).
 void add_dds_options(CLI::App& cmd, robot::DdsOptions& dds);
+/// --robot / --sim (the default: the embedded simulator), --domain and --iface.
+void add_robot_or_sim_options(CLI::App& cmd, bool& robot, robot::DdsOptions& dds);
 /// `--robot`: the G1's DDS domain (0) and the interface on its network (192.168.123.0/24),
 /// unless --domain / --iface were given. Throws std::invalid_argument when no interface is there.
 void apply_robot_defaults(const CLI::App& cmd, robot::DdsOptions& dds);

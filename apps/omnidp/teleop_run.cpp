@@ -32,11 +32,7 @@ void add_teleop_options(CLI::App& cmd, TeleopRunConfig& cfg) {
   // out.
   cmd.add_option("--token", cfg.token_on_command_line)->group("");
   cmd.add_option("--save-xr-trace", cfg.save_xr_trace, "Save the XR session to this trace file");
-  cmd.add_flag(
-      "--robot", cfg.robot,
-      "The G1 on the wire instead of the embedded simulator: DDS domain 0 on the interface with a "
-      "192.168.123.x address (unless --domain / --iface)");
-  add_dds_options(cmd, cfg.dds);
+  add_robot_or_sim_options(cmd, cfg.robot, cfg.dds);
   cmd.add_option(
          "--arm-topic", cfg.arm_topic,
          "arm_sdk: blend with the locomotion controller (weight ramps); lowcmd: low-level mode")
@@ -162,8 +158,8 @@ std::string EmbeddedRobot::description() const {
                     (dds_.iface.empty() ? std::string() : " via " + dds_.iface);
 }
 
-std::unique_ptr<recorder::Recorder> EmbeddedRobot::make_recorder(const TeleopRunConfig& cfg) {
-  recorder::RecorderOptions ro;
+std::unique_ptr<recorder::WireRecorder> EmbeddedRobot::make_recorder(const TeleopRunConfig& cfg) {
+  recorder::WireRecorderOptions ro;
   ro.out_dir = cfg.record_dir;
   ro.dds = dds_;
   ro.writer.sim = sim_;
@@ -185,7 +181,7 @@ std::unique_ptr<recorder::Recorder> EmbeddedRobot::make_recorder(const TeleopRun
     ro.udp.decoder.verify_crc = cfg.lidar_verify_crc;
     ro.udp.imu_port = static_cast<uint16_t>(ro.udp.point_port + 100);
   }
-  auto rec = std::make_unique<recorder::Recorder>(ro);
+  auto rec = std::make_unique<recorder::WireRecorder>(ro);
   lidar_port_ = rec->lidar_port();
   imu_port_ = rec->imu_port();
   return rec;

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "commands.hpp"
-#include "omnidp/recorder/recorder.hpp"
+#include "omnidp/recorder/wire_input.hpp"
 #include "omnidp/session/teleop_session.hpp"
 #include "omnidp/sim/embedded_sim.hpp"
 #include "omnidp/xr/webxr_server.hpp"
@@ -54,7 +54,7 @@ class EmbeddedRobot {
   explicit EmbeddedRobot(const TeleopRunConfig& cfg);
   ~EmbeddedRobot();
   /// The recorder for this robot: for the simulator, on a free loopback LiDAR port.
-  std::unique_ptr<recorder::Recorder> make_recorder(const TeleopRunConfig& cfg);
+  std::unique_ptr<recorder::WireRecorder> make_recorder(const TeleopRunConfig& cfg);
   /// Where the simulator sends its Livox packets (instead of a recorder's ports).
   void set_lidar_ports(uint16_t points, uint16_t imu) {
     lidar_port_ = points;

@@ -17,14 +17,12 @@
 #include <variant>
 
 #include "omnidp/clock.hpp"
-#include "omnidp/lidar/pointcloud2.hpp"
-#include "omnidp/robot/robot_model.hpp"
 
 namespace omnidp::recorder {
 
 void RecorderOptions::validate() const {
   prepare.validate();
-  dds.validate();
+  writer.validate();
   if (queue_capacity < 16) throw std::invalid_argument("queue_capacity must be >= 16");
   if (proprio_gap_ns <= 0) throw std::invalid_argument("proprio_gap_ns must be > 0");
   if (min_cropped_points < 0) throw std::invalid_argument("min_cropped_points must be >= 0");
@@ -83,12 +81,19 @@ struct Recorder::Impl {
   std::map<std::string, int64_t> last_warning_ns;  // per kind (writer thread only)
   std::string error;
   std::thread thread;
-  // Declared last, destroyed first: their callbacks use the state above (also when the
-  // constructor throws half-way).
-  std::unique_ptr<robot::RobotLink> link;
-  std::unique_ptr<lidar::LivoxUdpSource> udp;
-  std::optional<lidar::LivoxUdpStats>
-      udp_at_start;  // the LiDAR input's counters when the episode began
+  bool state_heard = false;                       // a joint state was pushed (any time)
+  mutable std::condition_variable state_arrived;  // at the first one
+  // The input's counters: `input` is read under input_mutex only (set_input waits for a read in
+  // progress), and input_mutex is never taken with `mutex` held.
+  mutable std::mutex input_mutex;
+  const RecorderInput* input = nullptr;
+  std::optional<InputCounters> counters_at_start;  // when the episode began (mutex)
+
+  std::optional<InputCounters> input_counters() const {
+    std::lock_guard lock(input_mutex);
+    if (!input) return std::nullopt;
+    return input->counters();
+  }
 
   void push(Item&& item, int64_t not_before_ns = std::numeric_limits<int64_t>::min()) {
     std::lock_guard lock(mutex);
@@ -102,7 +107,7 @@ struct Recorder::Impl {
     // switches and HDF5 calls); stop and quit wake it at once.
   }
 
-  void on_frame(int64_t t_ns, std::span<const float> xyz) {
+  void push_cloud(int64_t t_ns, std::span<const float> xyz) {
     {
       std::lock_guard lock(mutex);
       // A frame is delivered after its last point (the assembler's reorder window): one that
@@ -227,6 +232,7 @@ struct Recorder::Impl {
     auto done = std::move(save_done);
     const int success = save_success;
     Recorder::SaveResult result;
+    const std::optional<InputCounters> at_start = counters_at_start;
     result.stats = snapshot();
     result.stats.episode_s = save_episode_s;
     lock.unlock();
@@ -234,7 +240,7 @@ struct Recorder::Impl {
     if (w) {
       try {
         w->set_success(success);
-        store_lidar_input(*w);
+        store_lidar_input(*w, at_start);
         result.path = w->finalize();
         report_compaction(*w);
       } catch (const std::exception& e) {
@@ -247,10 +253,13 @@ struct Recorder::Impl {
   }
 
   // The Livox input's counters over this episode as the `lidar_input` attribute (JSON); nothing
-  // when the frames come another way (not measured). Called without `mutex` held.
-  void store_lidar_input(dataset::EpisodeWriter& w) const {
-    if (!udp || !udp_at_start) return;
-    const lidar::LivoxUdpStats now = udp->stats(), &then = *udp_at_start;
+  // when the frames come another way or the input was not there all along (not measured).
+  // Called without `mutex` held; `at_start` taken from counters_at_start under it.
+  void store_lidar_input(dataset::EpisodeWriter& w,
+                         const std::optional<InputCounters>& at_start) const {
+    const std::optional<InputCounters> at_end = input_counters();
+    if (!at_start || !at_end || !at_start->livox || !at_end->livox) return;
+    const lidar::LivoxUdpStats &now = *at_end->livox, &then = *at_start->livox;
     static constexpr const char* kinds[] = {
         "none",         "too_short", "length_mismatch", "dot_num_mismatch",
         "unknown_type", "absurd",    "crc_mismatch"};
@@ -264,7 +273,7 @@ struct Recorder::Impl {
         {"late_points", now.assembly.late_points - then.assembly.late_points},
         {"lost_packets", now.assembly.lost_packets - then.assembly.lost_packets},
         {"sensor_clock_restarts", now.clock_restarts - then.clock_restarts},
-        {"crc_checked", options.udp.decoder.verify_crc ? 1 : 0}};
+        {"crc_checked", at_end->livox_crc_checked ? 1 : 0}};
     w.set_final_attribute("lidar_input", j.dump());
   }
 
@@ -272,8 +281,9 @@ struct Recorder::Impl {
   // What comes from elsewhere (the LiDAR source, the file system), taken without `mutex` held:
   // the source's own lock is never nested inside ours, and no disk call stalls the producers.
   void add_unlocked_stats(RecorderStats& s) const {
-    if (udp) {
-      const lidar::LivoxUdpStats u = udp->stats();
+    const std::optional<InputCounters> c = input_counters();
+    if (c && c->livox) {
+      const lidar::LivoxUdpStats& u = *c->livox;
       s.lidar_invalid += u.decode.skipped_total();
       s.lidar_rejected = u.decode.skipped;
       s.lidar_absurd_points = u.decode.absurd_points;
@@ -281,12 +291,12 @@ struct Recorder::Impl {
       s.lidar_lost_packets = u.assembly.lost_packets;
       s.lidar_clock_restarts = u.clock_restarts;
     }
-    const robot::TopicStats arm = link->stats(robot::topic::kArmSdk),
-                            low = link->stats(robot::topic::kLowCmd);
-    s.arm_sdk_crc_absent = arm.crc_absent;
-    s.arm_sdk_crc_bad = arm.crc_bad;
-    s.commands_dropped =
-        arm.dropped_crc + arm.dropped_invalid + low.dropped_crc + low.dropped_invalid;
+    if (c && c->arm_sdk) {
+      s.arm_sdk_crc_absent = c->arm_sdk->crc_absent;
+      s.arm_sdk_crc_bad = c->arm_sdk->crc_bad;
+      s.commands_dropped += c->arm_sdk->dropped_crc + c->arm_sdk->dropped_invalid;
+    }
+    if (c && c->lowcmd) s.commands_dropped += c->lowcmd->dropped_crc + c->lowcmd->dropped_invalid;
     std::error_code ec;
     const auto space = std::filesystem::space(options.out_dir, ec);
     if (!ec) s.disk_free_bytes = space.available;
@@ -387,65 +397,22 @@ struct Recorder::Impl {
   }
 };
 
-Recorder::Recorder(const RecorderOptions& options) : impl_(std::make_unique<Impl>()) {
+Recorder::Recorder(const RecorderOptions& options, std::vector<std::string> joint_names)
+    : impl_(std::make_unique<Impl>()) {
   options.validate();
   Impl& m = *impl_;
   m.options = options;
-  // Say so now, not after the wait for the robot and the first press of start.
-  dataset::prepare_dataset_directory(options.out_dir);
   m.options.writer.points_per_frame = options.prepare.points_per_frame;
   m.options.writer.crop_radius_m = options.prepare.crop_radius_m;
   m.options.writer.validate();
-  m.joint_names = robot::RobotModel::g1().joint_names();
+  if (joint_names.size() != static_cast<size_t>(robot::kNumJoints))
+    throw std::invalid_argument("recorder: " + std::to_string(joint_names.size()) +
+                                " joint names, the episodes have " +
+                                std::to_string(robot::kNumJoints));
+  m.joint_names = std::move(joint_names);
+  // Say so now, not after the wait for the robot and the first press of start.
+  dataset::prepare_dataset_directory(options.out_dir);
   m.rng.seed(options.seed);
-  robot::RobotLinkOptions lo;
-  lo.dds = options.dds;
-  lo.observe_commands = true;
-  lo.loco_output = robot::LocoOutput::kTopic;  // it sends nothing: no loco service client
-  m.link = std::make_unique<robot::RobotLink>(lo);
-  m.link->on_state([this](const robot::RobotState& s) {
-    dataset::ProprioSample p;
-    p.t_ns = s.t_ns;
-    p.receive_t_ns = s.receive_t_ns;
-    p.q = s.q;
-    p.dq = s.dq;
-    p.tau = s.tau;
-    p.imu_quat = s.imu_quat;
-    p.imu_gyro = s.imu_gyro;
-    p.imu_acc = s.imu_acc;
-    impl_->push(p);
-  });
-  m.link->on_command([this](const robot::ObservedCommand& c) {
-    dataset::CommandSample s;
-    s.t_ns = c.t_ns;
-    s.q_target = c.q_target;
-    s.loco = c.loco;
-    s.arm_weight = c.arm_weight;
-    s.q_target_all = c.q_target_all;
-    s.set_mask = c.set_mask;
-    impl_->push(s);
-  });
-  if (options.lidar_input == LidarInput::kLivoxUdp) {
-    m.udp = std::make_unique<lidar::LivoxUdpSource>(
-        options.udp, [this](lidar::HostFrame&& f) { impl_->on_frame(f.t_ns, f.frame.points.xyz); });
-  } else {
-    m.link->wire().on_point_cloud(
-        options.pointcloud2_topic, [this](const robot::PointCloud2& c, int64_t t) {
-          std::vector<lidar::Pc2Field> fields;
-          for (const auto& f : c.fields) fields.push_back({f.name, f.offset, f.datatype, f.count});
-          lidar::Pc2View view{c.width,        c.height, c.point_step, c.row_step,
-                              c.is_bigendian, fields,   c.data};
-          std::vector<float> xyz;
-          try {
-            lidar::decode_pointcloud2(view, xyz);
-          } catch (const lidar::LidarError&) {
-            std::lock_guard lock(impl_->mutex);
-            ++impl_->lidar_invalid;
-            return;
-          }
-          impl_->on_frame(t, xyz);
-        });
-  }
   m.thread = std::thread([this] { impl_->write_loop(); });
 }
 
@@ -461,26 +428,49 @@ Recorder::~Recorder() {
   }
   m.wake.notify_all();
   if (m.thread.joinable()) m.thread.join();
-  m.udp.reset();
-  m.link.reset();
+}
+
+void Recorder::push(const dataset::ProprioSample& sample) {
+  Impl& m = *impl_;
+  bool first = false;
+  {
+    std::lock_guard lock(m.mutex);
+    first = !m.state_heard;
+    m.state_heard = true;
+  }
+  if (first) m.state_arrived.notify_all();
+  m.push(sample);
+}
+
+void Recorder::push(const dataset::CommandSample& sample) { impl_->push(sample); }
+void Recorder::push(const dataset::TeleopSample& sample) { impl_->push(sample); }
+
+void Recorder::push_cloud(int64_t t_ns, std::span<const float> xyz) {
+  impl_->push_cloud(t_ns, xyz);
+}
+
+void Recorder::count_invalid_cloud() {
+  std::lock_guard lock(impl_->mutex);
+  ++impl_->lidar_invalid;
+}
+
+void Recorder::set_input(const RecorderInput* input) {
+  std::lock_guard lock(impl_->input_mutex);  // waits for a read of the old one
+  impl_->input = input;
 }
 
 bool Recorder::wait_for_robot(double timeout_s) const {
-  const std::atomic<bool> never{false};
-  try {
-    return impl_->link->wait_for_state(timeout_s, std::numeric_limits<int64_t>::max(), never)
-        .has_value();
-  } catch (const std::runtime_error&) {
-    return false;  // the caller says what it waited for
-  }
+  const Impl& m = *impl_;
+  std::unique_lock lock(m.mutex);
+  return m.state_arrived.wait_for(lock, std::chrono::duration<double>(timeout_s),
+                                  [&] { return m.state_heard; });
 }
 
 void Recorder::start_episode() {
   Impl& m = *impl_;
   dataset::EpisodeWriterOptions wo = m.options.writer;
-  // Taken before our lock: the source's lock is never nested inside it.
-  std::optional<lidar::LivoxUdpStats> udp_now;
-  if (m.udp) udp_now = m.udp->stats();
+  // Taken before our lock: the input's lock is never nested inside it.
+  const std::optional<InputCounters> counters_now = m.input_counters();
   {
     std::unique_lock lock(m.mutex);
     m.idle.wait(lock, [&] { return !m.save_requested && !m.starting; });  // a save still finalizing
@@ -497,7 +487,7 @@ void Recorder::start_episode() {
     m.frame_silence_warned = false;
     m.hand_unheard_rows = {};
     m.hand_unheard = {};
-    m.udp_at_start = udp_now;
+    m.counters_at_start = counters_now;
     m.dropped_warned = m.dropped;
     m.error.clear();
     m.queue.clear();
@@ -527,6 +517,7 @@ void Recorder::start_episode() {
 std::optional<std::filesystem::path> Recorder::stop_episode(int success) {
   Impl& m = *impl_;
   std::unique_ptr<dataset::EpisodeWriter> w;
+  std::optional<InputCounters> at_start;
   {
     std::unique_lock lock(m.mutex);
     m.idle.wait(lock, [&] { return !m.save_requested && !m.starting; });
@@ -537,9 +528,10 @@ std::optional<std::filesystem::path> Recorder::stop_episode(int success) {
     m.wake.notify_one();
     m.idle.wait(lock, [&] { return m.queue.empty() && !m.busy; });
     w = std::move(m.writer);
+    at_start = m.counters_at_start;
   }
   w->set_success(success);
-  m.store_lidar_input(*w);
+  m.store_lidar_input(*w, at_start);
   auto path = w->finalize();
   m.report_compaction(*w);
   return path;
@@ -614,8 +606,6 @@ bool Recorder::save_episode_async(int success, std::function<void(const SaveResu
   return true;
 }
 
-void Recorder::add_teleop(const dataset::TeleopSample& sample) { impl_->push(sample); }
-
 void Recorder::on_warning(std::function<void(const std::string&)> callback) {
   std::lock_guard call(impl_->warn_call);  // waits for a warning being delivered
   std::lock_guard lock(impl_->mutex);
@@ -631,9 +621,6 @@ bool Recorder::saving() const {
   std::lock_guard lock(impl_->mutex);
   return impl_->save_requested;
 }
-
-uint16_t Recorder::lidar_port() const { return impl_->udp ? impl_->udp->point_port() : 0; }
-uint16_t Recorder::imu_port() const { return impl_->udp ? impl_->udp->imu_port() : 0; }
 
 std::string Recorder::error() const {
   std::lock_guard lock(impl_->mutex);

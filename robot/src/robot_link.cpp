@@ -438,7 +438,10 @@ std::string OtherCommandWriters::describe() const {
 }
 
 TopicStats RobotLink::stats(const std::string& topic) const { return impl_->wire->stats(topic); }
-DdsWire& RobotLink::wire() { return *impl_->wire; }
+void RobotLink::on_point_cloud(const std::string& topic,
+                               std::function<void(const PointCloud2&, int64_t)> callback) {
+  impl_->wire->on_point_cloud(topic, std::move(callback));
+}
 
 void UpperBodyGains::validate() const {
   for (double g : {arm_kp, arm_kd, hand_kp, hand_kd})

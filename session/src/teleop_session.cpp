@@ -414,7 +414,7 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
                 std::to_string(m.send_failures) + " so far");
         dataset::TeleopSample sample = step.sample;
         sample.latency_ns[2] = publish_ns;
-        if (m.recording()) m.recorder->add_teleop(sample);
+        if (m.recording()) m.recorder->push(sample);
         const bool implausible = step.implausible[0] || step.implausible[1];
         if (implausible && !m.was_implausible && mono - m.last_implausible_said >= 5'000'000'000) {
           m.last_implausible_said = mono;

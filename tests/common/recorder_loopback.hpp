@@ -4,13 +4,13 @@
 
 #include <filesystem>
 
-#include "omnidp/recorder/recorder.hpp"
+#include "omnidp/recorder/wire_input.hpp"
 
 namespace omnidp::test {
 
-inline recorder::RecorderOptions loopback_recorder_options(const std::filesystem::path& dir,
-                                                           int domain) {
-  recorder::RecorderOptions ro;
+inline recorder::WireRecorderOptions loopback_recorder_options(const std::filesystem::path& dir,
+                                                               int domain) {
+  recorder::WireRecorderOptions ro;
   ro.out_dir = dir;
   ro.dds.domain_id = domain;
   ro.udp.bind_address = "127.0.0.1";

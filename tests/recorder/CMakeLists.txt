@@ -8,3 +8,8 @@ target_compile_definitions(test_recorder PRIVATE
   OMNIDP_CYCLONE_CONFIG="${PROJECT_SOURCE_DIR}/robot/config/cyclonedds-loopback.xml")
 add_dependencies(test_recorder cyclone_peer)
 gtest_discover_tests(test_recorder DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+
+# The recorder as a sink, fed directly: no DDS, no sockets.
+add_executable(test_recorder_sink test_recorder_sink.cpp)
+target_link_libraries(test_recorder_sink PRIVATE omnidp::recorder omnidp::dataset omnidp::robot GTest::gtest_main nlohmann_json::nlohmann_json)
+gtest_discover_tests(test_recorder_sink DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)

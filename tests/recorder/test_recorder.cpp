@@ -19,7 +19,7 @@
 #include "omnidp/clock.hpp"
 #include "omnidp/dataset/episode_reader.hpp"
 #include "omnidp/lidar/livox_packet.hpp"
-#include "omnidp/recorder/recorder.hpp"
+#include "omnidp/recorder/wire_input.hpp"
 #include "omnidp/robot/robot_link.hpp"
 #include "omnidp/sim/sim_runner.hpp"
 #include "recorder_loopback.hpp"
@@ -61,11 +61,11 @@ class LivoxSender {
 
 TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
   test::TempDir dir;
-  recorder::RecorderOptions ro = loopback_recorder_options(dir.path(), 171);
+  recorder::WireRecorderOptions ro = loopback_recorder_options(dir.path(), 171);
   ro.writer.sim = true;
   ro.writer.task = "pick the red box";
   ro.writer.sync_to_disk = false;
-  recorder::Recorder rec(ro);
+  recorder::WireRecorder rec(ro);
 
   sim::SimOptions so;
   so.dds.domain_id = 171;
@@ -134,7 +134,7 @@ TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
 
 TEST(Recorder, DiscardRemovesTheEpisode) {
   test::TempDir dir;
-  recorder::Recorder rec(loopback_recorder_options(dir.path(), 172));
+  recorder::WireRecorder rec(loopback_recorder_options(dir.path(), 172));
   rec.start_episode();
   EXPECT_THROW(rec.start_episode(), std::logic_error);
   rec.discard_episode();
@@ -144,11 +144,11 @@ TEST(Recorder, DiscardRemovesTheEpisode) {
 
 TEST(Recorder, WarnsAtOnceAboutSparseFramesAndJointGapsAndStoresTeleopRows) {
   test::TempDir dir;
-  recorder::RecorderOptions ro = loopback_recorder_options(dir.path(), 173);
+  recorder::WireRecorderOptions ro = loopback_recorder_options(dir.path(), 173);
   ro.writer.sync_to_disk = false;
   ro.min_cropped_points = 1'000'000;  // every real frame is "sparse"
   ro.proprio_gap_ns = 1'000'000;      // 500 Hz samples are 2 ms apart: every one is a "gap"
-  recorder::Recorder rec(ro);
+  recorder::WireRecorder rec(ro);
   std::mutex m;
   std::vector<std::string> warnings;
   rec.on_warning([&](const std::string& w) {
@@ -170,7 +170,7 @@ TEST(Recorder, WarnsAtOnceAboutSparseFramesAndJointGapsAndStoresTeleopRows) {
     t.t_ns = omnidp::host_time_ns();
     t.ik_ok = k % 2 == 0;
     t.latency_ns = {k, 2 * k, 3 * k};
-    rec.add_teleop(t);
+    rec.push(t);
     std::this_thread::sleep_for(50ms);
   }
   // Saved by the writer thread: the caller gets the result in the callback, with every row.
@@ -212,9 +212,9 @@ TEST(Recorder, WarnsAtOnceAboutSparseFramesAndJointGapsAndStoresTeleopRows) {
 
 TEST(Recorder, LeavesOutAFrameThatEndedBeforeTheEpisodeStarted) {
   test::TempDir dir;
-  recorder::RecorderOptions ro = loopback_recorder_options(dir.path(), 174);
+  recorder::WireRecorderOptions ro = loopback_recorder_options(dir.path(), 174);
   ro.writer.sync_to_disk = false;
-  recorder::Recorder rec(ro);
+  recorder::WireRecorder rec(ro);
   LivoxSender lidar(rec.lidar_port());
   ASSERT_TRUE(lidar.ok());
   int k = 0;
@@ -245,13 +245,13 @@ TEST(Recorder, LeavesOutAFrameThatEndedBeforeTheEpisodeStarted) {
 // the recorder and its LiDAR source. Deadlocked within seconds before the fix.
 TEST(Recorder, StatsWhileFramesArriveNeverDeadlocks) {
   test::TempDir dir;
-  recorder::RecorderOptions ro = loopback_recorder_options(dir.path(), 175);
+  recorder::WireRecorderOptions ro = loopback_recorder_options(dir.path(), 175);
   ro.writer.sync_to_disk = false;
   ro.udp.receive_imu = false;
   ro.udp.assembler.frame_period_ns = 10'000'000;  // 100 frames a second
   ro.udp.assembler.reorder_window_ns = 2'000'000;
   ro.min_cropped_points = 1;  // no sparse-frame warnings for the tiny frames
-  recorder::Recorder rec(ro);
+  recorder::WireRecorder rec(ro);
   LivoxSender lidar(rec.lidar_port());
   ASSERT_TRUE(lidar.ok());
   std::atomic<bool> stop{false}, finished{false};

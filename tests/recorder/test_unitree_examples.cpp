@@ -13,7 +13,7 @@
 
 #include "omnidp/dataset/episode_reader.hpp"
 #include "omnidp/dataset/format.hpp"
-#include "omnidp/recorder/recorder.hpp"
+#include "omnidp/recorder/wire_input.hpp"
 #include "omnidp/robot/dds_wire.hpp"
 #include "omnidp/robot/link_check.hpp"
 #include "omnidp/sim/sim_runner.hpp"
@@ -27,17 +27,17 @@ namespace {
 // The simulator on `domain` running on its own thread, feeding a recorder (LiDAR included).
 struct RecordedSim {
   test::TempDir dir;
-  recorder::Recorder rec;
+  recorder::WireRecorder rec;
   sim::SimRunner runner;
   std::atomic<bool> stop{false};
   sim::SimStats end_stats;
   std::thread thread;
-  static recorder::RecorderOptions options(const std::filesystem::path& dir, int domain) {
-    recorder::RecorderOptions ro = test::loopback_recorder_options(dir, domain);
+  static recorder::WireRecorderOptions options(const std::filesystem::path& dir, int domain) {
+    recorder::WireRecorderOptions ro = test::loopback_recorder_options(dir, domain);
     ro.writer.sync_to_disk = false;
     return ro;
   }
-  static sim::SimOptions sim_options(int domain, const recorder::Recorder& rec) {
+  static sim::SimOptions sim_options(int domain, const recorder::WireRecorder& rec) {
     sim::SimOptions so;
     so.dds.domain_id = domain;
     so.lidar_port = rec.lidar_port();
@@ -240,9 +240,9 @@ TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
 TEST(UnitreeExamples, HandsOffAreRecordedAsNotHeard) {
   const int domain = test::test_domain(96);
   test::TempDir dir;
-  recorder::RecorderOptions ro = test::loopback_recorder_options(dir.path(), domain);
+  recorder::WireRecorderOptions ro = test::loopback_recorder_options(dir.path(), domain);
   ro.writer.sync_to_disk = false;
-  recorder::Recorder rec(ro);
+  recorder::WireRecorder rec(ro);
   std::mutex mu;
   std::vector<std::string> warnings;
   rec.on_warning([&](const std::string& w) {

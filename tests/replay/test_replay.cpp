@@ -9,7 +9,7 @@
 #include <thread>
 
 #include "omnidp/dataset/episode_reader.hpp"
-#include "omnidp/recorder/recorder.hpp"
+#include "omnidp/recorder/wire_input.hpp"
 #include "omnidp/replay/replay.hpp"
 #include "omnidp/sim/sim_runner.hpp"
 #include "recorder_loopback.hpp"
@@ -43,8 +43,8 @@ struct Sim {
   }
 };
 
-recorder::RecorderOptions recorder_options(const std::filesystem::path& dir, int domain) {
-  recorder::RecorderOptions ro = omnidp::test::loopback_recorder_options(dir, domain);
+recorder::WireRecorderOptions recorder_options(const std::filesystem::path& dir, int domain) {
+  recorder::WireRecorderOptions ro = omnidp::test::loopback_recorder_options(dir, domain);
   ro.writer.sync_to_disk = false;
   return ro;
 }
@@ -76,7 +76,7 @@ TEST(Replay, ReproducesTheRecordedArmTrajectory) {
   // 1. Record the simulator following a scripted elbow motion.
   std::filesystem::path original;
   {
-    recorder::Recorder rec(recorder_options(dir.path() / "original", 181));
+    recorder::WireRecorder rec(recorder_options(dir.path() / "original", 181));
     Sim sim(181, 0, rec.lidar_port(), rec.imu_port());
     robot::RobotLinkOptions lo;
     lo.dds.domain_id = 181;
@@ -94,7 +94,7 @@ TEST(Replay, ReproducesTheRecordedArmTrajectory) {
   std::filesystem::path replayed;
   replay::ReplayReport report;
   {
-    recorder::Recorder rec(recorder_options(dir.path() / "replays", 182));
+    recorder::WireRecorder rec(recorder_options(dir.path() / "replays", 182));
     Sim sim(182, 0, rec.lidar_port(), rec.imu_port());
     robot::RobotLinkOptions lo;
     lo.dds.domain_id = 182;

@@ -80,9 +80,9 @@ class Messages {
 TEST(TeleopSession, AStartWhileTheLastEpisodeIsSavedFollowsWithoutBlockingTheLoop) {
   constexpr int kDomain = 175;
   test::TempDir dir;
-  recorder::RecorderOptions ro = test::loopback_recorder_options(dir.path(), kDomain);
+  recorder::WireRecorderOptions ro = test::loopback_recorder_options(dir.path(), kDomain);
   ro.writer.sync_to_disk = false;
-  recorder::Recorder rec(ro);
+  recorder::WireRecorder rec(ro);
 
   sim::SimOptions so;
   so.dds.domain_id = kDomain;
@@ -141,7 +141,9 @@ TEST(TeleopSession, WarnsWhileAnotherProgramCommandsTheArms) {
   ASSERT_TRUE(wait_for([&] { return session.status().steps > 20; }));
   // Our own writer on rt/arm_sdk (the simulator's participant discovers it, ours must not count
   // it).
-  ASSERT_TRUE(session.link().wire().publish(robot::topic::kArmSdk, robot::LowCommand{}));
+  robot::UpperBodyCommand idle;
+  idle.arm_sdk_weight = 0;  // the robot's own controller keeps the arms
+  ASSERT_TRUE(session.link().send(idle));
   // At least two writer checks (one every 0.5 s of loop time) after that.
   const uint64_t steps = session.status().steps;
   ASSERT_TRUE(wait_for([&] { return session.status().steps > steps + 120; }));

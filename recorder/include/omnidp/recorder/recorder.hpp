@@ -1,6 +1,8 @@
 #pragma once
-// Records episodes from the wire: robot state and commands (DDS) and LiDAR frames (Livox UDP or
-// PointCloud2), synchronised on the host clock, written by one writer thread.
+// The recorder, a sink: joint states, commands, raw LiDAR clouds and teleop steps pushed from
+// any thread (never blocking: a bounded queue), time-stamped on the host clock, cropped and
+// downsampled, written into episodes by one writer thread. No DDS and no sockets: what feeds
+// it from the robot's wire is recorder::WireInput (wire_input.hpp).
 
 #include <array>
 #include <cstdint>
@@ -8,7 +10,9 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "omnidp/dataset/episode_writer.hpp"
 #include "omnidp/lidar/livox_udp_source.hpp"
@@ -17,21 +21,15 @@
 
 namespace omnidp::recorder {
 
-enum class LidarInput { kLivoxUdp, kPointCloud2 };
-
 struct RecorderOptions {
   std::filesystem::path out_dir = "episodes";
-  dataset::EpisodeWriterOptions writer;  // task, operator, sim, precision; joint names are set
-  robot::DdsOptions dds;                 // domain 1 on lo by default (the simulator)
-  LidarInput lidar_input = LidarInput::kLivoxUdp;
-  lidar::LivoxUdpOptions udp;  // default 0.0.0.0:56301 / :56401
-  std::string pointcloud2_topic = "rt/livox/lidar";
-  lidar::PrepareOptions prepare;        // 1.3 m, 4096 points
-  uint64_t seed = 1;                    // downsampling
-  size_t queue_capacity = 8192;         // items per queue; beyond it samples are dropped, counted
-  int64_t proprio_gap_ns = 20'000'000;  // a longer gap between joint-state samples is a warning
-  int32_t min_cropped_points = 0;       // fewer points left after the crop is a warning
-                                        // (0: points_per_frame, i.e. any frame that needs refill)
+  dataset::EpisodeWriterOptions writer;  // task, operator, sim, precision
+  lidar::PrepareOptions prepare;         // 1.3 m, 4096 points
+  uint64_t seed = 1;                     // downsampling
+  size_t queue_capacity = 8192;          // items per queue; beyond it samples are dropped, counted
+  int64_t proprio_gap_ns = 20'000'000;   // a longer gap between joint-state samples is a warning
+  int32_t min_cropped_points = 0;        // fewer points left after the crop is a warning
+                                         // (0: points_per_frame, i.e. any frame that needs refill)
   void validate() const;
 };
 
@@ -64,21 +62,49 @@ struct RecorderStats {
   std::string error;                        // the writer failed: what happened
 };
 
+/// What an input measured of itself, counted since it began: read for stats() and, over an
+/// episode, for its `lidar_input` attribute. A part not measured stays nullopt.
+struct InputCounters {
+  std::optional<lidar::LivoxUdpStats> livox;         // the Livox UDP input
+  bool livox_crc_checked = false;                    // its packets' CRCs were verified
+  std::optional<robot::TopicStats> arm_sdk, lowcmd;  // the arm commands as received
+};
+
+/// An input feeding a recorder, asked for its own counters (any thread).
+class RecorderInput {
+ public:
+  virtual ~RecorderInput() = default;
+  virtual InputCounters counters() const = 0;
+};
+
 class Recorder {
  public:
-  /// Joins DDS and opens the LiDAR input; starts no episode. Throws on set-up errors.
-  explicit Recorder(const RecorderOptions& options);
+  /// Prepares `options.out_dir`; starts no episode. `joint_names`: the 43 names of the episodes'
+  /// joints (robot::RobotModel::joint_names()). Throws on bad options or directory.
+  Recorder(const RecorderOptions& options, std::vector<std::string> joint_names);
   ~Recorder();  // an episode still open is finalized
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
 
-  /// Waits until the robot's state arrives (DDS discovery takes up to ~0.5 s) or `timeout_s`
-  /// passes; returns whether it arrived.
+  // Inputs, from any thread; each returns at once. Outside an episode they are dropped (a
+  // joint state is still noted for wait_for_robot).
+  void push(const dataset::ProprioSample& sample);  // a joint state (rt/lowstate + hands)
+  void push(const dataset::CommandSample& sample);  // the command in force on the wire
+  void push(const dataset::TeleopSample& sample);   // one teleop step (/raw/teleop)
+  /// A raw LiDAR cloud, xyz [m] interleaved in the LiDAR's frame, stamped `t_ns` [host ns] (its
+  /// end): cropped and downsampled here, on the caller's thread. A cloud that ended before the
+  /// episode began is left out.
+  void push_cloud(int64_t t_ns, std::span<const float> xyz);
+  /// A cloud that could not be decoded (counted in stats().lidar_invalid).
+  void count_invalid_cloud();
+  /// The input whose counters stats() and the episodes report; nullptr: none. The recorder
+  /// holds it until it is replaced: set nullptr before destroying the input.
+  void set_input(const RecorderInput* input);
+
+  /// Waits until a joint state has been pushed or `timeout_s` passes; returns whether one was.
   bool wait_for_robot(double timeout_s) const;
   /// Starts a new episode file (next free index). Throws if one is open.
   void start_episode();
-  /// Adds one teleop step to the open episode (/raw/teleop); ignored when none is recording.
-  void add_teleop(const dataset::TeleopSample& sample);
   /// Called on the writer thread the moment a data-quality problem appears (rate-limited to one
   /// message per kind per second): joint-state gap, sparse LiDAR frame, queue overflow.
   void on_warning(std::function<void(const std::string&)> callback);
@@ -105,9 +131,6 @@ class Recorder {
   bool failed() const;
   /// What stopped the writer (empty: nothing); cheap, for a control loop.
   std::string error() const;
-  /// UDP port the Livox input listens on (useful when options.udp.point_port was 0).
-  uint16_t lidar_port() const;
-  uint16_t imu_port() const;
 
  private:
   struct Impl;

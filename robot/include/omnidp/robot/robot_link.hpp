@@ -155,9 +155,13 @@ class RobotLink {
   /// Other participants' writers on rt/arm_sdk and rt/lowcmd, as discovery knows them now.
   OtherCommandWriters other_command_writers() const;
 
+  /// Called on a DDS thread with every sensor_msgs/PointCloud2 on `topic` (a LiDAR driver
+  /// publishing on raw DDS) and its receipt time [host ns].
+  void on_point_cloud(const std::string& topic,
+                      std::function<void(const PointCloud2&, int64_t receipt_ns)> callback);
+
   const char* arm_topic_name() const;
   TopicStats stats(const std::string& topic) const;
-  DdsWire& wire();
 
  private:
   struct Impl;
