@@ -132,8 +132,7 @@ TEST(Recovery, SigkillAtRandomMomentsLosesAtMostTheLastSecond) {
 
 TEST(Recovery, RefusesAFileALiveWriterStillOwns) {
   TempDir dir;
-  CrashWriter child(dir.path());
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  CrashWriter child(dir.path());  // its "ready": the file is made and locked
   try {
     recover_episode(child.partial);
     ADD_FAILURE() << "recovered a live episode";

@@ -80,7 +80,8 @@ TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
   lo.dds.domain_id = 171;
   lo.loco_output = robot::LocoOutput::kTopic;  // its loco on rt/omnidp/loco_cmd, height included
   robot::RobotLink teleop(lo);                 // "another program" driving the arm
-  std::this_thread::sleep_for(500ms);
+  ASSERT_TRUE(test::wait_for([&] { return teleop.state().has_value(); }));
+  ASSERT_TRUE(rec.wait_for_robot(10));
   rec.start_episode();
   for (int k = 0; k < 150; ++k) {  // 3 s at 50 Hz
     if (auto s = teleop.state()) {

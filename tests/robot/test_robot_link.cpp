@@ -96,10 +96,11 @@ TEST(RobotLink, AssemblesThe43JointStateAndTracksStaleness) {
   EXPECT_EQ(s.mode_machine, 5);
   EXPECT_GT(callbacks.load(), 0);
   robot.stop();
-  std::this_thread::sleep_for(150ms);
-  const Staleness st = link.staleness(omnidp::host_time_ns());
-  EXPECT_TRUE(st.body);
-  EXPECT_TRUE(st.left_hand);
+  // Silence makes both stale (after stale_after_ns, 100 ms).
+  EXPECT_TRUE(wait_for([&] {
+    const Staleness st = link.staleness(omnidp::host_time_ns());
+    return st.body && st.left_hand && st.right_hand;
+  }));
 }
 
 // wait_for_state: the one wait for the robot of the session, replay and run-policy.

@@ -100,14 +100,14 @@ TEST(TeleopSession, AStartWhileTheLastEpisodeIsSavedFollowsWithoutBlockingTheLoo
 
   session.post(session::Command::kStart);
   ASSERT_TRUE(wait_for([&] { return count("episode started") == 1; }));
-  std::this_thread::sleep_for(1500ms);
+  ASSERT_TRUE(wait_for([&] { return rec.stats().frames > 10; }));
   // Save and start in one control step: the start waits for the save, the loop does not.
   session.post(session::Command::kSaveSuccess);
   session.post(session::Command::kStart);
   ASSERT_TRUE(wait_for([&] { return count("episode started") == 2; }));
   EXPECT_EQ(count("still saving the previous episode"), 1);
   EXPECT_EQ(session.status().episodes_saved, 1);
-  std::this_thread::sleep_for(500ms);
+  ASSERT_TRUE(wait_for([&] { return rec.stats().recording && rec.stats().frames > 2; }));
   session.post(session::Command::kSaveFailure);
   ASSERT_TRUE(wait_for([&] { return session.status().episodes_saved == 2; }));
   loop.join();
