@@ -189,31 +189,10 @@ void check_action_weight(const dataset::EpisodeReader& r, const EpisodeReport& r
   }
 }
 
-void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, EpisodeReport& rep,
-                   Findings& f) {
-  using dataset::Stream;
-  const auto& a = r.attributes();
-  rep.status = a.status;
-  rep.success = a.success;
-  if (a.status == "recovered")
-    f.add("status.recovered", "/@status", -1,
-          "recovered after a crash: the end of the session may be missing");
-  if (a.success == -1) f.add("label.missing", "/@success", -1, "not labelled (success = -1)");
-
-  const auto& ft = r.frame_times();
-  const auto pt = r.stream_times(Stream::kProprio);
-  const auto ct = r.stream_times(Stream::kCommand);
-  const auto tt = r.stream_times(Stream::kTeleop);
-  rep.frames = r.num_frames();
-  rep.proprio = static_cast<int64_t>(pt.size());
-  rep.commands = static_cast<int64_t>(ct.size());
-  rep.teleop = static_cast<int64_t>(tt.size());
-  if (rep.frames == 0) f.add("frames.empty", dataset::path::kFrameTime, -1, "no LiDAR frames");
-  if (pt.empty()) f.add("proprio.empty", dataset::path::kProprioTime, -1, "no joint-state samples");
-  if (ct.empty())
-    f.add("command.empty", dataset::path::kCommandTime, -1,
-          "no commands: nobody drove the robot, /action holds the measured pose");
-
+// The four streams' times: order, rates, gaps, and each frame's nearest joint state.
+void check_stream_times(const ValidateOptions& o, const std::vector<int64_t>& ft,
+                        const std::vector<int64_t>& pt, const std::vector<int64_t>& ct,
+                        const std::vector<int64_t>& tt, EpisodeReport& rep, Findings& f) {
   check_times(f, ft, dataset::path::kFrameTime, true);
   check_times(f, pt, dataset::path::kProprioTime, false);
   check_times(f, ct, dataset::path::kCommandTime, false);
@@ -253,16 +232,15 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
     }
     rep.max_sync_error_ms = max_err * 1e-6;
   }
+}
 
-  // Finite values everywhere.
+// Finite values in every numeric dataset; hands not heard (NaN) and frames without a joint
+// state nearby (`unmeasured`: qpos NaN by the writer's rule) are said once, not as errors.
+void check_finite_values(const dataset::EpisodeReader& r, const std::vector<bool>& unmeasured,
+                         EpisodeReport& rep, Findings& f) {
   // Hands not heard are NaN (joints 29..42; action and targets columns 14..27): said once.
   constexpr int kHand0 = g1::kFirstLeftHand, kHandAction0 = g1::kNumArmTargets;
   int64_t unheard_frames = 0, unheard_rows = 0;
-  // Frames with no joint state within kMaxQposGapNs around them: qpos NaN by the writer's rule.
-  const auto brackets = dataset::interpolation_brackets(pt, ft, dataset::kMaxQposGapNs);
-  std::vector<bool> unmeasured(ft.size(), false);
-  if (!pt.empty())
-    for (size_t k = 0; k < ft.size(); ++k) unmeasured[k] = brackets[k].i0 < 0;
   check_finite(f, r, dataset::path::kQpos, rep.frames, kHand0, dataset::kNumJoints - 1,
                &unheard_frames, &unmeasured);
   check_finite(f, r, dataset::path::kAction, rep.frames, kHandAction0, dataset::kNumActions - 1,
@@ -287,8 +265,11 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
   for (const char* p : {dataset::path::kTeleopHeadPose, dataset::path::kTeleopLeftWrist,
                         dataset::path::kTeleopRightWrist, dataset::path::kTeleopIkSolution})
     check_finite(f, r, p, rep.teleop);
+}
 
-  // Point clouds.
+// Every frame holds points_per_frame points, each finite and within the crop radius.
+void check_points(const dataset::EpisodeReader& r, const EpisodeReport& rep, Findings& f) {
+  const auto& a = r.attributes();
   const auto cloud_shape = r.shape(dataset::path::kPointCloud);
   if (a.points_per_frame != dataset::kDefaultPointsPerFrame || cloud_shape.size() != 3 ||
       cloud_shape[1] != static_cast<uint64_t>(dataset::kDefaultPointsPerFrame))
@@ -315,7 +296,16 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
       }
     }
   }
+}
 
+// The frame-aligned rows: qpos and action within the joint limits, and equal to the raw streams
+// recomputed the way the writer defines them (qpos interpolated, NaN across a silence; action
+// the command in force, or the measured pose before the first command).
+void check_frame_rows(const dataset::EpisodeReader& r, const ValidateOptions& o,
+                      const std::vector<int64_t>& ft, const std::vector<int64_t>& pt,
+                      const std::vector<int64_t>& ct,
+                      const std::vector<dataset::InterpolationBracket>& brackets,
+                      const std::vector<bool>& unmeasured, const EpisodeReport& rep, Findings& f) {
   // Joint names and limits.
   const auto& model = robot::RobotModel::g1();
   const auto expected = model.joint_names();
@@ -447,6 +437,42 @@ void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, Ep
     }
     end_run(rep.frames);
   }
+}
+
+void check_episode(const dataset::EpisodeReader& r, const ValidateOptions& o, EpisodeReport& rep,
+                   Findings& f) {
+  using dataset::Stream;
+  const auto& a = r.attributes();
+  rep.status = a.status;
+  rep.success = a.success;
+  if (a.status == "recovered")
+    f.add("status.recovered", "/@status", -1,
+          "recovered after a crash: the end of the session may be missing");
+  if (a.success == -1) f.add("label.missing", "/@success", -1, "not labelled (success = -1)");
+
+  const auto& ft = r.frame_times();
+  const auto pt = r.stream_times(Stream::kProprio);
+  const auto ct = r.stream_times(Stream::kCommand);
+  const auto tt = r.stream_times(Stream::kTeleop);
+  rep.frames = r.num_frames();
+  rep.proprio = static_cast<int64_t>(pt.size());
+  rep.commands = static_cast<int64_t>(ct.size());
+  rep.teleop = static_cast<int64_t>(tt.size());
+  if (rep.frames == 0) f.add("frames.empty", dataset::path::kFrameTime, -1, "no LiDAR frames");
+  if (pt.empty()) f.add("proprio.empty", dataset::path::kProprioTime, -1, "no joint-state samples");
+  if (ct.empty())
+    f.add("command.empty", dataset::path::kCommandTime, -1,
+          "no commands: nobody drove the robot, /action holds the measured pose");
+
+  check_stream_times(o, ft, pt, ct, tt, rep, f);
+  // Frames with no joint state within kMaxQposGapNs around them: qpos NaN by the writer's rule.
+  const auto brackets = dataset::interpolation_brackets(pt, ft, dataset::kMaxQposGapNs);
+  std::vector<bool> unmeasured(ft.size(), false);
+  if (!pt.empty())
+    for (size_t k = 0; k < ft.size(); ++k) unmeasured[k] = brackets[k].i0 < 0;
+  check_finite_values(r, unmeasured, rep, f);
+  check_points(r, rep, f);
+  check_frame_rows(r, o, ft, pt, ct, brackets, unmeasured, rep, f);
   check_action_weight(r, rep, f);
   if (rep.teleop > 0) {
     const auto ok = r.read_doubles(dataset::path::kTeleopIkOk, 0, rep.teleop);
