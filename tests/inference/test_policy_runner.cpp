@@ -11,6 +11,7 @@
 #include "omnidp/clock.hpp"
 #include "omnidp/inference/policy_runner.hpp"
 #include "omnidp/sim/embedded_sim.hpp"
+#include "test_support.hpp"
 
 using namespace omnidp;
 
@@ -67,9 +68,10 @@ const inference::Policy& tiny_policy() {
 }  // namespace
 
 TEST(PolicyRunner, ClosesTheLoopOnTheSimulator) {
-  sim::EmbeddedSim sim(sim_options(186));
+  const int domain = test::dds_domain();
+  sim::EmbeddedSim sim(sim_options(domain));
   robot::RobotLinkOptions lo;
-  lo.dds.domain_id = 186;
+  lo.dds.domain_id = domain;
   robot::RobotLink link(lo);
   inference::PolicyRunner runner(tiny_policy(), link, runner_options(1.5));
   FrameFeeder feed(runner, tiny_policy().config().points, 30);
@@ -84,9 +86,10 @@ TEST(PolicyRunner, ClosesTheLoopOnTheSimulator) {
 }
 
 TEST(PolicyRunner, AbortsWhenTheFramesStop) {
-  sim::EmbeddedSim sim(sim_options(187));
+  const int domain = test::dds_domain();
+  sim::EmbeddedSim sim(sim_options(domain));
   robot::RobotLinkOptions lo;
-  lo.dds.domain_id = 187;
+  lo.dds.domain_id = domain;
   robot::RobotLink link(lo);
   auto o = runner_options(20);
   o.chunk_timeout_s = 0.5;
@@ -101,9 +104,10 @@ TEST(PolicyRunner, AbortsWhenTheFramesStop) {
 }
 
 TEST(PolicyRunner, AbortsWhenNoFrameEverComes) {
-  sim::EmbeddedSim sim(sim_options(188));
+  const int domain = test::dds_domain();
+  sim::EmbeddedSim sim(sim_options(domain));
   robot::RobotLinkOptions lo;
-  lo.dds.domain_id = 188;
+  lo.dds.domain_id = domain;
   robot::RobotLink link(lo);
   auto o = runner_options(20);
   o.first_chunk_s = 0.5;
@@ -117,8 +121,9 @@ TEST(PolicyRunner, AbortsWhenNoFrameEverComes) {
 }
 
 TEST(PolicyRunner, RefusesFramesWithTooFewPointsAndBadOptions) {
+  const int domain = test::dds_domain();
   robot::RobotLinkOptions lo;
-  lo.dds.domain_id = 189;
+  lo.dds.domain_id = domain;
   robot::RobotLink link(lo);
   inference::PolicyRunner runner(tiny_policy(), link, runner_options(1));
   std::vector<float> few(3 * (tiny_policy().config().points - 1));

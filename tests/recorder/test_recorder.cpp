@@ -60,15 +60,16 @@ class LivoxSender {
 }  // namespace
 
 TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
+  const int domain = test::dds_domain();
   test::TempDir dir;
-  recorder::WireRecorderOptions ro = loopback_recorder_options(dir.path(), 171);
+  recorder::WireRecorderOptions ro = loopback_recorder_options(dir.path(), domain);
   ro.writer.sim = true;
   ro.writer.task = "pick the red box";
   ro.writer.sync_to_disk = false;
   recorder::WireRecorder rec(ro);
 
   sim::SimOptions so;
-  so.dds.domain_id = 171;
+  so.dds.domain_id = domain;
   so.duration_s = 4.5;
   so.lidar_port = rec.lidar_port();
   so.imu_port = rec.imu_port();
@@ -77,7 +78,7 @@ TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
   std::thread sim_thread([&] { runner.run(stop); });
 
   robot::RobotLinkOptions lo;
-  lo.dds.domain_id = 171;
+  lo.dds.domain_id = domain;
   lo.loco_output = robot::LocoOutput::kTopic;  // its loco on rt/omnidp/loco_cmd, height included
   robot::RobotLink teleop(lo);                 // "another program" driving the arm
   ASSERT_TRUE(test::wait_for([&] { return teleop.state().has_value(); }));
@@ -134,8 +135,9 @@ TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
 }
 
 TEST(Recorder, DiscardRemovesTheEpisode) {
+  const int domain = test::dds_domain();
   test::TempDir dir;
-  recorder::WireRecorder rec(loopback_recorder_options(dir.path(), 172));
+  recorder::WireRecorder rec(loopback_recorder_options(dir.path(), domain));
   rec.start_episode();
   EXPECT_THROW(rec.start_episode(), std::logic_error);
   rec.discard_episode();
@@ -144,8 +146,9 @@ TEST(Recorder, DiscardRemovesTheEpisode) {
 }
 
 TEST(Recorder, WarnsAtOnceAboutSparseFramesAndJointGapsAndStoresTeleopRows) {
+  const int domain = test::dds_domain();
   test::TempDir dir;
-  recorder::WireRecorderOptions ro = loopback_recorder_options(dir.path(), 173);
+  recorder::WireRecorderOptions ro = loopback_recorder_options(dir.path(), domain);
   ro.writer.sync_to_disk = false;
   ro.min_cropped_points = 1'000'000;  // every real frame is "sparse"
   ro.proprio_gap_ns = 1'000'000;      // 500 Hz samples are 2 ms apart: every one is a "gap"
@@ -157,7 +160,7 @@ TEST(Recorder, WarnsAtOnceAboutSparseFramesAndJointGapsAndStoresTeleopRows) {
     warnings.push_back(w);
   });
   sim::SimOptions so;
-  so.dds.domain_id = 173;
+  so.dds.domain_id = domain;
   so.duration_s = 3.0;
   so.lidar_port = rec.lidar_port();
   so.imu_port = rec.imu_port();
@@ -212,8 +215,9 @@ TEST(Recorder, WarnsAtOnceAboutSparseFramesAndJointGapsAndStoresTeleopRows) {
 }
 
 TEST(Recorder, LeavesOutAFrameThatEndedBeforeTheEpisodeStarted) {
+  const int domain = test::dds_domain();
   test::TempDir dir;
-  recorder::WireRecorderOptions ro = loopback_recorder_options(dir.path(), 174);
+  recorder::WireRecorderOptions ro = loopback_recorder_options(dir.path(), domain);
   ro.writer.sync_to_disk = false;
   recorder::WireRecorder rec(ro);
   LivoxSender lidar(rec.lidar_port());
@@ -245,8 +249,9 @@ TEST(Recorder, LeavesOutAFrameThatEndedBeforeTheEpisodeStarted) {
 // --record` ask on a terminal) while LiDAR frames arrive fast: no lock order inversion between
 // the recorder and its LiDAR source. Deadlocked within seconds before the fix.
 TEST(Recorder, StatsWhileFramesArriveNeverDeadlocks) {
+  const int domain = test::dds_domain();
   test::TempDir dir;
-  recorder::WireRecorderOptions ro = loopback_recorder_options(dir.path(), 175);
+  recorder::WireRecorderOptions ro = loopback_recorder_options(dir.path(), domain);
   ro.writer.sync_to_disk = false;
   ro.udp.receive_imu = false;
   ro.udp.assembler.frame_period_ns = 10'000'000;  // 100 frames a second

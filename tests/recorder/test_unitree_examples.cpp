@@ -60,7 +60,7 @@ struct RecordedSim {
 // weight 1 then ramped to 0. The G1 takes these; so must the simulator (it moves, waist
 // included), the recorder (it records them) and the counters (crc_absent, nothing dropped).
 TEST(UnitreeExamples, ArmSdkExampleMovesTheSimulatorAndIsRecorded) {
-  const int domain = test::test_domain(91);
+  const int domain = test::dds_domain();
   RecordedSim world(domain);
   recorder::Recorder& rec = world.rec;
   robot::DdsWire observer(test::loopback_options(domain));
@@ -158,7 +158,7 @@ TEST(UnitreeExamples, ArmSdkExampleMovesTheSimulatorAndIsRecorded) {
 // its id. The simulator walks (pelvis moved by the velocity, for its duration), takes the
 // stand height, refuses what the robot refuses; the recorder records the loco command.
 TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
-  const int domain = test::test_domain(92);
+  const int domain = test::dds_domain();
   RecordedSim world(domain);
   recorder::Recorder& rec = world.rec;
   sim::SimRunner& runner = world.runner;
@@ -238,7 +238,7 @@ TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
 // A G1 with its Dex3 hands off sends no rt/dex3/*/state: the hand joints are NaN (never 0.0, a
 // pose), the recorder says so at once, and the validator reports it without calling it corrupt.
 TEST(UnitreeExamples, HandsOffAreRecordedAsNotHeard) {
-  const int domain = test::test_domain(96);
+  const int domain = test::dds_domain();
   test::TempDir dir;
   recorder::WireRecorderOptions ro = test::loopback_recorder_options(dir.path(), domain);
   ro.writer.sync_to_disk = false;

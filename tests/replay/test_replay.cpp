@@ -72,14 +72,16 @@ replay::ReplayOptions fast_options() {
 }  // namespace
 
 TEST(Replay, ReproducesTheRecordedArmTrajectory) {
+  const int domain = test::dds_domain();
+  const int second_domain = test::dds_domain();
   test::TempDir dir;
   // 1. Record the simulator following a scripted elbow motion.
   std::filesystem::path original;
   {
-    recorder::WireRecorder rec(recorder_options(dir.path() / "original", 181));
-    Sim sim(181, 0, rec.lidar_port(), rec.imu_port());
+    recorder::WireRecorder rec(recorder_options(dir.path() / "original", domain));
+    Sim sim(domain, 0, rec.lidar_port(), rec.imu_port());
     robot::RobotLinkOptions lo;
-    lo.dds.domain_id = 181;
+    lo.dds.domain_id = domain;
     robot::RobotLink link(lo);
     ASSERT_TRUE(rec.wait_for_robot(5));
     rec.start_episode();
@@ -94,10 +96,10 @@ TEST(Replay, ReproducesTheRecordedArmTrajectory) {
   std::filesystem::path replayed;
   replay::ReplayReport report;
   {
-    recorder::WireRecorder rec(recorder_options(dir.path() / "replays", 182));
-    Sim sim(182, 0, rec.lidar_port(), rec.imu_port());
+    recorder::WireRecorder rec(recorder_options(dir.path() / "replays", second_domain));
+    Sim sim(second_domain, 0, rec.lidar_port(), rec.imu_port());
     robot::RobotLinkOptions lo;
-    lo.dds.domain_id = 182;
+    lo.dds.domain_id = second_domain;
     robot::RobotLink link(lo);
     ASSERT_TRUE(rec.wait_for_robot(5));
     rec.start_episode();
@@ -123,9 +125,10 @@ TEST(Replay, ReproducesTheRecordedArmTrajectory) {
 }
 
 TEST(Replay, StaleStateAbortsHoldsAndHandsBack) {
-  Sim sim(183, 2.0);  // the simulator stops after 2 s: its state goes stale
+  const int domain = test::dds_domain();
+  Sim sim(domain, 2.0);  // the simulator stops after 2 s: its state goes stale
   robot::RobotLinkOptions lo;
-  lo.dds.domain_id = 183;
+  lo.dds.domain_id = domain;
   robot::RobotLink link(lo);
   std::atomic<bool> stop{false};
   const auto r = replay::run_replay(link, elbow_timeline(6.0), fast_options(), stop);
@@ -135,9 +138,10 @@ TEST(Replay, StaleStateAbortsHoldsAndHandsBack) {
 }
 
 TEST(Replay, ClampsTargetsBeyondTheLimitsAndAbortsOnTrackingError) {
-  Sim sim(184, 0);
+  const int domain = test::dds_domain();
+  Sim sim(domain, 0);
   robot::RobotLinkOptions lo;
-  lo.dds.domain_id = 184;
+  lo.dds.domain_id = domain;
   robot::RobotLink link(lo);
   std::atomic<bool> stop{false};
   // Elbow targets up to 3 rad (limit 2.09): clamped, and the arm stays within the URDF range.
@@ -155,16 +159,17 @@ TEST(Replay, ClampsTargetsBeyondTheLimitsAndAbortsOnTrackingError) {
 }
 
 TEST(Replay, StopsWhenAnotherProgramCommandsTheArms) {
-  Sim sim(185, 0);
+  const int domain = test::dds_domain();
+  Sim sim(domain, 0);
   robot::RobotLinkOptions lo;
-  lo.dds.domain_id = 185;
+  lo.dds.domain_id = domain;
   robot::RobotLink link(lo);
   std::atomic<bool> stop{false};
   std::unique_ptr<robot::DdsWire> other;
   std::jthread intruder([&] {  // joined on the way out, also if run_replay throws
     std::this_thread::sleep_for(1s);
     robot::DdsOptions o;
-    o.domain_id = 185;
+    o.domain_id = domain;
     other = std::make_unique<robot::DdsWire>(o);
     other->publish(robot::topic::kArmSdk, robot::LowCommand{});
   });

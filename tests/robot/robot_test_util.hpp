@@ -20,7 +20,6 @@
 namespace omnidp::test {
 
 /// A DDS domain for one test: tests run in parallel, each on its own domain.
-inline int test_domain(int offset) { return 100 + offset; }
 
 inline robot::DdsOptions loopback_options(int domain) {
   robot::DdsOptions o;

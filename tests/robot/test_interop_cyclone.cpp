@@ -116,7 +116,7 @@ HandCommand hand_command(uint32_t seq, int h) {
 }  // namespace
 
 TEST(CycloneInterop, ExchangesStatesAndCommandsBothWaysWithMatchingCrc) {
-  const int domain = test_domain(11);
+  const int domain = dds_domain();
   const auto env = cyclone_environment();
   DdsWire wire(loopback_options(domain));
 

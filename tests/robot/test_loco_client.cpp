@@ -15,8 +15,8 @@
 #include "robot_test_util.hpp"
 
 using namespace omnidp::robot;
+using omnidp::test::dds_domain;
 using omnidp::test::loopback_options;
-using omnidp::test::test_domain;
 using omnidp::test::wait_for;
 
 TEST(LocoApi, ParametersAsTheSdkWritesThem) {
@@ -102,7 +102,7 @@ struct FakeService {
 }  // namespace
 
 TEST(LocoClient, MatchesAnswersByIdAndSaysWhyWalkingIsRefused) {
-  const int domain = test_domain(93);
+  const int domain = dds_domain();
   FakeService service(domain);
   DdsWire wire(loopback_options(domain));
   LocoClient client(wire);
@@ -135,7 +135,7 @@ TEST(LocoClient, MatchesAnswersByIdAndSaysWhyWalkingIsRefused) {
 }
 
 TEST(LocoClient, AnUnansweredRequestTimesOutWithOneLine) {
-  const int domain = test_domain(94);
+  const int domain = dds_domain();
   FakeService service(domain);
   service.answer = false;
   DdsWire wire(loopback_options(domain));
@@ -173,7 +173,7 @@ TEST(LocoClient, AnUnansweredRequestTimesOutWithOneLine) {
 // RobotLink's loco output: a keep-alive stream of short SetVelocity requests while moving,
 // zero at once on release, the height only when it changes, refusals as one line.
 TEST(RobotLink, StreamsVelocityToTheLocoServiceAndStopsAtOnce) {
-  const int domain = test_domain(95);
+  const int domain = dds_domain();
   FakeService service(domain);
   RobotLinkOptions o;
   o.dds = loopback_options(domain);

@@ -75,7 +75,7 @@ using omnidp::test::wait_for;
 }  // namespace
 
 TEST(RobotLink, AssemblesThe43JointStateAndTracksStaleness) {
-  const int domain = test_domain(21);
+  const int domain = dds_domain();
   FakeRobot robot(domain);
   RobotLinkOptions o;
   o.dds = loopback_options(domain);
@@ -105,7 +105,7 @@ TEST(RobotLink, AssemblesThe43JointStateAndTracksStaleness) {
 
 // wait_for_state: the one wait for the robot of the session, replay and run-policy.
 TEST(RobotLink, WaitsForAFreshStateAndNamesTopicAndDomainWhenNoneComes) {
-  const int domain = test_domain(33);
+  const int domain = dds_domain();
   RobotLinkOptions o;
   o.dds = loopback_options(domain);
   RobotLink link(o);
@@ -143,7 +143,7 @@ TEST(RobotLink, WaitsForAFreshStateAndNamesTopicAndDomainWhenNoneComes) {
 }
 
 TEST(RobotLink, SendsArmSdkAndHandTargetsWithCrcAndBlendWeight) {
-  const int domain = test_domain(22);
+  const int domain = dds_domain();
   FakeRobot robot(domain);
   std::mutex mu;
   std::vector<LowCommand> arm;
@@ -194,7 +194,7 @@ TEST(RobotLink, SendsArmSdkAndHandTargetsWithCrcAndBlendWeight) {
 }
 
 TEST(RobotLink, NeverSendsNonFiniteTargetsOrBadGains) {
-  const int domain = test_domain(23);
+  const int domain = dds_domain();
   RobotLinkOptions o;
   o.dds = loopback_options(domain);
   RobotLink link(o);
@@ -219,7 +219,7 @@ TEST(RobotLink, NeverSendsNonFiniteTargetsOrBadGains) {
 }
 
 TEST(RobotLink, ObservesCommandsOfAnySender) {
-  const int domain = test_domain(24);
+  const int domain = dds_domain();
   FakeRobot robot(domain);
   RobotLinkOptions o;
   o.dds = loopback_options(domain);
@@ -249,7 +249,7 @@ TEST(RobotLink, ObservesCommandsOfAnySender) {
 }
 
 TEST(DdsWire, DropsAndCountsStatesWithAWrongCrc) {
-  const int domain = test_domain(25);
+  const int domain = dds_domain();
   DdsWire a(loopback_options(domain)), b(loopback_options(domain));
   std::atomic<int> delivered{0};
   b.on_low_state(topic::kLowState, [&](const LowState&, int64_t) { ++delivered; });
@@ -286,7 +286,7 @@ TEST(DdsWire, TalksOverUdpOnlyAndLeavesNothingInDevShm) {
     return names;
   };
   const auto before = shm_entries();
-  const int domain = test_domain(29);
+  const int domain = dds_domain();
   std::vector<std::string> created;
   {
     DdsWire a(loopback_options(domain)), b(loopback_options(domain));
@@ -308,7 +308,7 @@ TEST(DdsWire, TalksOverUdpOnlyAndLeavesNothingInDevShm) {
 }
 
 TEST(DdsWire, UnknownInterfaceIsAClearError) {
-  DdsOptions o = loopback_options(test_domain(26));
+  DdsOptions o = loopback_options(dds_domain());
   o.iface = "nosuchif0";
   try {
     DdsWire w(o);
@@ -321,7 +321,7 @@ TEST(DdsWire, UnknownInterfaceIsAClearError) {
 }
 
 TEST(LinkCheck, ReportsRatesModeMachineAndCompetingWriters) {
-  const int domain = test_domain(27);
+  const int domain = dds_domain();
   FakeRobot robot(domain);
   DdsWire other_teleop(loopback_options(domain));
   other_teleop.publish(topic::kArmSdk, LowCommand{});  // creates a writer on rt/arm_sdk
@@ -349,10 +349,12 @@ TEST(LinkCheck, ReportsRatesModeMachineAndCompetingWriters) {
 }
 
 TEST(LinkCheck, SaysWhatToCheckWhenNothingArrives) {
-  const LinkReport r = check_link(loopback_options(test_domain(28)), 0.3);
+  const int domain = dds_domain();
+  const LinkReport r = check_link(loopback_options(domain), 0.3);
   EXPECT_FALSE(r.ok());
   ASSERT_FALSE(r.problems.empty());
-  EXPECT_NE(r.problems[0].find("no rt/lowstate on domain 128 on lo"), std::string::npos)
+  EXPECT_NE(r.problems[0].find("no rt/lowstate on domain " + std::to_string(domain) + " on lo"),
+            std::string::npos)
       << r.problems[0];
 }
 
@@ -375,7 +377,7 @@ TEST(NetInterfaces, TheRobotNetworkIsTheFirstUpInterfaceOn192_168_123) {
 // body would be all zeros, mode_machine 0) until the body is heard. Seen as a command sent with
 // mode_machine 0 when the hands won the race.
 TEST(RobotLink, HandStatesAloneAreNoRobotState) {
-  const int domain = test_domain(30);
+  const int domain = dds_domain();
   RobotLinkOptions o;
   o.dds = loopback_options(domain);
   RobotLink link(o);

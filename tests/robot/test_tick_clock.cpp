@@ -85,7 +85,7 @@ TEST(TickClock, FallsBackToReceiptWhenTheTickDoesNotRun) {
 // The CycloneDDS peer playing the robot at 500 Hz, tick = its monotonic clock in ms, the send
 // time in reserve[2..3]; every core of this machine busy meanwhile.
 TEST(TickClock, StampsOfACycloneRobotUnderLoad) {
-  const int domain = omnidp::test::test_domain(97);
+  const int domain = omnidp::test::dds_domain();
   DdsWire wire(omnidp::test::loopback_options(domain));
   std::mutex mu;
   TickClock clock;

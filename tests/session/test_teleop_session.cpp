@@ -78,7 +78,7 @@ class Messages {
 }  // namespace
 
 TEST(TeleopSession, AStartWhileTheLastEpisodeIsSavedFollowsWithoutBlockingTheLoop) {
-  constexpr int kDomain = 175;
+  const int kDomain = test::dds_domain();
   test::TempDir dir;
   recorder::WireRecorderOptions ro = test::loopback_recorder_options(dir.path(), kDomain);
   ro.writer.sync_to_disk = false;
@@ -126,7 +126,7 @@ TEST(TeleopSession, AStartWhileTheLastEpisodeIsSavedFollowsWithoutBlockingTheLoo
 // Two programs commanding the arms make them fight: the operator is told when another one
 // appears and when it is gone; the session's own writer and the simulator do not count.
 TEST(TeleopSession, WarnsWhileAnotherProgramCommandsTheArms) {
-  constexpr int kDomain = 176;
+  const int kDomain = test::dds_domain();
   sim::SimOptions so;
   so.dds.domain_id = kDomain;
   so.lidar_udp = false;
@@ -192,7 +192,7 @@ class StickOperator final : public xr::XrSource {
 // simulator serves it as the robot does, the pelvis walks, and releasing the dead-man sends a
 // zero velocity with the very next request.
 TEST(TeleopSession, WalksThroughTheLocoServiceAndStopsAtOnceOnRelease) {
-  constexpr int kDomain = 177;
+  const int kDomain = test::dds_domain();
   sim::SimOptions so;
   so.dds.domain_id = kDomain;
   so.lidar_udp = false;

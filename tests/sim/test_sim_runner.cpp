@@ -11,11 +11,13 @@
 #include "omnidp/lidar/prepare_frame.hpp"
 #include "omnidp/robot/robot_link.hpp"
 #include "omnidp/sim/sim_runner.hpp"
+#include "test_support.hpp"
 
 using namespace omnidp;
 using namespace std::chrono_literals;
 
 TEST(SimRunner, ADdsClientCommandsAJointAndTheLidarStreams) {
+  const int domain = test::dds_domain();
   std::mutex mu;
   std::vector<lidar::HostFrame> frames;
   lidar::LivoxUdpOptions lo;
@@ -32,7 +34,7 @@ TEST(SimRunner, ADdsClientCommandsAJointAndTheLidarStreams) {
       [&](const lidar::LivoxImuSample&, int64_t) { ++imu_packets; });
 
   sim::SimOptions so;
-  so.dds.domain_id = 161;
+  so.dds.domain_id = domain;
   so.duration_s = 3.0;
   so.lidar_port = source.point_port();
   so.imu_port = source.imu_port();
@@ -42,7 +44,7 @@ TEST(SimRunner, ADdsClientCommandsAJointAndTheLidarStreams) {
   std::thread sim_thread([&] { stats = runner.run(stop); });
 
   robot::RobotLinkOptions ro;
-  ro.dds.domain_id = 161;
+  ro.dds.domain_id = domain;
   robot::RobotLink link(ro);
   const int elbow = 18;  // left_elbow_joint
   double final_q = 0;
@@ -80,15 +82,16 @@ TEST(SimRunner, ADdsClientCommandsAJointAndTheLidarStreams) {
 // rt/lowcmd for the ankles' A/B motors (mode_pr 1) cannot be applied to pitch/roll joints: the
 // simulator refuses such messages whole and counts them; the same command with mode_pr 0 moves.
 TEST(SimRunner, RefusesLowCmdForAnkleMotorsAndCountsIt) {
+  const int domain = test::dds_domain();
   sim::SimOptions so;
-  so.dds.domain_id = 162;
+  so.dds.domain_id = domain;
   sim::SimRunner runner(so);
   std::atomic<bool> stop{false};
   sim::SimStats stats;
   std::thread sim_thread([&] { stats = runner.run(stop); });
-  robot::DdsWire wire([] {
+  robot::DdsWire wire([domain] {
     robot::DdsOptions o;
-    o.domain_id = 162;
+    o.domain_id = domain;
     return o;
   }());
   std::atomic<double> knee{0};
