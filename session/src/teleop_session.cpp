@@ -120,6 +120,119 @@ struct TeleopSession::Impl {
     if (cb) cb(text);
   }
 
+  // Waits for the robot (DDS discovery takes up to ~0.5 s), and briefly for the hands: the
+  // filter starts from the measured pose, and an unheard hand would start from 0. Says what is
+  // missing. False when stopped first.
+  bool await_robot(const std::atomic<bool>& stop) {
+    if (!link->wait_for_state(options.robot_wait_s, std::numeric_limits<int64_t>::max(), stop))
+      return false;
+    const auto hands_end = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    while (link->staleness(host_time_ns()).left_hand ||
+           link->staleness(host_time_ns()).right_hand) {
+      if (stop || std::chrono::steady_clock::now() >= hands_end) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    {
+      const auto st = link->staleness(host_time_ns());
+      if (st.left_hand || st.right_hand)
+        say(std::string("warning: no state from the ") +
+            (st.left_hand && st.right_hand ? "Dex3 hands (rt/dex3/left/state, rt/dex3/right/state)"
+             : st.left_hand                ? "left Dex3 hand (rt/dex3/left/state)"
+                                           : "right Dex3 hand (rt/dex3/right/state)") +
+            " within 1 s: recorded as NaN (not heard), targets start from the open hand");
+    }
+
+    // Walking goes through the robot's locomotion service: say now if it will not walk.
+    if (auto why = link->check_loco_service()) say("warning: " + *why);
+    return true;
+  }
+
+  // A new XR frame: into the trace being saved, and its episode buttons into `pending`.
+  void take_xr_frame(const std::optional<xr::XrFrame>& xr, std::deque<Command>& pending) {
+    const bool new_frame = xr && xr->t_ns != last_xr_t_ns;
+    if (new_frame) {
+      last_xr_t_ns = xr->t_ns;
+      if (trace_writer) trace_writer->append(*xr);
+      switch (buttons.update(*xr)) {
+        case teleop::EpisodeEvent::kStartOrSave:
+          pending.push_back(recording() ? Command::kSaveSuccess : Command::kStart);
+          break;
+        case teleop::EpisodeEvent::kSaveFailure:
+          pending.push_back(Command::kSaveFailure);
+          break;
+        case teleop::EpisodeEvent::kDiscard:
+          pending.push_back(Command::kDiscard);
+          break;
+        case teleop::EpisodeEvent::kNone:
+          break;
+      }
+    }
+  }
+
+  // The recorder's writer stopped on an error: said once, and what was written is saved.
+  void report_recorder_failure() {
+    if (recorder && recorder->failed() && !failure_reported) {
+      failure_reported = true;
+      say("recording stopped: " + recorder->error() + " (what was written is kept)");
+      recorder->save_episode_async(-1, [this](const recorder::Recorder::SaveResult& r) {
+        {
+          std::lock_guard lock(mutex);
+          if (r.path) {
+            saved.push_back(*r.path);
+            ++status.episodes_saved;
+          } else {
+            ++status.episodes_failed;
+          }
+        }
+        say(r.path ? "the episode up to the error is saved: " + r.path->filename().string()
+                   : "the episode could not be finalized (" + r.error + "): run omnidp recover");
+      });
+    }
+  }
+
+  // After a step is on the wire: its /raw/teleop row, a tracking glitch said, the status and
+  // latency statistics, the step callback.
+  void record_step(const teleop::TeleopStep& step, const std::optional<xr::XrFrame>& xr, bool fresh,
+                   int64_t now, int64_t mono, int64_t loop_start, int64_t publish_ns,
+                   int64_t published) {
+    dataset::TeleopSample sample = step.sample;
+    sample.latency_ns[2] = publish_ns;
+    if (recording()) recorder->push(sample);
+    const bool implausible = step.implausible[0] || step.implausible[1];
+    if (implausible && !was_implausible && mono - last_implausible_said >= 5'000'000'000) {
+      last_implausible_said = mono;
+      say(std::string("tracking glitch: the ") +
+          (step.implausible[0] && step.implausible[1] ? "controllers'"
+           : step.implausible[0]                      ? "left controller's"
+                                                      : "right controller's") +
+          " pose is implausible (too far from the headset or moving faster than a hand): "
+          "that arm holds");
+    }
+    was_implausible = implausible;
+    std::function<void(const StepReport&)> cb;
+    {
+      std::lock_guard lock(mutex);
+      SessionStatus& s = status;
+      if (implausible) ++s.implausible_steps;
+      s.phase = step.phase;
+      s.xr_fresh = step.xr_fresh;
+      s.deadman = step.deadman;
+      s.engaged = step.engaged;
+      s.robot_ok = fresh;
+      ++s.steps;
+      s.latency.loop_hz_average = s.steps / std::max(1e-9, (mono - loop_start) * 1e-9);
+      step_mono_ns[step_count++ % step_mono_ns.size()] = mono;
+      ik.add(sample.latency_ns[1] * 1e-6);
+      publish.add(publish_ns * 1e-6);
+      if (step.xr_fresh) {
+        xr_age.add(sample.latency_ns[0] * 1e-6);
+        xr_to_wire.add((published - xr->t_ns) * 1e-6);
+      }
+      cb = step_cb;
+    }
+    if (cb) cb({xr ? xr->t_ns : 0, step.xr_fresh, now, published});
+  }
+
   bool recording() const { return recorder && recorder->recording(); }
   bool start_pending = false;  // X pressed while the previous episode was being saved
 
@@ -284,28 +397,7 @@ SessionStatus TeleopSession::status() const {
 void TeleopSession::run(const std::atomic<bool>& stop) {
   Impl& m = *impl_;
   using clock = std::chrono::steady_clock;
-  // Wait for the robot (DDS discovery takes up to ~0.5 s), and briefly for the hands: the
-  // filter starts from the measured pose, and an unheard hand would start from 0.
-  if (!m.link->wait_for_state(m.options.robot_wait_s, std::numeric_limits<int64_t>::max(), stop))
-    return;
-  const auto hands_end = clock::now() + std::chrono::seconds(1);
-  while (m.link->staleness(host_time_ns()).left_hand ||
-         m.link->staleness(host_time_ns()).right_hand) {
-    if (stop || clock::now() >= hands_end) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  {
-    const auto st = m.link->staleness(host_time_ns());
-    if (st.left_hand || st.right_hand)
-      m.say(std::string("warning: no state from the ") +
-            (st.left_hand && st.right_hand ? "Dex3 hands (rt/dex3/left/state, rt/dex3/right/state)"
-             : st.left_hand                ? "left Dex3 hand (rt/dex3/left/state)"
-                                           : "right Dex3 hand (rt/dex3/right/state)") +
-            " within 1 s: recorded as NaN (not heard), targets start from the open hand");
-  }
-
-  // Walking goes through the robot's locomotion service: say now if it will not walk.
-  if (auto why = m.link->check_loco_service()) m.say("warning: " + *why);
+  if (!m.await_robot(stop)) return;
 
   // Two programs commanding the arms make them fight (each blends its own targets): say so.
   robot::OtherWriterWatch other_writers;
@@ -337,24 +429,7 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
         pending.swap(m.commands);
       }
       const std::optional<xr::XrFrame> xr = m.source.latest(now);
-      const bool new_frame = xr && xr->t_ns != m.last_xr_t_ns;
-      if (new_frame) {
-        m.last_xr_t_ns = xr->t_ns;
-        if (m.trace_writer) m.trace_writer->append(*xr);
-        switch (m.buttons.update(*xr)) {
-          case teleop::EpisodeEvent::kStartOrSave:
-            pending.push_back(m.recording() ? Command::kSaveSuccess : Command::kStart);
-            break;
-          case teleop::EpisodeEvent::kSaveFailure:
-            pending.push_back(Command::kSaveFailure);
-            break;
-          case teleop::EpisodeEvent::kDiscard:
-            pending.push_back(Command::kDiscard);
-            break;
-          case teleop::EpisodeEvent::kNone:
-            break;
-        }
-      }
+      m.take_xr_frame(xr, pending);
       if (!ending) {
         for (Command c : pending)
           if (!m.handle(c, now)) begin_ending(mono);
@@ -362,24 +437,7 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
         if (!ending && m.recording() && m.options.episode_duration_s > 0 &&
             (now - m.episode_start_ns) * 1e-9 >= m.options.episode_duration_s)
           m.save_episode(m.options.episode_duration_success);
-        if (m.recorder && m.recorder->failed() && !m.failure_reported) {
-          m.failure_reported = true;
-          m.say("recording stopped: " + m.recorder->error() + " (what was written is kept)");
-          m.recorder->save_episode_async(-1, [&m](const recorder::Recorder::SaveResult& r) {
-            {
-              std::lock_guard lock(m.mutex);
-              if (r.path) {
-                m.saved.push_back(*r.path);
-                ++m.status.episodes_saved;
-              } else {
-                ++m.status.episodes_failed;
-              }
-            }
-            m.say(r.path
-                      ? "the episode up to the error is saved: " + r.path->filename().string()
-                      : "the episode could not be finalized (" + r.error + "): run omnidp recover");
-          });
-        }
+        m.report_recorder_failure();
         if (stop || m.episodes_done() ||
             (m.options.quit_when_source_ends && m.source.finished(now)))
           begin_ending(mono);
@@ -412,42 +470,7 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
         if (!sent && m.send_failures++ % 1000 == 0)
           m.say("a command was not sent (rejected or DDS write failed): " +
                 std::to_string(m.send_failures) + " so far");
-        dataset::TeleopSample sample = step.sample;
-        sample.latency_ns[2] = publish_ns;
-        if (m.recording()) m.recorder->push(sample);
-        const bool implausible = step.implausible[0] || step.implausible[1];
-        if (implausible && !m.was_implausible && mono - m.last_implausible_said >= 5'000'000'000) {
-          m.last_implausible_said = mono;
-          m.say(std::string("tracking glitch: the ") +
-                (step.implausible[0] && step.implausible[1] ? "controllers'"
-                 : step.implausible[0]                      ? "left controller's"
-                                                            : "right controller's") +
-                " pose is implausible (too far from the headset or moving faster than a hand): "
-                "that arm holds");
-        }
-        m.was_implausible = implausible;
-        std::function<void(const StepReport&)> step_cb;
-        {
-          std::lock_guard lock(m.mutex);
-          SessionStatus& s = m.status;
-          if (implausible) ++s.implausible_steps;
-          s.phase = step.phase;
-          s.xr_fresh = step.xr_fresh;
-          s.deadman = step.deadman;
-          s.engaged = step.engaged;
-          s.robot_ok = fresh;
-          ++s.steps;
-          s.latency.loop_hz_average = s.steps / std::max(1e-9, (mono - loop_start) * 1e-9);
-          m.step_mono_ns[m.step_count++ % m.step_mono_ns.size()] = mono;
-          m.ik.add(sample.latency_ns[1] * 1e-6);
-          m.publish.add(publish_ns * 1e-6);
-          if (step.xr_fresh) {
-            m.xr_age.add(sample.latency_ns[0] * 1e-6);
-            m.xr_to_wire.add((published - xr->t_ns) * 1e-6);
-          }
-          step_cb = m.step_cb;
-        }
-        if (step_cb) step_cb({xr ? xr->t_ns : 0, step.xr_fresh, now, published});
+        m.record_step(step, xr, fresh, now, mono, loop_start, publish_ns, published);
       } else {
         {
           std::lock_guard lock(m.mutex);
