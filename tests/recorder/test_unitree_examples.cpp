@@ -172,6 +172,9 @@ TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
   const std::string report = peer.wait_output();
   // The height target is reached at 0.2 m/s: wait for it rather than for a time.
   ASSERT_TRUE(test::wait_for([&] { return std::abs(runner.base_pose()[2] - 0.7) < 1e-6; }));
+  // The requests' rows (the velocity, the height, the velocity refused in damp) written: a
+  // DDS delivery lags the service's answers on a slow (sanitized) build.
+  EXPECT_TRUE(test::wait_for([&] { return rec.stats().commands >= 3; }));
   const auto path = rec.stop_episode(-1);
   world.finish();
   SCOPED_TRACE("peer: " + report);

@@ -454,6 +454,10 @@ static int loco_client(dds_domainid_t domain, double walk_s, int readers) {
   }
   printf("], \"other_answers\": %ld}\n", other_answers);
   fflush(stdout);
+  /* Every reader of the requests (the service and a recorder) has them before we leave: a
+   * sample a slow reader has not acknowledged yet would go with the participant. */
+  if (dds_wait_for_acks(w, DDS_SECS(10)) != DDS_RETCODE_OK)
+    fprintf(stderr, "cyclone_peer: requests not acknowledged by every reader within 10 s\n");
   dds_delete_qos(rq);
   dds_delete(pp);
   return 0;
