@@ -62,9 +62,10 @@ case $kind in
     run_ctest -j 1 -L realtime
     # LeakSanitizer's own stop-the-world tracer sometimes crashes at a process's exit ("Tracer
     # caught signal 11", google/sanitizers#1353): the process exits 1 without a leak check, and
-    # there is nothing of ours in the report. And one real-time test has hung once under ASan
-    # (Replay.StaleStateAbortsHoldsAndHandsBack, ctest timeout; not reproduced in 9 runs alone or
-    # two at a time: an open defect, said in the log). Only when every report is a tracer crash
+    # there is nothing of ours in the report. And two tests that close the loop on the simulator
+    # through replay::run_targets have each hung once under ASan (Replay.StaleStateAbortsHolds-
+    # AndHandsBack, PolicyRunner.ClosesTheLoopOnTheSimulator: ctest timeout; both pass in seconds
+    # when run again): an open defect, said in the log. Only when every report is a tracer crash
     # (or there is none), and no more tests failed than tracer crashes plus timeouts, are the
     # failed tests run once more, one at a time; any failure or report of the rerun fails the job.
     mapfile -t timeouts < <(grep -oE 'Test +#[0-9]+: [^ ]+ \.+\*\*\*Timeout' "$dir/ctest-output.log" |
