@@ -16,6 +16,8 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "omnidp/lidar/pointcloud2.hpp"
+#include "omnidp/view/operator_view.hpp"
 #include "teleop_run.hpp"
 #include "terminal.hpp"
 
@@ -88,9 +90,24 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
   const bool tty = stderr_is_tty();
   TerminalPrinter printer(prog, tty);
   auto source = make_xr_source(cfg);
+  auto* server = dynamic_cast<xr::WebXrServer*>(source.get());
+  // The operator's view: the LiDAR input's clouds reach it through the relay (declared before
+  // the inputs: their threads push into it until they are gone).
+  const bool view_on = server && cfg.view;
+  view::CloudRelay relay;
+  recorder::CloudTap tap;
+  if (view_on) tap = [&relay](int64_t t, std::span<const float> xyz) { relay.push(t, xyz); };
   EmbeddedRobot robot(cfg);
   std::unique_ptr<recorder::WireRecorder> rec;
-  if (!cfg.record_dir.empty()) rec = robot.make_recorder(cfg);
+  if (!cfg.record_dir.empty()) rec = robot.make_recorder(cfg, tap);
+  std::unique_ptr<lidar::LivoxUdpSource> view_lidar;
+  if (view_on && !rec) {
+    try {
+      view_lidar = robot.open_view_lidar(cfg, tap);
+    } catch (const std::exception& e) {
+      printer.line(std::string("warning: the headset shows no LiDAR cloud: ") + e.what());
+    }
+  }
   robot.start_sim();
   session::SessionOptions so = cfg.session;
   so.link.dds = robot.dds();
@@ -101,10 +118,25 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
   so.teleop.filter.ramp_up_s = so.teleop.filter.ramp_down_s = cfg.ramp_s;
   if (!cfg.save_xr_trace.empty()) so.save_xr_trace = cfg.save_xr_trace;
   session::TeleopSession session(so, *source, rec.get());
+  if (view_on && !rec && !robot.simulated() && !cfg.lidar_topic.empty())
+    session.link().on_point_cloud(cfg.lidar_topic, [tap](const robot::PointCloud2& c, int64_t t) {
+      try {
+        tap(t, recorder::pointcloud2_xyz(c));
+      } catch (const lidar::LidarError&) {  // not shown (the recorder counts such clouds)
+      }
+    });
+  std::unique_ptr<view::OperatorView> view;
+  std::unique_ptr<view::CloudRelay::Attachment> view_attached;
+  if (view_on) {
+    view::OperatorViewOptions vo;
+    vo.max_full_points = cfg.view_points;
+    vo.seed = cfg.seed;
+    view = std::make_unique<view::OperatorView>(session, *server, vo);
+    view_attached = relay.attach(*view);
+  }
   // One line for the operator, above the status line.
   auto say = [&printer](const std::string& m) { printer.line(m); };
   session.on_message(say);
-  auto* server = dynamic_cast<xr::WebXrServer*>(source.get());
   auto web_stats = [server]() -> std::optional<xr::WebXrStats> {
     if (!server) return std::nullopt;
     return server->stats();
@@ -167,6 +199,23 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
         << " WebSocket protocol errors, " << w->take_overs << " take-overs";
     if (w->bad_messages > 0) web << "; last bad message: " << w->last_error;
     printer.line(web.str());
+  }
+  if (view) {
+    const auto v = view->stats();
+    const auto w = web_stats();
+    char line[320];
+    std::snprintf(line, sizeof line,
+                  "view: %llu LiDAR clouds in, %llu cloud messages out (%.2f ms each to make), "
+                  "%llu robot, %llu HUD; to pages %llu messages, %.1f MB, %llu replaced unsent; "
+                  "view thread CPU %.2f s",
+                  static_cast<unsigned long long>(v.clouds_in),
+                  static_cast<unsigned long long>(v.clouds_out), v.encode_ms_mean,
+                  static_cast<unsigned long long>(v.robot_out),
+                  static_cast<unsigned long long>(v.hud_out),
+                  static_cast<unsigned long long>(w ? w->view_messages : 0),
+                  w ? static_cast<double>(w->view_bytes) / 1e6 : 0.0,
+                  static_cast<unsigned long long>(w ? w->view_replaced : 0), v.thread_cpu_s);
+    printer.line(line);
   }
   for (const auto& p : session.saved()) std::cout << p.string() << "\n";
   if (saved) *saved = session.saved();

@@ -81,6 +81,12 @@ void add_teleop_options(CLI::App& cmd, TeleopRunConfig& cfg) {
   cmd.add_option("--seed", cfg.seed, "Random seed (simulator noise, downsampling)")
       ->capture_default_str();
   cmd.add_flag("!--no-keyboard", cfg.keyboard, "Do not read episode keys from the terminal");
+  cmd.add_flag("!--no-view", cfg.view,
+               "Do not stream the robot's view (LiDAR cloud, wrists, HUD) to the WebXR page");
+  cmd.add_option("--view-points", cfg.view_points,
+                 "The page's full LiDAR scan: at most this many points per frame (every k-th)")
+      ->check(CLI::Range(1000, 200000))
+      ->capture_default_str();
 }
 
 // The WebXR session token: --token-file, else $OMNIDP_WEBXR_TOKEN, else "" (a random one).
@@ -158,8 +164,39 @@ std::string EmbeddedRobot::description() const {
                     (dds_.iface.empty() ? std::string() : " via " + dds_.iface);
 }
 
-std::unique_ptr<recorder::WireRecorder> EmbeddedRobot::make_recorder(const TeleopRunConfig& cfg) {
+namespace {
+// The Livox input's address for this robot: the simulator on a free loopback port, the robot's
+// on --lidar-udp.
+lidar::LivoxUdpOptions livox_options(const TeleopRunConfig& cfg, bool sim) {
+  lidar::LivoxUdpOptions udp;
+  if (sim) {
+    udp.bind_address = "127.0.0.1";
+    udp.point_port = 0;  // any free port: the simulator is told which
+    udp.imu_port = 0;
+  } else {
+    parse_endpoint(cfg.lidar_udp, "--lidar-udp", udp.bind_address, udp.point_port, false, 1, 65435);
+    udp.decoder.verify_crc = cfg.lidar_verify_crc;
+    udp.imu_port = static_cast<uint16_t>(udp.point_port + 100);
+  }
+  return udp;
+}
+}  // namespace
+
+std::unique_ptr<lidar::LivoxUdpSource> EmbeddedRobot::open_view_lidar(const TeleopRunConfig& cfg,
+                                                                      recorder::CloudTap tap) {
+  if (!sim_ && !cfg.lidar_topic.empty()) return nullptr;
+  auto udp = std::make_unique<lidar::LivoxUdpSource>(
+      livox_options(cfg, sim_),
+      [tap = std::move(tap)](lidar::HostFrame&& f) { tap(f.t_ns, f.frame.points.xyz); });
+  lidar_port_ = udp->point_port();
+  imu_port_ = udp->imu_port();
+  return udp;
+}
+
+std::unique_ptr<recorder::WireRecorder> EmbeddedRobot::make_recorder(const TeleopRunConfig& cfg,
+                                                                     recorder::CloudTap tap) {
   recorder::WireRecorderOptions ro;
+  ro.cloud_tap = std::move(tap);
   ro.out_dir = cfg.record_dir;
   ro.dds = dds_;
   ro.writer.sim = sim_;
@@ -168,18 +205,11 @@ std::unique_ptr<recorder::WireRecorder> EmbeddedRobot::make_recorder(const Teleo
   ro.writer.notes = cfg.notes;
   if (cfg.precision == "mm") ro.writer.lidar_precision = dataset::LidarPrecision::kMillimetre;
   ro.seed = cfg.seed;
-  if (sim_) {
-    ro.udp.bind_address = "127.0.0.1";
-    ro.udp.point_port = 0;  // any free port: the simulator is told which
-    ro.udp.imu_port = 0;
-  } else if (!cfg.lidar_topic.empty()) {
+  if (!sim_ && !cfg.lidar_topic.empty()) {
     ro.lidar_input = recorder::LidarInput::kPointCloud2;
     ro.pointcloud2_topic = cfg.lidar_topic;
   } else {
-    parse_endpoint(cfg.lidar_udp, "--lidar-udp", ro.udp.bind_address, ro.udp.point_port, false, 1,
-                   65435);
-    ro.udp.decoder.verify_crc = cfg.lidar_verify_crc;
-    ro.udp.imu_port = static_cast<uint16_t>(ro.udp.point_port + 100);
+    ro.udp = livox_options(cfg, sim_);
   }
   auto rec = std::make_unique<recorder::WireRecorder>(ro);
   lidar_port_ = rec->lidar_port();

@@ -40,6 +40,8 @@ struct TeleopRunConfig {
   bool keyboard = true;
   uint64_t seed = 1;
   double ramp_s = 1.0;
+  bool view = true;            // stream the operator's view to the page (--no-view: not)
+  size_t view_points = 30000;  // --view-points: the full scan thinned to at most this many
   session::SessionOptions session;
 };
 
@@ -54,7 +56,14 @@ class EmbeddedRobot {
   explicit EmbeddedRobot(const TeleopRunConfig& cfg);
   ~EmbeddedRobot();
   /// The recorder for this robot: for the simulator, on a free loopback LiDAR port.
-  std::unique_ptr<recorder::WireRecorder> make_recorder(const TeleopRunConfig& cfg);
+  /// `tap` (may be empty) gets each raw cloud too (the operator's view).
+  std::unique_ptr<recorder::WireRecorder> make_recorder(const TeleopRunConfig& cfg,
+                                                        recorder::CloudTap tap = {});
+  /// The LiDAR input of the operator's view when nothing records: the simulator's packets on a
+  /// free loopback port (it is told), or the robot's on --lidar-udp. PointCloud2 (--lidar-topic)
+  /// comes through the session's link instead: nullptr then. Throws when the port is taken.
+  std::unique_ptr<lidar::LivoxUdpSource> open_view_lidar(const TeleopRunConfig& cfg,
+                                                         recorder::CloudTap tap);
   /// Where the simulator sends its Livox packets (instead of a recorder's ports).
   void set_lidar_ports(uint16_t points, uint16_t imu) {
     lidar_port_ = points;

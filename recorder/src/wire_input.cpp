@@ -15,6 +15,16 @@ robot::RobotLinkOptions recorder_link_options(const robot::DdsOptions& dds) {
   return lo;
 }
 
+std::vector<float> pointcloud2_xyz(const robot::PointCloud2& c) {
+  std::vector<lidar::Pc2Field> fields;
+  for (const auto& f : c.fields) fields.push_back({f.name, f.offset, f.datatype, f.count});
+  const lidar::Pc2View view{c.width,        c.height, c.point_step, c.row_step,
+                            c.is_bigendian, fields,   c.data};
+  std::vector<float> xyz;
+  lidar::decode_pointcloud2(view, xyz);
+  return xyz;
+}
+
 struct WireInput::Impl {
   Recorder& sink;
   robot::RobotLink& link;
@@ -49,23 +59,23 @@ WireInput::WireInput(Recorder& sink, robot::RobotLink& link, const WireInputOpti
   });
   if (options.lidar_input == LidarInput::kLivoxUdp) {
     impl_->udp = std::make_unique<lidar::LivoxUdpSource>(
-        options.udp,
-        [&sink](lidar::HostFrame&& f) { sink.push_cloud(f.t_ns, f.frame.points.xyz); });
+        options.udp, [&sink, tap = options.cloud_tap](lidar::HostFrame&& f) {
+          if (tap) tap(f.t_ns, f.frame.points.xyz);
+          sink.push_cloud(f.t_ns, f.frame.points.xyz);
+        });
   } else {
-    link.on_point_cloud(options.pointcloud2_topic, [&sink](const robot::PointCloud2& c, int64_t t) {
-      std::vector<lidar::Pc2Field> fields;
-      for (const auto& f : c.fields) fields.push_back({f.name, f.offset, f.datatype, f.count});
-      lidar::Pc2View view{c.width,        c.height, c.point_step, c.row_step,
-                          c.is_bigendian, fields,   c.data};
-      std::vector<float> xyz;
-      try {
-        lidar::decode_pointcloud2(view, xyz);
-      } catch (const lidar::LidarError&) {
-        sink.count_invalid_cloud();
-        return;
-      }
-      sink.push_cloud(t, xyz);
-    });
+    link.on_point_cloud(options.pointcloud2_topic,
+                        [&sink, tap = options.cloud_tap](const robot::PointCloud2& c, int64_t t) {
+                          std::vector<float> xyz;
+                          try {
+                            xyz = pointcloud2_xyz(c);
+                          } catch (const lidar::LidarError&) {
+                            sink.count_invalid_cloud();
+                            return;
+                          }
+                          if (tap) tap(t, xyz);
+                          sink.push_cloud(t, xyz);
+                        });
   }
   sink.set_input(this);
 }

@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <deque>
 #include <limits>
 #include <mutex>
@@ -81,6 +82,7 @@ struct TeleopSession::Impl {
   std::deque<Command> commands;
   std::function<void(const std::string&)> message_cb;
   std::function<void(const StepReport&)> step_cb;
+  std::function<void(const teleop::TeleopStep&, const robot::RobotState&)> control_cb;
   SessionStatus status;
   Window xr_age, ik, publish, xr_to_wire;
   std::vector<std::filesystem::path> saved;
@@ -233,6 +235,13 @@ struct TeleopSession::Impl {
     if (cb) cb({xr ? xr->t_ns : 0, step.xr_fresh, now, published});
   }
 
+  // control_call is held across the call: on_control() returns once a call in flight is done.
+  std::mutex control_call;
+  void tell_control(const teleop::TeleopStep& step, const robot::RobotState& state) {
+    std::lock_guard call(control_call);
+    if (control_cb) control_cb(step, state);
+  }
+
   bool recording() const { return recorder && recorder->recording(); }
   bool start_pending = false;  // X pressed while the previous episode was being saved
 
@@ -276,6 +285,18 @@ struct TeleopSession::Impl {
         n = ++status.episodes_saved;
       }
       const auto& st = r.stats;
+      {
+        char brief[160];
+        std::snprintf(brief, sizeof brief, "%s %s: %.1f s, %llu frames, %llu dropped",
+                      r.path->filename().c_str(),
+                      success == 1   ? "success"
+                      : success == 0 ? "failure"
+                                     : "unlabelled",
+                      st.episode_s, static_cast<unsigned long long>(st.frames),
+                      static_cast<unsigned long long>(st.dropped));
+        std::lock_guard lock(mutex);
+        status.last_save = brief;
+      }
       const char* label = success == 1 ? "success" : success == 0 ? "failure" : "unlabelled";
       char line[480];
       std::snprintf(
@@ -364,6 +385,12 @@ void TeleopSession::on_message(std::function<void(const std::string&)> callback)
 void TeleopSession::on_step(std::function<void(const StepReport&)> callback) {
   std::lock_guard lock(impl_->mutex);
   impl_->step_cb = std::move(callback);
+}
+
+void TeleopSession::on_control(
+    std::function<void(const teleop::TeleopStep&, const robot::RobotState&)> callback) {
+  std::lock_guard call(impl_->control_call);
+  impl_->control_cb = std::move(callback);
 }
 
 std::vector<std::filesystem::path> TeleopSession::saved() const {
@@ -471,6 +498,7 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
           m.say("a command was not sent (rejected or DDS write failed): " +
                 std::to_string(m.send_failures) + " so far");
         m.record_step(step, xr, fresh, now, mono, loop_start, publish_ns, published);
+        m.tell_control(step, *last_state);
       } else {
         {
           std::lock_guard lock(m.mutex);

@@ -7,193 +7,32 @@
 //     take-over is announced on both pages and on the terminal;
 //   - after omnidp restarts (a new token) both pages say to reload and stop retrying.
 // usage: node webxr_page_test.mjs OMNIDP WORKDIR
-import { spawn } from "node:child_process";
 import fs from "node:fs";
-import { createRequire } from "node:module";
 import path from "node:path";
-import { fileURLToPath } from "node:url";
+import { check, iwerSetup as makeIwerSetup, launchChromium, noWebXr, requireTools, sleep, Tab, Teleop as TeleopProcess, until } from "./browser.mjs";
 
-// The DevTools client speaks over Debian's node-ws (node 18 has no WebSocket of its own).
-const WebSocket = createRequire(import.meta.url)("/usr/share/nodejs/ws");
-
-const here = path.dirname(fileURLToPath(import.meta.url));
 const [omnidp, work] = process.argv.slice(2);
 if (!omnidp || !work) {
   console.error("usage: webxr_page_test.mjs OMNIDP WORKDIR");
   process.exit(2);
 }
-const chromiumBin = process.env.CHROMIUM || "/usr/lib/chromium/chromium";
-const iwerBundle = path.join(here, "node_modules/iwer/build/iwer.min.js");
-for (const f of [chromiumBin, iwerBundle])
-  if (!fs.existsSync(f)) {
-    console.error(`FAIL: ${f} is missing: run make test (it installs chromium and the pinned npm test tools)`);
-    process.exit(1);
-  }
-
-const sleep = (n) => new Promise((r) => setTimeout(r, n));
-async function until(what, fn, timeout = 15000, every = 50) {
-  const end = Date.now() + timeout;
-  for (;;) {
-    const v = await fn();
-    if (v) return v;
-    if (Date.now() > end) throw new Error("timed out waiting for " + what);
-    await sleep(every);
-  }
+requireTools();
+const iwerSetup = makeIwerSetup();
+class Teleop extends TeleopProcess {
+  constructor(name, listen) { super(omnidp, work, name, listen, 146); }
 }
-function check(cond, what) {
-  if (!cond) throw new Error(what);
-}
-
-// --- omnidp teleop ------------------------------------------------------------------------------
-class Teleop {
-  constructor(name, listen) {
-    this.log = "";
-    this.proc = spawn(omnidp, ["teleop", "--listen", listen, "--cert-dir", path.join(work, "cert"), "--domain", "146",
-                               "--no-keyboard"], { stdio: ["ignore", "ignore", "pipe"] });
-    this.proc.stderr.on("data", (d) => { this.log += d; });
-    this.exited = new Promise((r) => this.proc.on("exit", (code, signal) => r({ code, signal })));
-    this.name = name;
-  }
-  async url() {
-    return until(this.name + "'s URL", () => (this.log.match(/https:\/\/127\.0\.0\.1:\d+\/\?token=[0-9a-f]+/) || [])[0], 20000);
-  }
-  count(re) { return (this.log.match(re) || []).length; }
-  async stop() {
-    this.proc.kill("SIGINT");
-    const r = await this.exited;
-    fs.writeFileSync(path.join(work, this.name + ".log"), this.log);
-    return r;
-  }
-}
-
-// --- a minimal DevTools client (flattened sessions over the browser endpoint) --------------------
-class CDP {
-  constructor(ws) {
-    this.ws = ws;
-    this.id = 0;
-    this.pending = new Map();
-    this.listeners = [];
-    ws.onmessage = (e) => {
-      const m = JSON.parse(e.data);
-      if (m.id !== undefined) {
-        const p = this.pending.get(m.id);
-        this.pending.delete(m.id);
-        m.error ? p.reject(new Error(p.method + ": " + m.error.message)) : p.resolve(m.result);
-      } else for (const l of this.listeners) l(m);
-    };
-  }
-  static connect(url) {
-    return new Promise((resolve, reject) => {
-      const ws = new WebSocket(url);
-      ws.onopen = () => resolve(new CDP(ws));
-      ws.onerror = () => reject(new Error("DevTools connection failed: " + url));
-    });
-  }
-  send(method, params = {}, sessionId) {
-    const id = ++this.id;
-    this.ws.send(JSON.stringify({ id, method, params, sessionId }));
-    return new Promise((resolve, reject) => this.pending.set(id, { resolve, reject, method }));
-  }
-  on(fn) { this.listeners.push(fn); }
-}
-
-// One browser tab: its page's WebSocket messages, connection attempts and HTTP statuses.
-class Tab {
-  static async open(cdp, name, preload) {
-    const { targetId } = await cdp.send("Target.createTarget", { url: "about:blank" });
-    const { sessionId } = await cdp.send("Target.attachToTarget", { targetId, flatten: true });
-    const t = new Tab(cdp, name, sessionId);
-    for (const d of ["Page.enable", "Runtime.enable", "Network.enable"]) await t.send(d);
-    if (preload) await t.send("Page.addScriptToEvaluateOnNewDocument", { source: preload });
-    return t;
-  }
-  constructor(cdp, name, sessionId) {
-    Object.assign(this, { cdp, name, sessionId, sent: [], sockets: 0, statuses: [], errors: [] });
-    cdp.on((m) => {
-      if (m.sessionId !== sessionId) return;
-      const p = m.params;
-      if (m.method === "Network.webSocketFrameSent") this.sent.push(p.response.payloadData);
-      else if (m.method === "Network.webSocketCreated") this.sockets++;
-      else if (m.method === "Network.responseReceived") this.statuses.push([p.response.status, p.response.url]);
-      else if (m.method === "Runtime.exceptionThrown") this.errors.push(p.exceptionDetails.exception?.description || p.exceptionDetails.text);
-    });
-  }
-  send(method, params) { return this.cdp.send(method, params, this.sessionId); }
-  async eval(expression) {
-    const r = await this.send("Runtime.evaluate", { expression, returnByValue: true, awaitPromise: true });
-    if (r.exceptionDetails) throw new Error(this.name + ": " + (r.exceptionDetails.exception?.description || r.exceptionDetails.text));
-    return r.result.value;
-  }
-  text(id) { return this.eval(`document.getElementById(${JSON.stringify(id)}).textContent`); }
-  async navigate(url) {
-    const nav = await this.send("Page.navigate", { url });
-    if (nav.errorText) throw new Error(this.name + ": navigation failed: " + nav.errorText);
-    await until(this.name + " loaded", () => this.eval("document.readyState === 'complete'"));
-  }
-  // A real, trusted mouse click in the middle of an element.
-  async click(id) {
-    const box = await this.eval(`(() => { const r = document.getElementById(${JSON.stringify(id)}).getBoundingClientRect();
-                                          return { x: r.x + r.width / 2, y: r.y + r.height / 2, w: r.width }; })()`);
-    check(box.w > 0, `${this.name}: #${id} is not visible`);
-    await this.send("Page.bringToFront");
-    for (const type of ["mouseMoved", "mousePressed", "mouseReleased"])
-      await this.send("Input.dispatchMouseEvent", { type, x: box.x, y: box.y, button: "left", clickCount: 1 });
-  }
-  frames() { return this.sent.map((s) => { try { return JSON.parse(s); } catch { return {}; } }).filter((m) => m.head !== undefined); }
-}
-
-// iwer over navigator.xr (Chromium has a device-less native one: forceInstall), controllers
-// marked tracked (iwer 2.5.0 reports every space as emulated, which the page treats as lost).
-const iwerSetup = fs.readFileSync(iwerBundle, "utf8") + `
-;(() => {
-  if (window.top !== window) return;
-  const device = new IWER.XRDevice(IWER.metaQuest3);
-  device.installRuntime({ forceInstall: true });
-  window.__iwer = device;
-  for (const hand of ["left", "right"]) {
-    const src = device.controllers[hand].inputSource;
-    src.targetRaySpace[IWER.P_SPACE].emulated = false;
-    src.gripSpace[IWER.P_SPACE].emulated = false;
-  }
-})();`;
-const noWebXr = `Object.defineProperty(Navigator.prototype, "xr", { get: () => undefined, configurable: true });`;
 
 // --- the run ------------------------------------------------------------------------------------
-fs.mkdirSync(work, { recursive: true });
-const profile = fs.mkdtempSync(path.join(work, "chromium-"));
-const chromium = spawn(chromiumBin, ["--headless=new", "--no-sandbox", "--enable-unsafe-swiftshader", "--ignore-certificate-errors",
-                                      "--remote-debugging-port=0", "--user-data-dir=" + profile, "--no-first-run",
-                                      "--no-default-browser-check", "--disable-dev-shm-usage", "--disable-background-networking",
-                                      "--disable-component-update", "--disable-sync", "--mute-audio",
-                                      // both tabs keep running their timers and XR frames while in the background
-                                      "--disable-background-timer-throttling", "--disable-renderer-backgrounding",
-                                      "--disable-backgrounding-occluded-windows", "--window-size=1280,800", "about:blank"],
-                       { stdio: ["ignore", "ignore", "pipe"], detached: true });
-let chromiumLog = "";
-chromium.stderr.on("data", (d) => { chromiumLog = (chromiumLog + d).slice(-4000); });
-const chromiumExited = new Promise((r) => chromium.on("exit", r));
 let teleop = null, teleop2 = null;
-async function finish(code, message) {
-  if (message) console.log(message);
+const { cdp, finish, log: chromiumLog } = await launchChromium(work, async () => {
   for (const t of [teleop, teleop2]) if (t && t.proc.exitCode === null) await t.stop().catch(() => {});
-  try { process.kill(-chromium.pid, "SIGKILL"); } catch {}
-  await chromiumExited;
-  fs.rmSync(profile, { recursive: true, force: true });
-  process.exit(code);
-}
-const watchdog = setTimeout(() => finish(1, "FAIL: the browser test ran past 150 s\n" + chromiumLog), 150000);
+});
+const watchdog = setTimeout(() => finish(1, "FAIL: the browser test ran past 150 s\n" + chromiumLog()), 150000);
 
 try {
   teleop = new Teleop("teleop", "127.0.0.1:0");
   const url = await teleop.url();
   const port = new URL(url).port;
-  const portFile = path.join(profile, "DevToolsActivePort");
-  const [dtPort, dtPath] = await until("Chromium's DevTools port", () => {
-    if (chromium.exitCode !== null) throw new Error("chromium exited: " + chromiumLog);
-    const l = fs.existsSync(portFile) ? fs.readFileSync(portFile, "utf8").trim().split("\n") : [];
-    return l.length === 2 && l;
-  }, 30000);
-  const cdp = await CDP.connect(`ws://127.0.0.1:${dtPort}${dtPath}`);
 
   // 1. A browser without WebXR (the laptop tab).
   const laptop = await Tab.open(cdp, "laptop tab", noWebXr);

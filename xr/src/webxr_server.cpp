@@ -16,6 +16,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -295,6 +296,8 @@ struct WebXrServer::Impl {
     int64_t last_frame_ns = 0;       // steady clock of its last XR frame; 0: never streamed
     std::string role;                // the last role told to its page
     std::deque<std::string> outbox;  // text messages for its page
+    std::string cloud = "full";      // the LiDAR cloud its page wants: full, cropped, off
+    std::array<std::shared_ptr<const std::string>, kViewChannels> view;  // newest unsent frames
   };
 
   mutable std::mutex mutex;
@@ -483,12 +486,6 @@ struct WebXrServer::Impl {
            write_all(c, ssl, body.data(), body.size(), deadline);
   }
 
-  bool send_text(Connection& c, SSL* ssl, const std::string& text) {
-    const auto frame = ws::encode_frame(ws::Opcode::kText, text);
-    return write_all(c, ssl, frame.data(), frame.size(),
-                     monotonic_ns() + options.write_timeout_ms * kMsNs);
-  }
-
   // --- Who drives -----------------------------------------------------------------------------
 
   static std::string role_message(const std::string& role, const std::string& by) {
@@ -663,7 +660,7 @@ struct WebXrServer::Impl {
     SSL* ssl = SSL_new(ctx);
     if (!ssl) return release(c);
     SSL_set_fd(ssl, c.fd);
-    SSL_set_mode(ssl, SSL_MODE_ACCEPT_MOVING_WRITE_BUFFER);
+    SSL_set_mode(ssl, SSL_MODE_ACCEPT_MOVING_WRITE_BUFFER | SSL_MODE_ENABLE_PARTIAL_WRITE);
     // One deadline from accept to a complete request: the TLS handshake and the header share it.
     const int64_t deadline = c.accepted_ns + options.handshake_timeout_ms * kMsNs;
     bool session = false, tls = false;
@@ -829,21 +826,112 @@ struct WebXrServer::Impl {
     }
   }
 
+  // What a page's connection writes, one whole WebSocket frame at a time, without blocking:
+  // its reads go on while a large frame (a cloud) drains. Control frames (pongs, pings) first,
+  // then the outbox (roles, in order), then the view channels in turn (newest only).
+  struct Writer {
+    std::deque<std::string> control, queued;
+    std::shared_ptr<const std::string> frame;  // being written
+    size_t offset = 0;
+    bool view = false;
+    size_t next_channel = 0;  // round robin: a stream of clouds cannot starve the HUD
+    int64_t progress_ns = 0;  // the last byte written (or the frame's start)
+    short want = 0;           // POLLOUT (or POLLIN) while SSL_write waits for the socket
+    bool idle() const { return !frame && control.empty() && queued.empty(); }
+  };
+
+  // Takes the next frame to write (mutex not held; takes it for the shared parts).
+  void next_frame(Connection& c, Writer& w) {
+    if (w.frame) return;
+    auto take = [&w](std::deque<std::string>& q) {
+      w.frame = std::make_shared<const std::string>(std::move(q.front()));
+      q.pop_front();
+      w.view = false;
+    };
+    {
+      std::lock_guard lock(mutex);
+      for (auto& m : c.outbox) {
+        const auto f = ws::encode_frame(ws::Opcode::kText, m);
+        w.queued.emplace_back(f.begin(), f.end());
+      }
+      c.outbox.clear();
+      if (w.control.empty() && w.queued.empty()) {
+        for (size_t i = 0; i < kViewChannels && !w.frame; ++i) {
+          const size_t ch = (w.next_channel + i) % kViewChannels;
+          if (!c.view[ch]) continue;
+          w.frame = std::move(c.view[ch]);
+          c.view[ch].reset();
+          w.view = true;
+          w.next_channel = ch + 1;
+        }
+      }
+    }
+    if (!w.frame && !w.control.empty()) take(w.control);
+    if (!w.frame && !w.queued.empty()) take(w.queued);
+    w.offset = 0;
+    w.want = 0;
+    w.progress_ns = monotonic_ns();
+  }
+
+  // Writes what the socket takes now. False: the connection is closed or broken.
+  bool write_some(Connection& c, SSL* ssl, Writer& w) {
+    for (;;) {
+      next_frame(c, w);
+      if (!w.frame) return true;
+      const std::string& f = *w.frame;
+      // A retried SSL_write gets the same arguments: the same offset, the same length.
+      const int chunk = static_cast<int>(std::min<size_t>(f.size() - w.offset, 1 << 16));
+      ERR_clear_error();
+      const int n = SSL_write(ssl, f.data() + w.offset, chunk);
+      if (n <= 0) {
+        const int e = SSL_get_error(ssl, n);
+        if (e == SSL_ERROR_WANT_WRITE || e == SSL_ERROR_WANT_READ) {
+          w.want = e == SSL_ERROR_WANT_WRITE ? POLLOUT : POLLIN;
+          if (monotonic_ns() - w.progress_ns > options.write_timeout_ms * kMsNs)
+            throw std::runtime_error("the page stopped reading (nothing written for " +
+                                     std::to_string(options.write_timeout_ms) + " ms)");
+          return true;
+        }
+        return false;
+      }
+      w.want = 0;
+      w.offset += static_cast<size_t>(n);
+      w.progress_ns = monotonic_ns();
+      if (w.offset < f.size()) continue;
+      if (w.view) {
+        std::lock_guard lock(mutex);
+        ++stats.view_messages;
+        stats.view_bytes += f.size();
+      }
+      w.frame.reset();
+    }
+  }
+
+  // Writes everything pending (before a close frame), up to the write timeout.
+  bool drain(Connection& c, SSL* ssl, Writer& w) {
+    while (!w.idle()) {
+      if (!write_some(c, ssl, w)) return false;
+      if (w.idle()) break;
+      if (wait(c, w.want ? w.want : POLLOUT, w.progress_ns + options.write_timeout_ms * kMsNs) ==
+          Ready::kClosed)
+        return false;
+    }
+    return true;
+  }
+
   void websocket_loop(Connection& c, SSL* ssl, std::string pending) {
     std::vector<uint8_t> in(pending.begin(), pending.end());
     ws::MessageAssembler assembler(options.max_message_bytes);
+    Writer writer;
+    auto control = [&writer](ws::Opcode op, std::string_view payload) {
+      const auto f = ws::encode_frame(op, payload);
+      writer.control.emplace_back(f.begin(), f.end());
+    };
     char buf[16384];
     int64_t last_heard = monotonic_ns(), next_ping = last_heard + options.ping_interval_ms * kMsNs;
     for (;;) {
-      // What other threads left for this page.
-      std::deque<std::string> out;
-      {
-        std::lock_guard lock(mutex);
-        out.swap(c.outbox);
-      }
-      for (const auto& m : out)
-        if (!send_text(c, ssl, m))
-          throw std::runtime_error("the page stopped reading (write timed out)");
+      // What is there to write (roles, view messages, pongs), as far as the socket takes it.
+      if (!write_some(c, ssl, writer)) return;
       size_t used = 0;
       try {
         for (;;) {
@@ -855,18 +943,14 @@ struct WebXrServer::Impl {
           const auto ev = assembler.add(*frame);
           if (!ev) continue;
           switch (ev->kind) {
-            case ws::Event::Kind::kPing: {
-              const auto pong = ws::encode_frame(ws::Opcode::kPong, ev->payload);
-              if (!write_all(c, ssl, pong.data(), pong.size(),
-                             monotonic_ns() + options.write_timeout_ms * kMsNs))
-                return;
+            case ws::Event::Kind::kPing:
+              control(ws::Opcode::kPong, ev->payload);
               break;
-            }
             case ws::Event::Kind::kClose: {  // echo the code (none given: none echoed)
               const auto close = ev->close_code == 1005 ? ws::encode_frame(ws::Opcode::kClose, "")
                                                         : ws::encode_close(ev->close_code, "");
-              write_all(c, ssl, close.data(), close.size(),
-                        monotonic_ns() + options.write_timeout_ms * kMsNs);
+              writer.control.emplace_back(close.begin(), close.end());
+              drain(c, ssl, writer);
               return;
             }
             case ws::Event::Kind::kText:
@@ -882,14 +966,13 @@ struct WebXrServer::Impl {
           ++stats.protocol_errors;
         }
         const auto close = ws::encode_close(e.code(), e.what());
-        if (write_all(c, ssl, close.data(), close.size(),
-                      monotonic_ns() + options.write_timeout_ms * kMsNs))
-          linger(c, ssl);
+        writer.control.emplace_back(close.begin(), close.end());
+        if (drain(c, ssl, writer)) linger(c, ssl);
         throw std::runtime_error(std::string(e.what()) + " (closed with " +
                                  std::to_string(e.code()) + ")");
       }
       in.erase(in.begin(), in.begin() + static_cast<long>(used));
-      // Read what is there; then wait for more, a wake-up, or the next ping.
+      // Read what is there; then wait for more, room to write, a wake-up, or the next ping.
       ERR_clear_error();
       const int n = SSL_read(ssl, buf, sizeof buf);
       if (n > 0) {  // bytes alone are no sign of life: a frame trickled byte by byte is not
@@ -905,12 +988,15 @@ struct WebXrServer::Impl {
                                  " ms (dead link)");
       if (now >= next_ping) {
         next_ping = now + options.ping_interval_ms * kMsNs;
-        const auto ping = ws::encode_frame(ws::Opcode::kPing, "omnidp");
-        if (!write_all(c, ssl, ping.data(), ping.size(), now + options.write_timeout_ms * kMsNs))
-          return;
+        control(ws::Opcode::kPing, "omnidp");
+        continue;
       }
-      const Ready w = wait(c, e == SSL_ERROR_WANT_WRITE ? POLLOUT : POLLIN,
-                           std::min(next_ping, last_heard + options.dead_link_ms * kMsNs + kMsNs));
+      short events = e == SSL_ERROR_WANT_WRITE ? POLLOUT : POLLIN;
+      if (writer.frame) events |= writer.want ? writer.want : POLLOUT;
+      int64_t until = std::min(next_ping, last_heard + options.dead_link_ms * kMsNs + kMsNs);
+      if (writer.frame)
+        until = std::min(until, writer.progress_ns + options.write_timeout_ms * kMsNs + kMsNs);
+      const Ready w = wait(c, events, until);
       if (w == Ready::kClosed) return;
     }
   }
@@ -922,6 +1008,11 @@ struct WebXrServer::Impl {
       if (auto* f = std::get_if<xr::XrFrame>(&msg)) {
         f->t_ns = t;  // receipt on the host clock, whatever the headset's clock says
         receive_frame(c, std::move(*f));
+      } else if (const auto& control = std::get<XrControl>(msg); control.type == "view") {
+        std::lock_guard lock(mutex);
+        c.cloud = control.cloud;
+        c.view[static_cast<size_t>(ViewChannel::kCloudFull)].reset();
+        c.view[static_cast<size_t>(ViewChannel::kCloudCropped)].reset();
       } else {
         take_over(c);
       }
@@ -1098,6 +1189,42 @@ WebXrStats WebXrServer::stats() const {
 }
 
 void WebXrServer::flush_events() { impl_->flush_limited(true); }
+
+namespace {
+bool wants(const std::string& cloud, ViewChannel channel) {
+  switch (channel) {
+    case ViewChannel::kCloudFull:
+      return cloud == "full";
+    case ViewChannel::kCloudCropped:
+      return cloud == "cropped";
+    case ViewChannel::kRobot:
+    case ViewChannel::kHud:
+      return true;
+  }
+  return false;
+}
+}  // namespace
+
+void WebXrServer::publish_view(ViewChannel channel, std::string_view payload) {
+  const bool binary = channel == ViewChannel::kCloudFull || channel == ViewChannel::kCloudCropped;
+  const auto frame = ws::encode_frame(binary ? ws::Opcode::kBinary : ws::Opcode::kText, payload);
+  const auto shared = std::make_shared<const std::string>(frame.begin(), frame.end());
+  const auto ch = static_cast<size_t>(channel);
+  std::lock_guard lock(impl_->mutex);
+  for (auto& c : impl_->connections) {
+    if (!c.upgraded || c.done || !wants(c.cloud, channel)) continue;
+    if (c.view[ch]) ++impl_->stats.view_replaced;
+    c.view[ch] = shared;
+    Impl::wake(c);
+  }
+}
+
+bool WebXrServer::view_wanted(ViewChannel channel) const {
+  std::lock_guard lock(impl_->mutex);
+  for (const auto& c : impl_->connections)
+    if (c.upgraded && !c.done && wants(c.cloud, channel)) return true;
+  return false;
+}
 
 void WebXrServer::on_event(std::function<void(const std::string&)> callback) {
   std::vector<std::string> early;

@@ -168,9 +168,18 @@ std::variant<XrFrame, XrControl> parse_page_message(std::string_view text, int64
   const auto type = msg.find("type");
   if (type == msg.end()) return frame_from(msg, t_ns);
   if (!type->is_string()) throw XrError("type: expected a string");
-  XrControl c{type->get<std::string>()};
+  XrControl c{type->get<std::string>(), ""};
+  if (c.type == "view") {
+    const auto cloud = msg.find("cloud");
+    if (cloud == msg.end() || !cloud->is_string())
+      throw XrError("cloud: expected \"full\", \"cropped\" or \"off\"");
+    c.cloud = cloud->get<std::string>();
+    if (c.cloud != "full" && c.cloud != "cropped" && c.cloud != "off")
+      throw XrError("cloud: unknown view '" + c.cloud + "' (known: full, cropped, off)");
+    return c;
+  }
   if (c.type != "take_over")
-    throw XrError("type: unknown control message '" + c.type + "' (known: take_over)");
+    throw XrError("type: unknown control message '" + c.type + "' (known: take_over, view)");
   return c;
 }
 

@@ -4,8 +4,11 @@
 // WireRecorder, the recorder with its own link and input, as `omnidp record` and teleop use it.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <span>
 #include <string>
+#include <vector>
 
 #include "omnidp/lidar/livox_udp_source.hpp"
 #include "omnidp/recorder/recorder.hpp"
@@ -15,11 +18,20 @@ namespace omnidp::recorder {
 
 enum class LidarInput { kLivoxUdp, kPointCloud2 };
 
+/// Every raw cloud an input delivers, on its thread (the operator's view): xyz [m] interleaved,
+/// LiDAR frame, stamped [host ns]. It must return at once.
+using CloudTap = std::function<void(int64_t t_ns, std::span<const float> xyz)>;
+
 struct WireInputOptions {
   LidarInput lidar_input = LidarInput::kLivoxUdp;
   lidar::LivoxUdpOptions udp;  // default 0.0.0.0:56301 / :56401
   std::string pointcloud2_topic = "rt/livox/lidar";
+  CloudTap cloud_tap;  // also given each cloud, before the recorder (none: nobody)
 };
+
+/// The points of a PointCloud2 sample, xyz [m] interleaved; throws lidar::LidarError for a
+/// cloud without float x, y, z fields or with inconsistent sizes.
+std::vector<float> pointcloud2_xyz(const robot::PointCloud2& cloud);
 
 /// The link options a recorder's link needs: it observes every command on the wire and sends
 /// nothing (no locomotion service client).

@@ -57,6 +57,7 @@ struct SessionStatus {
   int episodes_failed = 0;           // could not be finalized (a .partial stays)
   int other_command_writers = 0;     // other programs' writers on rt/arm_sdk + rt/lowcmd
   recorder::RecorderStats recorder;  // recording == false without a recorder
+  std::string last_save;             // the last save's summary line ("" none yet)
 };
 
 /// One published step, for benchmarks: the XR frame's receipt time and when publishing ended.
@@ -85,6 +86,11 @@ class TeleopSession {
   /// One line per event worth telling the operator (episode started/saved, warnings).
   void on_message(std::function<void(const std::string&)> callback);
   void on_step(std::function<void(const StepReport&)> callback);
+  /// Called on the control thread after each step is on the wire, with the step and the
+  /// measured state it used (the operator's view). It must return at once. Replacing it
+  /// (nullptr: none) waits for a call in progress.
+  void on_control(
+      std::function<void(const teleop::TeleopStep&, const robot::RobotState&)> callback);
   robot::RobotLink& link();
 
  private:

@@ -5,6 +5,9 @@
 // Who drives: the page that streams XR frames; another page only watches (its frames are
 // dropped) until the driver has stopped streaming or it takes over explicitly. Each page is told
 // its role: {"type":"role","role":"driving"|"free"|"other"|"taken_over","by":PEER}.
+// The operator's view goes the other way on the same connection (publish_view): the newest
+// message of each channel, written without blocking the connection's reads (docs/teleop.md,
+// "What the headset shows").
 
 #include <cstdint>
 #include <filesystem>
@@ -51,7 +54,29 @@ struct WebXrStats {
   uint64_t evicted = 0;      // pending connections closed to make room for a newer one
   uint64_t take_overs = 0;   // explicit take-overs from a page
   uint64_t frames_not_driving = 0;  // frames from a page while another one drives (dropped)
+  uint64_t view_messages = 0;       // operator-view messages written to pages, in full
+  uint64_t view_bytes = 0;          // their bytes on the socket (WebSocket framing, before TLS)
+  uint64_t view_replaced = 0;       // replaced by a newer one before a page could take it
   std::string last_error;
+};
+
+/// What publish_view() carries. Clouds are binary messages, the others JSON text.
+enum class ViewChannel : uint8_t {
+  kCloudFull,     // the whole scan, to pages that asked for "full" (the default)
+  kCloudCropped,  // the cropped, downsampled cloud as episodes record it, to those asking "cropped"
+  kRobot,         // wrists, IK targets, the LiDAR's pose over the floor, to every page
+  kHud,           // recording and link state, to every page
+};
+inline constexpr size_t kViewChannels = 4;
+
+/// Where the operator's view goes (the WebXR server; a test's recorder of messages).
+class ViewSink {
+ public:
+  virtual ~ViewSink() = default;
+  /// Hands over the newest message of `channel` (any thread, returns at once).
+  virtual void publish_view(ViewChannel channel, std::string_view payload) = 0;
+  /// Whether anyone wants `channel` now.
+  virtual bool view_wanted(ViewChannel channel) const = 0;
 };
 
 /// Where the certificate lives by default: $XDG_CONFIG_HOME/omnidp/webxr or ~/.config/omnidp/webxr.
@@ -78,7 +103,7 @@ inline constexpr double kMinTokenBits = 128;
 /// than kMinTokenBits bits.
 void check_token(const std::string& token);
 
-class WebXrServer final : public XrSource {
+class WebXrServer final : public XrSource, public ViewSink {
  public:
   /// Binds and starts serving. Throws std::runtime_error naming the address or file.
   explicit WebXrServer(const WebXrServerOptions& options);
@@ -103,6 +128,14 @@ class WebXrServer final : public XrSource {
   void on_event(std::function<void(const std::string&)> callback);
   /// Says now how many repeated events were left out (before a summary).
   void flush_events();
+
+  /// Hands `payload` to every page that wants `channel`: each page's connection thread writes
+  /// it when its socket has room, between the XR frames it reads. Per page and channel only the
+  /// newest is kept: one not yet begun is replaced (counted in view_replaced), never queued.
+  /// Any thread; returns at once (encodes one WebSocket frame, shared by the pages).
+  void publish_view(ViewChannel channel, std::string_view payload) override;
+  /// Whether any page wants `channel` now (a publisher may skip making the message).
+  bool view_wanted(ViewChannel channel) const override;
 
  private:
   struct Impl;

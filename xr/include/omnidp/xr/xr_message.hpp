@@ -23,10 +23,13 @@ class XrError : public std::runtime_error {
 /// unless the message has its own "t_ns". Throws XrError naming the bad field.
 xr::XrFrame parse_xr_message(std::string_view json, int64_t t_ns);
 
-/// A control message from the page, {"type": "take_over"}: this page takes the robot over from
-/// the page that drives it (docs/teleop.md, "Who drives").
+/// A control message from the page (docs/teleop.md):
+///   {"type": "take_over"}: this page takes the robot over from the page that drives it;
+///   {"type": "view", "cloud": "full" | "cropped" | "off"}: which LiDAR cloud this page wants
+///   streamed ("What the headset shows").
 struct XrControl {
   std::string type;
+  std::string cloud;  // "view" only: full, cropped or off
 };
 
 /// What the WebXR page sends: an XR frame (as parse_xr_message), or a control message when the
