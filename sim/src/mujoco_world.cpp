@@ -133,7 +133,7 @@ struct World::Impl {
   std::array<double, kNumJoints> effort{};
   std::array<MotorTarget, kNumJoints> targets{};
   std::array<double, kNumJoints> hold_q{}, applied{};
-  int torso_body = -1;
+  int torso_body = -1, pelvis_body = -1;
   Eigen::Isometry3d torso_T_lidar = Eigen::Isometry3d::Identity();
   double base_x = 0, base_y = 0, base_yaw = 0, base_z = 0.793;
   WorldOptions options;
@@ -200,6 +200,8 @@ World::World(const WorldOptions& options) : impl_(std::make_unique<Impl>()) {
   }
   s.torso_body = mj_name2id(s.m, mjOBJ_BODY, "torso_link");
   if (s.torso_body < 0) throw std::runtime_error("MuJoCo model lacks torso_link");
+  s.pelvis_body = mj_name2id(s.m, mjOBJ_BODY, "pelvis");
+  if (s.pelvis_body < 0) throw std::runtime_error("MuJoCo model lacks pelvis");
   // mid360_link is fused into torso_link by the URDF import: take its offset from our model.
   const int mid = s.model->require_link("mid360_link");
   s.torso_T_lidar = s.model->links()[mid].parent_T_joint;
@@ -273,18 +275,31 @@ std::array<double, kNumJoints> World::dq() const {
 }
 std::array<double, kNumJoints> World::tau() const { return impl_->applied; }
 
+namespace {
+// Orientation (w, x, y, z) of `body` in the world, its angular velocity and specific force in
+// its own frame.
+void body_imu(const mjModel* m, const mjData* d, int body, std::array<double, 4>& quat,
+              std::array<double, 3>& gyro, std::array<double, 3>& acc) {
+  for (int i = 0; i < 4; ++i) quat[i] = d->xquat[4 * body + i];
+  mjtNum vel[6];
+  mj_objectVelocity(m, d, mjOBJ_BODY, body, vel, 1);
+  for (int i = 0; i < 3; ++i) gyro[i] = vel[i];
+  // Specific force of a body at rest: gravity's reaction in the body frame.
+  const mjtNum* r = d->xmat + 9 * body;
+  for (int i = 0; i < 3; ++i)
+    acc[i] = -(r[0 + i] * m->opt.gravity[0] + r[3 + i] * m->opt.gravity[1] +
+               r[6 + i] * m->opt.gravity[2]);
+}
+}  // namespace
+
 void World::imu(std::array<double, 4>& quat, std::array<double, 3>& gyro,
                 std::array<double, 3>& acc) const {
-  const Impl& s = *impl_;
-  for (int i = 0; i < 4; ++i) quat[i] = s.d->xquat[4 * s.torso_body + i];
-  mjtNum vel[6];
-  mj_objectVelocity(s.m, s.d, mjOBJ_BODY, s.torso_body, vel, 1);
-  for (int i = 0; i < 3; ++i) gyro[i] = vel[i];
-  // Specific force of a body at rest: gravity's reaction in the torso frame.
-  const mjtNum* r = s.d->xmat + 9 * s.torso_body;
-  for (int i = 0; i < 3; ++i)
-    acc[i] = -(r[0 + i] * s.m->opt.gravity[0] + r[3 + i] * s.m->opt.gravity[1] +
-               r[6 + i] * s.m->opt.gravity[2]);
+  body_imu(impl_->m, impl_->d, impl_->torso_body, quat, gyro, acc);
+}
+
+void World::pelvis_imu(std::array<double, 4>& quat, std::array<double, 3>& gyro,
+                       std::array<double, 3>& acc) const {
+  body_imu(impl_->m, impl_->d, impl_->pelvis_body, quat, gyro, acc);
 }
 
 Eigen::Isometry3d World::lidar_pose(const LidarModel& lidar) const {

@@ -249,14 +249,16 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
       m.dq = static_cast<float>(dq[j]);
       m.tau_est = static_cast<float>(tau[j]);
     }
+    // rt/lowstate carries the pelvis IMU, as the G1's does; the LiDAR's IMU is the torso's.
     std::array<double, 4> quat;
     std::array<double, 3> gyro, acc;
-    s.world->imu(quat, gyro, acc);
+    s.world->pelvis_imu(quat, gyro, acc);
     for (int i = 0; i < 4; ++i) low.imu_state.quaternion[i] = static_cast<float>(quat[i]);
     for (int i = 0; i < 3; ++i) {
       low.imu_state.gyroscope[i] = static_cast<float>(gyro[i]);
       low.imu_state.accelerometer[i] = static_cast<float>(acc[i]);
     }
+    s.world->imu(quat, gyro, acc);
     if (s.wire->publish(robot::topic::kLowState, low)) ++st.lowstates;
     if (st.steps % 5 == 0) {  // hands at 100 Hz
       for (int h = 0; h < 2; ++h) {

@@ -7,7 +7,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
+#include <functional>
 #include <cstdint>
 #include <cstdlib>
 #include <ctime>
@@ -59,6 +61,23 @@ bool wait_for(F&& done, std::chrono::milliseconds limit = std::chrono::milliseco
   }
   return done();
 }
+
+/// Runs `f(stop)` on a thread; stops and joins it when it goes out of scope, also when an
+/// ASSERT leaves the test early.
+class Background {
+ public:
+  explicit Background(std::function<void(const std::atomic<bool>&)> f)
+      : thread_([this, f] { f(stop_); }) {}
+  ~Background() { join(); }
+  void join() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
 
 /// A DDS domain id no other test process is using, the one allocator of every C++ test: each
 /// call takes the next free id of kFirstTestDomain..kLastTestDomain, round-robin over all test

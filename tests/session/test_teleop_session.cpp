@@ -38,22 +38,7 @@ session::SessionOptions session_options(int domain) {
   return s;
 }
 
-// Runs `f(stop)` on a thread; stops and joins it when it goes out of scope, also when an
-// ASSERT leaves the test early.
-class Background {
- public:
-  explicit Background(std::function<void(const std::atomic<bool>&)> f)
-      : thread_([this, f] { f(stop_); }) {}
-  ~Background() { join(); }
-  void join() {
-    stop_ = true;
-    if (thread_.joinable()) thread_.join();
-  }
-
- private:
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
+using test::Background;
 
 // What the session said to the operator.
 class Messages {

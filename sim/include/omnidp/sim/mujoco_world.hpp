@@ -74,6 +74,10 @@ class World {
   /// the torso frame.
   void imu(std::array<double, 4>& quat, std::array<double, 3>& gyro,
            std::array<double, 3>& acc) const;
+  /// Pelvis IMU, the same in the pelvis frame: what the G1's rt/lowstate carries (its torso IMU
+  /// is rt/secondary_imu).
+  void pelvis_imu(std::array<double, 4>& quat, std::array<double, 3>& gyro,
+                  std::array<double, 3>& acc) const;
 
   /// Pose of the LiDAR's own frame in the world (mid360_link, turned π about x when upside down).
   Eigen::Isometry3d lidar_pose(const LidarModel& lidar) const;
