@@ -65,8 +65,9 @@ err="$tmp/hostile.err"
 refused=$(grep -c "webxr: refused" "$err")
 [ "$refused" -ge 1 ] && [ "$refused" -le 3 ] || { cat "$err"; fail "$refused refusal lines for 60 refusals (rate-limited: 1-3)"; }
 grep -q "more like this" "$err" || { cat "$err"; fail "the rate-limited line does not say how many were left out"; }
-# Streaming takes a free robot only: the headset at first, then again after the third page left.
-[ "$(grep -c "now drives the robot" "$err")" = 2 ] || { cat "$err"; fail "the robot changed hands without a take-over"; }
+# Streaming takes a free robot only: the headset at first, again after the third page left, and
+# the view check's stalling headset.
+[ "$(grep -c "now drives the robot" "$err")" = 3 ] || { cat "$err"; fail "the robot changed hands without a take-over"; }
 [ "$(grep -c "took the robot over from" "$err")" = 3 ] || { cat "$err"; fail "three explicit take-overs expected"; }
 grep -q "tracking glitch" "$err" || { cat "$err"; fail "implausible pose not reported"; }
 grep -q "bad XR message" "$err" || { cat "$err"; fail "bad message not reported"; }

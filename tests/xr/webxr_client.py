@@ -103,18 +103,28 @@ def recv_frame(closing=False):
         n = h[1] & 0x7F
         if n == 126:
             n = struct.unpack(">H", recv_exact(2, closing))[0]
+        elif n == 127:  # a cloud sent before our "off" arrived
+            n = struct.unpack(">Q", recv_exact(8, closing))[0]
         data = recv_exact(n, closing)
         op = h[0] & 0x0F
         if op == 9:
             send(10, data)
         elif op == 1:
-            roles.append(json.loads(data))
-        else:
+            m = json.loads(data)
+            if m.get("type") == "role":
+                roles.append(m)
+        elif op != 2:  # clouds (binary) and the robot/HUD messages are the view's
             return op, data
 
 
 roles = []
 
+# This client reads only to answer pings: it asks for no LiDAR cloud (the robot and HUD messages,
+# ~25 kB/s, fit the socket buffers for the test's few seconds).
+for page in (first, s):
+    mask = os.urandom(4)
+    off = b'{"type":"view","cloud":"off"}'
+    page.sendall(bytes([0x81, 0x80 | len(off)]) + mask + bytes(b ^ mask[i % 4] for i, b in enumerate(off)))
 
 send(9, b"hello")
 op, data = recv_frame()

@@ -6,7 +6,10 @@ usage: webxr_server_check.py URL CERT_PEM
   2. two pages: one streams and drives; the other, idle, stays connected (it answers pings),
      its frames do not take the robot; its explicit take-over does, announced to both;
   3. a stale token: the page's session check says so (403 + reason); repeated refusals;
-  4. favicon, bad messages, an implausible pose.
+  4. favicon, bad messages, an implausible pose;
+  5. the operator's view: clouds as binary messages (full, cropped, off), the robot and the HUD;
+     a page that stops reading while it drives: its XR frames still steer, and afterwards it gets
+     the newest clouds, not the backlog.
 Prints what it checked; exits 1 naming the first failure.
 """
 import base64, json, os, socket, ssl, struct, sys, threading, time, urllib.parse
@@ -23,8 +26,12 @@ def check(cond, what):
         sys.exit(1)
 
 
-def connect(timeout=10):
-    s = socket.create_connection((host, port), timeout=timeout)
+def connect(timeout=10, rcvbuf=None):
+    s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    if rcvbuf:  # a small receive window: what the page does not read backs up to the server
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, rcvbuf)
+    s.settimeout(timeout)
+    s.connect((host, port))
     return ctx.wrap_socket(s, server_hostname=host)
 
 
@@ -112,10 +119,10 @@ print("slow clients: page loaded 7/7; slow connections closed at %.1f-%.1f s" %
 class Page:
     """One page: a WebSocket session that answers pings, keeps the role messages."""
 
-    def __init__(self, name, answer_pings=True):
+    def __init__(self, name, answer_pings=True, rcvbuf=None):
         self.name, self.answer_pings = name, answer_pings
         key = base64.b64encode(os.urandom(16)).decode()
-        self.s = connect()
+        self.s = connect(rcvbuf=rcvbuf)
         self.s.sendall((f"GET /ws?token={token} HTTP/1.1\r\nHost: {host}:{port}\r\nUpgrade: websocket\r\n"
                         f"Connection: Upgrade\r\nSec-WebSocket-Key: {key}\r\nSec-WebSocket-Version: 13\r\n\r\n").encode())
         head = b""
@@ -124,7 +131,10 @@ class Page:
             check(chunk, f"{name}: closed during the upgrade")
             head += chunk
         check(head.startswith(b"HTTP/1.1 101"), f"{name}: upgrade refused: {head[:60]!r}")
-        self.roles, self.closed, self.pings = [], False, 0
+        self.roles, self.closed, self.pings, self.pongs = [], False, 0, []
+        self.clouds, self.robot, self.hud = [], None, None  # the view: (receipt ns, header) per cloud
+        self.reading = threading.Event()
+        self.reading.set()  # cleared: the page stops reading (a stalled headset)
         self.lock = threading.Lock()
         self.reader = threading.Thread(target=self._read, daemon=True)
         self.reader.start()
@@ -150,6 +160,7 @@ class Page:
         self.s.settimeout(None)
         try:
             while True:
+                self.reading.wait()
                 h = self._exact(2)
                 n = h[1] & 0x7F
                 if n == 126:
@@ -162,15 +173,35 @@ class Page:
                     self.pings += 1
                     if self.answer_pings:
                         self.send(10, data)
+                elif op == 10:
+                    self.pongs.append(data)
                 elif op == 1:
                     m = json.loads(data)
                     if m.get("type") == "role":
                         self.roles.append(m)
+                    elif m.get("type") == "robot":
+                        self.robot = m
+                    elif m.get("type") == "hud":
+                        self.hud = m
+                elif op == 2:  # a cloud: "ODVC", version, kind, t_ns, count ... (docs/teleop.md)
+                    magic, version, kind, t_ns, count = struct.unpack_from("<4sBBxxqI", data)
+                    ok = magic == b"ODVC" and version == 1 and len(data) == 32 + 6 * count
+                    self.clouds.append((time.time_ns(), kind, t_ns, count, ok))
                 elif op == 8:
                     break
         except (OSError, ConnectionError, ValueError):
             pass
         self.closed = True
+
+    def sync(self):
+        """Returns once the server has handled everything this page sent before (it answers a
+        ping after the frames ahead of it)."""
+        token = os.urandom(8)
+        self.send(9, token)
+        end = time.monotonic() + 5
+        while token not in self.pongs:
+            check(time.monotonic() < end and not self.closed, f"{self.name}: no pong")
+            time.sleep(0.01)
 
     def role(self):
         return self.roles[-1]["role"] if self.roles else None
@@ -260,6 +291,7 @@ time.sleep(2.0)  # the driver (c) has been silent for 2 s
 check(c.role() == "driving" and b.role() == "taken_over", f"a taken-over page retook the robot by streaming: {b.roles[-1]}")
 sb.stop.set()
 sb.join()
+b.sync()  # its last frames are handled: they cannot take the robot once c has left
 c.close()
 check(a.wait_role("free") and b.wait_role("free"), "the driver left: pages not told the robot is free")
 print("two pages: the streaming page drives, the idle page stays (%d pings) and takes nothing; "
@@ -289,6 +321,7 @@ far.stop.set()
 far.join()
 for i in range(5):
     a.send(1, b'{"right": {"grip": "full"}}')
+a.sync()  # handled before the close: closing over unread clouds resets the connection
 b.close()
 a.close()
 time.sleep(0.3)
@@ -304,4 +337,72 @@ for _ in range(30):  # a page from before a restart, retrying
 r = http_get("/favicon.ico?token=" + token)
 check(r.startswith(b"HTTP/1.1 204"), f"favicon: {r[:40]!r}")
 print("stale token: told (403 with the reason); favicon 204", flush=True)
+# --- 5. the operator's view -------------------------------------------------------------------
+def wait(what, cond, timeout=10):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if cond():
+            return
+        time.sleep(0.02)
+    check(False, "timed out waiting for " + what)
+
+
+v = Page("viewer")
+wait("the viewer's first clouds", lambda: len(v.clouds) >= 3)
+check(all(c[4] for c in v.clouds), f"malformed cloud messages: {v.clouds[:3]}")
+check(all(c[1] == 1 and c[3] > 1000 for c in v.clouds), f"not full scans: {v.clouds[:3]}")
+wait("robot and HUD messages", lambda: v.robot is not None and v.hud is not None)
+check(len(v.robot["floor_T_lidar"]) == 16 and v.hud["robot_ok"] is True, f"robot/HUD: {v.robot} {v.hud}")
+v.send(1, b'{"type":"view","cloud":"cropped"}')
+wait("a cropped cloud", lambda: v.clouds[-1][1] == 2)
+check(v.clouds[-1][3] <= 4096, f"a cropped cloud of {v.clouds[-1][3]} points")
+v.send(1, b'{"type":"view","cloud":"off"}')
+time.sleep(0.5)  # one already on its way may land
+n = len(v.clouds)
+time.sleep(1.0)
+check(len(v.clouds) == n, f"{len(v.clouds) - n} clouds after the view was turned off")
+print("view: full scans of %d points, cropped of %d, none when off; robot and HUD messages" %
+      (v.clouds[0][3], v.clouds[n - 1][3]), flush=True)
+
+# A page that drives and stops reading for 1.5 s: the server keeps reading its XR frames (the arms
+# stay engaged, as the viewer sees), and then it gets the newest clouds, not 15 stale ones.
+h = Page("stalling headset", rcvbuf=32768)
+hs = Streamer(h, lambda: frame(grip=1.0))
+hs.start()
+check(h.wait_role("driving"), f"the stalling headset does not drive: {h.roles}")
+wait("both arms engaged", lambda: v.robot["engaged"] == [True, True])
+wait("the headset's clouds", lambda: len(h.clouds) >= 3)
+h.reading.clear()
+time.sleep(0.3)  # what was in flight fills the socket buffers
+engaged, end = [], time.monotonic() + 1.5
+while time.monotonic() < end:
+    engaged.append(v.robot["engaged"] == [True, True])
+    time.sleep(0.05)
+stalled_at = len(h.clouds)
+resumed_ns = time.time_ns()
+h.reading.set()
+time.sleep(0.6)
+after = h.clouds[stalled_at:]
+# A server that waited on the page would read none of its frames: the arms would let go after
+# 200 ms (the XR timeout) for the rest of the stall. A sample or two may catch a frame that this
+# Python client sent late (its threads share one interpreter lock).
+check(engaged.count(False) <= len(engaged) // 10,
+      f"the arms let go while the headset's page did not read ({engaged.count(False)} of {len(engaged)} samples)")
+check(not h.closed, "the stalled page was dropped")
+check(after, "no clouds after the page read again")
+newest_age_ms = (after[-1][0] - after[-1][2]) / 1e6
+# What the kernel's buffers held from the stall's start (stale), then at once the newest.
+stale = [c for c in after if c[0] - c[2] > 300_000_000]
+fresh = [c for c in after if c[0] - c[2] <= 300_000_000]
+check(len(stale) <= 6, f"{len(stale)} stale clouds queued for the stalled page (newest only was asked)")
+check(fresh and fresh[0][0] - resumed_ns < 150_000_000,
+      f"the newest cloud came {(fresh[0][0] - resumed_ns) / 1e6 if fresh else -1:.0f} ms after the page read again")
+check(newest_age_ms < 300, f"the newest cloud after the stall is {newest_age_ms:.0f} ms old")
+hs.stop.set()
+hs.join()
+h.close()
+v.close()
+print("stalled page: arms stayed engaged for 1.5 s (%d of %d samples); then the %d stale clouds "
+      "the kernel's buffers held, and %.0f ms after it read again the newest (%.0f ms old)" %
+      (engaged.count(True), len(engaged), len(stale), (fresh[0][0] - resumed_ns) / 1e6, (fresh[0][0] - fresh[0][2]) / 1e6), flush=True)
 print("webxr server checks passed")

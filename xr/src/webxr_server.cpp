@@ -757,6 +757,9 @@ struct WebXrServer::Impl {
                          ? std::string()
                          : " (" + driver + " drives: this page watches until it takes over)"));
               std::string reason;
+              if (options.send_buffer_bytes > 0)
+                setsockopt(c.fd, SOL_SOCKET, SO_SNDBUF, &options.send_buffer_bytes,
+                           sizeof options.send_buffer_bytes);
               try {
                 websocket_loop(c, ssl, std::move(r.rest));
               } catch (const std::exception& e) {

@@ -38,6 +38,10 @@ struct WebXrServerOptions {
                             // closes the oldest of them (slow peers cannot lock out the headset)
   size_t max_sessions = 4;             // open pages (WebSocket sessions), kept apart from the above
   int64_t repeat_interval_ms = 10000;  // one terminal line per kind of repeated event this often
+  // A page's kernel send buffer (SO_SNDBUF; Linux doubles it): at most about this much of the
+  // view waits in the kernel for a slow page, ~0.25 s of the full scan; 0: the kernel's own
+  // (autotuned up to megabytes: seconds of stale clouds).
+  int send_buffer_bytes = 128 * 1024;
 };
 
 struct WebXrStats {
