@@ -101,13 +101,13 @@ case $kind in
   tsan)
     configure thread OFF
     cmake --build "$dir" -j "$arg" --target omnidp test_recorder test_session test_robot test_replay test_lidar \
-      test_sim test_policy_runner test_recorder_sink omnidp_h5zstd cyclone_peer episode_fixture
+      test_sim test_policy_runner test_recorder_sink test_view omnidp_h5zstd cyclone_peer episode_fixture
     rm -rf "$reports" && mkdir -p "$reports"
     export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$supp/tsan.supp:log_path=$reports/tsan"
     status=0
     # One at a time: TSan slows every thread 5-15x, and these suites run the real-time loop.
     (cd "$dir" && ctest --output-on-failure -j 1 -R \
-      '^(Recorder|RecorderSink|UnitreeExamples|TeleopSession|RobotLink|DdsWire|LocoClient|LinkCheck|CycloneInterop|Replay|LivoxUdpSource|SimRunner|PolicyRunner)\.|^inference\.tiny_policy$|^apps\.(webxr|record)$|^converters\.export$|^inference\.train_infer$') \
+      '^(Recorder|RecorderSink|UnitreeExamples|TeleopSession|RobotLink|DdsWire|LocoClient|LinkCheck|CycloneInterop|Replay|LivoxUdpSource|SimRunner|PolicyRunner|OperatorView)\.|^inference\.tiny_policy$|^apps\.(webxr|record)$|^converters\.export$|^inference\.train_infer$') \
       || status=1
     check_reports || status=1
     exit $status

@@ -17,6 +17,9 @@ add_test(NAME apps.webxr_page
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_webxr_page.sh $<TARGET_FILE:omnidp> ${PROJECT_SOURCE_DIR}/tests/web)
 # Chromium renders with SwiftShader on the CPU: alone, so the simulator beside it keeps its rate.
 set_tests_properties(apps.webxr_page PROPERTIES TIMEOUT 200 PROCESSORS 2)
+add_test(NAME apps.webxr_view
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_webxr_view.sh $<TARGET_FILE:omnidp> ${PROJECT_SOURCE_DIR}/tests/web)
+set_tests_properties(apps.webxr_view PROPERTIES TIMEOUT 240 PROCESSORS 2)
 add_test(NAME apps.pty_soak
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pty_soak.sh $<TARGET_FILE:omnidp> ${PROJECT_BINARY_DIR}/hdf5-plugins)
 # A simulator at full rate and two recorders: alone, so the watchdog judges omnidp, not the neighbours.
@@ -33,5 +36,5 @@ add_test(NAME apps.record_clock
 set_tests_properties(apps.record_clock PROPERTIES TIMEOUT 120)
 # End-to-end runs of the real-time loop: a sanitizer build (2-5x slower) runs them one at a time
 # after the rest (scripts/sanitize.sh), so their rates are not also starved by a neighbour.
-set_tests_properties(apps.doctor apps.record apps.record_faults apps.record_clock apps.teleop apps.webxr apps.webxr_page
+set_tests_properties(apps.doctor apps.record apps.record_faults apps.record_clock apps.teleop apps.webxr apps.webxr_page apps.webxr_view
                      apps.webxr_security apps.pty_soak PROPERTIES LABELS realtime)

@@ -9,11 +9,11 @@
 
 #include <atomic>
 #include <chrono>
-#include <functional>
 #include <cstdint>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <functional>
 #include <mutex>
 #include <random>
 #include <stdexcept>

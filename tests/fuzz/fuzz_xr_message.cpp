@@ -31,6 +31,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       const auto again = xr::parse_xr_message(xr::format_xr_message(*f), 0);
       FUZZ_CHECK(again.left.head_T_controller.valid == f->left.head_T_controller.valid,
                  "format/parse lost a pose");
+    } else {
+      const auto& c = std::get<xr::XrControl>(msg);
+      FUZZ_CHECK(
+          c.type == "take_over" ||
+              (c.type == "view" && (c.cloud == "full" || c.cloud == "cropped" || c.cloud == "off")),
+          "an unknown control message or view was accepted");
     }
   } catch (const xr::XrError&) {
   }

@@ -1,7 +1,5 @@
 // The operator's view fed by a real session on the simulator (DDS on loopback) and the
 // simulator's LiDAR through the Livox UDP input, published to a sink that keeps what it got.
-#include "omnidp/view/operator_view.hpp"
-
 #include <gtest/gtest.h>
 
 #include <map>
@@ -10,6 +8,7 @@
 
 #include "omnidp/lidar/livox_udp_source.hpp"
 #include "omnidp/sim/sim_runner.hpp"
+#include "omnidp/view/operator_view.hpp"
 #include "test_support.hpp"
 
 using namespace omnidp;

@@ -1,5 +1,3 @@
-#include "omnidp/view/view_messages.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,6 +5,7 @@
 #include <random>
 
 #include "omnidp/robot/arm_kinematics.hpp"
+#include "omnidp/view/view_messages.hpp"
 
 using namespace omnidp;
 using view::CloudKind;
@@ -33,7 +32,8 @@ TEST(CloudMessage, RoundTripsToAMillimetreAndDropsNoReturns) {
   EXPECT_FLOAT_EQ(m.scale_m, 0.001f);
   EXPECT_TRUE(std::isnan(m.crop_radius_m));
   ASSERT_EQ(m.xyz.size(), 3000u);
-  for (size_t i = 0; i < 3000; ++i) ASSERT_NEAR(m.xyz[i], xyz[i], 0.00051) << i;  // half a unit, and float rounding
+  for (size_t i = 0; i < 3000; ++i)
+    ASSERT_NEAR(m.xyz[i], xyz[i], 0.00051) << i;  // half a unit, and float rounding
 }
 
 TEST(CloudMessage, FarPointsGetACoarserScaleNotClipped) {
@@ -139,8 +139,10 @@ TEST(RobotView, ATiltedPelvisTiltsTheViewButYawIsDropped) {
   Eigen::Quaterniond pitch(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitY()));
   s.imu_quat = {pitch.w(), pitch.x(), pitch.y(), pitch.z()};
   const auto pitched = view::robot_view(m, fk, s, {}, {}, {});
-  EXPECT_GT(pitched.floor_T_lidar.translation().x(), upright.floor_T_lidar.translation().x() + 0.08);
-  EXPECT_NEAR(std::asin(-pitched.floor_T_lidar.linear()(2, 0)) - std::asin(-upright.floor_T_lidar.linear()(2, 0)),
+  EXPECT_GT(pitched.floor_T_lidar.translation().x(),
+            upright.floor_T_lidar.translation().x() + 0.08);
+  EXPECT_NEAR(std::asin(-pitched.floor_T_lidar.linear()(2, 0)) -
+                  std::asin(-upright.floor_T_lidar.linear()(2, 0)),
               0.2, 1e-6);
 }
 
@@ -150,13 +152,14 @@ TEST(RobotView, TargetsOnlyForEngagedArmsInTheFloorFrame) {
   robot::KinematicsData fk;
   Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
   target.translation() = Eigen::Vector3d(0.3, 0.2, 0.1);  // in torso_link
-  const auto v = view::robot_view(m, fk, standing(), {target, target}, {true, false}, {true, false});
+  const auto v =
+      view::robot_view(m, fk, standing(), {target, target}, {true, false}, {true, false});
   ASSERT_TRUE(v.target[0]);
   EXPECT_FALSE(v.target[1]);
   robot::forward_kinematics(model, standing().q, fk);
-  const Eigen::Vector3d expected = fk.root_T_link[model.require_link("torso_link")] *
-                                       target.translation() +
-                                   Eigen::Vector3d(0, 0, v.pelvis_height_m);
+  const Eigen::Vector3d expected =
+      fk.root_T_link[model.require_link("torso_link")] * target.translation() +
+      Eigen::Vector3d(0, 0, v.pelvis_height_m);
   EXPECT_NEAR((*v.target[0] - expected).norm(), 0, 1e-9);
   const auto j = nlohmann::json::parse(view::robot_message(v));
   EXPECT_EQ(j["type"], "robot");

@@ -386,7 +386,9 @@ after = h.clouds[stalled_at:]
 # A server that waited on the page would read none of its frames: the arms would let go after
 # 200 ms (the XR timeout) for the rest of the stall. A sample or two may catch a frame that this
 # Python client sent late (its threads share one interpreter lock).
-check(engaged.count(False) <= len(engaged) // 10,
+# (A sanitizer build runs 5-15x slower: there only the page's survival and the order are judged.)
+sanitized = bool(os.environ.get("OMNIDP_SANITIZED"))
+check(sanitized or engaged.count(False) <= len(engaged) // 10,
       f"the arms let go while the headset's page did not read ({engaged.count(False)} of {len(engaged)} samples)")
 check(not h.closed, "the stalled page was dropped")
 check(after, "no clouds after the page read again")
@@ -395,9 +397,9 @@ newest_age_ms = (after[-1][0] - after[-1][2]) / 1e6
 stale = [c for c in after if c[0] - c[2] > 300_000_000]
 fresh = [c for c in after if c[0] - c[2] <= 300_000_000]
 check(len(stale) <= 6, f"{len(stale)} stale clouds queued for the stalled page (newest only was asked)")
-check(fresh and fresh[0][0] - resumed_ns < 150_000_000,
+check(fresh and (sanitized or fresh[0][0] - resumed_ns < 150_000_000),
       f"the newest cloud came {(fresh[0][0] - resumed_ns) / 1e6 if fresh else -1:.0f} ms after the page read again")
-check(newest_age_ms < 300, f"the newest cloud after the stall is {newest_age_ms:.0f} ms old")
+check(sanitized or newest_age_ms < 300, f"the newest cloud after the stall is {newest_age_ms:.0f} ms old")
 hs.stop.set()
 hs.join()
 h.close()
