@@ -22,3 +22,6 @@ target_link_libraries(bench_session PRIVATE omnidp::session omnidp::sim)
 
 add_executable(bench_policy bench_policy.cpp)
 target_link_libraries(bench_policy PRIVATE omnidp::inference)
+
+add_executable(bench_view bench_view.cpp)
+target_link_libraries(bench_view PRIVATE omnidp::view omnidp::sim nlohmann_json::nlohmann_json benchmark::benchmark)

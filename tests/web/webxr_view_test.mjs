@@ -138,8 +138,10 @@ try {
   // 4. The page's frame time with 30k points (a synthetic cloud, drawn and finished each frame).
   await monitor.eval(`(() => { const s = document.getElementById("cloud"); s.value = "full"; s.onchange(); })()`);
   const frames = await monitor.eval("omnidpView.measureFrames(30000, 3)");
+  const few = await monitor.eval("omnidpView.measureFrames(100, 3)");  // the page's own floor
   check(frames.frames > 20, "monitor: only " + frames.frames + " frames in 3 s");
-  console.log(`frame time, 30000 points, software WebGL (SwiftShader): ${frames.fps.toFixed(1)} fps, draw+finish p50 ${frames.draw_ms_p50.toFixed(2)} ms p99 ${frames.draw_ms_p99.toFixed(2)} ms`);
+  const line = (f) => `${f.fps.toFixed(1)} fps, draw+finish p50 ${f.draw_ms_p50.toFixed(2)} ms p99 ${f.draw_ms_p99.toFixed(2)} ms`;
+  console.log(`frame time, software WebGL (SwiftShader): 30000 points ${line(frames)}; 100 points ${line(few)}`);
 
   // 5. In XR: the headset (iwer's Quest 3) enters VR; the cloud and the HUD are drawn.
   const headset = await Tab.open(cdp, "headset", iwerSetup());
