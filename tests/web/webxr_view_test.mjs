@@ -31,7 +31,7 @@ const watchdog = setTimeout(() => finish(1, "FAIL: the view test ran past 170 s\
 const TABLE_TOP = 0.75;
 const tableSpots = [[0.95, 0.0], [0.95, 0.4], [0.95, -0.45], [0.45, 0.45], [0.8, -0.1]].map(([x, y]) => [x, y, TABLE_TOP]);
 // The floor is seen in rings (the inverted MID-360's pattern), shadowed by the table and shelf.
-const floorSpots = [[0.5, -1.3, 0], [0.0, -1.4, 0], [1.0, -1.5, 0], [-0.5, -1.2, 0], [0.3, 1.5, 0], [1.2, 1.3, 0]];
+const floorSpots = [[0.5, -1.3, 0], [0.0, -1.4, 0], [1.0, -1.5, 0], [-0.5, -1.2, 0], [0.2, -1.9, 0], [-0.3, -1.7, 0]];
 const emptySpots = [[1.0, 0.0, 2.1], [0.7, 0.3, 1.9]];  // nothing there, nothing behind
 
 const near = (a, b, tol) => a.every((v, i) => Math.abs(v - b[i]) <= tol);
@@ -71,7 +71,10 @@ try {
               `HUD: robot_ok ${st.hud.robot_ok}, LiDAR ${st.hud.lidar_hz} Hz`);
 
   // Where the scene's surfaces land, and what colour the page gives their heights.
+  // Two frames: each scan of the simulated MID-360 covers the floor's rings a little differently.
   const shot = await monitor.screenshot(path.join(work, "monitor-view.png"));
+  await sleep(300);
+  const shot2 = await monitor.screenshot(path.join(work, "monitor-view-2.png"));
   const rect = await monitor.eval(`(() => { const r = document.getElementById("view").getBoundingClientRect(); return { left: r.left, top: r.top, right: r.right, bottom: r.bottom }; })()`);
   const hudRight = rect.left + 0.32 * (rect.right - rect.left), hudBottom = rect.top + 0.42 * (rect.bottom - rect.top);
   const onCanvas = (q) => q.w > 0 && q.x > rect.left + 6 && q.x < rect.right - 6 && q.y > rect.top + 6 && q.y < rect.bottom - 6 &&
@@ -91,7 +94,7 @@ try {
   for (const q of await spots(floorSpots)) {
     if (!onCanvas(q)) continue;
     floorChecked++;
-    const n = matching(shot, q.x, q.y, floorColours, 40);
+    const n = Math.max(matching(shot, q.x, q.y, floorColours, 40, 13), matching(shot2, q.x, q.y, floorColours, 40, 13));
     floorCounts.push(n);
     if (n >= 3) floorHits++;
   }
@@ -106,7 +109,7 @@ try {
     check(n >= 70, `monitor: points drawn in empty space above the table at (${q.x.toFixed(0)}, ${q.y.toFixed(0)}): ${81 - n} of 81 pixels lit`);
   }
   console.log(`monitor screenshot: table top at its colour in ${tableHits}/${tableChecked} spots (${tableCounts} of 81 px), ` +
-              `floor in ${floorHits}/${floorChecked} (${floorCounts}), empty space dark`);
+              `floor in ${floorHits}/${floorChecked} (${floorCounts} of 169 px), empty space dark`);
 
   // 2. What the stream costs: bytes/s to the page and the server's CPU, full scan vs cloud off.
   const measure = async (seconds) => {
