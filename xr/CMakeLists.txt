@@ -12,10 +12,14 @@ file(READ ${pick_and_place} OMNIDP_PICK_AND_PLACE_TRACE)
 configure_file(traces/embed.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/bundled_traces.cpp @ONLY)
 target_sources(omnidp_xr PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/bundled_traces.cpp)
 
-# The WebXR page compiled in (xr/web/index.html stays the source).
+# The WebXR page compiled in (xr/web/index.html stays the source), with the scene code both
+# omnidp pages draw (xr/web/scene.js) put in at its marker.
 set(webxr_page ${CMAKE_CURRENT_SOURCE_DIR}/web/index.html)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${webxr_page})
+set(OMNIDP_SCENE_JS_FILE ${CMAKE_CURRENT_SOURCE_DIR}/web/scene.js CACHE INTERNAL "")
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${webxr_page} ${OMNIDP_SCENE_JS_FILE})
 file(READ ${webxr_page} OMNIDP_WEBXR_PAGE)
+file(READ ${OMNIDP_SCENE_JS_FILE} scene_js)
+string(REPLACE "// omnidp:scene.js (xr/web/scene.js, put here at build time)" "${scene_js}" OMNIDP_WEBXR_PAGE "${OMNIDP_WEBXR_PAGE}")
 configure_file(web/embed.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/webxr_page.cpp @ONLY)
 find_package(OpenSSL REQUIRED)
 find_package(Threads REQUIRED)

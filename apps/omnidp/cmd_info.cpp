@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "omnidp/browse/dataset_browser.hpp"
 #include "omnidp/dataset/episode_reader.hpp"
 #include "omnidp/dataset/episode_summary.hpp"
 #include "omnidp/dataset/format.hpp"
@@ -72,59 +73,7 @@ std::string lidar_input_line(const std::string& text) {
   }
 }
 
-json to_json(const dataset::EpisodeSummary& s) {
-  const auto& a = s.attributes;
-  json j;
-  j["file"] = s.file;
-  j["attributes"] = {{"format", a.format},
-                     {"format_version", a.format_version},
-                     {"robot", a.robot},
-                     {"status", a.status},
-                     {"success", a.success},
-                     {"sim", a.sim ? 1 : 0},
-                     {"task", a.task},
-                     {"operator", a.operator_name},
-                     {"notes", a.notes},
-                     {"episode_index", a.episode_index},
-                     {"start_time_ns", a.start_time_ns},
-                     {"end_time_ns", a.end_time_ns},
-                     {"lidar_model", a.lidar_model},
-                     {"crop_radius_m", a.crop_radius_m},
-                     {"points_per_frame", a.points_per_frame},
-                     {"created_by", a.created_by},
-                     {"lidar_precision", a.lidar_precision}};
-  // The Livox input's counters as the recorder stored them; null when not measured.
-  j["lidar_input"] = nullptr;
-  if (!a.lidar_input.empty()) {
-    try {
-      j["lidar_input"] = json::parse(a.lidar_input);
-    } catch (const json::exception&) {
-      j["lidar_input"] = a.lidar_input;  // shown as stored
-    }
-  }
-  j["num_frames"] = s.num_frames;
-  j["duration_s"] = s.duration_s;
-  for (const auto& st : s.streams)
-    j["streams"][st.name] = {{"count", st.count},
-                             {"duration_s", st.duration_s},
-                             {"rate_hz", st.rate_hz},
-                             {"max_gap_s", st.max_gap_s},
-                             {"gaps", st.gaps}};
-  j["joints"] = json::array();
-  for (const auto& jr : s.joints) {
-    json r = {{"name", jr.name}};
-    r["min"] = std::isnan(jr.min) ? json(nullptr) : json(jr.min);
-    r["max"] = std::isnan(jr.max) ? json(nullptr) : json(jr.max);
-    j["joints"].push_back(r);
-  }
-  j["file_bytes"] = s.file_bytes;
-  j["logical_bytes"] = s.logical_bytes;
-  j["stored_bytes"] = s.stored_bytes;
-  j["compression_ratio"] = ratio(s.stored_bytes, s.logical_bytes);
-  j["point_cloud_compression_ratio"] =
-      ratio(s.point_cloud_stored_bytes, s.point_cloud_logical_bytes);
-  return j;
-}
+json to_json(const dataset::EpisodeSummary& s) { return browse::summary_json(s); }
 
 void print_episode(const dataset::EpisodeSummary& s) {
   const auto& a = s.attributes;
@@ -160,15 +109,7 @@ void print_episode(const dataset::EpisodeSummary& s) {
   }
 }
 
-std::vector<fs::path> episode_files(const fs::path& dir) {
-  std::vector<fs::path> out;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    const std::string name = e.path().filename().string();
-    if (dataset::parse_episode_index(name) || name.ends_with(".h5")) out.push_back(e.path());
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
+using browse::episode_files;
 
 }  // namespace
 

@@ -69,6 +69,7 @@ int main(int argc, char** argv) {
   add(omnidp::app::add_record);
   add(omnidp::app::add_teleop);
   add(omnidp::app::add_validate);
+  add(omnidp::app::add_view);
   add(omnidp::app::add_export);
   add(omnidp::app::add_import);
   add(omnidp::app::add_replay);

@@ -20,6 +20,9 @@ set_tests_properties(apps.webxr_page PROPERTIES TIMEOUT 200 PROCESSORS 2)
 add_test(NAME apps.webxr_view
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_webxr_view.sh $<TARGET_FILE:omnidp> ${PROJECT_SOURCE_DIR}/tests/web)
 set_tests_properties(apps.webxr_view PROPERTIES TIMEOUT 240 PROCESSORS 2)
+add_test(NAME apps.viewer
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_viewer.sh $<TARGET_FILE:omnidp> ${PROJECT_SOURCE_DIR}/tests/web ${PROJECT_BINARY_DIR}/hdf5-plugins)
+set_tests_properties(apps.viewer PROPERTIES TIMEOUT 200 PROCESSORS 2)
 add_test(NAME apps.pty_soak
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_pty_soak.sh $<TARGET_FILE:omnidp> ${PROJECT_BINARY_DIR}/hdf5-plugins)
 # A simulator at full rate and two recorders: alone, so the watchdog judges omnidp, not the neighbours.

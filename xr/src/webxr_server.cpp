@@ -476,12 +476,13 @@ struct WebXrServer::Impl {
                     monotonic_ns() + options.write_timeout_ms * kMsNs);
   }
 
-  bool respond(Connection& c, SSL* ssl, const char* status, const char* type,
-               std::string_view body) {
+  // `deadline_ns` 0: the connection's (pre_upgrade_write_deadline).
+  bool respond(Connection& c, SSL* ssl, const char* status, const char* type, std::string_view body,
+               int64_t deadline_ns = 0) {
     const std::string head = std::string("HTTP/1.1 ") + status + "\r\nContent-Type: " + type +
                              "\r\nContent-Length: " + std::to_string(body.size()) +
                              "\r\nCache-Control: no-store\r\nConnection: close\r\n\r\n";
-    const int64_t deadline = pre_upgrade_write_deadline(c);
+    const int64_t deadline = deadline_ns ? deadline_ns : pre_upgrade_write_deadline(c);
     return write_all(c, ssl, head.data(), head.size(), deadline) &&
            write_all(c, ssl, body.data(), body.size(), deadline);
   }
@@ -697,7 +698,8 @@ struct WebXrServer::Impl {
           respond(c, ssl, "403 Forbidden", "text/plain",
                   "omnidp: missing or wrong session token: open the URL omnidp teleop printed\n");
         } else {
-          respond(c, ssl, "200 OK", "text/html; charset=utf-8", webxr_page());
+          respond(c, ssl, "200 OK", "text/html; charset=utf-8",
+                  options.page.empty() ? webxr_page() : std::string_view(options.page));
         }
       } else if (r.path == "/session") {
         // The page asks after a lost WebSocket whether its token still holds (a browser does
@@ -769,6 +771,22 @@ struct WebXrServer::Impl {
             }
           }
         }
+      } else if (options.handler && token) {
+        std::optional<HttpAnswer> a;
+        try {
+          a = options.handler(r);
+        } catch (const std::exception& e) {
+          a = HttpAnswer{"500 Internal Server Error", "text/plain", std::string(e.what()) + "\n"};
+        }
+        // The answer may have taken longer than the request's deadline to make.
+        if (a)
+          respond(c, ssl, a->status.c_str(), a->content_type.c_str(), a->body,
+                  monotonic_ns() + options.write_timeout_ms * kMsNs);
+        else
+          respond(c, ssl, "404 Not Found", "text/plain", "not found\n");
+      } else if (options.handler) {
+        refuse(c, "a request for " + r.path);
+        respond(c, ssl, "403 Forbidden", "text/plain", "missing or wrong session token\n");
       } else {
         respond(c, ssl, "404 Not Found", "text/plain", "not found\n");
       }

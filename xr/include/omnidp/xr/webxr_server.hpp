@@ -17,9 +17,17 @@
 #include <string>
 #include <string_view>
 
+#include "omnidp/xr/http_request.hpp"
 #include "omnidp/xr/xr_trace.hpp"
 
 namespace omnidp::xr {
+
+/// An answer to a GET of another path than the server's own (the dataset viewer's API).
+struct HttpAnswer {
+  std::string status = "200 OK";
+  std::string content_type = "application/json";
+  std::string body;
+};
 
 struct WebXrServerOptions {
   std::string host = "127.0.0.1";  // 0.0.0.0 lets the headset in over the network
@@ -42,6 +50,11 @@ struct WebXrServerOptions {
   // view waits in the kernel for a slow page, ~0.25 s of the full scan; 0: the kernel's own
   // (autotuned up to megabytes: seconds of stale clouds).
   int send_buffer_bytes = 128 * 1024;
+  // Another application on the same server code (omnidp view): the page served at / (empty: the
+  // WebXR page) and the answers to other GET paths, asked only with the right token on a
+  // connection thread (nullopt: 404). An exception from it answers 500 with its message.
+  std::string page;
+  std::function<std::optional<HttpAnswer>(const http::Request&)> handler;
 };
 
 struct WebXrStats {
