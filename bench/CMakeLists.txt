@@ -25,3 +25,6 @@ target_link_libraries(bench_policy PRIVATE omnidp::inference)
 
 add_executable(bench_view bench_view.cpp)
 target_link_libraries(bench_view PRIVATE omnidp::view omnidp::sim nlohmann_json::nlohmann_json benchmark::benchmark)
+
+add_executable(bench_browse bench_browse.cpp)
+target_link_libraries(bench_browse PRIVATE omnidp::browse omnidp::sim omnidp::robot benchmark::benchmark)

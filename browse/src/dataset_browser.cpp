@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -25,6 +26,20 @@ double ratio(uint64_t stored, uint64_t logical) {
 }
 
 json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+// "1234" [ms] of `s` seconds (no integer conversion of a value that may be absurd).
+std::string ms_text(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.0f", s * 1e3);
+  return b;
+}
+
+// later − earlier [s], exact to the ns; saturated (a damaged file's times may lie anywhere).
+double seconds(int64_t later, int64_t earlier) {
+  int64_t d;
+  if (__builtin_sub_overflow(later, earlier, &d)) d = later > earlier ? INT64_MAX : INT64_MIN;
+  return static_cast<double>(d) * 1e-9;
+}
 }  // namespace
 
 json summary_json(const dataset::EpisodeSummary& s) {
@@ -131,8 +146,8 @@ void spans(const std::vector<int64_t>& t, int64_t t0, Pred bad, const char* kind
     size_t j = i;
     while (j + 1 < t.size() && bad(j + 1)) ++j;
     events.push_back({{"kind", kind},
-                      {"t_s", (t[i] - t0) * 1e-9},
-                      {"duration_s", (t[j] - t[i]) * 1e-9},
+                      {"t_s", seconds(t[i], t0)},
+                      {"duration_s", seconds(t[j], t[i])},
                       {"frames", j - i + 1},
                       {"text", text}});
     i = j + 1;
@@ -252,7 +267,7 @@ struct DatasetBrowser::Impl {
              where == dataset::path::kLocoCommand || where == dataset::path::kActionWeight)
       t = r.frame_times();
     if (row >= static_cast<int64_t>(t.size())) return nullptr;
-    return (t[row] - t0) * 1e-9;
+    return seconds(t[row], t0);
   }
 
   json episode(const fs::path& file) {
@@ -264,7 +279,22 @@ struct DatasetBrowser::Impl {
       return j;
     }
     const auto& r = *e.reader;
-    j["summary"] = summary(e);
+    // The attributes only (omnidp info's summary, in /api/episodes, reads all the joint states:
+    // the player must not wait for it).
+    const auto& a = r.attributes();
+    j["attributes"] = {{"status", a.status},
+                       {"success", a.success},
+                       {"sim", a.sim ? 1 : 0},
+                       {"task", a.task},
+                       {"operator", a.operator_name},
+                       {"notes", a.notes},
+                       {"start_time_ns", a.start_time_ns},
+                       {"end_time_ns", a.end_time_ns},
+                       {"lidar_model", a.lidar_model},
+                       {"crop_radius_m", a.crop_radius_m},
+                       {"points_per_frame", a.points_per_frame},
+                       {"created_by", a.created_by},
+                       {"lidar_precision", a.lidar_precision}};
     j["error"] = nullptr;
     try {
       series(r, j);
@@ -286,8 +316,8 @@ struct DatasetBrowser::Impl {
     j["action_names"] = r.action_names();
     j["stride"] = stride;
     json ts = json::array(), frame_t = json::array();
-    for (int64_t i = 0; i < n; ++i) frame_t.push_back((t[i] - t0) * 1e-9);
-    for (int64_t i = 0; i < n; i += stride) ts.push_back((t[i] - t0) * 1e-9);
+    for (int64_t i = 0; i < n; ++i) frame_t.push_back(seconds(t[i], t0));
+    for (int64_t i = 0; i < n; i += stride) ts.push_back(seconds(t[i], t0));
     j["frames"] = {{"t_s", frame_t}};
     j["t_s"] = ts;
     auto cols = [&](const char* ds) {
@@ -366,7 +396,7 @@ struct DatasetBrowser::Impl {
           share += ok[i];
           for (int c = 0; c < 3; ++c) worst[c] = std::max(worst[c], lat[i * 3 + c] * 1e-6);
         }
-        out["t_s"].push_back((tt[b] - t0) * 1e-9);
+        out["t_s"].push_back(seconds(tt[b], t0));
         out["ik_ok"].push_back(share / static_cast<double>(e - b));
         out["latency_ms"].push_back(worst);
       }
@@ -385,29 +415,26 @@ struct DatasetBrowser::Impl {
     const auto& vo = options.validate;
     const double gap_ns = vo.frame_gap_factor * 1e9 / vo.nominal_frame_hz;
     for (size_t i = 1; i < t.size(); ++i)
-      if (static_cast<double>(t[i] - t[i - 1]) > gap_ns)
-        ev.push_back(
-            {{"kind", "frame gap"},
-             {"t_s", (t[i - 1] - t0) * 1e-9},
-             {"duration_s", (t[i] - t[i - 1]) * 1e-9},
-             {"frames", 0},
-             {"text", "no LiDAR frame for " +
-                          std::to_string(static_cast<int>((t[i] - t[i - 1]) / 1e6)) + " ms"}});
+      if (seconds(t[i], t[i - 1]) * 1e9 > gap_ns)
+        ev.push_back({{"kind", "frame gap"},
+                      {"t_s", seconds(t[i - 1], t0)},
+                      {"duration_s", seconds(t[i], t[i - 1])},
+                      {"frames", 0},
+                      {"text", "no LiDAR frame for " + ms_text(seconds(t[i], t[i - 1])) + " ms"}});
     const auto pt = r.stream_times(dataset::Stream::kProprio);
     int told = 0, more = 0;
     for (size_t i = 1; i < pt.size(); ++i)
-      if (pt[i] - pt[i - 1] > vo.proprio_gap_ns) {
+      if (seconds(pt[i], pt[i - 1]) * 1e9 > static_cast<double>(vo.proprio_gap_ns)) {
         if (told++ >= 200) {
           ++more;
           continue;
         }
         ev.push_back(
             {{"kind", "joint-state gap"},
-             {"t_s", (pt[i - 1] - t0) * 1e-9},
-             {"duration_s", (pt[i] - pt[i - 1]) * 1e-9},
+             {"t_s", seconds(pt[i - 1], t0)},
+             {"duration_s", seconds(pt[i], pt[i - 1])},
              {"frames", 0},
-             {"text", "no rt/lowstate for " +
-                          std::to_string(static_cast<int>((pt[i] - pt[i - 1]) / 1e6)) + " ms"}});
+             {"text", "no rt/lowstate for " + ms_text(seconds(pt[i], pt[i - 1])) + " ms"}});
       }
     if (more > 0) j["events_left_out"] = more;
     const double ppf = r.attributes().points_per_frame;

@@ -72,7 +72,8 @@ std::vector<float> synthetic_scan(int64_t frame_index, const SyntheticEpisodeOpt
   for (int i = 0; i < n; ++i) {
     const double s = (i + phase) / n;
     const double az = 2 * kPi * std::fmod(s * 37.0 + phase, 1.0) - kPi;
-    // MID-360 elevation -7..52 deg, mounted upside down: looks mostly downward here.
+    // MID-360 elevation -7..52 deg in its own frame; mounted upside down, that is 52 deg below to
+    // 7 deg above the horizon here (directions in the upright frame at the sensor).
     const double el_deg = -52.0 + 59.0 * (0.5 + 0.5 * std::sin(2 * kPi * (s * 1.0e3 + phase)));
     const double el = el_deg * kPi / 180.0;
     const double d[3] = {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
@@ -84,8 +85,10 @@ std::vector<float> synthetic_scan(int64_t frame_index, const SyntheticEpisodeOpt
     if (!std::isfinite(t) || t > 40.0) continue;  // no return: a zero point
     const double range = t + noise(rng);
     if (range <= 0) continue;
+    // In the sensor's own frame: mounted inverted, it is the upright frame turned π about x.
+    const double own[3] = {d[0], -d[1], -d[2]};
     for (int k = 0; k < 3; ++k)
-      xyz[3 * static_cast<size_t>(i) + k] = static_cast<float>(range * d[k]);
+      xyz[3 * static_cast<size_t>(i) + k] = static_cast<float>(range * own[k]);
   }
   return xyz;
 }

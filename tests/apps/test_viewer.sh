@@ -5,6 +5,6 @@ set -uo pipefail
 omnidp=$1
 web=$2
 export HDF5_PLUGIN_PATH=$3  # h5py edits a zstd episode
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+tmp=${OMNIDP_KEEP:-$(mktemp -d)}
+[ -n "${OMNIDP_KEEP:-}" ] || trap 'rm -rf "$tmp"' EXIT
 node "$web/viewer_test.mjs" "$omnidp" "$tmp"

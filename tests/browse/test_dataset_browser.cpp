@@ -56,6 +56,7 @@ TEST(DatasetBrowser, ListsEpisodesAndServesSeriesFramesAndFindings) {
 
   const json e = b.episode("episode_000000.h5");
   EXPECT_TRUE(e["error"].is_null());
+  EXPECT_EQ(e["attributes"]["points_per_frame"], 4096);
   const dataset::EpisodeReader r(first);
   ASSERT_EQ(e["frames"]["t_s"].size(), static_cast<size_t>(r.num_frames()));
   EXPECT_DOUBLE_EQ(e["frames"]["t_s"][3].get<double>(),

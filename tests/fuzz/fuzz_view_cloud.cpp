@@ -17,7 +17,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const size_t max_points = 1 + data[0] % 64;
   std::vector<float> xyz((size - 1) / 12 * 3);
-  std::memcpy(xyz.data(), data + 1, xyz.size() * sizeof(float));
+  if (!xyz.empty()) std::memcpy(xyz.data(), data + 1, xyz.size() * sizeof(float));
   std::vector<float> valid;
   for (size_t i = 0; i < xyz.size(); i += 3) {
     const float* p = &xyz[i];

@@ -151,10 +151,17 @@ void check_finite(Findings& f, const dataset::EpisodeReader& r, const std::strin
   }
 }
 
+// later − earlier [ns], saturated: times from a damaged file may lie anywhere in int64.
+int64_t span_ns(int64_t later, int64_t earlier) {
+  int64_t d;
+  if (__builtin_sub_overflow(later, earlier, &d)) return later > earlier ? INT64_MAX : INT64_MIN;
+  return d;
+}
+
 double median_interval(const std::vector<int64_t>& t) {
   if (t.size() < 2) return 0;
   std::vector<int64_t> d(t.size() - 1);
-  for (size_t i = 1; i < t.size(); ++i) d[i - 1] = t[i] - t[i - 1];
+  for (size_t i = 1; i < t.size(); ++i) d[i - 1] = span_ns(t[i], t[i - 1]);
   std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
   return static_cast<double>(d[d.size() / 2]);
 }
@@ -200,7 +207,7 @@ void check_stream_times(const ValidateOptions& o, const std::vector<int64_t>& ft
 
   const double nominal_ns = 1e9 / o.nominal_frame_hz;
   if (ft.size() >= 2) {
-    rep.duration_s = (ft.back() - ft.front()) * 1e-9;
+    rep.duration_s = static_cast<double>(span_ns(ft.back(), ft.front())) * 1e-9;
     const double med = median_interval(ft);
     rep.frame_hz = med > 0 ? 1e9 / med : 0;
     if (rep.frame_hz < 0.5 * o.nominal_frame_hz || rep.frame_hz > 1.5 * o.nominal_frame_hz)
@@ -208,23 +215,25 @@ void check_stream_times(const ValidateOptions& o, const std::vector<int64_t>& ft
             "median frame rate " + fmt("%.2f", rep.frame_hz) + " Hz, expected about " +
                 fmt("%.0f", o.nominal_frame_hz) + " Hz");
     for (size_t i = 1; i < ft.size(); ++i)
-      if (ft[i] - ft[i - 1] > o.frame_gap_factor * nominal_ns)
+      if (static_cast<double>(span_ns(ft[i], ft[i - 1])) > o.frame_gap_factor * nominal_ns)
         f.add("frames.gap", dataset::path::kFrameTime, static_cast<int64_t>(i),
-              "frame gap of " + fmt("%.3f", (ft[i] - ft[i - 1]) * 1e-9) + " s (nominal " +
-                  fmt("%.3f", nominal_ns * 1e-9) + " s)");
+              "frame gap of " + fmt("%.3f", static_cast<double>(span_ns(ft[i], ft[i - 1])) * 1e-9) +
+                  " s (nominal " + fmt("%.3f", nominal_ns * 1e-9) + " s)");
   }
   if (pt.size() >= 2) {
-    rep.proprio_hz = (pt.size() - 1) / std::max(1e-9, (pt.back() - pt.front()) * 1e-9);
+    rep.proprio_hz = (pt.size() - 1) /
+                     std::max(1e-9, static_cast<double>(span_ns(pt.back(), pt.front())) * 1e-9);
     for (size_t i = 1; i < pt.size(); ++i)
-      if (pt[i] - pt[i - 1] > o.proprio_gap_ns)
+      if (span_ns(pt[i], pt[i - 1]) > o.proprio_gap_ns)
         f.add("proprio.gap", dataset::path::kProprioTime, static_cast<int64_t>(i),
-              "joint-state gap of " + fmt("%.1f", (pt[i] - pt[i - 1]) * 1e-6) + " ms");
+              "joint-state gap of " +
+                  fmt("%.1f", static_cast<double>(span_ns(pt[i], pt[i - 1])) * 1e-6) + " ms");
     double max_err = 0;
     for (size_t k = 0; k < ft.size(); ++k) {
       const auto it = std::lower_bound(pt.begin(), pt.end(), ft[k]);
       int64_t err = INT64_MAX;
-      if (it != pt.end()) err = *it - ft[k];
-      if (it != pt.begin()) err = std::min(err, ft[k] - *(it - 1));
+      if (it != pt.end()) err = span_ns(*it, ft[k]);
+      if (it != pt.begin()) err = std::min(err, span_ns(ft[k], *(it - 1)));
       max_err = std::max(max_err, static_cast<double>(err));
       if (err > o.sync_tolerance_ns)
         f.add("sync.proprio", dataset::path::kQpos, static_cast<int64_t>(k),
@@ -339,7 +348,7 @@ void check_frame_rows(const dataset::EpisodeReader& r, const ValidateOptions& o,
     auto end_run = [&](int64_t end) {
       if (run_first < 0) return;
       const int64_t i = unbounded[run_first].i0, j = unbounded[end - 1].i1;
-      const double silence_ms = (i >= 0 ? static_cast<double>(pt[j] - pt[i]) : 0.0) * 1e-6;
+      const double silence_ms = (i >= 0 ? static_cast<double>(span_ns(pt[j], pt[i])) : 0.0) * 1e-6;
       std::string what =
           j > i ? "lie in a joint-state silence of " + fmt("%.0f", silence_ms) + " ms"
                 : (ft[run_first] < pt.front() ? "lie over 100 ms before the first joint state"

@@ -50,7 +50,7 @@ class DatasetBrowser {
   /// {"root", "episodes": [{"file", "summary" (omnidp info's, or null), "error" (null or what
   /// could not be read), "errors", "warnings", "findings": [...]}]}
   nlohmann::json episodes();
-  /// {"file", "summary", "error", "findings", "frames": {"t_s", "raw_points", "cropped_points"},
+  /// {"file", "attributes", "error", "frames": {"t_s", "raw_points", "cropped_points"},
   ///  "stride", "qpos", "action", "loco", "action_weight", "teleop": {"t_s","ik_ok","latency_ms"},
   ///  "events": [{"kind","t_s","duration_s","text"}], "joint_names", "action_names"}
   /// Whatever could be read is there; "error" says what could not.
