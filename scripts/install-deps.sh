@@ -19,6 +19,7 @@ packages=(
   libcli11-dev                  # omnidp command line
   nlohmann-json3-dev            # --json output, XR messages
   zlib1g-dev                    # PNG previews
+  libfreetype-dev fonts-dejavu-core  # the previews' labels (FreeType, DejaVu Sans)
   libssl-dev                    # WebXR server (TLS, self-signed certificate)
   fastddsgen libfastrtps-dev     # G1 DDS link (types generated at build time)
   cyclonedds-dev cyclonedds-tools  # independent DDS peer for the interop tests

@@ -1,5 +1,8 @@
 #include "omnidp/validation/image.hpp"
 
+#include <ft2build.h>
+#include FT_FREETYPE_H
+
 #include <zlib.h>
 
 #include <algorithm>
@@ -94,6 +97,67 @@ std::vector<uint8_t> encode_png(const Image& img) {
   chunk(out, "IDAT", z);
   chunk(out, "IEND", {});
   return out;
+}
+
+struct Font::Impl {
+  FT_Library lib = nullptr;
+  FT_Face face = nullptr;
+  std::string error;
+};
+
+Font::Font(const std::filesystem::path& ttf) : impl_(std::make_unique<Impl>()) {
+  if (FT_Init_FreeType(&impl_->lib) != 0) {
+    impl_->error = "FreeType could not start";
+    return;
+  }
+  if (FT_New_Face(impl_->lib, ttf.c_str(), 0, &impl_->face) != 0) {
+    impl_->face = nullptr;
+    impl_->error = ttf.string() + ": cannot load the font (Debian: fonts-dejavu-core)";
+  }
+}
+
+Font::~Font() {
+  if (impl_->face) FT_Done_Face(impl_->face);
+  if (impl_->lib) FT_Done_FreeType(impl_->lib);
+}
+
+bool Font::ok() const { return impl_->face != nullptr; }
+const std::string& Font::error() const { return impl_->error; }
+
+int Font::draw(Image& img, int x, int y, std::string_view text, int px, Rgb c) const {
+  if (!ok()) return 0;
+  FT_Set_Pixel_Sizes(impl_->face, 0, static_cast<FT_UInt>(px));
+  int pen = x;
+  for (unsigned char ch : text) {
+    if (FT_Load_Char(impl_->face, ch, FT_LOAD_RENDER) != 0) continue;
+    const FT_GlyphSlot g = impl_->face->glyph;
+    const FT_Bitmap& b = g->bitmap;
+    for (unsigned r = 0; r < b.rows; ++r)
+      for (unsigned col = 0; col < b.width; ++col) {
+        const int a = b.buffer[r * static_cast<unsigned>(b.pitch) + col];
+        if (a == 0) continue;
+        const int X = pen + g->bitmap_left + static_cast<int>(col);
+        const int Y = y - g->bitmap_top + static_cast<int>(r);
+        if (X < 0 || Y < 0 || X >= img.width || Y >= img.height) continue;
+        const Rgb under = img.at(X, Y);
+        auto mix = [a](uint8_t fg, uint8_t bg) {
+          return static_cast<uint8_t>((fg * a + bg * (255 - a)) / 255);
+        };
+        img.set(X, Y, {mix(c.r, under.r), mix(c.g, under.g), mix(c.b, under.b)});
+      }
+    pen += static_cast<int>(g->advance.x >> 6);
+  }
+  return pen - x;
+}
+
+int Font::width(std::string_view text, int px) const {
+  if (!ok()) return 0;
+  FT_Set_Pixel_Sizes(impl_->face, 0, static_cast<FT_UInt>(px));
+  int w = 0;
+  for (unsigned char ch : text)
+    if (FT_Load_Char(impl_->face, ch, FT_LOAD_DEFAULT) == 0)
+      w += static_cast<int>(impl_->face->glyph->advance.x >> 6);
+  return w;
 }
 
 void write_png(const Image& image, const std::filesystem::path& path) {
