@@ -42,27 +42,34 @@ double seconds(int64_t later, int64_t earlier) {
 }
 }  // namespace
 
+namespace {
+// The attributes the pages show (summary_json adds the format's own).
+json attributes_json(const dataset::EpisodeAttributes& a) {
+  return {{"status", a.status},
+          {"success", a.success},
+          {"sim", a.sim ? 1 : 0},
+          {"task", a.task},
+          {"operator", a.operator_name},
+          {"notes", a.notes},
+          {"start_time_ns", a.start_time_ns},
+          {"end_time_ns", a.end_time_ns},
+          {"lidar_model", a.lidar_model},
+          {"crop_radius_m", a.crop_radius_m},
+          {"points_per_frame", a.points_per_frame},
+          {"created_by", a.created_by},
+          {"lidar_precision", a.lidar_precision}};
+}
+}  // namespace
+
 json summary_json(const dataset::EpisodeSummary& s) {
   const auto& a = s.attributes;
   json j;
   j["file"] = s.file;
-  j["attributes"] = {{"format", a.format},
-                     {"format_version", a.format_version},
-                     {"robot", a.robot},
-                     {"status", a.status},
-                     {"success", a.success},
-                     {"sim", a.sim ? 1 : 0},
-                     {"task", a.task},
-                     {"operator", a.operator_name},
-                     {"notes", a.notes},
-                     {"episode_index", a.episode_index},
-                     {"start_time_ns", a.start_time_ns},
-                     {"end_time_ns", a.end_time_ns},
-                     {"lidar_model", a.lidar_model},
-                     {"crop_radius_m", a.crop_radius_m},
-                     {"points_per_frame", a.points_per_frame},
-                     {"created_by", a.created_by},
-                     {"lidar_precision", a.lidar_precision}};
+  j["attributes"] = attributes_json(a);
+  j["attributes"]["format"] = a.format;
+  j["attributes"]["format_version"] = a.format_version;
+  j["attributes"]["robot"] = a.robot;
+  j["attributes"]["episode_index"] = a.episode_index;
   // The Livox input's counters as the recorder stored them; null when not measured.
   j["lidar_input"] = nullptr;
   if (!a.lidar_input.empty()) {
@@ -282,19 +289,7 @@ struct DatasetBrowser::Impl {
     // The attributes only (omnidp info's summary, in /api/episodes, reads all the joint states:
     // the player must not wait for it).
     const auto& a = r.attributes();
-    j["attributes"] = {{"status", a.status},
-                       {"success", a.success},
-                       {"sim", a.sim ? 1 : 0},
-                       {"task", a.task},
-                       {"operator", a.operator_name},
-                       {"notes", a.notes},
-                       {"start_time_ns", a.start_time_ns},
-                       {"end_time_ns", a.end_time_ns},
-                       {"lidar_model", a.lidar_model},
-                       {"crop_radius_m", a.crop_radius_m},
-                       {"points_per_frame", a.points_per_frame},
-                       {"created_by", a.created_by},
-                       {"lidar_precision", a.lidar_precision}};
+    j["attributes"] = attributes_json(a);
     j["error"] = nullptr;
     try {
       series(r, j);
