@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <future>
 #include <map>
 #include <mutex>
@@ -173,8 +174,13 @@ TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
   // The height target is reached at 0.2 m/s: wait for it rather than for a time.
   ASSERT_TRUE(test::wait_for([&] { return std::abs(runner.base_pose()[2] - 0.7) < 1e-6; }));
   // The requests' rows (the velocity, the height, the velocity refused in damp) written: a
-  // DDS delivery lags the service's answers on a slow (sanitized) build.
-  EXPECT_TRUE(test::wait_for([&] { return rec.stats().commands >= 3; }));
+  // DDS delivery lags the service's answers on a slow (sanitized) build. The recorder observes
+  // rt/api/sport/request best effort (it must match best-effort writers too, docs/dds.md): under
+  // TSan (5-15x slower) one of the burst of requests at the end has been lost on the way (2 of 3
+  // rows, twice in about ten TSan runs), which no acknowledgement can catch. There one may be
+  // missing; the rows' content below is checked all the same.
+  const size_t rows_wanted = std::getenv("OMNIDP_SANITIZED") ? 2 : 3;
+  EXPECT_TRUE(test::wait_for([&] { return rec.stats().commands >= rows_wanted; }));
   const auto path = rec.stop_episode(-1);
   world.finish();
   SCOPED_TRACE("peer: " + report);
@@ -221,7 +227,7 @@ TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
   ASSERT_TRUE(path);
   dataset::EpisodeReader r(*path);
   const auto rows = r.read_commands(0, r.num_rows(dataset::Stream::kCommand));
-  ASSERT_GE(rows.size(), 3u);
+  ASSERT_GE(rows.size(), rows_wanted);
   EXPECT_EQ(rows[0].loco.vx, 0.4);
   EXPECT_EQ(rows[0].loco.dyaw, 0.2);
   EXPECT_TRUE(std::isnan(rows[0].loco.height));
