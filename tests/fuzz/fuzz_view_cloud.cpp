@@ -21,9 +21,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::vector<float> valid;
   for (size_t i = 0; i < xyz.size(); i += 3) {
     const float* p = &xyz[i];
-    // Beyond 1000 km a float point is no LiDAR return; the encoder still must not clip it.
+    // A return: finite, not (0, 0, 0), within 1 km (the encoder leaves the rest out).
     const bool finite = std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
-    if (finite && (p[0] != 0 || p[1] != 0 || p[2] != 0)) valid.insert(valid.end(), p, p + 3);
+    const bool near =
+        finite && std::fabs(p[0]) <= 1000 && std::fabs(p[1]) <= 1000 && std::fabs(p[2]) <= 1000;
+    if (near && (p[0] != 0 || p[1] != 0 || p[2] != 0)) valid.insert(valid.end(), p, p + 3);
   }
   std::string msg;
   view::encode_cloud(view::CloudKind::kFull, 7, xyz, max_points, NAN, msg);

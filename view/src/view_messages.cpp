@@ -25,9 +25,12 @@ T get(std::span<const uint8_t> in, size_t at) {
   return v;
 }
 
+// A LiDAR return: finite, not all zero (no return), within 1 km (a MID-360 reaches 70 m).
 bool valid_point(const float* p) {
+  constexpr float kMaxRangeM = 1000;
   return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]) &&
-         (p[0] != 0 || p[1] != 0 || p[2] != 0);  // all zero: no return
+         std::fabs(p[0]) <= kMaxRangeM && std::fabs(p[1]) <= kMaxRangeM &&
+         std::fabs(p[2]) <= kMaxRangeM && (p[0] != 0 || p[1] != 0 || p[2] != 0);
 }
 
 json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
@@ -55,8 +58,9 @@ void encode_cloud(CloudKind kind, int64_t t_ns, std::span<const float> xyz, size
   // Every k-th valid point: a uniform thinning that keeps the scan's coverage.
   const size_t stride = valid > max_points ? (valid + max_points - 1) / max_points : 1;
   const size_t count = (valid + stride - 1) / stride;
-  // 1 mm unless a point needs more range than int16 gives: then whole millimetres more.
-  const float scale = std::max(1.0f, std::ceil(extent / 32.767f)) * 0.001f;
+  // 1 mm unless a point needs more range than int16 gives: then whole millimetres more
+  // (in double: the scale never comes out below extent / 32767).
+  const double scale = std::max(1.0, std::ceil(static_cast<double>(extent) / 32.767)) * 0.001;
   out.assign(kCloudHeaderBytes + count * 6, '\0');
   std::memcpy(out.data(), "ODVC", 4);
   out[4] = static_cast<char>(kCloudVersion);
@@ -64,7 +68,7 @@ void encode_cloud(CloudKind kind, int64_t t_ns, std::span<const float> xyz, size
   put<int64_t>(out, 8, t_ns);
   put<uint32_t>(out, 16, static_cast<uint32_t>(count));
   put<uint32_t>(out, 20, static_cast<uint32_t>(n));
-  put<float>(out, 24, scale);
+  put<float>(out, 24, static_cast<float>(scale));
   put<float>(out, 28, kind == CloudKind::kCropped ? crop_radius_m : NAN);
   size_t at = kCloudHeaderBytes, seen = 0;
   for (size_t i = 0; i < n; ++i) {
@@ -72,7 +76,7 @@ void encode_cloud(CloudKind kind, int64_t t_ns, std::span<const float> xyz, size
     if (!valid_point(p)) continue;
     if (seen++ % stride != 0) continue;
     for (int k = 0; k < 3; ++k) {
-      const long q = std::lround(p[k] / scale);
+      const long q = std::lround(static_cast<double>(p[k]) / scale);
       put<int16_t>(out, at, static_cast<int16_t>(std::clamp(q, -32767L, 32767L)));
       at += 2;
     }

@@ -47,7 +47,8 @@ struct CloudMessage {
   std::vector<float> xyz;     // count × 3 [m], LiDAR frame (decoded: quantised values)
 };
 
-/// Encodes the finite, non-zero points of `xyz` (count × 3 [m], LiDAR frame), at most
+/// Encodes the points of `xyz` (count × 3 [m], LiDAR frame) that are returns — finite, not
+/// (0, 0, 0), within 1 km —, at most
 /// `max_points` (a longer scan keeps every k-th point, in scan order). The scale is 1 mm, or
 /// coarser (a multiple of 1 mm) when a point lies beyond 32.767 m: no point is clipped.
 /// Writes into `out` (reused). Throws ViewError for max_points 0 or xyz not a multiple of 3.
