@@ -65,15 +65,12 @@ TEST(OperatorView, StreamsTheSimulatorsCloudRobotAndHud) {
   const int domain = test::dds_domain();
   KeepingSink sink;
   sink.want({xr::ViewChannel::kCloudFull});
-  std::unique_ptr<view::OperatorView> view;
-  std::mutex view_mutex;
+  view::CloudRelay relay;  // the LiDAR input comes first, the view once the session exists
   lidar::LivoxUdpOptions udp;
   udp.bind_address = "127.0.0.1";
   udp.point_port = udp.imu_port = 0;
-  lidar::LivoxUdpSource lidar_in(udp, [&](lidar::HostFrame&& f) {
-    std::lock_guard lock(view_mutex);
-    if (view) view->push_cloud(f.t_ns, f.frame.points.xyz);
-  });
+  lidar::LivoxUdpSource lidar_in(
+      udp, [&relay](lidar::HostFrame&& f) { relay.push(f.t_ns, f.frame.points.xyz); });
   sim::SimOptions so;
   so.dds.domain_id = domain;
   so.duration_s = 60;
@@ -87,10 +84,8 @@ TEST(OperatorView, StreamsTheSimulatorsCloudRobotAndHud) {
   s.link.dds.domain_id = domain;
   s.quit_when_source_ends = false;
   session::TeleopSession session(s, xr, nullptr);
-  {
-    std::lock_guard lock(view_mutex);
-    view = std::make_unique<view::OperatorView>(session, sink);
-  }
+  auto view = std::make_unique<view::OperatorView>(session, sink);
+  auto attached = relay.attach(*view);
   // Before the session runs: a HUD saying the robot is not heard, and no LiDAR rate made up.
   ASSERT_TRUE(test::wait_for([&] { return sink.count(xr::ViewChannel::kHud) > 0; }));
   test::Background loop([&](const std::atomic<bool>& stop) { session.run(stop); });
@@ -131,8 +126,8 @@ TEST(OperatorView, StreamsTheSimulatorsCloudRobotAndHud) {
   EXPECT_GT(st.robot_out, 0u);
 
   loop.join();
-  std::lock_guard lock(view_mutex);
-  view.reset();  // unregisters from the session before it goes
+  attached.reset();  // no cloud reaches the view after this
+  view.reset();      // unregisters from the session before it goes
 }
 
 TEST(OperatorView, OnlyTheNewestCloudWaitsForTheThread) {
