@@ -3,6 +3,7 @@ find_library(BLOSC_LIBRARY blosc REQUIRED)
 find_package(Threads REQUIRED)
 add_library(omnidp_converters
   src/act_hdf5_sink.cpp
+  src/cloud_image.cpp
   src/dp3_zarr_sink.cpp
   src/export.cpp
   src/export_sink.cpp

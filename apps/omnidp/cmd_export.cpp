@@ -14,6 +14,7 @@ struct ExportConfig {
   std::string out;
   std::string episodes;
   std::string state = "qpos", action = "upper";  // parsed into options.state / action
+  std::string image = "none", point_chunks = "auto";
   converters::ExportOptions options;
 };
 
@@ -79,6 +80,33 @@ Run add_export(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--clevel", cfg->options.clevel, "dp3-zarr Blosc level 1..9")
       ->capture_default_str();
+  cmd->add_option("--point-chunks", cfg->point_chunks,
+                  "Point-cloud chunks: auto (copied as stored when every episode allows it: "
+                  "float32 shuffle + zstd, --points 4096; else recoded), copy (required), "
+                  "recode (dp3-zarr: Blosc --compressor; ACT/robomimic: uncompressed). "
+                  "--compressor/--clevel given: recode")
+      ->check(CLI::IsMember({"auto", "copy", "recode"}))
+      ->capture_default_str();
+  cmd->add_option("--image,--act-image", cfg->image,
+                  "A camera stand-in rendered from each frame's cloud: ego-depth (a 120° depth "
+                  "view along the sensor's x) or top (heights seen from above); ACT "
+                  "/observations/images/lidar_<kind>, DP3 data/img, robomimic obs/lidar_<kind>")
+      ->check(CLI::IsMember({"none", "ego-depth", "top"}))
+      ->capture_default_str();
+  cmd->add_option("--image-size", cfg->options.image_size, "Rendered image height = width [px]")
+      ->capture_default_str();
+  cmd->add_option("--pad-to", cfg->options.pad_to,
+                  "act-hdf5: every episode this many frames (ACT stacks whole episodes): shorter "
+                  "ones padded with their last frame (/observations/is_pad), longer ones cut");
+  cmd->add_flag("--normalize-actions", cfg->options.normalize_actions,
+                "robomimic: actions scaled into [-1, 1] by the joint limits (data attributes "
+                "action_scale, action_offset undo it)");
+  cmd->add_option("--val-fraction", cfg->options.val_fraction,
+                  "robomimic: share of demos in mask/valid (the rest in mask/train)")
+      ->capture_default_str();
+  cmd->add_flag("--allow-mixed", cfg->options.allow_mixed,
+                "Export episodes without point clouds (imported) beside LiDAR ones, or of "
+                "different frame rates, together");
   cmd->add_flag("--skip-invalid", cfg->options.skip_invalid,
                 "Leave out episodes that cannot be read (listed at the end)");
   cmd->add_option("--min-weight", cfg->options.min_weight,
@@ -86,7 +114,7 @@ Run add_export(CLI::App& app) {
                   "below this rt/arm_sdk "
                   "weight (take-over and hand-back ramps; e.g. 1)")
       ->check(CLI::Range(0.0, 1.0));
-  return [cfg]() {
+  return [cfg, cmd]() {
     if (cfg->out.empty() && cfg->paths.size() < 2)
       throw std::invalid_argument("export: no output given (the last path, or --out)");
     const bool last_is_output = cfg->out.empty();
@@ -96,6 +124,14 @@ Run add_export(CLI::App& app) {
     if (!cfg->episodes.empty()) cfg->options.episode_indices = parse_indices(cfg->episodes);
     cfg->options.state = converters::parse_state_selection(cfg->state);
     cfg->options.action = converters::parse_action_selection(cfg->action);
+    cfg->options.image = converters::parse_cloud_image_kind(cfg->image);
+    cfg->options.point_chunks = cfg->point_chunks == "copy"     ? converters::PointChunks::kCopy
+                                : cfg->point_chunks == "recode" ? converters::PointChunks::kRecode
+                                                                : converters::PointChunks::kAuto;
+    // An explicit Blosc setting asks for Blosc-compressed clouds.
+    if (cfg->point_chunks == "auto" && cfg->to == "dp3-zarr" &&
+        (cmd->count("--compressor") > 0 || cmd->count("--clevel") > 0))
+      cfg->options.point_chunks = converters::PointChunks::kRecode;
     const auto format = cfg->to == "dp3-zarr"   ? converters::ExportFormat::kDp3Zarr
                         : cfg->to == "act-hdf5" ? converters::ExportFormat::kActHdf5
                                                 : converters::ExportFormat::kRobomimic;
@@ -126,6 +162,21 @@ Run add_export(CLI::App& app) {
                           " below it in the middle of episodes (the sequences are not cut)")
                              .c_str()
                        : "");
+    std::fprintf(stderr, "omnidp export: point clouds %s\n", r.point_chunks.c_str());
+    if (cfg->options.pad_to)
+      std::fprintf(stderr,
+                   "omnidp export: --pad-to %lld: %lld frames padded (last frame repeated, "
+                   "/observations/is_pad), %lld cut\n",
+                   static_cast<long long>(*cfg->options.pad_to),
+                   static_cast<long long>(r.frames_padded), static_cast<long long>(r.frames_cut));
+    if (cfg->options.normalize_actions)
+      std::fprintf(stderr,
+                   "omnidp export: actions normalised to [-1, 1]; %lld value%s beyond the "
+                   "limits clipped\n",
+                   static_cast<long long>(r.action_values_clipped),
+                   r.action_values_clipped == 1 ? "" : "s");
+    for (const auto& w : r.warnings)
+      std::fprintf(stderr, "omnidp export: warning: %s\n", w.c_str());
     for (const auto& s : r.skipped) std::fprintf(stderr, "omnidp export: skipped %s\n", s.c_str());
     for (const auto& s : r.split) std::fprintf(stderr, "omnidp export: %s\n", s.c_str());
     if (r.frames_unmeasured > 0)

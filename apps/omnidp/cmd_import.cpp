@@ -27,12 +27,14 @@ Run add_import(CLI::App& app) {
   cmd->add_option("episodes", cfg->dirs, "Episode directories (each with a data.json)")->required();
   cmd->add_option("--out", cfg->out, "Dataset directory to write into")->required();
   cmd->add_option("--fps", cfg->options.fps,
-                  "Frame rate when data.json does not give one (default 30)");
+                  "Frame rate [Hz] for a data.json without info.image.fps (then required); the "
+                  "file's own rate always wins");
   cmd->add_option("--operator", cfg->options.operator_name, "Operator stored in the episodes");
   return [cfg]() {
     int n = 0;
     for (const auto& d : cfg->dirs) {
       const auto r = converters::import_xr_teleoperate(d, cfg->out, cfg->options);
+      for (const auto& w : r.warnings) std::cerr << "omnidp import: warning: " << w << "\n";
       std::cerr << "omnidp import: " << d << " -> " << r.episode.filename().string() << " ("
                 << r.frames << " frames at " << r.fps << " Hz)\n";
       std::cout << r.episode.string() << "\n";

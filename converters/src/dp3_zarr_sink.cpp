@@ -1,10 +1,13 @@
 // dp3-zarr: the DP3 / iDP3 ReplayBuffer layout (docs/converters.md). Point clouds are the bulk:
-// one worker task per zarr chunk decodes the stored frames, keeps P points and compresses.
+// copied chunk for chunk as stored when every episode allows it (HDF5 shuffle + zstd = numcodecs
+// Shuffle + Zstd), else one worker task per zarr chunk decodes the stored frames, keeps P points
+// and compresses with Blosc.
 #include <condition_variable>
 #include <deque>
 #include <exception>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "export_sink.hpp"
@@ -82,15 +85,26 @@ class Dp3ZarrSink final : public ExportSink {
               int jobs)
       : P_(layout.points),
         groups_(make_groups(root)),
+        copy_(layout.copy_point_chunks),
+        clevel_(o.clevel),
         pc_(root / "data" / "point_cloud",
-            zarr(o, ZarrDtype::kFloat32, {static_cast<uint64_t>(P_), 3})),
+            point_options(o, layout.copy_point_chunks, static_cast<uint64_t>(P_))),
         state_(root / "data" / "state",
                zarr(o, ZarrDtype::kFloat32, {static_cast<uint64_t>(layout.state_dim)})),
         action_(root / "data" / "action",
                 zarr(o, ZarrDtype::kFloat32, {static_cast<uint64_t>(layout.action_dim)})),
         ends_(root / "meta" / "episode_ends", zarr(o, ZarrDtype::kInt64, {})),
         workers_(jobs),
-        batch_(std::make_shared<Batch>()) {}
+        batch_(std::make_shared<Batch>()) {
+    if (layout.image != CloudImageKind::kNone) {
+      const auto n = static_cast<uint64_t>(layout.image_size);
+      // As DP3's convert_real_robot_data.py stores img: uint8 [N, H, W, 3], Blosc zstd 3.
+      ZarrArrayOptions io = zarr(o, ZarrDtype::kUint8, {n, n, 3});
+      io.cname = "zstd";
+      io.clevel = 3;
+      img_.emplace(root / "data" / "img", io);
+    }
+  }
 
   bool wants_qvel() const override { return false; }
 
@@ -99,7 +113,13 @@ class Dp3ZarrSink final : public ExportSink {
     const int ppf = r.attributes().points_per_frame;
     const bool fast = r.fast_point_chunks() && ppf == kStoredPoints;
     xyz_.resize(static_cast<size_t>(ppf) * 3);
-    for (int64_t k = s.first_frame; k < s.first_frame + s.frames; ++k) {
+    if (img_ && s.frames > 0) img_->append(s.images.data(), static_cast<uint64_t>(s.frames));
+    for (int64_t k = s.first_frame; k < s.first_frame + s.frames && copy_; ++k) {
+      const auto bytes =
+          dataset::shuffle_zstd_frame(r.read_point_chunk(k), static_cast<size_t>(ppf) * 3, clevel_);
+      pc_.write_encoded_chunk(chunk_index_++, bytes.data(), bytes.size());
+    }
+    for (int64_t k = s.first_frame; k < s.first_frame + s.frames && !copy_; ++k) {
       if (fast) {
         batch_->stored.push_back(r.read_point_chunk(k));
         batch_->is_stored.push_back(true);
@@ -128,8 +148,9 @@ class Dp3ZarrSink final : public ExportSink {
     state_.finish();
     action_.finish();
     ends_.finish();
+    if (img_) img_->finish();
     return pc_.bytes_written() + state_.bytes_written() + action_.bytes_written() +
-           ends_.bytes_written();
+           ends_.bytes_written() + (img_ ? img_->bytes_written() : 0);
   }
 
  private:
@@ -147,6 +168,15 @@ class Dp3ZarrSink final : public ExportSink {
     write_zarr_group(root / "data");
     write_zarr_group(root / "meta");
     return true;
+  }
+  // Copied chunks: one frame each, as the episode stores them.
+  static ZarrArrayOptions point_options(const ExportOptions& o, bool copy, uint64_t points) {
+    ZarrArrayOptions z = zarr(o, ZarrDtype::kFloat32, {points, 3});
+    if (copy) {
+      z.shuffle_zstd = true;
+      z.chunk_rows = 1;
+    }
+    return z;
   }
   static ZarrArrayOptions zarr(const ExportOptions& o, ZarrDtype t, std::vector<uint64_t> row) {
     ZarrArrayOptions z;
@@ -183,7 +213,10 @@ class Dp3ZarrSink final : public ExportSink {
 
   const int P_;
   bool groups_;  // the zarr groups, made before the arrays in them
+  const bool copy_;
+  const int clevel_;
   ZarrArrayWriter pc_, state_, action_, ends_;
+  std::optional<ZarrArrayWriter> img_;
   Workers workers_;  // after the arrays: joined before they go
   std::shared_ptr<Batch> batch_;
   uint64_t chunk_index_ = 0, frames_in_batch_ = 0;

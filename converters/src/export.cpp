@@ -177,6 +177,50 @@ LowDim low_dim(const dataset::EpisodeReader& r, const StateSelection& state_part
   return d;
 }
 
+// The velocity of each state column: dq for joint columns, NaN for the loco command's.
+std::vector<double> state_velocity(const StateSelection& parts, const std::vector<double>& qvel,
+                                   int64_t frames) {
+  const std::vector<double> none_a(static_cast<size_t>(frames) * g1::kNumUpperBody,
+                                   std::numeric_limits<double>::quiet_NaN()),
+      none_l(static_cast<size_t>(frames) * g1::kLocoDim, std::numeric_limits<double>::quiet_NaN());
+  return assemble(parts, qvel, none_a, none_l, frames);
+}
+
+// The first `points` points of each frame of `span`, drawn as images (cloud_image.hpp).
+std::vector<uint8_t> render_images(const dataset::EpisodeReader& r, Span span, int points,
+                                   CloudImageKind kind, int size_px) {
+  const CloudImageOptions io{kind, size_px,
+                             r.attributes().crop_radius_m > 0 ? r.attributes().crop_radius_m
+                                                              : dataset::kDefaultCropRadiusM};
+  const size_t image_bytes = static_cast<size_t>(size_px) * size_px * 3;
+  std::vector<uint8_t> out(static_cast<size_t>(span.count) * image_bytes);
+  std::vector<float> xyz(static_cast<size_t>(r.attributes().points_per_frame) * 3);
+  const bool fast = r.fast_point_chunks();
+  for (int64_t k = 0; k < span.count; ++k) {
+    if (fast)
+      dataset::decode_point_chunk(r.read_point_chunk(span.first + k), xyz);
+    else
+      r.read_points(span.first + k, xyz);
+    render_cloud_image(std::span<const float>(xyz.data(), static_cast<size_t>(points) * 3), io,
+                       std::span<uint8_t>(&out[static_cast<size_t>(k) * image_bytes], image_bytes));
+  }
+  return out;
+}
+
+// Median spacing of an episode's frames [s]; NaN with fewer than two frames.
+double frame_period_s(const dataset::EpisodeReader& r) {
+  const auto& t = r.frame_times();
+  if (t.size() < 2) return std::numeric_limits<double>::quiet_NaN();
+  std::vector<int64_t> d(t.size() - 1);
+  for (size_t i = 1; i < t.size(); ++i) d[i - 1] = t[i] - t[i - 1];
+  std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
+  return d[d.size() / 2] * 1e-9;
+}
+
+bool has_clouds(const dataset::EpisodeAttributes& a) {
+  return a.missing.find("point_cloud") == std::string::npos;
+}
+
 }  // namespace
 
 void ExportOptions::validate() const {
@@ -189,6 +233,10 @@ void ExportOptions::validate() const {
   if (clevel < 1 || clevel > 9) throw std::invalid_argument("--clevel must be 1..9");
   if (min_weight && !(*min_weight >= 0 && *min_weight <= 1))
     throw std::invalid_argument("--min-weight must be within 0..1");
+  if (image != CloudImageKind::kNone) CloudImageOptions{image, image_size, 1.0}.validate();
+  if (pad_to && *pad_to < 1) throw std::invalid_argument("--pad-to must be >= 1 frame");
+  if (!(val_fraction >= 0 && val_fraction < 1))
+    throw std::invalid_argument("--val-fraction must be within [0, 1)");
   if (state.empty()) throw std::invalid_argument("--state is empty");
   if (action.empty()) throw std::invalid_argument("--action is empty");
 }
@@ -251,6 +299,9 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
   struct Item {
     std::filesystem::path path;
     std::vector<Span> runs;  // each exported as an episode
+    bool clouds = true;      // has measured point clouds (not an import without them)
+    double period_s = 0;     // median frame spacing
+    std::string no_copy;     // why its point chunks cannot be copied as stored; empty: they can
   };
   std::vector<Item> readers;
   int64_t total_frames = 0;
@@ -306,7 +357,16 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
       total_frames += kept;
       std::error_code ec;
       res.bytes_read += std::filesystem::file_size(f, ec);
-      readers.push_back({f, std::move(runs)});
+      std::string no_copy;
+      if (!r.fast_point_chunks())
+        no_copy = r.attributes().lidar_precision == "mm"
+                      ? "scale-offset (--lidar-precision mm) clouds"
+                      : "its point cloud is not float32 shuffle + zstd, one frame per chunk";
+      else if (r.attributes().points_per_frame != o.points)
+        no_copy = "--points " + std::to_string(o.points) + " of its " +
+                  std::to_string(r.attributes().points_per_frame) + " points per frame";
+      readers.push_back(
+          {f, std::move(runs), has_clouds(r.attributes()), frame_period_s(r), no_copy});
     } catch (const std::exception& e) {
       if (!o.skip_invalid)
         throw std::runtime_error(std::string(e.what()) + " (use --skip-invalid to leave it out)");
@@ -315,37 +375,99 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
   }
   if (readers.empty())
     throw std::runtime_error("no episode left to export (--success-only and the labels?)");
+  if (o.pad_to && format != ExportFormat::kActHdf5)
+    throw std::invalid_argument("--pad-to is for --to act-hdf5 (ACT stacks whole episodes)");
+  if (o.normalize_actions && format != ExportFormat::kRobomimic)
+    throw std::invalid_argument("--normalize-actions is for --to robomimic");
+  // Episodes that do not belong together: imports without clouds beside LiDAR episodes, or
+  // other frame rates (xr_teleoperate's 60 Hz beside the MID-360's 10 Hz).
+  {
+    const Item* with = nullptr;
+    const Item* without = nullptr;
+    const Item *fastest = nullptr, *slowest = nullptr;
+    for (const auto& it : readers) {
+      (it.clouds ? with : without) = &it;
+      if (!std::isfinite(it.period_s)) continue;
+      if (!fastest || it.period_s < fastest->period_s) fastest = &it;
+      if (!slowest || it.period_s > slowest->period_s) slowest = &it;
+    }
+    std::string problem;
+    if (with && without)
+      problem = without->path.filename().string() +
+                " has no point clouds (imported; its clouds are zeros) but " +
+                with->path.filename().string() + " has";
+    else if (fastest && slowest && slowest->period_s > 1.1 * fastest->period_s)
+      problem = fastest->path.filename().string() + " has frames at " +
+                std::to_string(std::lround(1 / fastest->period_s)) + " Hz but " +
+                slowest->path.filename().string() + " at " +
+                std::to_string(std::lround(1 / slowest->period_s)) + " Hz";
+    if (!problem.empty() && !o.allow_mixed)
+      throw std::runtime_error(problem +
+                               ": a policy trained on both would learn the difference; export "
+                               "them apart, or add --allow-mixed");
+    if (!problem.empty()) res.warnings.push_back(problem + " (--allow-mixed)");
+    if (without && !with)
+      res.warnings.push_back(
+          "no episode has point clouds (imported: they are zeros): train on the joints only");
+  }
+  // Point-cloud chunks copied as stored when every episode allows it.
+  const Item* blocker = nullptr;
+  for (const auto& it : readers)
+    if (!it.no_copy.empty() && !blocker) blocker = &it;
+  if (o.point_chunks == PointChunks::kCopy && blocker)
+    throw std::runtime_error(blocker->path.filename().string() +
+                             ": point chunks cannot be copied as stored (" + blocker->no_copy +
+                             "); use --point-chunks recode");
+  const bool copy_chunks = o.point_chunks != PointChunks::kRecode && !blocker;
+  const std::string recoded =
+      format == ExportFormat::kDp3Zarr
+          ? "decoded and recompressed (Blosc " + o.compressor + " " + std::to_string(o.clevel) + ")"
+          : "decoded, stored uncompressed";
+  res.point_chunks =
+      copy_chunks ? "copied as stored (shuffle + zstd, one frame per chunk)"
+      : o.point_chunks == PointChunks::kRecode
+          ? recoded + " (--point-chunks recode)"
+          : recoded + ": " + blocker->path.filename().string() + " has " + blocker->no_copy;
   const int jobs =
       o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   PartialOutput out(output, o.force);
   int total_runs = 0;
   for (const auto& item : readers) total_runs += static_cast<int>(item.runs.size());
   ExportProgress prog{0, total_runs, 0, total_frames};
-  const detail::ExportLayout layout{o.points, res.state_dim, res.action_dim, o.state, o.action};
+  const detail::ExportLayout layout{o.points, res.state_dim, res.action_dim, o.state,
+                                    o.action, o.image,       o.image_size,   copy_chunks};
   std::unique_ptr<detail::ExportSink> sink;
   switch (format) {
     case ExportFormat::kDp3Zarr:
       sink = detail::make_dp3_zarr_sink(out.path(), layout, o, jobs);
       break;
     case ExportFormat::kActHdf5:
-      sink = detail::make_act_hdf5_sink(out.path(), layout);
+      sink = detail::make_act_hdf5_sink(out.path(), layout, o);
       break;
     case ExportFormat::kRobomimic:
-      sink = detail::make_robomimic_sink(out.path(), layout);
+      sink = detail::make_robomimic_sink(out.path(), layout, o);
       break;
   }
   for (const auto& item : readers) {
     const dataset::EpisodeReader r(item.path);
     const LowDim all = low_dim(r, o.state, o.action, item.runs);
     const auto qvel_all = sink->wants_qvel() ? qvel_at_frames(r) : std::vector<double>{};
+    const auto state_vel_all = sink->wants_qvel()
+                                   ? state_velocity(o.state, qvel_all, r.num_frames())
+                                   : std::vector<double>{};
     for (const Span& span : item.runs) {
       const auto state = rows(all.state, span, res.state_dim),
                  action = rows(all.action, span, res.action_dim),
                  qpos = rows(all.qpos, span, g1::kNumJoints);
       const auto qvel =
           sink->wants_qvel() ? rows(qvel_all, span, g1::kNumJoints) : std::vector<double>{};
-      sink->write(
-          {r, span.first, span.count, state, action, qpos, qvel, &span == &item.runs.back()});
+      const auto state_vel =
+          sink->wants_qvel() ? rows(state_vel_all, span, res.state_dim) : std::vector<double>{};
+      const auto images = o.image != CloudImageKind::kNone
+                              ? render_images(r, span, o.points, o.image, o.image_size)
+                              : std::vector<uint8_t>{};
+      sink->write({r, span.first, span.count, state, action, qpos, qvel, state_vel, images,
+                   &span == &item.runs.back()});
       res.frames += span.count;
       ++res.episodes;
       prog.episode = res.episodes;
@@ -354,6 +476,7 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
     }
   }
   res.bytes_written = sink->finish();
+  sink->report(res);
   sink.reset();
   out.commit();
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -14,6 +14,12 @@
 namespace omnidp::converters {
 
 namespace {
+
+std::string fmt_hz(double hz) {
+  std::ostringstream o;
+  o << hz;
+  return o.str();
+}
 using nlohmann::json;
 
 // xr_teleoperate keeps each limb as {"qpos": [...], "qvel": [], "torque": []}; G1 + Dex3-1: 7 each,
@@ -87,11 +93,20 @@ ImportResult import_xr_teleoperate(const std::filesystem::path& dir,
   const json& frames = doc["data"];
   if (frames.empty()) throw std::runtime_error(name + ": \"data\" has no frames");
   const json info = doc.value("info", json::object());
-  double fps = options.fps;
-  if (fps <= 0 && info.contains("image") && info["image"].is_object() &&
-      info["image"].value("fps", 0.0) > 0)
+  // The source's own rate wins; --fps only stands in where data.json gives none.
+  double fps = 0;
+  std::string fps_warning;
+  if (info.contains("image") && info["image"].is_object() && info["image"].contains("fps") &&
+      info["image"]["fps"].is_number() && info["image"]["fps"].get<double>() > 0)
     fps = info["image"]["fps"].get<double>();
-  if (fps <= 0) fps = 30.0;
+  if (fps > 0 && options.fps > 0 && std::abs(options.fps - fps) > 1e-9)
+    fps_warning = name + ": info.image.fps is " + fmt_hz(fps) + " Hz; --fps " +
+                  fmt_hz(options.fps) + " ignored (it applies only where data.json gives none)";
+  if (fps <= 0) fps = options.fps;
+  if (fps <= 0)
+    throw std::runtime_error(name +
+                             ": info.image.fps is missing: give the recording's frame rate "
+                             "with --fps (xr_teleoperate records at 30 or 60 Hz)");
 
   dataset::EpisodeWriterOptions wo;
   if (doc.contains("text") && doc["text"].is_object()) wo.task = doc["text"].value("goal", "");
@@ -169,6 +184,7 @@ ImportResult import_xr_teleoperate(const std::filesystem::path& dir,
   ImportResult r;
   r.frames = static_cast<int64_t>(frames.size());
   r.fps = fps;
+  if (!fps_warning.empty()) r.warnings.push_back(fps_warning);
   r.episode = w.finalize();
   guard.armed = false;
   return r;

@@ -10,7 +10,18 @@
 
 namespace omnidp::converters {
 
-size_t dtype_size(ZarrDtype t) { return t == ZarrDtype::kFloat32 ? 4 : 8; }
+size_t dtype_size(ZarrDtype t) {
+  switch (t) {
+    case ZarrDtype::kFloat32:
+      return 4;
+    case ZarrDtype::kUint8:
+      return 1;
+    case ZarrDtype::kFloat64:
+    case ZarrDtype::kInt64:
+      return 8;
+  }
+  return 8;
+}
 
 namespace {
 const char* dtype_name(ZarrDtype t) {
@@ -21,6 +32,8 @@ const char* dtype_name(ZarrDtype t) {
       return "<f8";
     case ZarrDtype::kInt64:
       return "<i8";
+    case ZarrDtype::kUint8:
+      return "|u1";
   }
   return "?";
 }
@@ -52,7 +65,7 @@ ZarrArrayWriter::ZarrArrayWriter(std::filesystem::path dir, ZarrArrayOptions opt
     throw std::invalid_argument("zarr: clevel must be 0..9");
   if (options_.shuffle < 0 || options_.shuffle > 2)
     throw std::invalid_argument("zarr: shuffle must be 0 (none), 1 (byte) or 2 (bit)");
-  int code = -1;
+  int code = options_.shuffle_zstd ? 0 : -1;
   for (const char* known : {"blosclz", "lz4", "lz4hc", "zlib", "zstd"})
     if (options_.cname == known) code = blosc_compname_to_compcode(known);
   if (code < 0)
@@ -75,7 +88,19 @@ ZarrArrayWriter::ZarrArrayWriter(std::filesystem::path dir, ZarrArrayOptions opt
   if (ec) throw std::runtime_error(dir_.string() + ": cannot create: " + ec.message());
 }
 
+void ZarrArrayWriter::write_encoded_chunk(uint64_t index, const void* bytes, size_t size) const {
+  std::string key = std::to_string(index);
+  for (size_t i = 0; i < options_.row_shape.size(); ++i) key += ".0";
+  const auto path = dir_ / key;
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  f.write(static_cast<const char*>(bytes), static_cast<std::streamsize>(size));
+  if (!f) throw std::runtime_error(path.string() + ": write failed (disk full?)");
+  std::atomic_ref<uint64_t>(bytes_written_).fetch_add(size);
+}
+
 void ZarrArrayWriter::write_chunk(uint64_t index, const void* data, uint64_t rows) const {
+  if (options_.shuffle_zstd)
+    throw std::logic_error(dir_.string() + ": chunks of a shuffle + zstd array arrive encoded");
   const size_t chunk_bytes = row_bytes_ * options_.chunk_rows;
   const void* src = data;
   std::vector<uint8_t> padded;
@@ -127,19 +152,25 @@ void ZarrArrayWriter::finish(int64_t total_rows) {
     shape.push_back(d);
     chunks.push_back(d);
   }
+  const nlohmann::json compressor = options_.shuffle_zstd
+                                        ? nlohmann::json{{"id", "zstd"}, {"level", options_.clevel}}
+                                        : nlohmann::json{{"blocksize", 0},
+                                                         {"clevel", options_.clevel},
+                                                         {"cname", options_.cname},
+                                                         {"id", "blosc"},
+                                                         {"shuffle", options_.shuffle}};
+  const nlohmann::json filters =
+      options_.shuffle_zstd ? nlohmann::json::array({{{"elementsize", dtype_size(options_.dtype)},
+                                                      {"id", "shuffle"}}})
+                            : nlohmann::json(nullptr);
   nlohmann::json meta = {{"chunks", chunks},
-                         {"compressor",
-                          {{"blocksize", 0},
-                           {"clevel", options_.clevel},
-                           {"cname", options_.cname},
-                           {"id", "blosc"},
-                           {"shuffle", options_.shuffle}}},
+                         {"compressor", compressor},
                          {"dtype", dtype_name(options_.dtype)},
-                         {"filters", nullptr},
+                         {"filters", filters},
                          {"order", "C"},
                          {"shape", shape},
                          {"zarr_format", 2}};
-  if (options_.dtype == ZarrDtype::kInt64)
+  if (options_.dtype == ZarrDtype::kInt64 || options_.dtype == ZarrDtype::kUint8)
     meta["fill_value"] = 0;
   else
     meta["fill_value"] = 0.0;

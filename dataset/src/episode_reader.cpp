@@ -163,6 +163,8 @@ void EpisodeReader::Impl::read_attributes() {
   attrs.operator_name = need_string("operator");
   attrs.notes = h5::read_attr_string(root, "notes").value_or("");
   attrs.lidar_input = h5::read_attr_string(root, "lidar_input").value_or("");
+  attrs.imported_from = h5::read_attr_string(root, "imported_from").value_or("");
+  attrs.missing = h5::read_attr_string(root, "missing").value_or("");
   attrs.episode_index = static_cast<int>(need_int("episode_index"));
   attrs.start_time_ns = need_int("start_time_ns");
   attrs.end_time_ns = need_int("end_time_ns");
@@ -335,6 +337,22 @@ void decode_point_chunk(const StoredPointChunk& c, std::span<float> xyz) {
         uint32_t{p0[i]} | uint32_t{p1[i]} << 8 | uint32_t{p2[i]} << 16 | uint32_t{p3[i]} << 24;
     std::memcpy(out + 4 * i, &v, 4);
   }
+}
+
+std::vector<uint8_t> shuffle_zstd_frame(StoredPointChunk c, size_t floats, int level) {
+  if (c.filter_mask == 0) return std::move(c.bytes);  // shuffle, then zstd: as stored
+  std::vector<float> xyz(floats);
+  decode_point_chunk(c, xyz);
+  const size_t nbytes = floats * sizeof(float);
+  std::vector<uint8_t> shuffled(nbytes);
+  const auto* in = reinterpret_cast<const uint8_t*>(xyz.data());
+  for (size_t i = 0; i < floats; ++i)
+    for (size_t b = 0; b < 4; ++b) shuffled[b * floats + i] = in[4 * i + b];
+  std::vector<uint8_t> out(ZSTD_compressBound(nbytes));
+  const size_t n = ZSTD_compress(out.data(), out.size(), shuffled.data(), nbytes, level);
+  if (ZSTD_isError(n)) throw FormatError(std::string("point chunk: zstd: ") + ZSTD_getErrorName(n));
+  out.resize(n);
+  return out;
 }
 
 Frame EpisodeReader::frame(int64_t k) const {

@@ -10,11 +10,20 @@
 #include <string>
 #include <vector>
 
+#include "omnidp/converters/cloud_image.hpp"
 #include "omnidp/converters/selection.hpp"
 
 namespace omnidp::converters {
 
 enum class ExportFormat { kDp3Zarr, kActHdf5, kRobomimic };
+
+/// dp3-zarr point-cloud chunks: copied as stored (HDF5's shuffle + zstd chunk bytes are what
+/// numcodecs' Shuffle + Zstd store), or decoded and recompressed with Blosc.
+enum class PointChunks {
+  kAuto,  // copy when every episode allows it (float32 shuffle + zstd, --points 4096), else recode
+  kCopy,  // copy; refused naming the episode that does not allow it
+  kRecode,  // Blosc (compressor, clevel), chunks of 100 frames as DP3's convert script writes
+};
 
 struct ExportProgress {
   int episode = 0, episodes = 0;  // episodes done / to do
@@ -37,7 +46,26 @@ struct ExportOptions {
   std::optional<double> min_weight;
   std::string compressor = "zstd";  // dp3-zarr Blosc compressor: zstd (DP3's convert script), lz4
                                     // (ReplayBuffer's default; ~6x faster, ~5 % larger), blosclz
-  int clevel = 3;                   // Blosc level (1..9)
+  int clevel = 3;                   // Blosc level (1..9); also the copied chunks' zstd level
+  PointChunks point_chunks = PointChunks::kAuto;  // dp3-zarr point clouds
+  // A rendered image of each frame's cloud (cloud_image.hpp), a camera stand-in: ACT
+  // /observations/images/lidar_<kind>, DP3 data/img, robomimic obs/lidar_<kind>. kNone: none.
+  CloudImageKind image = CloudImageKind::kNone;
+  int image_size = 84;  // [px], height = width
+  // act-hdf5: every episode file exactly this many frames — shorter ones padded by repeating
+  // their last frame (marked in /observations/is_pad), longer ones cut (counted). ACT's
+  // statistics stack whole episodes, so they must have one length.
+  std::optional<int64_t> pad_to;
+  // robomimic: actions scaled into [-1, 1] by the URDF joint limits (loco parts by the teleop's
+  // caps); per-column scale and offset kept as data attributes action_scale / action_offset
+  // (raw = normalised × scale + offset). Values beyond the limits are clipped and counted.
+  bool normalize_actions = false;
+  // robomimic: the share of demos listed in mask/valid (robomimic's split: int(fraction × N),
+  // evenly spread); the rest in mask/train.
+  double val_fraction = 0.1;
+  // Episodes without point clouds (imported: attribute `missing` lists point_cloud) mixed with
+  // LiDAR episodes, or frame rates differing by over 10 %, are refused unless allowed.
+  bool allow_mixed = false;
   std::function<void(const ExportProgress&)> progress;
   void validate() const;
 };
@@ -58,6 +86,11 @@ struct ExportResult {
   std::vector<std::string>
       split;  // "episode_000004.h5: 20 of 80 frames ... left out; 2 sequences exported"
   int state_dim = 0, action_dim = 0;
+  std::string point_chunks;           // dp3-zarr: which path ran, and why ("copied as stored")
+  int64_t frames_padded = 0;          // --pad-to: frames added
+  int64_t frames_cut = 0;             // --pad-to: frames left out at the ends of long episodes
+  int64_t action_values_clipped = 0;  // --normalize-actions: values beyond the limits
+  std::vector<std::string> warnings;  // e.g. episodes without point clouds
 };
 
 /// Episode files of `inputs` (files or dataset directories), sorted, filtered by the options'

@@ -8,14 +8,17 @@
 namespace omnidp::converters {
 
 struct ImportOptions {
-  double fps = 0;             // frame rate when data.json does not say (info.image.fps); 0: 30 Hz
+  // Frame rate [Hz] used only where data.json gives none (info.image.fps); 0: none given, and
+  // then a data.json without info.image.fps is refused (the rate is never guessed).
+  double fps = 0;
   std::string operator_name;  // stored in the episode
 };
 
 struct ImportResult {
   std::filesystem::path episode;  // the file written
   int64_t frames = 0;
-  double fps = 0;
+  double fps = 0;                     // the rate the frames were placed at [Hz]
+  std::vector<std::string> warnings;  // e.g. an --fps that data.json overrode
 };
 
 /// One xr_teleoperate episode directory (its data.json: per-frame states and actions of both

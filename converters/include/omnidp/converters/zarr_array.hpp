@@ -1,7 +1,9 @@
 #pragma once
-// A zarr v2 directory-store array writer: Blosc-compressed C-order chunks along the first
-// dimension and .zarray metadata exactly as zarr-python 2 writes them (sorted keys, 4-space
-// indent). Enough for the DP3 / iDP3 ReplayBuffer layout.
+// A zarr v2 directory-store array writer: C-order chunks along the first dimension and .zarray
+// metadata exactly as zarr-python 2 writes them (sorted keys, 4-space indent). Chunks are either
+// Blosc-compressed here, or arrive encoded already as numcodecs' Shuffle filter + Zstd compressor
+// would encode them (HDF5's shuffle + zstd chunks are such bytes: copied without a decode).
+// Enough for the DP3 / iDP3 ReplayBuffer layout.
 
 #include <cstdint>
 #include <filesystem>
@@ -10,7 +12,7 @@
 
 namespace omnidp::converters {
 
-enum class ZarrDtype { kFloat32, kFloat64, kInt64 };
+enum class ZarrDtype { kFloat32, kFloat64, kInt64, kUint8 };
 size_t dtype_size(ZarrDtype t);
 
 struct ZarrArrayOptions {
@@ -20,6 +22,10 @@ struct ZarrArrayOptions {
   std::string cname = "zstd";       // Blosc compressor
   int clevel = 3;
   int shuffle = 1;  // 0 none, 1 byte, 2 bit
+  // Chunks handed over encoded (write_encoded_chunk): filters [shuffle(elementsize = dtype size)],
+  // compressor zstd at `clevel` (the level numcodecs would encode new chunks with). cname and
+  // shuffle are then unused.
+  bool shuffle_zstd = false;
 };
 
 /// Writes `{"zarr_format": 2}` into dir/.zgroup (creating dir).
@@ -37,6 +43,9 @@ class ZarrArrayWriter {
   /// Compresses and writes chunk `index` from `rows` rows of raw data (padded to a full chunk
   /// with zeros, as zarr stores edge chunks). Thread-safe: chunks may be written in parallel.
   void write_chunk(uint64_t index, const void* data, uint64_t rows) const;
+  /// Writes chunk `index` as given: bytes already encoded by the array's codecs (shuffle_zstd).
+  /// Thread-safe.
+  void write_encoded_chunk(uint64_t index, const void* bytes, size_t size) const;
   /// Writes the pending partial chunk (append mode) and .zarray with `total_rows` (default:
   /// the rows appended).
   void finish(int64_t total_rows = -1);

@@ -33,6 +33,8 @@ struct EpisodeAttributes {
   std::string created_by;
   std::string lidar_precision;  // "float32" or "mm"; empty in files from other writers
   std::string lidar_input;      // extra: JSON counters of the Livox input; empty when not measured
+  std::string imported_from;    // extra: the recorder an imported episode came from; else empty
+  std::string missing;  // extra: what an imported episode lacks ("point_cloud, ..."); else empty
 };
 
 /// Everything stored for LiDAR frame k.
@@ -56,6 +58,12 @@ struct StoredPointChunk {
 /// Decodes a chunk of a shuffle + zstd point cloud (fast_point_chunks()) into xyz
 /// (points_per_frame × 3). Thread-safe, no HDF5. Throws FormatError for a corrupt chunk.
 void decode_point_chunk(const StoredPointChunk& chunk, std::span<float> xyz);
+
+/// The chunk as one zstd frame of the byte-shuffled floats (what numcodecs' Shuffle filter +
+/// Zstd compressor store for the same values): the stored bytes themselves when both filters
+/// were applied, else the chunk decoded and encoded so (`level`). `floats`: the chunk's
+/// element count (points_per_frame × 3). Thread-safe, no HDF5. Throws FormatError.
+std::vector<uint8_t> shuffle_zstd_frame(StoredPointChunk chunk, size_t floats, int level = 3);
 
 /// Raw streams with their own time axis.
 enum class Stream { kProprio, kCommand, kTeleop };
