@@ -1,6 +1,8 @@
 """omnidp export --to dp3-zarr against a straightforward h5py -> zarr script doing the same
 conversion (the DP3 convert_real_robot_data.py way: read each episode, stack, write the arrays
-with Blosc zstd 3, chunks of 100). Same input, same machine, one run each, ratio printed.
+with Blosc zstd 3, chunks of 100). Same input, same machine, one run each, ratio printed. The
+default export copies the point-cloud chunks as stored (numcodecs Shuffle + Zstd); the python
+peer is also run writing that codec (one frame per chunk), and the recode paths are timed too.
 
 usage: bench_export.py BUILD_DIR [EPISODES=6] [SECONDS=50]
 """
@@ -27,7 +29,7 @@ size_mb = sum(os.path.getsize(p) for p in files) / 1e6
 print(f"bench_export: {episodes} episodes, {frames} frames, {size_mb:.0f} MB of episodes, {os.cpu_count()} cores")
 
 
-def python_export(out, c=None):
+def python_export(out, c=None, shuffle_zstd=False):
     pcs, states, actions, ends = [], [], [], []
     total = 0
     for p in files:
@@ -41,7 +43,12 @@ def python_export(out, c=None):
     data, meta = root.create_group("data"), root.create_group("meta")
     c = c or zarr.Blosc(cname="zstd", clevel=3, shuffle=1)
     pc = np.concatenate(pcs)
-    data.create_dataset("point_cloud", data=pc, chunks=(100, *pc.shape[1:]), dtype="float32", compressor=c)
+    if shuffle_zstd:
+        from numcodecs import Shuffle, Zstd
+        data.create_dataset("point_cloud", data=pc, chunks=(1, *pc.shape[1:]), dtype="float32",
+                            compressor=Zstd(level=3), filters=[Shuffle(elementsize=4)])
+    else:
+        data.create_dataset("point_cloud", data=pc, chunks=(100, *pc.shape[1:]), dtype="float32", compressor=c)
     st = np.concatenate(states)
     data.create_dataset("state", data=st, chunks=(100, st.shape[1]), dtype="float32", compressor=c)
     ac = np.concatenate(actions)
@@ -55,20 +62,33 @@ def timed(fn):
     return time.perf_counter() - t
 
 
+def run(*args):
+    return timed(lambda: subprocess.run([omnidp, "export", *args], check=True, capture_output=True))
+
+
 t_py = timed(lambda: python_export(f"{tmp}/py.zarr"))
-results = {}
-for jobs in ("1", "0", "lz4"):
-    out = f"{tmp}/omnidp_{jobs}.zarr"
-    extra = ["--compressor", "lz4", "--clevel", "5"] if jobs == "lz4" else ["--jobs", jobs]
-    results[jobs] = timed(lambda: subprocess.run([omnidp, "export", "--to", "dp3-zarr", src, out, *extra],
-                                                 check=True, capture_output=True))
+t_py_copyfmt = timed(lambda: python_export(f"{tmp}/py_sz.zarr", None, shuffle_zstd=True))
+t_copy = run("--to", "dp3-zarr", src, f"{tmp}/copy.zarr")
+t_recode1 = run("--to", "dp3-zarr", src, f"{tmp}/recode1.zarr", "--point-chunks", "recode", "--jobs", "1")
+t_recode = run("--to", "dp3-zarr", src, f"{tmp}/recode.zarr", "--point-chunks", "recode")
+t_lz4 = run("--to", "dp3-zarr", src, f"{tmp}/lz4.zarr", "--compressor", "lz4", "--clevel", "5")
 t_py_lz4 = timed(lambda: python_export(f"{tmp}/py_lz4.zarr", zarr.Blosc(cname="lz4", clevel=5, shuffle=1)))
-a, b = zarr.open(f"{tmp}/py.zarr", "r"), zarr.open(f"{tmp}/omnidp_0.zarr", "r")
-same = all(np.array_equal(a[k][:], b[k][:]) for k in ("data/point_cloud", "data/state", "data/action", "meta/episode_ends"))
-print(f"  python h5py -> zarr:       {t_py:6.2f} s  {frames / t_py:7.0f} frames/s")
-print(f"  omnidp export --jobs 1:    {results['1']:6.2f} s  {frames / results['1']:7.0f} frames/s  ({t_py / results['1']:.1f}x)")
-print(f"  omnidp export (all cores): {results['0']:6.2f} s  {frames / results['0']:7.0f} frames/s  ({t_py / results['0']:.1f}x)")
-print(f"  python, Blosc lz4-5:        {t_py_lz4:6.2f} s  {frames / t_py_lz4:7.0f} frames/s")
-print(f"  omnidp --compressor lz4:   {results['lz4']:6.2f} s  {frames / results['lz4']:7.0f} frames/s  ({t_py_lz4 / results['lz4']:.1f}x the python lz4 run, {t_py / results['lz4']:.1f}x the zstd one)")
-print(f"  outputs identical (zstd): {same}")
+t_act_copy = run("--to", "act-hdf5", src, f"{tmp}/act_copy")
+t_act_recode = run("--to", "act-hdf5", src, f"{tmp}/act_recode", "--point-chunks", "recode")
+keys = ("data/point_cloud", "data/state", "data/action", "meta/episode_ends")
+a = zarr.open(f"{tmp}/py.zarr", "r")
+same = {n: all(np.array_equal(a[k][:], zarr.open(f"{tmp}/{n}.zarr", "r")[k][:]) for k in keys)
+        for n in ("copy", "recode", "py_sz")}
+mb = lambda d: sum(os.path.getsize(os.path.join(r, f)) for r, _, fs in os.walk(d) for f in fs) / 1e6
+print(f"  python h5py -> zarr (Blosc zstd 3, chunks of 100): {t_py:6.2f} s  {frames / t_py:7.0f} frames/s  {mb(f'{tmp}/py.zarr'):.0f} MB")
+print(f"  python h5py -> zarr (Shuffle + Zstd 3, 1 frame):   {t_py_copyfmt:6.2f} s  {frames / t_py_copyfmt:7.0f} frames/s  {mb(f'{tmp}/py_sz.zarr'):.0f} MB")
+print(f"  omnidp export (chunks copied as stored):          {t_copy:6.2f} s  {frames / t_copy:7.0f} frames/s  {mb(f'{tmp}/copy.zarr'):.0f} MB"
+      f"  ({t_py / t_copy:.1f}x the Blosc script, {t_py_copyfmt / t_copy:.1f}x the same-codec one)")
+print(f"  omnidp --point-chunks recode --jobs 1:            {t_recode1:6.2f} s  {frames / t_recode1:7.0f} frames/s  ({t_py / t_recode1:.1f}x)")
+print(f"  omnidp --point-chunks recode (all cores):         {t_recode:6.2f} s  {frames / t_recode:7.0f} frames/s  ({t_py / t_recode:.1f}x)")
+print(f"  python, Blosc lz4-5:                              {t_py_lz4:6.2f} s  {frames / t_py_lz4:7.0f} frames/s")
+print(f"  omnidp --compressor lz4 --clevel 5:               {t_lz4:6.2f} s  {frames / t_lz4:7.0f} frames/s  ({t_py_lz4 / t_lz4:.1f}x the python lz4 run)")
+print(f"  omnidp --to act-hdf5 (chunks copied):             {t_act_copy:6.2f} s  {frames / t_act_copy:7.0f} frames/s  {mb(f'{tmp}/act_copy'):.0f} MB")
+print(f"  omnidp --to act-hdf5 --point-chunks recode:       {t_act_recode:6.2f} s  {frames / t_act_recode:7.0f} frames/s  {mb(f'{tmp}/act_recode'):.0f} MB  ({t_act_recode / t_act_copy:.1f}x slower)")
+print(f"  outputs equal the python one element for element: {same}")
 shutil.rmtree(tmp)

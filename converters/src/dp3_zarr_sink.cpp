@@ -114,11 +114,7 @@ class Dp3ZarrSink final : public ExportSink {
     const bool fast = r.fast_point_chunks() && ppf == kStoredPoints;
     xyz_.resize(static_cast<size_t>(ppf) * 3);
     if (img_ && s.frames > 0) img_->append(s.images.data(), static_cast<uint64_t>(s.frames));
-    for (int64_t k = s.first_frame; k < s.first_frame + s.frames && copy_; ++k) {
-      const auto bytes =
-          dataset::shuffle_zstd_frame(r.read_point_chunk(k), static_cast<size_t>(ppf) * 3, clevel_);
-      pc_.write_encoded_chunk(chunk_index_++, bytes.data(), bytes.size());
-    }
+    if (copy_) copy_chunks(s);
     for (int64_t k = s.first_frame; k < s.first_frame + s.frames && !copy_; ++k) {
       if (fast) {
         batch_->stored.push_back(r.read_point_chunk(k));
@@ -185,6 +181,39 @@ class Dp3ZarrSink final : public ExportSink {
     z.cname = o.compressor;
     z.clevel = o.clevel;
     return z;
+  }
+
+  // Chunks of the sequence read as stored here (HDF5 stays on this thread) and written into the
+  // zarr array by the workers, kCopyBatch a task. A chunk whose filters were skipped when it was
+  // written is encoded (shuffle_zstd_frame) on the worker.
+  void copy_chunks(const Sequence& s) {
+    constexpr size_t kCopyBatch = 32;
+    const dataset::EpisodeReader& r = s.episode;
+    const size_t floats = static_cast<size_t>(r.attributes().points_per_frame) * 3;
+    auto batch = std::make_shared<std::vector<dataset::StoredPointChunk>>();
+    uint64_t first = chunk_index_;
+    auto submit = [&] {
+      if (batch->empty()) return;
+      workers_.submit([&pc = pc_, b = std::move(batch), first, floats, level = clevel_] {
+        for (size_t i = 0; i < b->size(); ++i) {
+          auto& c = (*b)[i];
+          if (c.filter_mask == 0) {
+            pc.write_encoded_chunk(first + i, c.bytes.data(), c.bytes.size());
+          } else {
+            const auto bytes = dataset::shuffle_zstd_frame(std::move(c), floats, level);
+            pc.write_encoded_chunk(first + i, bytes.data(), bytes.size());
+          }
+        }
+      });
+      batch = std::make_shared<std::vector<dataset::StoredPointChunk>>();
+      first = chunk_index_;
+    };
+    for (int64_t k = s.first_frame; k < s.first_frame + s.frames; ++k) {
+      batch->push_back(r.read_point_chunk(k));
+      ++chunk_index_;
+      if (batch->size() == kCopyBatch) submit();
+    }
+    submit();
   }
 
   void flush() {

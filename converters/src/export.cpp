@@ -302,7 +302,10 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
     bool clouds = true;      // has measured point clouds (not an import without them)
     double period_s = 0;     // median frame spacing
     std::string no_copy;     // why its point chunks cannot be copied as stored; empty: they can
+    std::optional<dataset::EpisodeReader> open;  // kept from the check (small exports)
   };
+  // Files kept open from the check to the export (each open file holds HDF5's caches).
+  constexpr size_t kKeepOpen = 64;
   std::vector<Item> readers;
   int64_t total_frames = 0;
   for (const auto& f : files) {
@@ -366,7 +369,8 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
         no_copy = "--points " + std::to_string(o.points) + " of its " +
                   std::to_string(r.attributes().points_per_frame) + " points per frame";
       readers.push_back(
-          {f, std::move(runs), has_clouds(r.attributes()), frame_period_s(r), no_copy});
+          {f, std::move(runs), has_clouds(r.attributes()), frame_period_s(r), no_copy, {}});
+      if (readers.size() <= kKeepOpen) readers.back().open.emplace(std::move(r));
     } catch (const std::exception& e) {
       if (!o.skip_invalid)
         throw std::runtime_error(std::string(e.what()) + " (use --skip-invalid to leave it out)");
@@ -448,8 +452,9 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
       sink = detail::make_robomimic_sink(out.path(), layout, o);
       break;
   }
-  for (const auto& item : readers) {
-    const dataset::EpisodeReader r(item.path);
+  for (auto& item : readers) {
+    if (!item.open) item.open.emplace(item.path);
+    const dataset::EpisodeReader& r = *item.open;
     const LowDim all = low_dim(r, o.state, o.action, item.runs);
     const auto qvel_all = sink->wants_qvel() ? qvel_at_frames(r) : std::vector<double>{};
     const auto state_vel_all = sink->wants_qvel()
@@ -474,6 +479,7 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
       prog.frames = res.frames;
       if (o.progress) o.progress(prog);
     }
+    item.open.reset();
   }
   res.bytes_written = sink->finish();
   sink->report(res);

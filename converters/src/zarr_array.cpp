@@ -1,8 +1,11 @@
 #include "omnidp/converters/zarr_array.hpp"
 
 #include <blosc.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -92,9 +95,23 @@ void ZarrArrayWriter::write_encoded_chunk(uint64_t index, const void* bytes, siz
   std::string key = std::to_string(index);
   for (size_t i = 0; i < options_.row_shape.size(); ++i) key += ".0";
   const auto path = dir_ / key;
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  f.write(static_cast<const char*>(bytes), static_cast<std::streamsize>(size));
-  if (!f) throw std::runtime_error(path.string() + ": write failed (disk full?)");
+  // POSIX calls: a stream's buffer and locale cost more than the write for one chunk.
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error(path.string() + ": cannot create: " + std::strerror(errno));
+  const auto* p = static_cast<const char*>(bytes);
+  for (size_t put = 0; put < size;) {
+    const ssize_t w = ::write(fd, p + put, size - put);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) {
+      const int e = errno;
+      ::close(fd);
+      throw std::runtime_error(path.string() +
+                               ": write failed (disk full?): " + std::strerror(w < 0 ? e : ENOSPC));
+    }
+    put += static_cast<size_t>(w);
+  }
+  if (::close(fd) != 0)
+    throw std::runtime_error(path.string() + ": close: " + std::strerror(errno));
   std::atomic_ref<uint64_t>(bytes_written_).fetch_add(size);
 }
 

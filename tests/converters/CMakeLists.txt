@@ -5,6 +5,6 @@ set_tests_properties(converters.export PROPERTIES TIMEOUT 300)
 
 # The typed state/action selection of the exporters.
 include(GoogleTest)
-add_executable(test_converters test_selection.cpp)
+add_executable(test_converters test_selection.cpp test_cloud_image.cpp)
 target_link_libraries(test_converters PRIVATE omnidp::converters omnidp::core GTest::gtest_main)
 gtest_discover_tests(test_converters DISCOVERY_TIMEOUT 60)

@@ -88,8 +88,11 @@ act = f"{tmp}/act"
 run("export", "--to", "act-hdf5", src, act)
 for i, e in enumerate(eps):
     with h5py.File(f"{act}/episode_{i}.hdf5", "r") as f:
-        check(np.array_equal(f["observations/qpos"][...], e["observations/qpos"]), f"act {i} qpos")
-        check(np.array_equal(f["action"][...], e["action"]), f"act {i} action")
+        # ACT's recorder writes float32 (h5py's default); float64 meets its float32 model as a dtype error.
+        for k in ("observations/qpos", "observations/qvel", "action"):
+            check(f[k].dtype == np.float32, f"act {i} {k} is {f[k].dtype}, not float32")
+        check(np.array_equal(f["observations/qpos"][...], e["observations/qpos"].astype(np.float32)), f"act {i} qpos")
+        check(np.array_equal(f["action"][...], e["action"].astype(np.float32)), f"act {i} action")
         check(np.array_equal(f["observations/point_cloud"][...], e["observations/point_cloud"]), f"act {i} points")
         check(f["observations/qvel"].shape == e["observations/qpos"].shape, f"act {i} qvel shape")
         check(bool(f.attrs["sim"]) == e["sim"] and isinstance(f.attrs["sim"], np.bool_), f"act {i} sim attr")
@@ -189,10 +192,11 @@ for fmt, path in (("dp3-zarr", f"{tmp}/w.zarr"), ("act-hdf5", f"{tmp}/w_act"), (
         check(np.array_equal(zw["data/action"][:], src0["action"][keep].astype(np.float32)), "--min-weight dp3 action")
     elif fmt == "act-hdf5":
         with h5py.File(f"{path}/episode_0.hdf5", "r") as a:
-            check(np.array_equal(a["action"][:], src0["action"][keep]), "--min-weight act action")
+            check(np.array_equal(a["action"][:], src0["action"][keep].astype(np.float32)), "--min-weight act action")
             check(np.array_equal(a["observations/point_cloud"][:], src0["observations/point_cloud"][keep]),
                   "--min-weight act clouds")
-            check(np.array_equal(a["observations/qpos"][:], src0["observations/qpos"][keep]), "--min-weight act qpos")
+            check(np.array_equal(a["observations/qpos"][:], src0["observations/qpos"][keep].astype(np.float32)),
+                  "--min-weight act qpos")
     else:
         with h5py.File(path, "r") as r:
             d = r["data/demo_0"]
@@ -246,7 +250,7 @@ for fmt, path in (("dp3-zarr", f"{tmp}/gap.zarr"), ("act-hdf5", f"{tmp}/gap_act"
     elif fmt == "act-hdf5":
         for i, (a, b) in enumerate(runs):
             with h5py.File(f"{path}/episode_{i}.hdf5", "r") as e:
-                check(np.array_equal(e["action"][:], g0["action"][a:b]) and e.attrs["source_first_frame"] == a,
+                check(np.array_equal(e["action"][:], g0["action"][a:b].astype(np.float32)) and e.attrs["source_first_frame"] == a,
                       f"silence act sequence {i}")
     else:
         with h5py.File(path, "r") as r:
@@ -254,6 +258,174 @@ for fmt, path in (("dp3-zarr", f"{tmp}/gap.zarr"), ("act-hdf5", f"{tmp}/gap_act"
             check(d0.attrs["num_samples"] == runs[0][1] - runs[0][0] and np.array_equal(d1["actions"][:], g0["action"][runs[1][0]:runs[1][1]]),
                   "silence robomimic demos")
             check(d0["rewards"][-1] == 0 and d0["dones"][-1] == 1, "silence robomimic: the first sequence does not end in success")
+
+# ---- What each trainer's own loader expects (read off their sources; docs/converters.md) ----
+here = os.path.dirname(os.path.abspath(__file__))
+repo = os.path.dirname(os.path.dirname(here))
+f32 = [0, 2]  # the float32 source episodes (1 is scale-offset)
+
+# dp3-zarr: the stored chunks are copied byte for byte when every episode allows it.
+cz = f"{tmp}/copy.zarr"
+p = run("export", "--to", "dp3-zarr", src, cz, "--episodes", "0,2")
+check("point clouds copied as stored" in p.stderr, f"copy path not said: {p.stderr}")
+zc = zarr.open(cz, "r")
+pcc = zc["data/point_cloud"]
+check(pcc.chunks == (1, 4096, 3) and pcc.compressor.codec_id == "zstd" and
+      [c.codec_id for c in pcc.filters] == ["shuffle"], f"copied array codecs {pcc.compressor} {pcc.filters}")
+from numcodecs import Shuffle, Zstd  # noqa: E402
+zarr.open(f"{tmp}/ref_sz.zarr", mode="w", shape=pcc.shape, chunks=(1, 4096, 3), dtype="float32",
+          compressor=Zstd(level=3), filters=[Shuffle(elementsize=4)])
+check(open(f"{cz}/data/point_cloud/.zarray").read() == open(f"{tmp}/ref_sz.zarr/.zarray").read(),
+      ".zarray of the copied array differs from zarr-python's")
+check(np.array_equal(pcc[:], np.concatenate([eps[i]["observations/point_cloud"] for i in f32])),
+      "copied point clouds differ from the source")
+row = 0
+for i in f32:
+    with h5py.File(files[i], "r") as f:
+        d = f["observations/point_cloud"]
+        for k in range(d.shape[0]):
+            mask, raw = d.id.read_direct_chunk((k, 0, 0))
+            if open(f"{cz}/data/point_cloud/{row}.0.0", "rb").read() != raw:
+                failures.append(f"chunk {row} is not the stored bytes of {files[i]} frame {k}")
+                break
+            row += 1
+# iDP3's ReplayBuffer (numpy backend): zarr.open, then meta[key][:] and data[key][:].
+rb = {k: zc["data"][k][:] for k in ("state", "action", "point_cloud")}
+check(all(v.shape[0] == zc["meta/episode_ends"][-1] for v in rb.values()), "ReplayBuffer: rows != episode_ends[-1]")
+# The mixed source (a scale-offset episode) falls back, and says why; copy cannot be forced.
+p = run("export", "--to", "dp3-zarr", src, f"{tmp}/fb.zarr")
+check("decoded and recompressed" in p.stderr and "scale-offset" in p.stderr, f"fallback not said: {p.stderr}")
+p = run("export", "--to", "dp3-zarr", src, f"{tmp}/cp.zarr", "--point-chunks", "copy", ok=False)
+check(p.returncode != 0 and "episode_000001.h5" in p.stderr, f"--point-chunks copy on a mm source: {p.stderr}")
+
+# DP3 (RealDexDataset / AdroitDataset read data/img) with the ego-depth stand-in and 1024 points.
+dz = f"{tmp}/dp3_img.zarr"
+run("export", "--to", "dp3-zarr", src, dz, "--points", "1024", "--image", "ego-depth")
+zd = zarr.open(dz, "r")
+img = zd["data/img"][:]
+check(img.dtype == np.uint8 and img.shape == (len(zd["data/action"]), 84, 84, 3), f"data/img {img.dtype} {img.shape}")
+check(zd["data/img"].compressor.cname == "zstd", "data/img Blosc zstd as DP3's convert script")
+
+
+def ego_depth(xyz, size=84, r=1.3):  # independent of cloud_image.cpp: the documented projection
+    out = np.zeros((size, size), np.uint8)
+    fwd, left, up = xyz[:, 0].astype(np.float64), -xyz[:, 1].astype(np.float64), -xyz[:, 2].astype(np.float64)
+    dist = np.sqrt(fwd ** 2 + left ** 2 + up ** 2)
+    ok = (dist <= r) & (fwd > 1e-3)
+    f = size / 2 / np.tan(np.radians(60))
+    u = np.floor(size / 2 - f * left[ok] / fwd[ok]).astype(int)
+    v = np.floor(size / 2 - f * up[ok] / fwd[ok]).astype(int)
+    g = (1 + np.round(254 * np.clip(1 - dist[ok] / r, 0, 1))).astype(np.uint8)
+    inside = (u >= 0) & (u < size) & (v >= 0) & (v < size)
+    for a, b, c in zip(v[inside], u[inside], g[inside]):
+        out[a, b] = max(out[a, b], c)
+    return out
+
+
+mine = ego_depth(eps[0]["observations/point_cloud"][3, :1024])
+check((img[3, :, :, 0] == mine).mean() > 0.99 and (mine > 0).sum() > 50,
+      f"ego-depth image differs from the documented projection: {(img[3, :, :, 0] == mine).mean():.3f} equal")
+check(np.array_equal(img[..., 0], img[..., 1]) and np.array_equal(img[..., 0], img[..., 2]), "grey in R = G = B")
+
+# The shipped trainer configs match what the export writes.
+import yaml  # noqa: E402
+cfg_dir = f"{repo}/converters/trainer_configs"
+idp3 = yaml.safe_load(open(f"{cfg_dir}/idp3_omnidp_g1-3d.yaml"))["shape_meta"]
+check(idp3["obs"]["point_cloud"]["shape"] == list(rb["point_cloud"].shape[1:]) and
+      idp3["obs"]["agent_pos"]["shape"] == [rb["state"].shape[1]] and idp3["action"]["shape"] == [rb["action"].shape[1]],
+      f"iDP3 config {idp3} vs export {[v.shape for v in rb.values()]}")
+dp3 = yaml.safe_load(open(f"{cfg_dir}/dp3_omnidp_g1.yaml"))
+check(dp3["shape_meta"]["obs"]["point_cloud"]["shape"] == list(zd["data/point_cloud"].shape[1:]) and
+      dp3["shape_meta"]["obs"]["agent_pos"]["shape"] == [zd["data/state"].shape[1]] and
+      dp3["shape_meta"]["action"]["shape"] == [zd["data/action"].shape[1]] and
+      dp3["dataset"]["_target_"].endswith("RealDexDataset"), f"DP3 config {dp3['shape_meta']}")
+
+# ACT (14-D model): --state arms --action arms, qvel always, a camera, one length for all.
+act2 = f"{tmp}/act14"
+T = max(len(e["action"]) for e in eps) + 5
+p = run("export", "--to", "act-hdf5", src, act2, "--state", "arms", "--action", "arms", "--image", "ego-depth",
+        "--pad-to", str(T))
+check(f"--pad-to {T}: {sum(T - len(e['action']) for e in eps)} frames padded" in p.stderr, f"pad summary: {p.stderr}")
+for i, e in enumerate(eps):
+    with h5py.File(f"{act2}/episode_{i}.hdf5", "r") as f:
+        n = len(e["action"])
+        q, v, a = f["observations/qpos"][...], f["observations/qvel"][...], f["action"][...]
+        check(q.shape == (T, 14) and v.shape == (T, 14) and a.shape == (T, 14), f"act14 {i} shapes {q.shape} {v.shape} {a.shape}")
+        check(all(x.dtype == np.float32 for x in (q, v, a)), f"act14 {i} dtypes")
+        check(np.array_equal(q[:n], e["observations/qpos"][:, 15:29].astype(np.float32)), f"act14 {i} qpos arms")
+        check(np.array_equal(q[n:], np.repeat(q[n - 1:n], T - n, 0)) and np.array_equal(a[n:], np.repeat(a[n - 1:n], T - n, 0)),
+              f"act14 {i} padding repeats the last frame")
+        pad = f["observations/is_pad"][...]
+        check(pad[:n].sum() == 0 and pad[n:].all() and f.attrs["num_recorded_frames"] == n, f"act14 {i} is_pad")
+        with h5py.File(files[i], "r") as s_:
+            dq, pt, ft = s_["raw/proprio/dq"][...], s_["raw/proprio/t_ns"][...], s_["observations/t_ns"][...]
+        ref = np.stack([np.interp(ft.astype(np.float64), pt.astype(np.float64), dq[:, j]) for j in range(15, 29)], 1)
+        check(np.allclose(v[:n], ref, atol=1e-5), f"act14 {i} qvel is not raw dq at frame time: {np.abs(v[:n] - ref).max()}")
+        im = f["observations/images/lidar_ego_depth"]
+        check(im.dtype == np.uint8 and im.shape == (T, 84, 84, 3) and im.chunks == (1, 84, 84, 3), f"act14 {i} image {im.shape}")
+        check(isinstance(f.attrs["sim"], np.bool_), "act sim attr")
+# ACT's get_norm_stats stacks whole episodes: equal shapes, as torch.stack needs.
+shapes = {h5py.File(f"{act2}/episode_{i}.hdf5", "r")["action"].shape for i in range(len(eps))}
+check(len(shapes) == 1, f"--pad-to lengths {shapes}")
+p = run("export", "--to", "act-hdf5", src, f"{tmp}/act_cut", "--pad-to", "10")
+check(f"{sum(len(e['action']) - 10 for e in eps)} cut" in p.stderr, f"cut summary: {p.stderr}")
+p = run("export", "--to", "dp3-zarr", src, f"{tmp}/pad.zarr", "--pad-to", "10", ok=False)
+check(p.returncode != 0 and "--pad-to is for --to act-hdf5" in p.stderr, "--pad-to on dp3")
+
+# robomimic: normalised actions, next_obs, train/valid masks (get_dataset_info.py, SequenceDataset).
+import xml.etree.ElementTree as ET  # noqa: E402
+urdf = ET.parse(f"{repo}/robot/urdf/g1_29dof_dex3.urdf").getroot()
+limits = [(float(j.find("limit").get("lower")), float(j.find("limit").get("upper")))
+          for j in urdf.iter("joint") if j.get("type") in ("revolute", "prismatic")]
+rm2 = f"{tmp}/rm_norm.hdf5"
+p = run("export", "--to", "robomimic", src, rm2, "--normalize-actions", "--val-fraction", "0.34", "--image", "top")
+with h5py.File(rm2, "r") as f:
+    names = sorted(f["data"].keys(), key=lambda x: int(x[5:]))
+    train = [x.decode("utf-8") for x in np.array(f["mask/train"])]
+    valid = [x.decode("utf-8") for x in np.array(f["mask/valid"][:])]
+    check(f["mask/train"].dtype.kind == "S", f"mask dtype {f['mask/train'].dtype}")
+    check(sorted(train + valid) == sorted(names) and not set(train) & set(valid) and len(valid) == int(0.34 * len(names)),
+          f"masks train {train} valid {valid}")
+    scale, offset = f["data"].attrs["action_scale"], f["data"].attrs["action_offset"]
+    lo, hi = np.array([l for l, _ in limits[15:43]]), np.array([u for _, u in limits[15:43]])
+    check(np.allclose(scale, (hi - lo) / 2) and np.allclose(offset, (hi + lo) / 2), "scale/offset from the URDF limits")
+    amin = min(f[f"data/{n}/actions"][...].min() for n in names)
+    amax = max(f[f"data/{n}/actions"][...].max() for n in names)
+    check(amin >= -1 and amax <= 1, f"get_dataset_info.py would refuse bounds [{amin}, {amax}]")
+    for i, n in enumerate(names):
+        g = f[f"data/{n}"]
+        check(np.allclose(g["actions"][...] * scale + offset, eps[i]["action"], atol=1e-12), f"{n}: normalisation does not undo")
+        check(set(g["next_obs"].keys()) == set(g["obs"].keys()), f"{n} next_obs keys {list(g['next_obs'])}")
+        for k in g["obs"].keys():
+            o, nx = g[f"obs/{k}"][...], g[f"next_obs/{k}"][...]
+            check(o.shape == nx.shape and np.array_equal(nx[:-1], o[1:]) and np.array_equal(nx[-1], o[-1]),
+                  f"{n} next_obs/{k} is not obs/{k} one step on")
+        check(g["obs/lidar_top"].dtype == np.uint8 and g["obs/lidar_top"].shape[1:] == (84, 84, 3), f"{n} image")
+check("0 values beyond the limits clipped" in p.stderr, f"clip summary: {p.stderr}")
+
+# Imports (no clouds, 60 Hz) beside LiDAR episodes: refused, named; --allow-mixed warns.
+p = run("export", "--to", "dp3-zarr", src, imp, f"{tmp}/mixed.zarr", ok=False)
+check(p.returncode != 0 and "has no point clouds" in p.stderr and "--allow-mixed" in p.stderr, f"mixed: {p.stderr}")
+p = run("export", "--to", "act-hdf5", src, imp, f"{tmp}/mixed_act", "--allow-mixed")
+check("warning" in p.stderr and "has no point clouds" in p.stderr, f"--allow-mixed warning: {p.stderr}")
+p = run("export", "--to", "act-hdf5", imp, f"{tmp}/imp_act")
+check("no episode has point clouds" in p.stderr, f"imports only: {p.stderr}")
+
+# xr_teleoperate's fps: data.json's own rate wins over --fps (warned); without one --fps is needed.
+def imported_rate(d):
+    with h5py.File(d, "r") as f:
+        return 1e9 / np.median(np.diff(f["observations/t_ns"][...]))
+p = run("import", "--from", "xr-teleoperate", xr, "--out", f"{tmp}/imp_fps", "--fps", "30")
+check(abs(imported_rate(p.stdout.strip()) - 60) < 0.01 and "--fps 30 ignored" in p.stderr, f"--fps over data.json: {p.stderr}")
+nofps = f"{tmp}/xr/nofps"
+os.makedirs(nofps)
+del doc["info"]["image"]["fps"]
+doc["data"][5]["states"]["right_ee"]["qpos"] = S[5, 21:28].tolist()
+json.dump(doc, open(f"{nofps}/data.json", "w"))
+p = run("import", "--from", "xr-teleoperate", nofps, "--out", f"{tmp}/imp_nofps", ok=False)
+check(p.returncode != 0 and "info.image.fps is missing" in p.stderr and "--fps" in p.stderr, f"no fps: {p.stderr}")
+p = run("import", "--from", "xr-teleoperate", nofps, "--out", f"{tmp}/imp_nofps", "--fps", "50")
+check(abs(imported_rate(p.stdout.strip()) - 50) < 0.01, "--fps where data.json has none")
 
 shutil.rmtree(tmp)
 if failures:
