@@ -21,6 +21,7 @@ add_library(omnidp_dataset
   src/file_lock.cpp
   src/format.cpp
   src/frame_alignment.cpp
+  src/point_chunk_locator.cpp
   src/recovery.cpp
   src/schema.cpp
   src/zstd_filter.cpp

@@ -2,7 +2,12 @@
 // copied chunk for chunk as stored when every episode allows it (HDF5 shuffle + zstd = numcodecs
 // Shuffle + Zstd), else one worker task per zarr chunk decodes the stored frames, keeps P points
 // and compresses with Blosc.
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <condition_variable>
+#include <cstring>
 #include <deque>
 #include <exception>
 #include <functional>
@@ -12,6 +17,8 @@
 
 #include "export_sink.hpp"
 #include "omnidp/converters/zarr_array.hpp"
+#include "omnidp/dataset/errors.hpp"
+#include "omnidp/dataset/point_chunk_locator.hpp"
 
 namespace omnidp::converters::detail {
 
@@ -183,34 +190,64 @@ class Dp3ZarrSink final : public ExportSink {
     return z;
   }
 
-  // Chunks of the sequence read as stored here (HDF5 stays on this thread) and written into the
-  // zarr array by the workers, kCopyBatch a task. A chunk whose filters were skipped when it was
-  // written is encoded (shuffle_zstd_frame) on the worker.
+  // Chunks of the sequence copied into the zarr array by the workers, kCopyBatch a task: located
+  // here (HDF5 stays on this thread; PointChunkLocator), copied file to file in the kernel. A
+  // chunk whose filters were skipped when it was written, or that cannot be located, is read
+  // here and encoded (shuffle_zstd_frame) on the worker.
   void copy_chunks(const Sequence& s) {
     constexpr size_t kCopyBatch = 32;
     const dataset::EpisodeReader& r = s.episode;
     const size_t floats = static_cast<size_t>(r.attributes().points_per_frame) * 3;
-    auto batch = std::make_shared<std::vector<dataset::StoredPointChunk>>();
-    uint64_t first = chunk_index_;
+    std::optional<dataset::PointChunkLocator> locator;
+    try {
+      locator.emplace(r.path());
+    } catch (const std::exception&) {
+      // Read through HDF5 instead (below): slower, the same bytes.
+    }
+    struct Item {
+      uint64_t index;
+      dataset::PointChunkLocation where;  // size 0: `bytes` instead
+      dataset::StoredPointChunk bytes;
+    };
+    auto batch = std::make_shared<std::vector<Item>>();
     auto submit = [&] {
       if (batch->empty()) return;
-      workers_.submit([&pc = pc_, b = std::move(batch), first, floats, level = clevel_] {
-        for (size_t i = 0; i < b->size(); ++i) {
-          auto& c = (*b)[i];
-          if (c.filter_mask == 0) {
-            pc.write_encoded_chunk(first + i, c.bytes.data(), c.bytes.size());
-          } else {
-            const auto bytes = dataset::shuffle_zstd_frame(std::move(c), floats, level);
-            pc.write_encoded_chunk(first + i, bytes.data(), bytes.size());
+      workers_.submit([&pc = pc_, b = std::move(batch), file = r.path(), floats, level = clevel_] {
+        int fd = -1;
+        try {
+          for (auto& it : *b) {
+            if (it.where.size > 0) {
+              if (fd < 0) fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+              if (fd < 0)
+                throw std::runtime_error(file.string() + ": cannot open: " + std::strerror(errno));
+              pc.copy_encoded_chunk(it.index, fd, it.where.offset, it.where.size);
+            } else if (it.bytes.filter_mask == 0) {
+              pc.write_encoded_chunk(it.index, it.bytes.bytes.data(), it.bytes.bytes.size());
+            } else {
+              const auto enc = dataset::shuffle_zstd_frame(std::move(it.bytes), floats, level);
+              pc.write_encoded_chunk(it.index, enc.data(), enc.size());
+            }
           }
+        } catch (...) {
+          if (fd >= 0) ::close(fd);
+          throw;
         }
+        if (fd >= 0) ::close(fd);
       });
-      batch = std::make_shared<std::vector<dataset::StoredPointChunk>>();
-      first = chunk_index_;
+      batch = std::make_shared<std::vector<Item>>();
     };
     for (int64_t k = s.first_frame; k < s.first_frame + s.frames; ++k) {
-      batch->push_back(r.read_point_chunk(k));
-      ++chunk_index_;
+      Item it{chunk_index_++, {}, {}};
+      if (locator) {
+        try {
+          it.where = locator->locate(k);
+        } catch (const dataset::FormatError&) {
+          it.where = {};  // read_point_chunk names the problem if there is one
+        }
+        if (it.where.filter_mask != 0) it.where = {};
+      }
+      if (it.where.size == 0) it.bytes = r.read_point_chunk(k);
+      batch->push_back(std::move(it));
       if (batch->size() == kCopyBatch) submit();
     }
     submit();

@@ -115,6 +115,55 @@ void ZarrArrayWriter::write_encoded_chunk(uint64_t index, const void* bytes, siz
   std::atomic_ref<uint64_t>(bytes_written_).fetch_add(size);
 }
 
+void ZarrArrayWriter::copy_encoded_chunk(uint64_t index, int fd, uint64_t offset,
+                                         uint64_t size) const {
+  std::string key = std::to_string(index);
+  for (size_t i = 0; i < options_.row_shape.size(); ++i) key += ".0";
+  const auto path = dir_ / key;
+  const int out = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (out < 0) throw std::runtime_error(path.string() + ": cannot create: " + std::strerror(errno));
+  auto fail = [&](const std::string& what) {
+    const int e = errno;
+    ::close(out);
+    throw std::runtime_error(path.string() + ": " + what + ": " + std::strerror(e));
+  };
+  loff_t in_off = static_cast<loff_t>(offset);
+  uint64_t left = size;
+  while (left > 0) {
+    const ssize_t n = ::copy_file_range(fd, &in_off, out, nullptr, left, 0);
+    if (n > 0) {
+      left -= static_cast<uint64_t>(n);
+      continue;
+    }
+    if (n == 0) {
+      errno = EIO;
+      fail("the source file ends inside the chunk");
+    }
+    if (errno == EINTR) continue;
+    if (errno != EXDEV && errno != ENOSYS && errno != EINVAL && errno != EOPNOTSUPP)
+      fail("copy (disk full?)");
+    // Refused (another file system, an old kernel): a read and a write.
+    std::vector<char> buf(left);
+    for (uint64_t got = 0; got < left;) {
+      const ssize_t r = ::pread(fd, buf.data() + got, left - got,
+                                static_cast<off_t>(in_off + static_cast<loff_t>(got)));
+      if (r < 0 && errno == EINTR) continue;
+      if (r <= 0) fail("read");
+      got += static_cast<uint64_t>(r);
+    }
+    for (uint64_t put = 0; put < left;) {
+      const ssize_t w = ::write(out, buf.data() + put, left - put);
+      if (w < 0 && errno == EINTR) continue;
+      if (w <= 0) fail("write (disk full?)");
+      put += static_cast<uint64_t>(w);
+    }
+    left = 0;
+  }
+  if (::close(out) != 0)
+    throw std::runtime_error(path.string() + ": close: " + std::strerror(errno));
+  std::atomic_ref<uint64_t>(bytes_written_).fetch_add(size);
+}
+
 void ZarrArrayWriter::write_chunk(uint64_t index, const void* data, uint64_t rows) const {
   if (options_.shuffle_zstd)
     throw std::logic_error(dir_.string() + ": chunks of a shuffle + zstd array arrive encoded");

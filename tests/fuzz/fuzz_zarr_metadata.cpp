@@ -13,7 +13,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const auto dir = fuzz::scratch_dir("zarr");
   fuzz::Bytes in(data, size);
   converters::ZarrArrayOptions o;
-  o.dtype = static_cast<converters::ZarrDtype>(in.u8() % 3);
+  o.dtype = static_cast<converters::ZarrDtype>(in.u8() % 4);
   o.row_shape.resize(in.u8() % 4);
   for (auto& d : o.row_shape) d = in.u8() & 1 ? in.u8() : in.u32();
   o.chunk_rows = in.u8() & 1 ? in.u8() : in.u32();

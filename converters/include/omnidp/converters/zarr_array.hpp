@@ -46,6 +46,9 @@ class ZarrArrayWriter {
   /// Writes chunk `index` as given: bytes already encoded by the array's codecs (shuffle_zstd).
   /// Thread-safe.
   void write_encoded_chunk(uint64_t index, const void* bytes, size_t size) const;
+  /// The same, the bytes being `size` bytes at `offset` of the open file `fd`, copied in the
+  /// kernel (copy_file_range; a read and a write where the file system refuses). Thread-safe.
+  void copy_encoded_chunk(uint64_t index, int fd, uint64_t offset, uint64_t size) const;
   /// Writes the pending partial chunk (append mode) and .zarray with `total_rows` (default:
   /// the rows appended).
   void finish(int64_t total_rows = -1);
