@@ -1,6 +1,6 @@
 """omnidp export --to dp3-zarr against a straightforward h5py -> zarr script doing the same
 conversion (the DP3 convert_real_robot_data.py way: read each episode, stack, write the arrays
-with Blosc zstd 3, chunks of 100). Same input, same machine, one run each, ratio printed. The
+with Blosc zstd 3, chunks of 100). Same input, same machine, best of 3 runs each, ratio printed. The
 default export copies the point-cloud chunks as stored (numcodecs Shuffle + Zstd); the python
 peer is also run writing that codec (one frame per chunk), and the recode paths are timed too.
 
@@ -56,23 +56,43 @@ def python_export(out, c=None, shuffle_zstd=False):
     meta.create_dataset("episode_ends", data=np.array(ends), chunks=(100,), dtype="int64", compressor=c)
 
 
-def timed(fn):
-    t = time.perf_counter()
-    fn()
-    return time.perf_counter() - t
+REPEAT = 3  # each timing is the best of this many runs (this machine's timings vary by ~1.5x)
+
+
+def timed(fn, out=None):
+    best = float("inf")
+    for _ in range(REPEAT):
+        if out:
+            shutil.rmtree(out, ignore_errors=True)
+        t = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t)
+    return best
+
+
+inside = {}  # the export's own time (its summary line: "in X s"), without the process start
 
 
 def run(*args):
-    return timed(lambda: subprocess.run([omnidp, "export", *args], check=True, capture_output=True))
+    import re
+    out = {"inside": float("inf")}
+
+    def go():
+        p = subprocess.run([omnidp, "export", *args], check=True, capture_output=True, text=True)
+        out["inside"] = min(out["inside"], float(re.search(r" in ([0-9.]+) s:", p.stderr).group(1)))
+    t = timed(go, args[3])
+    inside[args[3]] = out["inside"]
+    return t
 
 
-t_py = timed(lambda: python_export(f"{tmp}/py.zarr"))
-t_py_copyfmt = timed(lambda: python_export(f"{tmp}/py_sz.zarr", None, shuffle_zstd=True))
+t_py = timed(lambda: python_export(f"{tmp}/py.zarr"), f"{tmp}/py.zarr")
+t_py_copyfmt = timed(lambda: python_export(f"{tmp}/py_sz.zarr", None, shuffle_zstd=True), f"{tmp}/py_sz.zarr")
 t_copy = run("--to", "dp3-zarr", src, f"{tmp}/copy.zarr")
 t_recode1 = run("--to", "dp3-zarr", src, f"{tmp}/recode1.zarr", "--point-chunks", "recode", "--jobs", "1")
 t_recode = run("--to", "dp3-zarr", src, f"{tmp}/recode.zarr", "--point-chunks", "recode")
 t_lz4 = run("--to", "dp3-zarr", src, f"{tmp}/lz4.zarr", "--compressor", "lz4", "--clevel", "5")
-t_py_lz4 = timed(lambda: python_export(f"{tmp}/py_lz4.zarr", zarr.Blosc(cname="lz4", clevel=5, shuffle=1)))
+t_py_lz4 = timed(lambda: python_export(f"{tmp}/py_lz4.zarr", zarr.Blosc(cname="lz4", clevel=5, shuffle=1)),
+                 f"{tmp}/py_lz4.zarr")
 t_act_copy = run("--to", "act-hdf5", src, f"{tmp}/act_copy")
 t_act_recode = run("--to", "act-hdf5", src, f"{tmp}/act_recode", "--point-chunks", "recode")
 keys = ("data/point_cloud", "data/state", "data/action", "meta/episode_ends")
@@ -84,6 +104,10 @@ print(f"  python h5py -> zarr (Blosc zstd 3, chunks of 100): {t_py:6.2f} s  {fra
 print(f"  python h5py -> zarr (Shuffle + Zstd 3, 1 frame):   {t_py_copyfmt:6.2f} s  {frames / t_py_copyfmt:7.0f} frames/s  {mb(f'{tmp}/py_sz.zarr'):.0f} MB")
 print(f"  omnidp export (chunks copied as stored):          {t_copy:6.2f} s  {frames / t_copy:7.0f} frames/s  {mb(f'{tmp}/copy.zarr'):.0f} MB"
       f"  ({t_py / t_copy:.1f}x the Blosc script, {t_py_copyfmt / t_copy:.1f}x the same-codec one)")
+print(f"    of which the export itself (its summary line): {inside[f'{tmp}/copy.zarr']:.2f} s "
+      f"({t_py / inside[f'{tmp}/copy.zarr']:.1f}x); the rest is the process start")
+t_cp = timed(lambda: subprocess.run(["cp", "-r", f"{tmp}/copy.zarr", f"{tmp}/cp.zarr"], check=True), f"{tmp}/cp.zarr")
+print(f"  floor: cp -r of the exported zarr ({frames} chunk files):  {t_cp:6.2f} s")
 print(f"  omnidp --point-chunks recode --jobs 1:            {t_recode1:6.2f} s  {frames / t_recode1:7.0f} frames/s  ({t_py / t_recode1:.1f}x)")
 print(f"  omnidp --point-chunks recode (all cores):         {t_recode:6.2f} s  {frames / t_recode:7.0f} frames/s  ({t_py / t_recode:.1f}x)")
 print(f"  python, Blosc lz4-5:                              {t_py_lz4:6.2f} s  {frames / t_py_lz4:7.0f} frames/s")
