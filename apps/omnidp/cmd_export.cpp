@@ -84,7 +84,7 @@ Run add_export(CLI::App& app) {
                   "Point-cloud chunks: auto (copied as stored when every episode allows it: "
                   "float32 shuffle + zstd, --points 4096; else recoded), copy (required), "
                   "recode (dp3-zarr: Blosc --compressor; ACT/robomimic: uncompressed). "
-                  "--compressor/--clevel given: recode")
+                  "dp3-zarr with --compressor/--clevel given: recode")
       ->check(CLI::IsMember({"auto", "copy", "recode"}))
       ->capture_default_str();
   cmd->add_option("--image,--act-image", cfg->image,
@@ -125,6 +125,10 @@ Run add_export(CLI::App& app) {
     cfg->options.state = converters::parse_state_selection(cfg->state);
     cfg->options.action = converters::parse_action_selection(cfg->action);
     cfg->options.image = converters::parse_cloud_image_kind(cfg->image);
+    if (cmd->count("--image-size") > 0 && cfg->options.image == converters::CloudImageKind::kNone)
+      throw std::invalid_argument("--image-size needs --image ego-depth|top");
+    if (cmd->count("--val-fraction") > 0 && cfg->to != "robomimic")
+      throw std::invalid_argument("--val-fraction is for --to robomimic");
     cfg->options.point_chunks = cfg->point_chunks == "copy"     ? converters::PointChunks::kCopy
                                 : cfg->point_chunks == "recode" ? converters::PointChunks::kRecode
                                                                 : converters::PointChunks::kAuto;

@@ -144,7 +144,14 @@ class Dp3ZarrSink final : public ExportSink {
     ends_.append(&end_, 1);
   }
 
+  void report(ExportResult& r) const override {
+    if (!locator_problem_.empty())
+      r.warnings.push_back("point chunks read through HDF5, not copied file to file: " +
+                           locator_problem_);
+  }
+
   uint64_t finish() override {
+    locator_.reset();
     flush();
     workers_.wait();
     pc_.finish(end_);
@@ -198,12 +205,17 @@ class Dp3ZarrSink final : public ExportSink {
     constexpr size_t kCopyBatch = 32;
     const dataset::EpisodeReader& r = s.episode;
     const size_t floats = static_cast<size_t>(r.attributes().points_per_frame) * 3;
-    std::optional<dataset::PointChunkLocator> locator;
-    try {
-      locator.emplace(r.path());
-    } catch (const std::exception&) {
-      // Read through HDF5 instead (below): slower, the same bytes.
+    if (r.path() != locator_path_) {  // one per episode (a silence cuts it into sequences)
+      locator_.reset();
+      locator_path_ = r.path();
+      try {
+        locator_.emplace(r.path());
+      } catch (const std::exception& e) {
+        // Read through HDF5 instead (below): slower, the same bytes; said in the summary.
+        if (locator_problem_.empty()) locator_problem_ = e.what();
+      }
     }
+    auto& locator = locator_;
     struct Item {
       uint64_t index;
       dataset::PointChunkLocation where;  // size 0: `bytes` instead
@@ -218,8 +230,10 @@ class Dp3ZarrSink final : public ExportSink {
           for (auto& it : *b) {
             if (it.where.size > 0) {
               if (fd < 0) fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
-              if (fd < 0)
-                throw std::runtime_error(file.string() + ": cannot open: " + std::strerror(errno));
+              if (fd < 0) {
+                const int e = errno;
+                throw std::runtime_error(file.string() + ": cannot open: " + std::strerror(e));
+              }
               pc.copy_encoded_chunk(it.index, fd, it.where.offset, it.where.size);
             } else if (it.bytes.filter_mask == 0) {
               pc.write_encoded_chunk(it.index, it.bytes.bytes.data(), it.bytes.bytes.size());
@@ -283,7 +297,10 @@ class Dp3ZarrSink final : public ExportSink {
   const int clevel_;
   ZarrArrayWriter pc_, state_, action_, ends_;
   std::optional<ZarrArrayWriter> img_;
-  Workers workers_;  // after the arrays: joined before they go
+  std::optional<dataset::PointChunkLocator> locator_;  // of the episode being copied
+  std::filesystem::path locator_path_;
+  std::string locator_problem_;  // why a locator could not be made (the first time)
+  Workers workers_;              // after the arrays: joined before they go
   std::shared_ptr<Batch> batch_;
   uint64_t chunk_index_ = 0, frames_in_batch_ = 0;
   int64_t end_ = 0;

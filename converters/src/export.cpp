@@ -214,7 +214,8 @@ double frame_period_s(const dataset::EpisodeReader& r) {
   std::vector<int64_t> d(t.size() - 1);
   for (size_t i = 1; i < t.size(); ++i) d[i - 1] = t[i] - t[i - 1];
   std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
-  return d[d.size() / 2] * 1e-9;
+  const double period = d[d.size() / 2] * 1e-9;
+  return period > 0 ? period : std::numeric_limits<double>::quiet_NaN();  // a broken time axis
 }
 
 bool has_clouds(const dataset::EpisodeAttributes& a) {
@@ -438,8 +439,18 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
   int total_runs = 0;
   for (const auto& item : readers) total_runs += static_cast<int>(item.runs.size());
   ExportProgress prog{0, total_runs, 0, total_frames};
-  const detail::ExportLayout layout{o.points, res.state_dim, res.action_dim, o.state,
-                                    o.action, o.image,       o.image_size,   copy_chunks};
+  // The frame rate the exported episodes were recorded at (their median spacing).
+  std::vector<double> periods;
+  for (const auto& it : readers)
+    if (std::isfinite(it.period_s)) periods.push_back(it.period_s);
+  double frame_hz = std::numeric_limits<double>::quiet_NaN();
+  if (!periods.empty()) {
+    std::nth_element(periods.begin(), periods.begin() + static_cast<long>(periods.size() / 2),
+                     periods.end());
+    frame_hz = 1 / periods[periods.size() / 2];
+  }
+  const detail::ExportLayout layout{o.points, res.state_dim, res.action_dim, o.state, o.action,
+                                    o.image,  o.image_size,  copy_chunks,    frame_hz};
   std::unique_ptr<detail::ExportSink> sink;
   switch (format) {
     case ExportFormat::kDp3Zarr:

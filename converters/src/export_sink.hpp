@@ -25,6 +25,7 @@ struct ExportLayout {
   CloudImageKind image = CloudImageKind::kNone;  // rendered images in each Sequence (or none)
   int image_size = 0;                            // [px]
   bool copy_point_chunks = false;                // every episode's point chunks copied as stored
+  double frame_hz = 0;  // the episodes' median frame rate [Hz]; NaN: not known
 };
 
 /// The dataset name of the rendered image ("lidar_ego_depth", "lidar_top").
@@ -56,7 +57,8 @@ class ExportSink {
   virtual void write(const Sequence& sequence) = 0;
   /// Completes the output; returns the bytes written. Called once, after the last write.
   virtual uint64_t finish() = 0;
-  /// Adds what the format did to the frames or values (padding, clipping) to the result.
+  /// Adds what the format did to the frames or values (padding, clipping, warnings) to the
+  /// result.
   virtual void report(ExportResult&) const {}
 };
 
@@ -76,8 +78,8 @@ std::unique_ptr<ExportSink> make_robomimic_sink(const std::filesystem::path& fil
 /// The points of a sequence's frames, P per frame, frame by frame into a new [M, P, 3] float
 /// dataset `name` of `parent` (chunked one frame each). `copy_chunks`: the episode's stored
 /// chunks written as they are (H5Dwrite_chunk, the same shuffle + zstd pipeline; needs
-/// P = points per frame and fast_point_chunks()), else uncompressed. `frames_out` (>= frames):
-/// M, the last frame repeated beyond the sequence; -1: M = frames.
+/// P = points per frame and fast_point_chunks()), else uncompressed. `frames_out`: M — fewer
+/// frames cut the sequence, more repeat its last frame; -1: M = frames.
 void write_points(hid_t parent, const std::string& name, const Sequence& sequence, int points,
                   bool copy_chunks, int64_t frames_out = -1);
 

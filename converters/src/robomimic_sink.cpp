@@ -165,16 +165,20 @@ class RobomimicSink final : public ExportSink {
 
   uint64_t finish() override {
     h5::write_attr(data_, "total", total_);
-    const nlohmann::json env = {{"env_name", "omnidp_unitree_g1_mid360"},
-                                {"type", 2},
-                                {"env_kwargs",
-                                 {{"robot", "unitree_g1_29dof_dex3"},
-                                  {"lidar", "livox_mid360"},
-                                  {"state", to_text(layout_.state)},
-                                  {"action", to_text(layout_.action)},
-                                  {"actions_normalized", normalize_},
-                                  {"points", layout_.points},
-                                  {"frame_hz", 10}}}};
+    const nlohmann::json env = {
+        {"env_name", "omnidp_unitree_g1_mid360"},
+        {"type", 2},
+        {"env_kwargs",
+         {{"robot", "unitree_g1_29dof_dex3"},
+          {"lidar", "livox_mid360"},
+          {"state", to_text(layout_.state)},
+          {"action", to_text(layout_.action)},
+          {"actions_normalized", normalize_},
+          {"points", layout_.points},
+          // null when no episode had two frames
+          {"frame_hz", std::isfinite(layout_.frame_hz)
+                           ? nlohmann::json(std::round(layout_.frame_hz * 100) / 100)
+                           : nlohmann::json(nullptr)}}}};
     h5::write_attr(data_, "env_args", env.dump());
     if (normalize_) {
       std::vector<double> scale, offset;

@@ -135,12 +135,13 @@ void ZarrArrayWriter::copy_encoded_chunk(uint64_t index, int fd, uint64_t offset
       left -= static_cast<uint64_t>(n);
       continue;
     }
-    if (n == 0) {
+    if (n == 0 && left < size) {
       errno = EIO;
       fail("the source file ends inside the chunk");
     }
-    if (errno == EINTR) continue;
-    if (errno != EXDEV && errno != ENOSYS && errno != EINVAL && errno != EOPNOTSUPP)
+    // n == 0 before any byte: some file systems say "nothing copied" instead of refusing.
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0 && errno != EXDEV && errno != ENOSYS && errno != EINVAL && errno != EOPNOTSUPP)
       fail("copy (disk full?)");
     // Refused (another file system, an old kernel): a read and a write.
     std::vector<char> buf(left);
@@ -148,12 +149,14 @@ void ZarrArrayWriter::copy_encoded_chunk(uint64_t index, int fd, uint64_t offset
       const ssize_t r = ::pread(fd, buf.data() + got, left - got,
                                 static_cast<off_t>(in_off + static_cast<loff_t>(got)));
       if (r < 0 && errno == EINTR) continue;
+      if (r == 0) errno = EIO;  // the source ends inside the chunk
       if (r <= 0) fail("read");
       got += static_cast<uint64_t>(r);
     }
     for (uint64_t put = 0; put < left;) {
       const ssize_t w = ::write(out, buf.data() + put, left - put);
       if (w < 0 && errno == EINTR) continue;
+      if (w == 0) errno = ENOSPC;
       if (w <= 0) fail("write (disk full?)");
       put += static_cast<uint64_t>(w);
     }

@@ -182,9 +182,12 @@ PointChunkLocation PointChunkLocator::locate(int64_t k) {
   const herr_t rc = H5Dread_chunk(impl_->points, H5P_DEFAULT, offset, &mask, impl_->scratch.data());
   impl_->driver_file->probe = nullptr;
   if (rc < 0) throw FormatError(where + "direct chunk read failed");
-  if (probe.reads != 1 || probe.size != size || probe.addr == HADDR_UNDEF)
-    throw FormatError(where + "HDF5 did not read the chunk as one block (" +
-                      std::to_string(probe.reads) + " reads)");
+  if (probe.reads != 1 || probe.addr == HADDR_UNDEF)
+    throw FormatError(where + "HDF5 read the chunk in " + std::to_string(probe.reads) +
+                      " raw reads, not one");
+  if (probe.size != size)
+    throw FormatError(where + "HDF5 read " + std::to_string(probe.size) + " bytes of a " +
+                      std::to_string(size) + "-byte chunk");
   return {static_cast<uint64_t>(probe.addr), static_cast<uint64_t>(size), mask};
 }
 

@@ -104,6 +104,7 @@ with h5py.File(rm, "r") as f:
     check(int(f["data"].attrs["total"]) == sum(len(e["action"]) for e in eps), "robomimic total")
     env = json.loads(f["data"].attrs["env_args"])
     check("env_name" in env and "type" in env and "env_kwargs" in env, f"env_args {env}")
+    check(abs(env["env_kwargs"]["frame_hz"] - 10) < 0.5, f"env_args frame_hz {env['env_kwargs'].get('frame_hz')}")
     for i, e in enumerate(eps):
         g = f[f"data/demo_{i}"]
         check(int(g.attrs["num_samples"]) == len(e["action"]), f"demo_{i} num_samples")
@@ -369,6 +370,8 @@ shapes = {h5py.File(f"{act2}/episode_{i}.hdf5", "r")["action"].shape for i in ra
 check(len(shapes) == 1, f"--pad-to lengths {shapes}")
 p = run("export", "--to", "act-hdf5", src, f"{tmp}/act_cut", "--pad-to", "10")
 check(f"{sum(len(e['action']) - 10 for e in eps)} cut" in p.stderr, f"cut summary: {p.stderr}")
+p = run("export", "--to", "dp3-zarr", src, f"{tmp}/isz.zarr", "--image-size", "64", ok=False)
+check(p.returncode != 0 and "--image-size needs --image" in p.stderr, "--image-size alone")
 p = run("export", "--to", "dp3-zarr", src, f"{tmp}/pad.zarr", "--pad-to", "10", ok=False)
 check(p.returncode != 0 and "--pad-to is for --to act-hdf5" in p.stderr, "--pad-to on dp3")
 
