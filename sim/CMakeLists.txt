@@ -12,3 +12,4 @@ add_library(omnidp::sim ALIAS omnidp_sim)
 target_include_directories(omnidp_sim PUBLIC include
   PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${MUJOCO_INCLUDE_DIR})
 target_link_libraries(omnidp_sim PUBLIC omnidp::dataset omnidp::robot PRIVATE omnidp::lidar ${MUJOCO_LIBRARY} Threads::Threads)
+add_subdirectory(tasks)

@@ -2,9 +2,11 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 
 #include "commands.hpp"
 #include "omnidp/sim/sim_runner.hpp"
+#include "omnidp/sim/tasks/task.hpp"
 
 namespace omnidp::app {
 
@@ -15,6 +17,8 @@ struct SimConfig {
   std::string lidar_udp = "127.0.0.1:56301";
   bool no_lidar_udp = false;
   std::string scene;
+  std::string task;
+  uint64_t task_seed = 0;
 };
 
 }  // namespace
@@ -43,6 +47,16 @@ Run add_sim(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--scene", cfg->scene, "Scene file (MJCF <scene> fragment); default: table scene")
       ->check(CLI::ExistingFile);
+  auto* task = cmd->add_option("--task", cfg->task,
+                               "A task's scene instead (docs/sim.md \"Tasks\"): pick-place (a box "
+                               "into a marked zone) or pour-ov (balls from a cup beside the robot "
+                               "into a bowl); its predicate is judged at the end")
+                   ->check(CLI::IsMember({"pick-place", "pour-ov"}));
+  cmd->add_option("--task-seed", cfg->task_seed,
+                  "The task's layout (object poses, sizes, distractors)")
+      ->capture_default_str()
+      ->needs(task);
+  task->excludes("--scene");
   return [cfg]() {
     sim::SimOptions o = cfg->options;
     o.lidar_udp = !cfg->no_lidar_udp;
@@ -51,6 +65,13 @@ Run add_sim(CLI::App& app) {
       o.imu_port = static_cast<uint16_t>(o.lidar_port + 100);
     }
     o.world.scene_file = cfg->scene;
+    std::optional<sim::tasks::TaskLayout> layout;
+    if (!cfg->task.empty()) {
+      layout = sim::tasks::make_layout(sim::tasks::parse_task(cfg->task), cfg->task_seed);
+      o.world.scene_xml = sim::tasks::scene_mjcf(*layout);
+      std::cerr << "omnidp sim: task " << cfg->task << ", layout seed " << cfg->task_seed
+                << ", time limit " << layout->time_limit_s << " s\n";
+    }
     const std::atomic<bool>& stop = stop_on_signals();
     sim::SimRunner runner(o);
     std::cerr << "omnidp sim: G1 on DDS domain " << o.dds.domain_id << " (" << o.dds.iface << ")";
@@ -88,6 +109,14 @@ Run add_sim(CLI::App& app) {
         static_cast<unsigned long long>(st.lidar_packets),
         static_cast<unsigned long long>(st.lidar_points),
         static_cast<unsigned long long>(st.commands));
+    if (layout) {
+      std::vector<sim::tasks::BodyPose> poses;
+      for (const auto& b : runner.world().free_bodies()) poses.push_back({b.name, b.pos, b.quat});
+      const auto v = sim::tasks::evaluate(*layout, poses);
+      std::printf("task %s (seed %llu) after %.2f s: %s\n", cfg->task.c_str(),
+                  static_cast<unsigned long long>(cfg->task_seed), st.sim_time_s,
+                  v.summary.c_str());
+    }
     if (st.lowcmd_refused_mode_pr > 0)
       std::printf(
           "refused %llu rt/lowcmd messages with mode_pr = 1 (ankle A/B motors; the simulator's "

@@ -167,7 +167,8 @@ World::World(const WorldOptions& options) : impl_(std::make_unique<Impl>()) {
   std::filesystem::remove(tmpl);
   if (!saved) throw std::runtime_error(std::string("MuJoCo: cannot save the robot MJCF: ") + error);
   const std::string scene =
-      options.scene_file.empty()
+      !options.scene_xml.empty() ? scene_body(options.scene_xml, "the task's scene")
+      : options.scene_file.empty()
           ? scene_body(kDefaultScene, "built-in table scene")
           : scene_body(read_file(options.scene_file), options.scene_file.string());
   mjcf = add_robot_geoms(*s.model, mjcf);
@@ -354,6 +355,34 @@ double World::geom_top_z(const std::string& name) const {
   const int g = mj_name2id(s.m, mjOBJ_GEOM, name.c_str());
   if (g < 0) throw std::out_of_range("no geom " + name);
   return s.d->geom_xpos[3 * g + 2] + s.m->geom_size[3 * g + 2];
+}
+
+std::vector<World::FreeBody> World::free_bodies() const {
+  const Impl& s = *impl_;
+  std::vector<FreeBody> out;
+  for (int j = 0; j < s.m->njnt; ++j) {
+    if (s.m->jnt_type[j] != mjJNT_FREE) continue;
+    const int b = s.m->jnt_bodyid[j];
+    const char* name = mj_id2name(s.m, mjOBJ_BODY, b);
+    const mjtNum* q = s.d->qpos + s.m->jnt_qposadr[j];
+    out.push_back({name ? name : "", {q[0], q[1], q[2]}, {q[3], q[4], q[5], q[6]}});
+  }
+  return out;
+}
+
+void World::place_free_body(const std::string& name, const std::array<double, 3>& pos,
+                            const std::array<double, 4>& quat) {
+  Impl& s = *impl_;
+  const int b = mj_name2id(s.m, mjOBJ_BODY, name.c_str());
+  const int j = b < 0 ? -1 : s.m->body_jntadr[b];
+  if (j < 0 || s.m->jnt_type[j] != mjJNT_FREE)
+    throw std::out_of_range("no movable body " + name + " in the scene");
+  mjtNum* q = s.d->qpos + s.m->jnt_qposadr[j];
+  for (int i = 0; i < 3; ++i) q[i] = pos[i];
+  for (int i = 0; i < 4; ++i) q[3 + i] = quat[i];
+  mjtNum* v = s.d->qvel + s.m->jnt_dofadr[j];
+  for (int i = 0; i < 6; ++i) v[i] = 0;
+  mj_forward(s.m, s.d);
 }
 
 const robot::RobotModel& World::model() const { return *impl_->model; }

@@ -19,10 +19,11 @@ inline constexpr int kNumJoints = 43;
 
 struct WorldOptions {
   std::filesystem::path scene_file;  // MJCF <scene> fragment; empty: the built-in table scene
-  double timestep_s = 0.002;         // physics step [s] (500 Hz, the rt/lowstate rate)
-  double pelvis_height_m = 0.793;    // standing pelvis height [m]
-  double hold_kp = 60.0;             // PD holding joints nobody commands [N·m/rad]
-  double hold_kd = 2.0;              // [N·m·s/rad]
+  std::string scene_xml;  // the fragment itself (a task's scene, sim/tasks); wins over scene_file
+  double timestep_s = 0.002;       // physics step [s] (500 Hz, the rt/lowstate rate)
+  double pelvis_height_m = 0.793;  // standing pelvis height [m]
+  double hold_kp = 60.0;           // PD holding joints nobody commands [N·m/rad]
+  double hold_kd = 2.0;            // [N·m·s/rad]
   void validate() const;
 };
 
@@ -85,6 +86,18 @@ class World {
   /// LiDAR frame (zero for no return within range) and per-ray time offsets.
   void cast_rays(const LidarModel& lidar, uint64_t first_ray, int n, std::mt19937_64& rng,
                  std::vector<float>& xyz) const;
+
+  /// Every body with a free joint (the scene's movable objects): name, position [m] and
+  /// orientation (w, x, y, z) in the world.
+  struct FreeBody {
+    std::string name;
+    std::array<double, 3> pos{};
+    std::array<double, 4> quat{1, 0, 0, 0};
+  };
+  std::vector<FreeBody> free_bodies() const;
+  /// Places a free body (at rest). Throws std::out_of_range naming a body without a free joint.
+  void place_free_body(const std::string& name, const std::array<double, 3>& pos,
+                       const std::array<double, 4>& quat = {1, 0, 0, 0});
 
   /// World height of a geom's top face (tests: where the table top is).
   double geom_top_z(const std::string& geom) const;

@@ -1,0 +1,158 @@
+// The simulated tasks (sim/tasks): seeded layouts, their scenes in MuJoCo, and the success
+// predicates on hand-placed states — judged both on poses given directly and on the simulator's
+// own bodies after physics settled them.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "omnidp/sim/mujoco_world.hpp"
+#include "omnidp/sim/tasks/task.hpp"
+
+namespace omnidp::sim::tasks {
+namespace {
+
+std::vector<BodyPose> initial_poses(const TaskLayout& l) {
+  std::vector<BodyPose> out;
+  for (const auto& o : l.objects)
+    out.push_back({o.name, o.pos, {std::cos(o.yaw / 2), 0, 0, std::sin(o.yaw / 2)}});
+  return out;
+}
+
+BodyPose& pose(std::vector<BodyPose>& poses, const std::string& name) {
+  for (auto& p : poses)
+    if (p.name == name) return p;
+  throw std::out_of_range(name);
+}
+
+std::vector<BodyPose> from_world(const World& w) {
+  std::vector<BodyPose> out;
+  for (const auto& b : w.free_bodies()) out.push_back({b.name, b.pos, b.quat});
+  return out;
+}
+
+TEST(TaskLayouts, SameSeedSameLayoutOtherSeedsDiffer) {
+  for (const auto kind : {TaskKind::kPickPlace, TaskKind::kPourOv}) {
+    EXPECT_EQ(scene_mjcf(make_layout(kind, 7)), scene_mjcf(make_layout(kind, 7)));
+    std::set<std::string> scenes;
+    for (uint64_t seed = 0; seed < 20; ++seed) scenes.insert(scene_mjcf(make_layout(kind, seed)));
+    EXPECT_EQ(scenes.size(), 20u) << to_text(kind);
+  }
+  EXPECT_EQ(parse_task("pour-ov"), TaskKind::kPourOv);
+  EXPECT_THROW(parse_task("stack"), std::invalid_argument);
+}
+
+TEST(TaskLayouts, PickPlaceStartsApartOnTheTableWithinReach) {
+  for (uint64_t seed = 0; seed < 200; ++seed) {
+    const auto l = make_layout(TaskKind::kPickPlace, seed);
+    const auto& box = l.objects.at(0);
+    ASSERT_EQ(box.name, "box");
+    EXPECT_NEAR(box.pos[2] - box.size[2], l.table_top_z, 1e-12);
+    EXPECT_GE(std::hypot(box.pos[0] - l.zone_center[0], box.pos[1] - l.zone_center[1]), 0.18);
+    EXPECT_GT(box.pos[0], 0.4);
+    EXPECT_LT(box.pos[0], 0.55);
+    EXPECT_FALSE(evaluate(l, initial_poses(l)).success) << "seed " << seed;
+    EXPECT_GE(l.objects.size(), 2u);  // a distractor or two
+  }
+}
+
+TEST(TaskLayouts, PourOvCupIsOutsideAForwardCameraView) {
+  for (uint64_t seed = 0; seed < 200; ++seed) {
+    const auto l = make_layout(TaskKind::kPourOv, seed);
+    const auto& cup = l.objects.at(0);
+    ASSERT_EQ(cup.name, "cup");
+    const double from_forward = std::atan2(std::abs(cup.pos[1]), cup.pos[0]);
+    EXPECT_GT(from_forward, 60 * M_PI / 180) << "seed " << seed;
+    EXPECT_EQ(l.balls, 4);
+    EXPECT_FALSE(evaluate(l, initial_poses(l)).success);
+  }
+}
+
+TEST(TaskPredicates, PickPlaceOnHandPlacedPoses) {
+  const auto l = make_layout(TaskKind::kPickPlace, 3);
+  const auto& box = l.objects.at(0);
+  auto poses = initial_poses(l);
+  auto& p = pose(poses, "box");
+  p.pos = {l.zone_center[0] + 0.03, l.zone_center[1] - 0.03, l.table_top_z + box.size[2]};
+  p.quat = {1, 0, 0, 0};
+  auto v = evaluate(l, poses);
+  EXPECT_TRUE(v.success) << v.summary;
+  EXPECT_NEAR(v.box_from_zone[0], 0.03, 1e-12);
+  p.pos[0] = l.zone_center[0] + l.zone_half_size + 0.01;  // just beside the zone
+  EXPECT_FALSE(evaluate(l, poses).success);
+  p.pos = {l.zone_center[0], l.zone_center[1], l.table_top_z + box.size[2] + 0.10};  // held above
+  v = evaluate(l, poses);
+  EXPECT_FALSE(v.success);
+  EXPECT_NEAR(v.box_bottom_above_table, 0.10, 1e-9);
+  // On its side (turned 90° about x): the lowest corner is judged, not the centre.
+  p.pos = {l.zone_center[0], l.zone_center[1], l.table_top_z + box.size[1]};
+  p.quat = {std::sqrt(0.5), std::sqrt(0.5), 0, 0};
+  EXPECT_TRUE(evaluate(l, poses).success) << evaluate(l, poses).summary;
+  poses.erase(poses.begin());
+  EXPECT_THROW(evaluate(l, poses), std::invalid_argument);
+}
+
+TEST(TaskPredicates, PourOvCountsBallsInTheBowl) {
+  const auto l = make_layout(TaskKind::kPourOv, 5);
+  auto poses = initial_poses(l);
+  const auto& c = l.bowl_center;
+  for (int i = 0; i < 3; ++i)
+    pose(poses, "ball_" + std::to_string(i)).pos = {c[0] + 0.02 * (i - 1), c[1], c[2] + 0.01};
+  auto v = evaluate(l, poses);
+  EXPECT_TRUE(v.success) << v.summary;
+  EXPECT_EQ(v.balls_in_bowl, 3);
+  pose(poses, "ball_2").pos = {c[0] + l.bowl_inner_radius + 0.01, c[1], c[2] + 0.01};  // beside
+  v = evaluate(l, poses);
+  EXPECT_FALSE(v.success);
+  EXPECT_EQ(v.balls_in_bowl, 2);
+  pose(poses, "ball_2").pos = {c[0], c[1], c[2] + l.bowl_height + 0.05};  // above the rim
+  EXPECT_EQ(evaluate(l, poses).balls_in_bowl, 2);
+}
+
+// The scenes in MuJoCo: they compile, the objects stay where they were put, and the predicate
+// on the simulator's own bodies agrees with the hand-placed state.
+TEST(TaskScenes, PickPlaceSettlesAndJudgesTheSimulatorsBox) {
+  const auto l = make_layout(TaskKind::kPickPlace, 11);
+  WorldOptions o;
+  o.scene_xml = scene_mjcf(l);
+  World w(o);
+  EXPECT_NEAR(w.geom_top_z("table_top"), l.table_top_z, 1e-9);
+  for (int i = 0; i < 500; ++i) w.step();  // 1 s
+  auto v = evaluate(l, from_world(w));
+  EXPECT_FALSE(v.success) << v.summary;
+  EXPECT_NEAR(v.box_bottom_above_table, 0, 0.005) << "the box rests on the table";
+  const auto& box = l.objects.at(0);
+  w.place_free_body("box",
+                    {l.zone_center[0], l.zone_center[1], l.table_top_z + box.size[2] + 0.03});
+  for (int i = 0; i < 500; ++i) w.step();  // dropped 3 cm into the zone
+  v = evaluate(l, from_world(w));
+  EXPECT_TRUE(v.success) << v.summary;
+  EXPECT_THROW(w.place_free_body("table", {0, 0, 0}), std::out_of_range);
+}
+
+TEST(TaskScenes, PourOvBallsStayInTheCupAndLandInTheBowl) {
+  const auto l = make_layout(TaskKind::kPourOv, 2);
+  WorldOptions o;
+  o.scene_xml = scene_mjcf(l);
+  World w(o);
+  for (int i = 0; i < 500; ++i) w.step();
+  const auto& cup = l.objects.at(0);
+  for (const auto& b : w.free_bodies()) {
+    if (b.name.rfind("ball_", 0) != 0) continue;
+    EXPECT_LT(std::hypot(b.pos[0] - cup.pos[0], b.pos[1] - cup.pos[1]), cup.size[0]) << b.name;
+    EXPECT_GT(b.pos[2], l.table_top_z) << b.name << " fell out of the cup";
+  }
+  EXPECT_FALSE(evaluate(l, from_world(w)).success);
+  const auto& c = l.bowl_center;
+  for (int i = 0; i < l.balls; ++i)  // poured by hand: dropped over the bowl
+    w.place_free_body(
+        "ball_" + std::to_string(i),
+        {c[0] + 0.025 * std::cos(i * 1.57), c[1] + 0.025 * std::sin(i * 1.57), c[2] + 0.08});
+  for (int i = 0; i < 1000; ++i) w.step();
+  const auto v = evaluate(l, from_world(w));
+  EXPECT_TRUE(v.success) << v.summary;
+  EXPECT_EQ(v.balls_in_bowl, l.balls);
+}
+
+}  // namespace
+}  // namespace omnidp::sim::tasks
