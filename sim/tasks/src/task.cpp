@@ -33,13 +33,18 @@ double dist2d(const std::array<double, 3>& a, double x, double y) {
   return std::hypot(a[0] - x, a[1] - y);
 }
 
+TaskLayout base_layout(TaskKind kind, uint64_t seed, double time_limit_s) {
+  TaskLayout l;
+  l.kind = kind;
+  l.seed = seed;
+  l.time_limit_s = time_limit_s;
+  l.table_top_z = kTableTop;
+  return l;
+}
+
 TaskLayout pick_place(uint64_t seed) {
   Rng rng(seed);
-  TaskLayout l;
-  l.kind = TaskKind::kPickPlace;
-  l.seed = seed;
-  l.time_limit_s = 30;
-  l.table_top_z = kTableTop;
+  TaskLayout l = base_layout(TaskKind::kPickPlace, seed, 30);
   l.zone_half_size = 0.06;
   const double side = rng.coin() ? 1.0 : -1.0;  // the box right and the zone left, or mirrored
   TaskObject box;
@@ -78,11 +83,7 @@ TaskLayout pick_place(uint64_t seed) {
 
 TaskLayout pour_ov(uint64_t seed) {
   Rng rng(seed);
-  TaskLayout l;
-  l.kind = TaskKind::kPourOv;
-  l.seed = seed;
-  l.time_limit_s = 45;
-  l.table_top_z = kTableTop;
+  TaskLayout l = base_layout(TaskKind::kPourOv, seed, 45);
   const double side = rng.coin() ? 1.0 : -1.0;  // the cup to the left or to the right
   const double stand_x = rng.uniform(0.0, 0.15), stand_y = side * rng.uniform(0.40, 0.50);
   l.cup_stand = {stand_x, stand_y, kTableTop};
