@@ -39,14 +39,15 @@ export OMNIDP_SANITIZED=1  # tests judge rates of the real-time loop in the norm
 # RTPSReader::~RTPSReader() — both inside the library, on every DataReader deleted. ASan cannot
 # suppress this check by library or stack, so it is off; our own code has GCC's and clang's
 # -Wmismatched-new-delete, and every other ASan check stays on.
-asan_common="halt_on_error=1:detect_leaks=1:new_delete_type_mismatch=0"
+# log_exe_name=1: each report file is named after the program that wrote it.
+asan_common="halt_on_error=1:detect_leaks=1:new_delete_type_mismatch=0:log_exe_name=1"
 case $kind in
   asan)
     configure address,undefined ON
     cmake --build "$dir" -j "$arg"
     rm -rf "$reports" && mkdir -p "$reports"
     export ASAN_OPTIONS="$asan_common:detect_stack_use_after_return=1:strict_string_checks=1:check_initialization_order=1:log_path=$reports/asan"
-    export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$reports/ubsan"
+    export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_exe_name=1:log_path=$reports/ubsan"
     export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
     status=0
     failed=()
@@ -71,6 +72,17 @@ case $kind in
     mapfile -t timeouts < <(grep -oE 'Test +#[0-9]+: [^ ]+ \.+\*\*\*Timeout' "$dir/ctest-output.log" |
       sed -E 's/Test +#[0-9]+: ([^ ]+) .*/\1/')
     if [ "${#timeouts[@]}" -gt 0 ]; then echo "sanitize: timed out (hung): ${timeouts[*]}"; fi
+    # LeakSanitizer's tracer also sometimes cannot read a thread's registers while it stops the world
+    # ("Unable to get registers from thread N"): a warning of the tracer, with nothing of ours in
+    # it; a leak it causes would still be reported as one. A report of only such lines is moved
+    # aside and listed; any other line keeps it a report.
+    while IFS= read -r f; do
+      if ! grep -qvE '^==[0-9]+==Unable to get registers from thread [0-9]+\.$' "$f"; then
+        echo "sanitize: LeakSanitizer's tracer could not read a thread's registers ($f):"
+        cat "$f"
+        mkdir -p "$dir/lsan-tracer-warnings" && mv "$f" "$dir/lsan-tracer-warnings/"
+      fi
+    done < <(find "$reports" -type f -size +0 2>/dev/null | sort)
     tracer_only=1 crashes=()
     while IFS= read -r f; do
       if grep -q "Tracer caught signal" "$f" && grep -q "LeakSanitizer has encountered a fatal error" "$f" &&
