@@ -22,12 +22,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   o.shuffle = static_cast<int8_t>(in.u8());
   const uint64_t rows = in.u8();
   // The writer takes chunks up to Blosc's 2 GiB; the fuzzer keeps to 16 MiB of them (a 700 MB
-  // chunk is slow, not wrong).
+  // chunk is slow, not wrong), and to 32 MiB of chunks in all (255 rows of 16 MiB chunks, each
+  // compressed and decompressed at up to level 9, ran past libFuzzer's timeout under ASan).
   {
     uint64_t bytes = converters::dtype_size(o.dtype) * o.chunk_rows;
     for (uint64_t d : o.row_shape)
       bytes = d && bytes > (uint64_t{1} << 24) / d ? (uint64_t{1} << 25) : bytes * d;
     if (bytes > (uint64_t{1} << 24)) return 0;
+    const uint64_t chunks = o.chunk_rows ? (rows + o.chunk_rows - 1) / o.chunk_rows : 0;
+    if (chunks * bytes > (uint64_t{1} << 25)) return 0;
   }
   const auto array = dir / "array";
   std::error_code ec;
