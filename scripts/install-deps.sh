@@ -39,6 +39,7 @@ if [ $test_deps = 1 ]; then
     libfuzzer-14-dev            # the fuzz_<parser> targets (make fuzz)
     libfaketime                 # steps the wall clock of one process (apps.record_clock), not the machine's
     clang-format                # make format-check (CI fails on a file .clang-format would change)
+    python3-yaml                # converters.export reads the shipped trainer configs (also a python3-torch dependency)
   )
 fi
 
