@@ -116,13 +116,26 @@ class Dp3ZarrSink final : public ExportSink {
   bool wants_qvel() const override { return false; }
 
   void write(const Sequence& s) override {
+    if (img_ && s.frames > 0) img_->append(s.images.data(), static_cast<uint64_t>(s.frames));
+    if (copy_)
+      copy_chunks(s);
+    else
+      batch_frames(s);
+    const std::vector<float> s32(s.state.begin(), s.state.end()),
+        a32(s.action.begin(), s.action.end());
+    state_.append(s32.data(), static_cast<uint64_t>(s.frames));
+    action_.append(a32.data(), static_cast<uint64_t>(s.frames));
+    end_ += s.frames;
+    ends_.append(&end_, 1);
+  }
+
+  // The sequence's frames into zarr-chunk batches for the workers to recompress.
+  void batch_frames(const Sequence& s) {
     const dataset::EpisodeReader& r = s.episode;
     const int ppf = r.attributes().points_per_frame;
     const bool fast = r.fast_point_chunks() && ppf == kStoredPoints;
     xyz_.resize(static_cast<size_t>(ppf) * 3);
-    if (img_ && s.frames > 0) img_->append(s.images.data(), static_cast<uint64_t>(s.frames));
-    if (copy_) copy_chunks(s);
-    for (int64_t k = s.first_frame; k < s.first_frame + s.frames && !copy_; ++k) {
+    for (int64_t k = s.first_frame; k < s.first_frame + s.frames; ++k) {
       if (fast) {
         batch_->stored.push_back(r.read_point_chunk(k));
         batch_->is_stored.push_back(true);
@@ -136,12 +149,6 @@ class Dp3ZarrSink final : public ExportSink {
       }
       if (++frames_in_batch_ == pc_.chunk_rows()) flush();
     }
-    const std::vector<float> s32(s.state.begin(), s.state.end()),
-        a32(s.action.begin(), s.action.end());
-    state_.append(s32.data(), static_cast<uint64_t>(s.frames));
-    action_.append(a32.data(), static_cast<uint64_t>(s.frames));
-    end_ += s.frames;
-    ends_.append(&end_, 1);
   }
 
   void report(ExportResult& r) const override {
@@ -215,7 +222,6 @@ class Dp3ZarrSink final : public ExportSink {
         if (locator_problem_.empty()) locator_problem_ = e.what();
       }
     }
-    auto& locator = locator_;
     struct Item {
       uint64_t index;
       dataset::PointChunkLocation where;  // size 0: `bytes` instead
@@ -252,9 +258,9 @@ class Dp3ZarrSink final : public ExportSink {
     };
     for (int64_t k = s.first_frame; k < s.first_frame + s.frames; ++k) {
       Item it{chunk_index_++, {}, {}};
-      if (locator) {
+      if (locator_) {
         try {
-          it.where = locator->locate(k);
+          it.where = locator_->locate(k);
         } catch (const dataset::FormatError&) {
           it.where = {};  // read_point_chunk names the problem if there is one
         }

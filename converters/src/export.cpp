@@ -195,16 +195,19 @@ std::vector<uint8_t> render_images(const dataset::EpisodeReader& r, Span span, i
   const size_t image_bytes = static_cast<size_t>(size_px) * size_px * 3;
   std::vector<uint8_t> out(static_cast<size_t>(span.count) * image_bytes);
   std::vector<float> xyz(static_cast<size_t>(r.attributes().points_per_frame) * 3);
-  const bool fast = r.fast_point_chunks();
   for (int64_t k = 0; k < span.count; ++k) {
-    if (fast)
-      dataset::decode_point_chunk(r.read_point_chunk(span.first + k), xyz);
-    else
-      r.read_points(span.first + k, xyz);
+    detail::read_frame_points(r, span.first + k, xyz);
     render_cloud_image(std::span<const float>(xyz.data(), static_cast<size_t>(points) * 3), io,
                        std::span<uint8_t>(&out[static_cast<size_t>(k) * image_bytes], image_bytes));
   }
   return out;
+}
+
+// The upper median of a non-empty vector.
+template <typename T>
+T median(std::vector<T> v) {
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
 }
 
 // Median spacing of an episode's frames [s]; NaN with fewer than two frames.
@@ -213,8 +216,7 @@ double frame_period_s(const dataset::EpisodeReader& r) {
   if (t.size() < 2) return std::numeric_limits<double>::quiet_NaN();
   std::vector<int64_t> d(t.size() - 1);
   for (size_t i = 1; i < t.size(); ++i) d[i - 1] = t[i] - t[i - 1];
-  std::nth_element(d.begin(), d.begin() + static_cast<long>(d.size() / 2), d.end());
-  const double period = d[d.size() / 2] * 1e-9;
+  const double period = median(std::move(d)) * 1e-9;
   return period > 0 ? period : std::numeric_limits<double>::quiet_NaN();  // a broken time axis
 }
 
@@ -443,12 +445,8 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
   std::vector<double> periods;
   for (const auto& it : readers)
     if (std::isfinite(it.period_s)) periods.push_back(it.period_s);
-  double frame_hz = std::numeric_limits<double>::quiet_NaN();
-  if (!periods.empty()) {
-    std::nth_element(periods.begin(), periods.begin() + static_cast<long>(periods.size() / 2),
-                     periods.end());
-    frame_hz = 1 / periods[periods.size() / 2];
-  }
+  const double frame_hz =
+      periods.empty() ? std::numeric_limits<double>::quiet_NaN() : 1 / median(std::move(periods));
   const detail::ExportLayout layout{o.points, res.state_dim, res.action_dim, o.state, o.action,
                                     o.image,  o.image_size,  copy_chunks,    frame_hz};
   std::unique_ptr<detail::ExportSink> sink;

@@ -53,14 +53,17 @@ void write_points(hid_t parent, const std::string& name, const Sequence& s, int 
   h5::Handle d(h5::create_fixed(parent, name, H5T_NATIVE_FLOAT, {m, p, 3}, {1, p, 3}));
   std::vector<float> xyz(static_cast<size_t>(r.attributes().points_per_frame) * 3);
   for (hsize_t k = 0; k < m; ++k) {
-    const int64_t frame = source_frame(k);
-    if (r.fast_point_chunks())
-      dataset::decode_point_chunk(r.read_point_chunk(frame), xyz);
-    else
-      r.read_points(frame, xyz);
+    read_frame_points(r, source_frame(k), xyz);
     // The first P points of the frame's row (P <= points per frame: a prefix of the sample).
     h5::write_rows(d, H5T_NATIVE_FLOAT, k, 1, xyz.data());
   }
+}
+
+void read_frame_points(const dataset::EpisodeReader& r, int64_t k, std::span<float> xyz) {
+  if (r.fast_point_chunks())
+    dataset::decode_point_chunk(r.read_point_chunk(k), xyz);
+  else
+    r.read_points(k, xyz);
 }
 
 std::string image_name(CloudImageKind kind) {

@@ -75,6 +75,10 @@ std::unique_ptr<ExportSink> make_robomimic_sink(const std::filesystem::path& fil
                                                 const ExportLayout& layout,
                                                 const ExportOptions& options);
 
+/// Frame k's points (points_per_frame × 3) into `xyz`: the stored chunk decoded directly when
+/// the file allows it (fast_point_chunks), else through HDF5's filters.
+void read_frame_points(const dataset::EpisodeReader& r, int64_t k, std::span<float> xyz);
+
 /// The points of a sequence's frames, P per frame, frame by frame into a new [M, P, 3] float
 /// dataset `name` of `parent` (chunked one frame each). `copy_chunks`: the episode's stored
 /// chunks written as they are (H5Dwrite_chunk, the same shuffle + zstd pipeline; needs

@@ -91,10 +91,14 @@ ZarrArrayWriter::ZarrArrayWriter(std::filesystem::path dir, ZarrArrayOptions opt
   if (ec) throw std::runtime_error(dir_.string() + ": cannot create: " + ec.message());
 }
 
-void ZarrArrayWriter::write_encoded_chunk(uint64_t index, const void* bytes, size_t size) const {
-  std::string key = std::to_string(index);
+std::filesystem::path ZarrArrayWriter::chunk_path(uint64_t index) const {
+  std::string key = std::to_string(index);  // "<row chunk>.0.0...": one chunk across each row dim
   for (size_t i = 0; i < options_.row_shape.size(); ++i) key += ".0";
-  const auto path = dir_ / key;
+  return dir_ / key;
+}
+
+void ZarrArrayWriter::write_encoded_chunk(uint64_t index, const void* bytes, size_t size) const {
+  const auto path = chunk_path(index);
   // POSIX calls: a stream's buffer and locale cost more than the write for one chunk.
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error(path.string() + ": cannot create: " + std::strerror(errno));
@@ -117,9 +121,7 @@ void ZarrArrayWriter::write_encoded_chunk(uint64_t index, const void* bytes, siz
 
 void ZarrArrayWriter::copy_encoded_chunk(uint64_t index, int fd, uint64_t offset,
                                          uint64_t size) const {
-  std::string key = std::to_string(index);
-  for (size_t i = 0; i < options_.row_shape.size(); ++i) key += ".0";
-  const auto path = dir_ / key;
+  const auto path = chunk_path(index);
   const int out = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (out < 0) throw std::runtime_error(path.string() + ": cannot create: " + std::strerror(errno));
   auto fail = [&](const std::string& what) {
@@ -184,9 +186,7 @@ void ZarrArrayWriter::write_chunk(uint64_t index, const void* data, uint64_t row
                          src, out.data(), out.size(), options_.cname.c_str(), 0, 1);
   if (n <= 0)
     throw std::runtime_error(dir_.string() + ": Blosc compression failed (" + options_.cname + ")");
-  std::string key = std::to_string(index);
-  for (size_t i = 0; i < options_.row_shape.size(); ++i) key += ".0";
-  const auto path = dir_ / key;
+  const auto path = chunk_path(index);
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
   f.write(reinterpret_cast<const char*>(out.data()), n);
   if (!f) throw std::runtime_error(path.string() + ": write failed (disk full?)");

@@ -56,6 +56,7 @@ class ZarrArrayWriter {
   uint64_t bytes_written() const { return bytes_written_; }
 
  private:
+  std::filesystem::path chunk_path(uint64_t index) const;  // the chunk's file in the store
   std::filesystem::path dir_;
   ZarrArrayOptions options_;
   size_t row_bytes_ = 0;
