@@ -75,9 +75,10 @@ case $kind in
     # LeakSanitizer's tracer also sometimes cannot read a thread's registers while it stops the world
     # ("Unable to get registers from thread N"): a warning of the tracer, with nothing of ours in
     # it; a leak it causes would still be reported as one. A report of only such lines is moved
-    # aside and listed; any other line keeps it a report.
+    # aside and listed; any other line keeps it a report. With log_exe_name the line reads
+    # "==program==pid==Unable ...", without it "==pid==Unable ...".
     while IFS= read -r f; do
-      if ! grep -qvE '^==[0-9]+==Unable to get registers from thread [0-9]+\.$' "$f"; then
+      if ! grep -qvE '^==([^=]+==)?[0-9]+==Unable to get registers from thread [0-9]+\.$' "$f"; then
         echo "sanitize: LeakSanitizer's tracer could not read a thread's registers ($f):"
         cat "$f"
         mkdir -p "$dir/lsan-tracer-warnings" && mv "$f" "$dir/lsan-tracer-warnings/"
