@@ -152,7 +152,7 @@ std::string source_description(const TeleopRunConfig& cfg, xr::XrSource& source)
 }
 
 EmbeddedRobot::EmbeddedRobot(const TeleopRunConfig& cfg)
-    : sim_(!cfg.robot), dds_(cfg.dds), seed_(cfg.seed) {}
+    : sim_(!cfg.robot), dds_(cfg.dds), seed_(cfg.seed), scene_xml_(cfg.sim_scene_xml) {}
 
 EmbeddedRobot::~EmbeddedRobot() {
   if (sim_thread_) sim_thread_->stop();
@@ -222,6 +222,7 @@ void EmbeddedRobot::start_sim() {
   sim::SimOptions so;
   so.dds = dds_;
   so.seed = seed_;
+  so.world.scene_xml = scene_xml_;
   if (lidar_port_ != 0) {
     so.lidar_port = lidar_port_;
     so.imu_port = imu_port_;
@@ -229,6 +230,11 @@ void EmbeddedRobot::start_sim() {
     so.lidar_udp = false;  // nobody records: no packets
   }
   sim_thread_ = std::make_unique<sim::EmbeddedSim>(so);
+}
+
+std::optional<sim::SimRunner::Snapshot> EmbeddedRobot::sim_snapshot() const {
+  if (!sim_thread_) return std::nullopt;
+  return sim_thread_->runner().snapshot();
 }
 
 std::optional<std::string> EmbeddedRobot::stop_sim() {

@@ -43,6 +43,7 @@ struct TeleopRunConfig {
   bool view = true;            // stream the operator's view to the page (--no-view: not)
   size_t view_points = 30000;  // --view-points: the full scan thinned to at most this many
   session::SessionOptions session;
+  std::string sim_scene_xml;  // the embedded simulator's scene (a task's); empty: the default
 };
 
 void add_teleop_options(CLI::App& cmd, TeleopRunConfig& cfg);
@@ -73,6 +74,9 @@ class EmbeddedRobot {
   void start_sim();
   /// Stops the simulator; returns why its thread had ended on its own (an error), if it had.
   std::optional<std::string> stop_sim();
+  /// The embedded simulator's objects and time (sim::SimRunner::snapshot); nullopt when there is
+  /// no simulator running here.
+  std::optional<sim::SimRunner::Snapshot> sim_snapshot() const;
   robot::DdsOptions dds() const { return dds_; }
   std::string description() const;
 
@@ -81,6 +85,7 @@ class EmbeddedRobot {
   robot::DdsOptions dds_;
   uint16_t lidar_port_ = 0, imu_port_ = 0;
   uint64_t seed_ = 1;
+  std::string scene_xml_;
   std::unique_ptr<sim::EmbeddedSim> sim_thread_;
 };
 

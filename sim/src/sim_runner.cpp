@@ -35,11 +35,13 @@ void SimOptions::validate() const {
     if (!std::isfinite(q)) throw std::invalid_argument("controller_pose must be finite");
   loco.validate();
   if (!(height_rate_m_s > 0)) throw std::invalid_argument("height_rate_m_s must be > 0");
+  if (!(snapshot_period_s > 0)) throw std::invalid_argument("snapshot_period_s must be > 0");
 }
 
 struct SimRunner::Impl {
   mutable std::mutex pose_mutex;             // guards latest_base_pose (read by base_pose())
   std::array<double, 4> latest_base_pose{};  // after the latest step
+  SimRunner::Snapshot latest_snapshot;       // also guarded by pose_mutex
   SimOptions options;
   std::unique_ptr<World> world;
   std::unique_ptr<robot::DdsWire> wire;
@@ -200,6 +202,11 @@ std::array<double, 4> SimRunner::base_pose() const {
   return impl_->latest_base_pose;
 }
 
+SimRunner::Snapshot SimRunner::snapshot() const {
+  std::lock_guard lock(impl_->pose_mutex);
+  return impl_->latest_snapshot;
+}
+
 SimStats SimRunner::run(const std::atomic<bool>& stop,
                         const std::function<void(const SimStats&)>& progress) {
   Impl& s = *impl_;
@@ -214,7 +221,7 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
   lidar::PointBuffer pending;  // points not yet sent
   std::vector<float> cloud;    // PointCloud2 frame being collected
   uint16_t udp_cnt = 0;
-  double next_imu = 0, next_progress = 1.0, next_cloud = 0.1;
+  double next_imu = 0, next_progress = 1.0, next_cloud = 0.1, next_snapshot = 0;
   std::vector<float> rays;
   while (!stop && (o.duration_s <= 0 || st.sim_time_s < o.duration_s)) {
     const auto base = s.apply_commands();
@@ -225,12 +232,18 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
     }
     s.world->step(base);
     if (s.service_velocity) st.loco_velocity_sim_s += dt;
-    {
-      std::lock_guard lock(s.pose_mutex);
-      s.latest_base_pose = s.world->base_pose();
-    }
     ++st.steps;
     st.sim_time_s = s.world->time_s();
+    {
+      std::optional<Snapshot> snap;
+      if (st.sim_time_s >= next_snapshot) {
+        next_snapshot = st.sim_time_s + o.snapshot_period_s;
+        snap = Snapshot{st.sim_time_s, s.world->free_bodies()};
+      }
+      std::lock_guard lock(s.pose_mutex);
+      s.latest_base_pose = s.world->base_pose();
+      if (snap) s.latest_snapshot = std::move(*snap);
+    }
     const uint64_t sensor_ns =
         static_cast<uint64_t>(sensor0) + static_cast<uint64_t>(st.sim_time_s * 1e9);
 

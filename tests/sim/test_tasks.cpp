@@ -7,6 +7,7 @@
 #include <set>
 
 #include "omnidp/sim/mujoco_world.hpp"
+#include "omnidp/sim/tasks/evaluation.hpp"
 #include "omnidp/sim/tasks/task.hpp"
 
 namespace omnidp::sim::tasks {
@@ -156,3 +157,38 @@ TEST(TaskScenes, PourOvBallsStayInTheCupAndLandInTheBowl) {
 
 }  // namespace
 }  // namespace omnidp::sim::tasks
+
+// Wilson score intervals against published values (Newcombe 1998, table I; 95 %).
+TEST(TaskEvaluation, WilsonIntervalMatchesPublishedValues) {
+  using omnidp::sim::tasks::wilson_interval;
+  const auto half = wilson_interval(5, 10);
+  EXPECT_DOUBLE_EQ(half.rate, 0.5);
+  EXPECT_NEAR(half.low, 0.2366, 1e-4);
+  EXPECT_NEAR(half.high, 0.7634, 1e-4);
+  const auto none = wilson_interval(0, 10);
+  EXPECT_EQ(none.low, 0.0);
+  EXPECT_NEAR(none.high, 0.2775, 1e-4);
+  const auto all = wilson_interval(10, 10);
+  EXPECT_NEAR(all.low, 0.7225, 1e-4);
+  EXPECT_EQ(all.high, 1.0);
+  const auto some = wilson_interval(81, 263);  // Newcombe's example
+  EXPECT_NEAR(some.low, 0.2553, 1e-4);
+  EXPECT_NEAR(some.high, 0.3662, 1e-4);
+  EXPECT_TRUE(std::isnan(wilson_interval(0, 0).rate));
+  EXPECT_TRUE(std::isnan(wilson_interval(3, 2).low));
+}
+
+TEST(TaskEvaluation, TableCountsFinishedTrialsOnly) {
+  using namespace omnidp::sim::tasks;
+  std::vector<TrialResult> r(3);
+  r[0].success = true;
+  r[0].end = TrialEnd::kSuccess;
+  r[1].end = TrialEnd::kTimeLimit;
+  r[2].end = TrialEnd::kStopped;
+  const auto c = count_trials(r);
+  EXPECT_EQ(c.trials, 2);
+  EXPECT_EQ(c.successes, 1);
+  const std::string t = success_table("pick-place", "hold", r);
+  EXPECT_NE(t.find("success: 1 / 2 = 50 %"), std::string::npos) << t;
+  EXPECT_NE(t.find("stopped"), std::string::npos) << t;
+}

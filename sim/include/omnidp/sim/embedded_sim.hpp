@@ -27,6 +27,8 @@ class EmbeddedSim {
   /// Why the simulator's thread ended on its own: the exception it caught (a DdsError, a MuJoCo
   /// failure), never rethrown on that thread. Empty while it runs or after stop().
   std::optional<std::string> error() const;
+  /// The running simulator (its thread-safe parts: snapshot(), base_pose()).
+  const SimRunner& runner() const { return *runner_; }
 
  private:
   std::unique_ptr<SimRunner> runner_;

@@ -8,8 +8,10 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "omnidp/robot/dds_wire.hpp"
 #include "omnidp/sim/loco_service.hpp"
@@ -43,6 +45,7 @@ struct SimOptions {
   // when fresh, takes precedence (its height is the pelvis height too, clamped the same).
   LocoServiceOptions loco;
   double height_rate_m_s = 0.2;
+  double snapshot_period_s = 0.02;  // SimRunner::snapshot() is this fresh [s of simulated time]
   void validate() const;
 };
 
@@ -76,6 +79,15 @@ class SimRunner {
   /// The pelvis pose after the latest step (x, y, z [m], yaw [rad]); any thread, also while run()
   /// runs on another.
   std::array<double, 4> base_pose() const;
+
+  /// The scene's movable objects and the simulated time, as of the latest snapshot (taken every
+  /// snapshot_period_s of simulated time, and after the first step); any thread, also while
+  /// run() runs on another. Empty bodies and NaN time before the first step.
+  struct Snapshot {
+    double sim_time_s = std::numeric_limits<double>::quiet_NaN();
+    std::vector<World::FreeBody> bodies;
+  };
+  Snapshot snapshot() const;
 
  private:
   struct Impl;

@@ -1,0 +1,380 @@
+// omnidp eval: closed-loop success rate of a policy on a simulated task. Each trial builds the
+// task's scene from its own layout seed, runs the embedded simulator, drives it with the policy
+// through the run-policy safety path (replay::run_targets: ramps, limits, aborts), and judges
+// the task's predicate on the simulator's object poses until success or the time limit.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <thread>
+
+#include "commands.hpp"
+#include "omnidp/converters/cloud_image.hpp"
+#include "omnidp/inference/policy.hpp"
+#include "omnidp/inference/policy_runner.hpp"
+#include "omnidp/lidar/livox_udp_source.hpp"
+#include "omnidp/lidar/prepare_frame.hpp"
+#include "omnidp/replay/replay.hpp"
+#include "omnidp/sim/tasks/evaluation.hpp"
+#include "omnidp/sim/tasks/task.hpp"
+#include "omnidp/validation/image.hpp"
+#include "teleop_run.hpp"
+
+namespace omnidp::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using sim::tasks::TrialEnd;
+using sim::tasks::TrialResult;
+
+struct EvalConfig {
+  std::string task;
+  int trials = 10;
+  uint64_t seed = 0;  // layout seed of trial 0; trial i: seed + i
+  std::string policy = "weights";
+  std::string weights, episode;
+  robot::DdsOptions dds;
+  double time_limit_s = 0;  // 0: the task's
+  double settle_s = 2.0;    // after the policy ends: the scene's last chance to succeed [s]
+  double ramp_s = 1.0;
+  int execute_steps = 8;
+  double chunk_timeout_s = 0.5;
+  std::string out_dir;
+  std::string strip = "top";
+  int strip_px = 200;
+  bool json = false;
+  replay::ReplayOptions options;
+};
+
+std::vector<sim::tasks::BodyPose> poses_of(const sim::SimRunner::Snapshot& s) {
+  std::vector<sim::tasks::BodyPose> poses;
+  for (const auto& b : s.bodies) poses.push_back({b.name, b.pos, b.quat});
+  return poses;
+}
+
+// Frames of the robot's own LiDAR drawn small while a trial runs (first, middle, last kept for
+// the picture strip).
+class StripFrames {
+ public:
+  explicit StripFrames(const converters::CloudImageOptions& o) : options_(o) {}
+  void add(int64_t t_ns, std::span<const float> xyz) {
+    std::vector<uint8_t> rgb(static_cast<size_t>(options_.size_px * options_.size_px * 3));
+    converters::render_cloud_image(xyz, options_, rgb);
+    std::lock_guard lock(mutex_);
+    frames_.push_back(std::move(rgb));
+    t_ns_.push_back(t_ns);
+  }
+  /// First, middle and last frame side by side, each labelled with its time; nullopt when no
+  /// frame came.
+  std::optional<validation::Image> strip(const std::string& title) const {
+    std::lock_guard lock(mutex_);
+    if (frames_.empty()) return std::nullopt;
+    const int px = options_.size_px, label = 18, gap = 4;
+    validation::Image img(3 * px + 4 * gap, px + 2 * label + 2 * gap, {255, 255, 255});
+    validation::Font font;
+    font.draw(img, gap, label - 4, title, 13, {0, 0, 0});
+    const size_t picks[3] = {0, frames_.size() / 2, frames_.size() - 1};
+    for (int k = 0; k < 3; ++k) {
+      const auto& f = frames_[picks[k]];
+      const int x0 = gap + k * (px + gap), y0 = label + gap;
+      for (int y = 0; y < px; ++y)
+        for (int x = 0; x < px; ++x) {
+          const uint8_t* p = &f[static_cast<size_t>((y * px + x) * 3)];
+          img.set(x0 + x, y0 + y, {p[0], p[1], p[2]});
+        }
+      char text[48];
+      std::snprintf(text, sizeof text, "frame %zu, +%.1f s", picks[k],
+                    static_cast<double>(t_ns_[picks[k]] - t_ns_[0]) * 1e-9);
+      font.draw(img, x0, y0 + px + label - 4, text, 12, {0, 0, 0});
+    }
+    return img;
+  }
+
+ private:
+  converters::CloudImageOptions options_;
+  mutable std::mutex mutex_;
+  std::vector<std::vector<uint8_t>> frames_;
+  std::vector<int64_t> t_ns_;  // host time of each frame
+};
+
+nlohmann::json to_json(const TrialResult& t) {
+  return {{"trial", t.index},           {"layout_seed", t.layout_seed},
+          {"success", t.success},       {"outcome", sim::tasks::to_text(t.end)},
+          {"duration_s", t.duration_s}, {"verdict", t.verdict},
+          {"policy_end", t.policy_end}};
+}
+
+}  // namespace
+
+Run add_eval(CLI::App& app) {
+  auto cfg = std::make_shared<EvalConfig>();
+  auto* cmd = app.add_subcommand(
+      "eval",
+      "Closed-loop success rate on a simulated task: N seeded trials of a policy (exported "
+      "weights, or hold / replay) through the run-policy safety path, judged by the task's "
+      "predicate (docs/sim.md \"Evaluation\")");
+  cmd->add_option("--task", cfg->task, "pick-place or pour-ov (docs/sim.md \"Tasks\")")->required();
+  cmd->add_option("--trials", cfg->trials, "Number of trials")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--seed", cfg->seed,
+                  "Layout seed of the first trial; trial i gets seed + i (`omnidp sim --task T "
+                  "--task-seed S` shows one)")
+      ->capture_default_str();
+  auto* weights = cmd->add_option("--weights", cfg->weights, "Policy weight file (train.py)")
+                      ->check(CLI::ExistingFile);
+  auto* policy_option =
+      cmd->add_option("--policy", cfg->policy,
+                      "Instead of weights: hold (keep the start pose: the baseline a "
+                      "policy must beat) or replay (play --episode's actions)")
+          ->check(CLI::IsMember({"hold", "replay"}));
+  weights->excludes(policy_option);
+  cmd->add_option("--episode", cfg->episode,
+                  "With --policy replay: the episode whose /action plays")
+      ->check(CLI::ExistingFile);
+  add_dds_options(*cmd, cfg->dds);
+  cmd->add_option("--time-limit", cfg->time_limit_s,
+                  "Simulated seconds a trial may take (0: the task's own limit)")
+      ->check(CLI::Range(0.0, 3600.0))
+      ->capture_default_str();
+  cmd->add_option("--settle", cfg->settle_s,
+                  "After the policy ends before the limit: wait this long for the objects to come "
+                  "to rest [s]")
+      ->check(CLI::Range(0.0, 60.0))
+      ->capture_default_str();
+  cmd->add_option("--ramp", cfg->ramp_s, "Ramp in and out [s]")
+      ->check(CLI::Range(0.2, 20.0))
+      ->capture_default_str();
+  cmd->add_option("--execute", cfg->execute_steps,
+                  "With --weights: rows of each action chunk executed (10 Hz) before the next")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  cmd->add_option("--chunk-timeout", cfg->chunk_timeout_s,
+                  "With --weights: abort a trial when the newest chunk's frame is older [s]")
+      ->check(CLI::Range(0.1, 10.0))
+      ->capture_default_str();
+  cmd->add_option("--out", cfg->out_dir,
+                  "Write report.json and a picture strip per trial (first, middle and last LiDAR "
+                  "frame) here");
+  cmd->add_option("--strip", cfg->strip, "The strip's view of each frame: top or ego-depth")
+      ->check(CLI::IsMember({"top", "ego-depth"}))
+      ->capture_default_str();
+  cmd->add_flag("--json", cfg->json, "Print the report as JSON instead of the table");
+  return [cfg]() {
+    const auto kind = sim::tasks::parse_task(cfg->task);
+    if (cfg->weights.empty() && cfg->policy == "weights")
+      throw std::invalid_argument("give --weights FILE, or --policy hold|replay");
+    if (cfg->policy == "replay" && cfg->episode.empty())
+      throw std::invalid_argument("--policy replay needs --episode FILE");
+    if (cfg->policy != "replay" && !cfg->episode.empty())
+      throw std::invalid_argument("--episode is for --policy replay");
+    std::optional<inference::Policy> policy;
+    if (!cfg->weights.empty()) policy.emplace(inference::Policy::load(cfg->weights));
+    std::optional<replay::Timeline> timeline;
+    if (cfg->policy == "replay")
+      timeline = replay::load_timeline(cfg->episode, replay::ReplaySource::kAction);
+    const std::string policy_name =
+        policy ? fs::path(cfg->weights).filename().string()
+               : cfg->policy + (timeline ? " " + fs::path(cfg->episode).filename().string() : "");
+    if (!cfg->out_dir.empty()) fs::create_directories(cfg->out_dir);
+    converters::CloudImageOptions image;
+    image.kind = converters::parse_cloud_image_kind(cfg->strip);
+    image.size_px = cfg->strip_px;
+    const std::atomic<bool>& stop = stop_on_signals();
+    const bool tty = stderr_is_tty();
+    std::vector<TrialResult> results;
+
+    for (int i = 0; i < cfg->trials && !stop; ++i) {
+      TrialResult r;
+      r.index = i;
+      r.layout_seed = cfg->seed + static_cast<uint64_t>(i);
+      const auto layout = sim::tasks::make_layout(kind, r.layout_seed);
+      const double limit_s = cfg->time_limit_s > 0 ? cfg->time_limit_s : layout.time_limit_s;
+      TeleopRunConfig t;
+      t.dds = cfg->dds;
+      t.seed = r.layout_seed;
+      t.sim_scene_xml = sim::tasks::scene_mjcf(layout);
+      EmbeddedRobot robot(t);
+      robot::RobotLinkOptions lo;
+      lo.dds = robot.dds();
+      robot::RobotLink link(lo);
+      std::unique_ptr<inference::PolicyRunner> runner;
+      inference::PolicyRunnerOptions ro;
+      ro.replay = cfg->options;
+      ro.replay.filter.ramp_up_s = ro.replay.filter.ramp_down_s = cfg->ramp_s;
+      if (policy) {
+        ro.duration_s = 0;  // the trial's end stops it
+        ro.execute_steps = cfg->execute_steps;
+        ro.chunk_timeout_s = cfg->chunk_timeout_s;
+        ro.seed = r.layout_seed;
+        try {
+          runner = std::make_unique<inference::PolicyRunner>(*policy, link, ro);
+        } catch (const std::runtime_error& e) {
+          throw std::runtime_error(cfg->weights + ": " + e.what());
+        }
+      }
+      StripFrames strip(image);
+      lidar::PrepareOptions prep;
+      std::mt19937_64 rng(r.layout_seed);
+      lidar::PreparedFrame scratch;
+      lidar::LivoxUdpOptions uo;
+      uo.bind_address = "127.0.0.1";
+      uo.point_port = uo.imu_port = 0;
+      lidar::LivoxUdpSource lidar_source(uo, [&](lidar::HostFrame&& f) {
+        if (!cfg->out_dir.empty()) strip.add(f.t_ns, f.frame.points.xyz);
+        if (runner) {
+          lidar::prepare_frame(f.frame.points.xyz, prep, rng, scratch);
+          runner->push_frame(f.t_ns, scratch.xyz);
+        }
+      });
+      robot.set_lidar_ports(lidar_source.point_port(), lidar_source.imu_port());
+      robot.start_sim();
+
+      // The judge: the predicate on every fresh snapshot until success, the limit or the end.
+      std::atomic<bool> trial_stop{false};
+      std::mutex m;
+      std::condition_variable cv;
+      bool policy_done = false;
+      std::optional<double> policy_done_at;
+      std::thread judge([&] {
+        std::unique_lock lock(m);
+        double last_t = -1;
+        for (;;) {
+          lock.unlock();
+          const auto snap = robot.sim_snapshot();
+          lock.lock();
+          if (stop) {
+            r.end = TrialEnd::kStopped;
+            break;
+          }
+          if (snap && std::isfinite(snap->sim_time_s) && snap->sim_time_s > last_t) {
+            last_t = snap->sim_time_s;
+            const auto v = sim::tasks::evaluate(layout, poses_of(*snap));
+            r.verdict = v.summary;
+            r.duration_s = snap->sim_time_s;
+            if (v.success) {
+              r.success = true;
+              r.end = TrialEnd::kSuccess;
+              break;
+            }
+            if (snap->sim_time_s >= limit_s) {
+              r.end = TrialEnd::kTimeLimit;
+              break;
+            }
+            if (policy_done && !policy_done_at) policy_done_at = snap->sim_time_s;
+            if (policy_done_at && snap->sim_time_s >= *policy_done_at + cfg->settle_s) {
+              r.end = TrialEnd::kPolicyEnd;
+              break;
+            }
+          }
+          // Snapshots come every 20 ms of simulated time: look a little more often.
+          cv.wait_for(lock, std::chrono::milliseconds(10));
+        }
+        trial_stop = true;
+      });
+      replay::ReplayReport rep;
+      if (runner) {
+        rep = runner->run(trial_stop).replay;
+      } else if (timeline) {
+        rep = replay::run_replay(link, *timeline, ro.replay, trial_stop);
+      } else {  // hold: the pose the robot starts in, for the whole trial
+        std::optional<std::array<double, robot::kNumUpperBody>> held;
+        ro.replay.send_loco = false;
+        // The hands' states come at 100 Hz, after the body's first: hold once both are heard.
+        const auto wait_until = std::chrono::steady_clock::now() +
+                                std::chrono::duration<double>(ro.replay.robot_wait_s);
+        for (;;) {
+          const auto s = link.state();
+          if ((s && s->left_hand_t_ns != 0 && s->right_hand_t_ns != 0) || trial_stop ||
+              std::chrono::steady_clock::now() > wait_until)
+            break;
+          std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        }
+        rep = replay::run_targets(
+            link,
+            [&](int64_t, const robot::RobotState& s, std::array<double, robot::kNumUpperBody>& q,
+                robot::LocoCommand&, std::string& why) {
+              if (!held) {
+                held.emplace();
+                for (int j = 0; j < robot::kNumUpperBody; ++j) {
+                  (*held)[j] = s.q[robot::kFirstUpperBodyJoint + j];
+                  if (!std::isfinite((*held)[j])) {
+                    why = "no measured position of joint " +
+                          std::to_string(robot::kFirstUpperBodyJoint + j) + " to hold";
+                    return replay::SourceStatus::kAbort;
+                  }
+                }
+              }
+              q = *held;
+              return replay::SourceStatus::kPlay;
+            },
+            ro.replay, trial_stop);
+      }
+      {
+        std::lock_guard lock(m);
+        policy_done = true;
+      }
+      cv.notify_all();
+      judge.join();
+      lidar_source.stop();
+      const auto sim_error = robot.stop_sim();
+      if (sim_error) throw std::runtime_error(*sim_error);
+      r.policy_end = rep.completed ? "completed" : rep.abort_reason;
+      if (trial_stop && r.end != TrialEnd::kPolicyEnd && !rep.completed &&
+          rep.abort_reason.rfind("stopped", 0) == 0)
+        r.policy_end = "ended with the trial";
+      if (!cfg->out_dir.empty()) {
+        char name[64];
+        std::snprintf(name, sizeof name, "trial_%03d_seed_%llu.png", i,
+                      static_cast<unsigned long long>(r.layout_seed));
+        char title[160];
+        std::snprintf(title, sizeof title, "%s seed %llu: %s after %.1f s", cfg->task.c_str(),
+                      static_cast<unsigned long long>(r.layout_seed),
+                      sim::tasks::to_text(r.end).c_str(), r.duration_s);
+        if (auto img = strip.strip(title))
+          validation::write_png(*img, fs::path(cfg->out_dir) / name);
+      }
+      if (tty || !cfg->json)
+        std::cerr << "omnidp eval: trial " << i + 1 << "/" << cfg->trials << " (seed "
+                  << r.layout_seed << "): " << sim::tasks::to_text(r.end) << " after "
+                  << r.duration_s << " s\n";
+      results.push_back(std::move(r));
+    }
+
+    const auto counts = sim::tasks::count_trials(results);
+    const auto w = sim::tasks::wilson_interval(counts.successes, counts.trials);
+    nlohmann::json j = {
+        {"task", cfg->task},
+        {"policy", policy_name},
+        {"first_seed", cfg->seed},
+        {"trials", counts.trials},
+        {"successes", counts.successes},
+        {"success_rate", counts.trials ? nlohmann::json(w.rate) : nlohmann::json()},
+        {"interval_95", counts.trials ? nlohmann::json({w.low, w.high}) : nlohmann::json()},
+        {"results", nlohmann::json::array()}};
+    for (const auto& r : results) j["results"].push_back(to_json(r));
+    if (!cfg->out_dir.empty()) {
+      const fs::path report = fs::path(cfg->out_dir) / "report.json";
+      std::ofstream f(report);
+      f << j.dump(2) << "\n";
+      if (!f.flush()) throw std::runtime_error(report.string() + ": cannot write");
+    }
+    if (cfg->json)
+      std::cout << j.dump(2) << "\n";
+    else
+      std::cout << sim::tasks::success_table(cfg->task, policy_name, results);
+    return stop ? 130 : 0;
+  };
+}
+
+}  // namespace omnidp::app

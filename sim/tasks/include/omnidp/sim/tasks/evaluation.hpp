@@ -1,0 +1,50 @@
+#pragma once
+// Closed-loop evaluation's arithmetic (`omnidp eval`): a trial's outcome, the success rate with
+// its 95 % interval, the report table. Pure: no MuJoCo, no I/O.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace omnidp::sim::tasks {
+
+/// A binomial proportion with its Wilson score interval (good at 0 and N successes, unlike the
+/// normal approximation). All NaN for zero trials.
+struct SuccessInterval {
+  double rate = 0;  // successes / trials
+  double low = 0, high = 0;
+};
+/// z = 1.96: the 95 % interval.
+SuccessInterval wilson_interval(int successes, int trials, double z = 1.959963984540054);
+
+/// How a trial ended.
+enum class TrialEnd {
+  kSuccess,    // the predicate held (first time: duration_s)
+  kTimeLimit,  // the task's time limit passed without it
+  kPolicyEnd,  // the policy ended (a replay played out, an abort) and the scene settled without it
+  kStopped,    // the user stopped the evaluation
+};
+std::string to_text(TrialEnd end);
+
+struct TrialResult {
+  int index = 0;             // 0-based
+  uint64_t layout_seed = 0;  // make_layout(kind, layout_seed)
+  bool success = false;
+  TrialEnd end = TrialEnd::kTimeLimit;
+  double duration_s = 0;   // simulated time until success, or until the trial ended [s]
+  std::string verdict;     // TaskVerdict::summary at the end (or at success)
+  std::string policy_end;  // what the safety layer said ("completed", the abort reason)
+};
+
+/// The report: one line per trial (index, seed, outcome, duration, verdict), then the rate
+/// "k / N = r % (95 % interval lo–hi %)". Stopped trials are listed but not counted.
+std::string success_table(const std::string& task, const std::string& policy,
+                          const std::vector<TrialResult>& trials);
+
+/// Trials counted in the rate (all but kStopped) and their successes.
+struct TrialCounts {
+  int trials = 0, successes = 0;
+};
+TrialCounts count_trials(const std::vector<TrialResult>& trials);
+
+}  // namespace omnidp::sim::tasks

@@ -1,0 +1,76 @@
+#include "omnidp/sim/tasks/evaluation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+
+namespace omnidp::sim::tasks {
+
+SuccessInterval wilson_interval(int successes, int trials, double z) {
+  if (trials <= 0 || successes < 0 || successes > trials) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    return {nan, nan, nan};
+  }
+  const double n = trials, p = successes / n, z2 = z * z;
+  const double centre = (p + z2 / (2 * n)) / (1 + z2 / n);
+  const double half = z / (1 + z2 / n) * std::sqrt(p * (1 - p) / n + z2 / (4 * n * n));
+  // At 0 and N the interval touches the bound exactly (rounding could leave it a hair off).
+  return {p, successes == 0 ? 0.0 : std::max(0.0, centre - half),
+          successes == trials ? 1.0 : std::min(1.0, centre + half)};
+}
+
+std::string to_text(TrialEnd end) {
+  switch (end) {
+    case TrialEnd::kSuccess:
+      return "success";
+    case TrialEnd::kTimeLimit:
+      return "time limit";
+    case TrialEnd::kPolicyEnd:
+      return "policy ended";
+    case TrialEnd::kStopped:
+      return "stopped";
+  }
+  return "?";
+}
+
+TrialCounts count_trials(const std::vector<TrialResult>& trials) {
+  TrialCounts c;
+  for (const auto& t : trials) {
+    if (t.end == TrialEnd::kStopped) continue;
+    ++c.trials;
+    if (t.success) ++c.successes;
+  }
+  return c;
+}
+
+std::string success_table(const std::string& task, const std::string& policy,
+                          const std::vector<TrialResult>& trials) {
+  std::ostringstream s;
+  char line[160];
+  s << "task " << task << ", policy " << policy << "\n";
+  std::snprintf(line, sizeof line, "%5s %12s %-13s %9s  %s\n", "trial", "layout seed", "outcome",
+                "time [s]", "verdict");
+  s << line;
+  for (const auto& t : trials) {
+    std::snprintf(line, sizeof line, "%5d %12llu %-13s %9.2f  ", t.index,
+                  static_cast<unsigned long long>(t.layout_seed), to_text(t.end).c_str(),
+                  t.duration_s);
+    s << line << t.verdict;
+    if (!t.policy_end.empty()) s << " [policy: " << t.policy_end << "]";
+    s << "\n";
+  }
+  const TrialCounts c = count_trials(trials);
+  const SuccessInterval w = wilson_interval(c.successes, c.trials);
+  if (c.trials == 0) {
+    s << "success: no trial finished\n";
+  } else {
+    std::snprintf(line, sizeof line, "success: %d / %d = %.0f %% (95 %% interval %.0f-%.0f %%)\n",
+                  c.successes, c.trials, 100 * w.rate, 100 * w.low, 100 * w.high);
+    s << line;
+  }
+  return s.str();
+}
+
+}  // namespace omnidp::sim::tasks
