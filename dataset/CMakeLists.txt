@@ -24,6 +24,7 @@ add_library(omnidp_dataset
   src/point_chunk_locator.cpp
   src/recovery.cpp
   src/schema.cpp
+  src/sim_state.cpp
   src/zstd_filter.cpp
   $<TARGET_OBJECTS:omnidp_zstd_codec>)
 add_library(omnidp::dataset ALIAS omnidp_dataset)

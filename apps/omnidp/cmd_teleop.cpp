@@ -143,9 +143,13 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
   };
   std::atomic<bool> done{false};
   std::thread status_thread([&] {
+    int ticks = 0;
     while (!done) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(250));
-      if (!tty || done) continue;
+      std::this_thread::sleep_for(std::chrono::milliseconds(cfg.on_sim_snapshot ? 100 : 250));
+      if (cfg.on_sim_snapshot)
+        if (const auto snap = robot.sim_snapshot())
+          cfg.on_sim_snapshot(*snap, omnidp::host_time_ns());
+      if (!tty || done || (cfg.on_sim_snapshot && ++ticks % 3 != 0)) continue;
       printer.status(status_line(session.status(), web_stats()));
     }
   });
@@ -172,6 +176,8 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
   done = true;
   status_thread.join();
   keys.reset();
+  if (cfg.on_sim_snapshot)
+    if (const auto snap = robot.sim_snapshot()) cfg.on_sim_snapshot(*snap, omnidp::host_time_ns());
   const auto sim_error = robot.stop_sim();
   if (server) server->flush_events();
   const auto st = session.status();

@@ -31,6 +31,7 @@ Run add_infer(CLI::App& app);
 Run add_run_policy(CLI::App& app);
 Run add_view(CLI::App& app);
 Run add_eval(CLI::App& app);
+Run add_generate(CLI::App& app);
 
 /// --domain and --iface (cmd_doctor.cpp).
 void add_dds_options(CLI::App& cmd, robot::DdsOptions& dds);

@@ -75,6 +75,7 @@ int main(int argc, char** argv) {
   add(omnidp::app::add_replay);
   add(omnidp::app::add_infer);
   add(omnidp::app::add_run_policy);
+  add(omnidp::app::add_generate);
   add(omnidp::app::add_eval);
   try {
     app.parse(argc, argv);

@@ -123,6 +123,9 @@ std::string session_token(const TeleopRunConfig& cfg) {
 }
 
 std::unique_ptr<xr::XrSource> make_xr_source(const TeleopRunConfig& cfg) {
+  if (cfg.xr_trace_frames)
+    return std::make_unique<xr::XrTracePlayer>(*cfg.xr_trace_frames, omnidp::host_time_ns(),
+                                               cfg.plays);
   if (!cfg.xr_trace.empty())
     return std::make_unique<xr::XrTracePlayer>(xr::load_xr_trace(cfg.xr_trace),
                                                omnidp::host_time_ns(), cfg.plays);
@@ -143,6 +146,7 @@ std::unique_ptr<xr::XrSource> make_xr_source(const TeleopRunConfig& cfg) {
 }
 
 std::string source_description(const TeleopRunConfig& cfg, xr::XrSource& source) {
+  if (cfg.xr_trace_frames) return "XR trace " + cfg.xr_trace_name;
   if (!cfg.xr_trace.empty())
     return "XR trace " + cfg.xr_trace + (cfg.plays > 1 ? " x" + std::to_string(cfg.plays) : "");
   if (auto* server = dynamic_cast<xr::WebXrServer*>(&source))

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -44,6 +45,11 @@ struct TeleopRunConfig {
   size_t view_points = 30000;  // --view-points: the full scan thinned to at most this many
   session::SessionOptions session;
   std::string sim_scene_xml;  // the embedded simulator's scene (a task's); empty: the default
+  std::shared_ptr<const xr::XrTrace> xr_trace_frames;  // a trace made here (wins over xr_trace)
+  std::string xr_trace_name;                           // how to name it in the log
+  /// Called about every 100 ms while the session runs, and once after it ended, with the
+  /// embedded simulator's snapshot and the host time [ns] it was taken at.
+  std::function<void(const sim::SimRunner::Snapshot&, int64_t t_ns)> on_sim_snapshot;
 };
 
 void add_teleop_options(CLI::App& cmd, TeleopRunConfig& cfg);

@@ -335,6 +335,7 @@ void EpisodeWriter::Impl::create(const std::filesystem::path& path) {
     int created = 0;
     for (const schema::Dataset& spec : schema::datasets()) {
       if (spec.rows == schema::Rows::kFixed) continue;  // /meta: written above
+      if (spec.rows == schema::Rows::kSim) continue;    // write_sim_state, once labelled
       bool found = false;
       for (const auto& [column, p] : columns)
         if (std::string_view(p) == spec.path) {

@@ -20,17 +20,21 @@ std::string_view rows_symbol(Rows rows) {
       return "K";
     case Rows::kTeleop:
       return "J";
+    case Rows::kSim:
+      return "S";
     case Rows::kFixed:
       break;
   }
   return "";
 }
 
-std::vector<uint64_t> row_shape(const Dataset& d, int points_per_frame) {
+std::vector<uint64_t> row_shape(const Dataset& d, int points_per_frame, int objects) {
   std::vector<uint64_t> dims;
   for (int v : d.row_dims)
     if (v == kPoints)
       dims.push_back(static_cast<uint64_t>(points_per_frame));
+    else if (v == kObjects)
+      dims.push_back(static_cast<uint64_t>(objects));
     else if (v > 0)
       dims.push_back(static_cast<uint64_t>(v));
   return dims;
@@ -42,7 +46,7 @@ std::string shape_text(const Dataset& d) {
   for (int v : d.row_dims) {
     if (v == 0) continue;
     if (s.size() > 1) s += ", ";
-    s += v == kPoints ? "P" : std::to_string(v);
+    s += v == kPoints ? "P" : v == kObjects ? "O" : std::to_string(v);
   }
   return s + "]";
 }
@@ -75,6 +79,8 @@ const char* stream_group(Rows rows) {
       return path::kCommand;
     case Rows::kTeleop:
       return path::kTeleop;
+    case Rows::kSim:
+      return path::kSim;
     case Rows::kFrames:
     case Rows::kFixed:
       break;

@@ -60,6 +60,9 @@ mjModel* load_from_memory(const std::string& name, const std::string& text) {
 double link_radius(const std::string& name) {
   if (name.find("palm") != std::string::npos) return 0.035;
   if (name.find("hand") != std::string::npos) return 0.011;
+  // The wrist yaw link carries the fused Dex3-1 palm: capsules to the thumb's and the fingers'
+  // bases, as thick as the palm (about 3 cm), so an object fits between palm and fingers.
+  if (name.find("wrist_yaw") != std::string::npos) return 0.015;
   if (name.find("wrist") != std::string::npos) return 0.032;
   if (name.find("shoulder") != std::string::npos || name.find("elbow") != std::string::npos)
     return 0.038;

@@ -49,9 +49,11 @@ TEST(TaskLayouts, PickPlaceStartsApartOnTheTableWithinReach) {
     const auto& box = l.objects.at(0);
     ASSERT_EQ(box.name, "box");
     EXPECT_NEAR(box.pos[2] - box.size[2], l.table_top_z, 1e-12);
-    EXPECT_GE(std::hypot(box.pos[0] - l.zone_center[0], box.pos[1] - l.zone_center[1]), 0.18);
-    EXPECT_GT(box.pos[0], 0.4);
-    EXPECT_LT(box.pos[0], 0.55);
+    EXPECT_GE(std::hypot(box.pos[0] - l.zone_center[0], box.pos[1] - l.zone_center[1]), 0.13);
+    // Within the hand's reach (docs/sim.md): 0.28-0.34 m ahead, on the table.
+    EXPECT_GE(box.pos[0], 0.28);
+    EXPECT_LE(box.pos[0], 0.34);
+    EXPECT_GT(box.pos[0] - box.size[0] * std::sqrt(2.0), l.table_front_x);
     EXPECT_FALSE(evaluate(l, initial_poses(l)).success) << "seed " << seed;
     EXPECT_GE(l.objects.size(), 2u);  // a distractor or two
   }

@@ -27,6 +27,9 @@ class Rng {
 };
 
 constexpr double kTableTop = 0.75;
+// pick-place: a table at the height and distance the G1's hand reaches with the palm turned
+// inwards and the pelvis at the teleop's stand height 0.74 m (docs/sim.md "Tasks", reach).
+constexpr double kPickTableTop = 0.78, kPickTableFront = 0.20, kPickTableBack = 0.80;
 constexpr double kPi = 3.14159265358979323846;
 
 double dist2d(const std::array<double, 3>& a, double x, double y) {
@@ -45,19 +48,25 @@ TaskLayout base_layout(TaskKind kind, uint64_t seed, double time_limit_s) {
 TaskLayout pick_place(uint64_t seed) {
   Rng rng(seed);
   TaskLayout l = base_layout(TaskKind::kPickPlace, seed, 30);
-  l.zone_half_size = 0.06;
-  const double side = rng.coin() ? 1.0 : -1.0;  // the box right and the zone left, or mirrored
+  l.table_top_z = kPickTableTop;
+  l.table_front_x = kPickTableFront;
+  l.table_back_x = kPickTableBack;
+  l.zone_half_size = 0.05;
+  // The box on one side (the arm on that side takes it), the zone near the middle: both within
+  // that hand's reach (0.28-0.34 m ahead of the pelvis).
+  const double side = rng.coin() ? 1.0 : -1.0;  // -1: the box to the right
   TaskObject box;
   box.name = "box";
   box.shape = "box";
-  box.size = {rng.uniform(0.025, 0.035), rng.uniform(0.025, 0.035), rng.uniform(0.025, 0.035)};
+  const double half = rng.uniform(0.022, 0.028);
+  box.size = {half, half, rng.uniform(0.022, 0.028)};
   box.mass = rng.uniform(0.08, 0.15);
-  box.pos = {rng.uniform(0.42, 0.52), -side * rng.uniform(0.05, 0.25), kTableTop + box.size[2]};
-  box.yaw = rng.uniform(-0.6, 0.6);
+  box.pos = {rng.uniform(0.28, 0.34), side * rng.uniform(0.10, 0.155), l.table_top_z + box.size[2]};
+  box.yaw = rng.uniform(-0.3, 0.3);
   box.rgba = {0.9, 0.1, 0.1, 1};
-  do {
-    l.zone_center = {rng.uniform(0.42, 0.52), side * rng.uniform(0.05, 0.25)};
-  } while (dist2d(box.pos, l.zone_center[0], l.zone_center[1]) < 0.18);
+  do {  // towards the middle (and a little past it), 13-17 cm from the box
+    l.zone_center = {rng.uniform(0.28, 0.34), box.pos[1] - side * rng.uniform(0.13, 0.17)};
+  } while (dist2d(box.pos, l.zone_center[0], l.zone_center[1]) < 0.13);
   l.objects.push_back(box);
   const int distractors = rng.coin() ? 2 : 1;
   for (int i = 0; i < distractors; ++i) {
@@ -68,9 +77,9 @@ TaskLayout pick_place(uint64_t seed) {
     d.mass = rng.uniform(0.05, 0.1);
     d.rgba = {0.2, 0.3 + 0.3 * i, 0.8, 1};
     for (int tries = 0;; ++tries) {
-      d.pos = {rng.uniform(0.58, 0.78), rng.uniform(-0.35, 0.35), kTableTop + d.size[1]};
-      bool clear = dist2d(d.pos, box.pos[0], box.pos[1]) > 0.12 &&
-                   dist2d(d.pos, l.zone_center[0], l.zone_center[1]) > 0.12;
+      d.pos = {rng.uniform(0.50, 0.72), rng.uniform(-0.35, 0.35), l.table_top_z + d.size[1]};
+      bool clear = dist2d(d.pos, box.pos[0], box.pos[1]) > 0.15 &&
+                   dist2d(d.pos, l.zone_center[0], l.zone_center[1]) > 0.15;
       for (const auto& o : l.objects)
         if (o.name.rfind("distractor_", 0) == 0)
           clear = clear && dist2d(d.pos, o.pos[0], o.pos[1]) > 0.1;
@@ -185,8 +194,10 @@ std::string scene_mjcf(const TaskLayout& l) {
   std::ostringstream s;
   s << "<scene>\n"
     << "  <geom name=\"floor\" type=\"plane\" size=\"10 10 0.1\" rgba=\"0.8 0.8 0.8 1\"/>\n"
-    << "  <body name=\"table\" pos=\"0.70 0 " << num(l.table_top_z / 2) << "\">\n"
-    << "    <geom name=\"table_top\" type=\"box\" size=\"0.35 0.60 " << num(l.table_top_z / 2)
+    << "  <body name=\"table\" pos=\"" << num((l.table_front_x + l.table_back_x) / 2) << " 0 "
+    << num(l.table_top_z / 2) << "\">\n"
+    << "    <geom name=\"table_top\" type=\"box\" size=\""
+    << num((l.table_back_x - l.table_front_x) / 2) << " 0.60 " << num(l.table_top_z / 2)
     << "\" rgba=\"0.6 0.4 0.2 1\"/>\n  </body>\n"
     << "  <geom name=\"wall_back\" type=\"box\" pos=\"-2.0 0 1.0\" size=\"0.05 3 1.0\" "
        "rgba=\"0.9 0.9 0.85 1\"/>\n";

@@ -31,6 +31,7 @@ inline constexpr const char* kRaw = "/raw";
 inline constexpr const char* kProprio = "/raw/proprio";
 inline constexpr const char* kCommand = "/raw/command";
 inline constexpr const char* kTeleop = "/raw/teleop";
+inline constexpr const char* kSim = "/raw/sim";
 inline constexpr const char* kLidar = "/raw/lidar";
 // Frame-aligned [M, ...].
 inline constexpr const char* kFrameTime = "/observations/t_ns";
@@ -68,6 +69,10 @@ inline constexpr const char* kTeleopRightWrist = "/raw/teleop/right_wrist_target
 inline constexpr const char* kTeleopIkSolution = "/raw/teleop/ik_solution";
 inline constexpr const char* kTeleopIkOk = "/raw/teleop/ik_ok";
 inline constexpr const char* kTeleopLatency = "/raw/teleop/latency_ns";
+// The simulator's objects [S, ...] (episodes of a simulated task; dataset/sim_state.hpp).
+inline constexpr const char* kSimTime = "/raw/sim/t_ns";
+inline constexpr const char* kSimObjectPose = "/raw/sim/object_pose";
+inline constexpr const char* kSimObjectNames = "/raw/sim/object_names";
 }  // namespace path
 
 namespace schema {
@@ -80,6 +85,7 @@ enum class Rows : uint8_t {
   kProprio,  // N
   kCommand,  // K
   kTeleop,   // J
+  kSim,      // S: simulator snapshots (written whole when the episode is labelled)
   kFixed,    // /meta: a fixed length, no rows
 };
 
@@ -94,6 +100,8 @@ enum class Filter : uint8_t {
 
 /// A row dimension equal to the file's points_per_frame attribute (P).
 inline constexpr int kPoints = -1;
+/// A row dimension equal to the number of simulated objects, /raw/sim/object_names (O).
+inline constexpr int kObjects = -2;
 
 /// One dataset of the format.
 struct Dataset {
@@ -154,6 +162,9 @@ inline constexpr Dataset kDatasets[] = {
   {path::kTeleopLatency,             kInt64,   kTeleop,  {3, 0},           kSc, kShuffleZstd,   false, "ns",    "XR sample age at the step, IK time of both arms, time to publish the commands"},
   {path::kLidarRawPoints,            kInt32,   kFrames,  {0, 0},           kFc, kNone,          true,  "",      "points the frame had before the crop"},
   {path::kLidarCroppedPoints,        kInt32,   kFrames,  {0, 0},           kFc, kNone,          true,  "",      "points within crop_radius_m before sampling to P"},
+  {path::kSimTime,                   kInt64,   kSim,     {0, 0},           kSc, kShuffleZstd,   false, "ns",    "host time of the simulator snapshot"},
+  {path::kSimObjectPose,             kFloat64, kSim,     {kObjects, 7},    kSc, kShuffleZstd,   false, "m, 1",  "each movable object's pose in the world: x, y, z, qw, qx, qy, qz"},
+  {path::kSimObjectNames,            kString,  kFixed,   {kObjects, 0},    0,   kNone,          false, "",      "the objects of object_pose, in its order (the task's bodies)"},
 };
 // clang-format on
 }  // namespace table
@@ -164,11 +175,12 @@ inline constexpr std::span<const Dataset> datasets() { return table::kDatasets; 
 /// The table's entry for `path`; throws std::out_of_range naming it when the format has none.
 const Dataset& dataset(std::string_view path);
 
-/// "M", "N", "K", "J" (empty for Rows::kFixed).
+/// "M", "N", "K", "J", "S" (empty for Rows::kFixed).
 std::string_view rows_symbol(Rows rows);
 
-/// The row dimensions of `d` as numbers (P replaced by `points_per_frame`), without the rows.
-std::vector<uint64_t> row_shape(const Dataset& d, int points_per_frame);
+/// The row dimensions of `d` as numbers (P replaced by `points_per_frame`, O by `objects`),
+/// without the rows.
+std::vector<uint64_t> row_shape(const Dataset& d, int points_per_frame, int objects = 0);
 
 /// "[M, P, 3]", "[N, 43]", "[43]".
 std::string shape_text(const Dataset& d);

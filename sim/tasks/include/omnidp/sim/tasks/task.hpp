@@ -41,8 +41,10 @@ struct TaskObject {
 struct TaskLayout {
   TaskKind kind = TaskKind::kPickPlace;
   uint64_t seed = 0;
-  double time_limit_s = 0;    // a trial ends unsuccessful after this long
-  double table_top_z = 0.75;  // [m]
+  double time_limit_s = 0;      // a trial ends unsuccessful after this long
+  double table_top_z = 0.75;    // [m]
+  double table_front_x = 0.35;  // the table's edge nearest the robot [m]
+  double table_back_x = 1.05;   // its far edge [m]; it spans y -0.6..0.6
   std::vector<TaskObject> objects;
   // pick-place: the target zone, a square on the table top.
   std::array<double, 2> zone_center{};  // x, y [m]

@@ -1,0 +1,182 @@
+// omnidp generate: demonstrations of a simulated task by the scripted expert. Each episode gets
+// its own layout seed; the expert's XR frames drive the embedded simulator through the same path
+// as a person's (teleop session: clutch, Ipopt IK, command filter, DDS), the recorder writes the
+// episode, and the task's predicate on the simulator's objects labels it (`success`, /raw/sim).
+#include <atomic>
+#include <chrono>
+#include <climits>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <mutex>
+
+#include "commands.hpp"
+#include "omnidp/dataset/episode_reader.hpp"
+#include "omnidp/dataset/sim_state.hpp"
+#include "omnidp/sim/tasks/evaluation.hpp"
+#include "omnidp/sim/tasks/expert.hpp"
+#include "omnidp/sim/tasks/task.hpp"
+#include "teleop_run.hpp"
+
+namespace omnidp::app {
+
+namespace {
+
+struct GenerateConfig {
+  std::string task;
+  int episodes = 10;
+  uint64_t seed = 0;
+  std::filesystem::path out;
+  double speed = 1.0;
+  bool vary = true;
+  int domain = 1;
+  std::string precision = "float32";
+};
+
+// The simulator's snapshots of one session, as the episode stores them.
+struct Snapshots {
+  std::mutex mutex;
+  std::vector<std::string> names;
+  std::vector<int64_t> t_ns;
+  std::vector<double> pose;  // S × O × 7
+  std::optional<sim::SimRunner::Snapshot> last;
+  void add(const sim::SimRunner::Snapshot& s, int64_t t) {
+    std::lock_guard lock(mutex);
+    if (s.bodies.empty() || !std::isfinite(s.sim_time_s)) return;
+    if (last && last->sim_time_s == s.sim_time_s) return;  // nothing new
+    if (names.empty())
+      for (const auto& b : s.bodies) names.push_back(b.name);
+    if (s.bodies.size() != names.size()) return;
+    if (!t_ns.empty() && t <= t_ns.back()) return;
+    t_ns.push_back(t);
+    for (const auto& b : s.bodies) {
+      pose.insert(pose.end(), b.pos.begin(), b.pos.end());
+      pose.insert(pose.end(), b.quat.begin(), b.quat.end());
+    }
+    last = s;
+  }
+};
+
+}  // namespace
+
+Run add_generate(CLI::App& app) {
+  auto cfg = std::make_shared<GenerateConfig>();
+  auto* cmd = app.add_subcommand(
+      "generate",
+      "Record demonstrations of a simulated task by a scripted expert: its XR frames drive the "
+      "embedded simulator through the teleop path, the recorder writes each episode, the task's "
+      "predicate labels it (docs/sim.md \"Generated demonstrations\")");
+  cmd->add_option("--task", cfg->task, "pick-place (pour-ov has no scripted expert yet)")
+      ->required();
+  cmd->add_option("--episodes", cfg->episodes, "How many episodes")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--seed", cfg->seed,
+                  "Layout and variation seed of the first episode; episode i gets seed + i")
+      ->capture_default_str();
+  cmd->add_option("--out", cfg->out, "Dataset directory (created if missing)")->required();
+  cmd->add_option("--speed", cfg->speed,
+                  "Real-time factor: 1 only (the control loop, the recorder and the simulator "
+                  "run on the host's clock)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
+  cmd->add_flag("!--no-variation", cfg->vary,
+                "The expert's nominal plan: no variation of timing, approach, grasp or tremor");
+  cmd->add_option("--domain", cfg->domain, "DDS domain of the embedded simulator")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  cmd->add_option("--lidar-precision", cfg->precision, "float32 or mm")
+      ->check(CLI::IsMember({"float32", "mm"}))
+      ->capture_default_str();
+  return [cfg]() {
+    const auto kind = sim::tasks::parse_task(cfg->task);
+    if (cfg->speed != 1.0)
+      throw std::invalid_argument(
+          "--speed: only 1 (real time) for now: the teleop loop, the recorder and the simulator "
+          "share the host's clock");
+    const std::atomic<bool>& stop = stop_on_signals();
+    const auto wall0 = std::chrono::steady_clock::now();
+    int successes = 0, recorded = 0;
+    for (int i = 0; i < cfg->episodes && !stop; ++i) {
+      const uint64_t seed = cfg->seed + static_cast<uint64_t>(i);
+      const auto layout = sim::tasks::make_layout(kind, seed);
+      sim::tasks::ExpertOptions eo;
+      eo.seed = seed;
+      eo.vary = cfg->vary;
+      const auto plan = sim::tasks::plan_expert(layout, eo);
+      TeleopRunConfig t;
+      t.xr_trace_frames = std::make_shared<xr::XrTrace>(plan.trace);
+      t.xr_trace_name =
+          "of the scripted expert (" + cfg->task + ", seed " + std::to_string(seed) + ")";
+      t.sim_scene_xml = sim::tasks::scene_mjcf(layout);
+      t.record_dir = cfg->out;
+      t.task = cfg->task;
+      t.operator_name = "omnidp generate (scripted expert)";
+      t.notes = plan.steps;
+      t.precision = cfg->precision;
+      t.seed = seed;
+      t.keyboard = false;
+      t.view = false;
+      t.dds.domain_id = cfg->domain;
+      t.session.max_episodes = 1;
+      auto snaps = std::make_shared<Snapshots>();
+      t.on_sim_snapshot = [snaps](const sim::SimRunner::Snapshot& s, int64_t ns) {
+        snaps->add(s, ns);
+      };
+      std::vector<std::filesystem::path> saved;
+      const int rc = run_teleop(t, stop, &saved, "omnidp generate");
+      if (rc != 0 || saved.size() != 1)
+        throw std::runtime_error("episode " + std::to_string(i) + " (seed " + std::to_string(seed) +
+                                 "): the session saved " + std::to_string(saved.size()) +
+                                 " episodes (exit " + std::to_string(rc) + ")");
+      const auto& path = saved.front();
+      dataset::SimState st;
+      st.task = cfg->task;
+      st.layout_seed = seed;
+      {
+        std::lock_guard lock(snaps->mutex);
+        if (!snaps->last)
+          throw std::runtime_error(path.string() + ": the simulator gave no snapshot");
+        std::vector<sim::tasks::BodyPose> poses;
+        for (const auto& b : snaps->last->bodies) poses.push_back({b.name, b.pos, b.quat});
+        const auto v = sim::tasks::evaluate(layout, poses);
+        st.success = v.success ? 1 : 0;
+        st.verdict = v.summary;
+        st.object_names = snaps->names;
+        // The snapshots within the episode's frames (the session runs a little longer).
+        const dataset::EpisodeReader reader(path);
+        const auto& ft = reader.frame_times();
+        const int64_t from = ft.empty() ? INT64_MIN : ft.front(),
+                      to = ft.empty() ? INT64_MAX : ft.back();
+        const size_t o = snaps->names.size() * 7;
+        for (size_t k = 0; k < snaps->t_ns.size(); ++k) {
+          if (snaps->t_ns[k] < from || snaps->t_ns[k] > to) continue;
+          st.t_ns.push_back(snaps->t_ns[k]);
+          st.object_pose.insert(st.object_pose.end(),
+                                snaps->pose.begin() + static_cast<std::ptrdiff_t>(k * o),
+                                snaps->pose.begin() + static_cast<std::ptrdiff_t>((k + 1) * o));
+        }
+      }
+      dataset::write_sim_state(path, st);
+      ++recorded;
+      if (st.success == 1) ++successes;
+      std::cerr << "omnidp generate: " << path.filename().string() << " (seed " << seed << ", "
+                << plan.arm << " hand): " << st.verdict << "\n";
+      std::cout << path.string() << "\n";
+    }
+    const double hours =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count() / 3600.0;
+    const auto w = sim::tasks::wilson_interval(successes, recorded);
+    std::fprintf(
+        stderr,
+        "omnidp generate: %d episodes, %d successful (%.0f %%, 95 %% interval %.0f-%.0f %%), "
+        "%.0f episodes per hour\n",
+        recorded, successes, recorded ? 100 * w.rate : 0.0, recorded ? 100 * w.low : 0.0,
+        recorded ? 100 * w.high : 0.0, hours > 0 ? recorded / hours : 0.0);
+    return stop ? 130 : 0;
+  };
+}
+
+}  // namespace omnidp::app
