@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -43,9 +44,11 @@ struct EvalConfig {
   uint64_t seed = 0;  // layout seed of trial 0; trial i: seed + i
   std::string policy = "weights";
   std::string weights, episode;
+  std::string replay_source = "command";
   robot::DdsOptions dds;
-  double time_limit_s = 0;  // 0: the task's
-  double settle_s = 2.0;    // after the policy ends: the scene's last chance to succeed [s]
+  double time_limit_s = 0;      // 0: the task's
+  double settle_s = 2.0;        // after the policy ends: the scene's last chance to succeed [s]
+  double success_hold_s = 2.0;  // the predicate holding this long is a success [s]
   double ramp_s = 1.0;
   int execute_steps = 8;
   double chunk_timeout_s = 0.5;
@@ -142,6 +145,11 @@ Run add_eval(CLI::App& app) {
   cmd->add_option("--episode", cfg->episode,
                   "With --policy replay: the episode whose /action plays")
       ->check(CLI::ExistingFile);
+  cmd->add_option("--replay-source", cfg->replay_source,
+                  "With --policy replay: command (/raw/command, the rate it was sent at) or "
+                  "action (/action, 10 Hz: what a policy trained on the episode learns)")
+      ->check(CLI::IsMember({"command", "action"}))
+      ->capture_default_str();
   add_dds_options(*cmd, cfg->dds);
   cmd->add_option("--time-limit", cfg->time_limit_s,
                   "Simulated seconds a trial may take (0: the task's own limit)")
@@ -150,6 +158,10 @@ Run add_eval(CLI::App& app) {
   cmd->add_option("--settle", cfg->settle_s,
                   "After the policy ends before the limit: wait this long for the objects to come "
                   "to rest [s]")
+      ->check(CLI::Range(0.0, 60.0))
+      ->capture_default_str();
+  cmd->add_option("--success-hold", cfg->success_hold_s,
+                  "A trial succeeds once the predicate has held this long, or holds at its end [s]")
       ->check(CLI::Range(0.0, 60.0))
       ->capture_default_str();
   cmd->add_option("--ramp", cfg->ramp_s, "Ramp in and out [s]")
@@ -182,7 +194,9 @@ Run add_eval(CLI::App& app) {
     if (!cfg->weights.empty()) policy.emplace(inference::Policy::load(cfg->weights));
     std::optional<replay::Timeline> timeline;
     if (cfg->policy == "replay")
-      timeline = replay::load_timeline(cfg->episode, replay::ReplaySource::kAction);
+      timeline = replay::load_timeline(cfg->episode, cfg->replay_source == "action"
+                                                         ? replay::ReplaySource::kAction
+                                                         : replay::ReplaySource::kRawCommand);
     const std::string policy_name =
         policy ? fs::path(cfg->weights).filename().string()
                : cfg->policy + (timeline ? " " + fs::path(cfg->episode).filename().string() : "");
@@ -249,6 +263,8 @@ Run add_eval(CLI::App& app) {
       std::thread judge([&] {
         std::unique_lock lock(m);
         double last_t = -1;
+        // Simulated time the predicate began to hold; NaN while it does not.
+        double success_since = std::numeric_limits<double>::quiet_NaN();
         for (;;) {
           lock.unlock();
           const auto snap = robot.sim_snapshot();
@@ -262,18 +278,27 @@ Run add_eval(CLI::App& app) {
             const auto v = sim::tasks::evaluate(layout, poses_of(*snap));
             r.verdict = v.summary;
             r.duration_s = snap->sim_time_s;
-            if (v.success) {
+            // Success is a state that lasts (a box carried low over the zone is not yet put
+            // down): the predicate holding for success_hold_s, or holding when the trial ends.
+            if (!v.success) success_since = std::numeric_limits<double>::quiet_NaN();
+            if (v.success && std::isnan(success_since)) success_since = snap->sim_time_s;
+            if (v.success && snap->sim_time_s - success_since >= cfg->success_hold_s) {
               r.success = true;
               r.end = TrialEnd::kSuccess;
-              break;
-            }
-            if (snap->sim_time_s >= limit_s) {
-              r.end = TrialEnd::kTimeLimit;
+              r.duration_s = success_since;
               break;
             }
             if (policy_done && !policy_done_at) policy_done_at = snap->sim_time_s;
-            if (policy_done_at && snap->sim_time_s >= *policy_done_at + cfg->settle_s) {
-              r.end = TrialEnd::kPolicyEnd;
+            const bool at_limit = snap->sim_time_s >= limit_s;
+            const bool settled =
+                policy_done_at && snap->sim_time_s >= *policy_done_at + cfg->settle_s;
+            if (at_limit || settled) {
+              r.end = at_limit ? TrialEnd::kTimeLimit : TrialEnd::kPolicyEnd;
+              if (v.success) {
+                r.success = true;
+                r.end = TrialEnd::kSuccess;
+                r.duration_s = success_since;
+              }
               break;
             }
           }
@@ -329,6 +354,11 @@ Run add_eval(CLI::App& app) {
       lidar_source.stop();
       const auto sim_error = robot.stop_sim();
       if (sim_error) throw std::runtime_error(*sim_error);
+      if (!stop && !rep.completed && rep.abort_reason.rfind("stopped before the robot", 0) == 0)
+        throw std::runtime_error("trial " + std::to_string(i) + " (seed " +
+                                 std::to_string(r.layout_seed) +
+                                 "): the embedded simulator never answered on DDS domain " +
+                                 std::to_string(cfg->dds.domain_id));
       r.policy_end = rep.completed ? "completed" : rep.abort_reason;
       if (trial_stop && r.end != TrialEnd::kPolicyEnd && !rep.completed &&
           rep.abort_reason.rfind("stopped", 0) == 0)

@@ -135,6 +135,10 @@ Run add_generate(CLI::App& app) {
       dataset::SimState st;
       st.task = cfg->task;
       st.layout_seed = seed;
+      st.geometry = {{"zone_center", {layout.zone_center[0], layout.zone_center[1]}},
+                     {"zone_half_size", {layout.zone_half_size}},
+                     {"table_top_z", {layout.table_top_z}},
+                     {"rest_tolerance_m", {layout.rest_tolerance_m}}};
       {
         std::lock_guard lock(snaps->mutex);
         if (!snaps->last)

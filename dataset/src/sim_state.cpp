@@ -33,6 +33,7 @@ void write_sim_state(const std::filesystem::path& episode, const SimState& s) {
     h5::write_attr(group, "task", s.task);
     h5::write_attr(group, "layout_seed", static_cast<int64_t>(s.layout_seed));
     h5::write_attr(group, "verdict", s.verdict);
+    for (const auto& [key, values] : s.geometry) h5::write_attr(group, key.c_str(), values);
     h5::write_strings(file, path::kSimObjectNames, s.object_names);
     const auto& time_spec = schema::dataset(path::kSimTime);
     const auto& pose_spec = schema::dataset(path::kSimObjectPose);
@@ -69,6 +70,9 @@ std::optional<SimState> read_sim_state(const std::filesystem::path& episode) {
   s.layout_seed = static_cast<uint64_t>(h5::read_attr_int(group, "layout_seed").value_or(0));
   s.verdict = h5::read_attr_string(group, "verdict").value_or("");
   s.success = static_cast<int>(h5::read_attr_int(file, "success").value_or(-1));
+  for (const char* key : {"zone_center", "zone_half_size", "table_top_z", "rest_tolerance_m",
+                          "bowl_center", "bowl_inner_radius", "bowl_height"})
+    if (auto v = h5::read_attr_doubles(group, key)) s.geometry.emplace_back(key, std::move(*v));
   for (const char* p : {path::kSimTime, path::kSimObjectPose, path::kSimObjectNames})
     if (!h5::exists(file, p)) throw EpisodeError(name + ": has " + path::kSim + " but no " + p);
   h5::Handle names(H5Dopen2(file, path::kSimObjectNames, H5P_DEFAULT));

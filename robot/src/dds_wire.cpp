@@ -163,6 +163,7 @@ struct DdsWire::Impl {
   DdsOptions options;
   std::string address;
   dds::DomainParticipant* participant = nullptr;
+  int participant_id = -1;  // ours, in participant_ids while the participant lives
   dds::Publisher* publisher = nullptr;
   dds::Subscriber* subscriber = nullptr;
   std::map<std::string, dds::TypeSupport> types;
@@ -359,6 +360,18 @@ struct DdsWire::Impl {
   }
 };
 
+namespace {
+// Participant ids in use by this process. Debian's Fast DDS 2.9 numbers a process's participants
+// 0, 1, 2, ... and never reuses a number, while unicast discovery (loopback has no multicast)
+// only looks for ids 0..maxInitialPeersRange-1 at each peer: a process that makes participants
+// again and again (omnidp generate and eval: a simulator, a recorder and a session per episode)
+// ran out after 20 and its new participants never found each other ("no robot state ... within
+// 5 s" at the 8th episode). Newer Fast DDS picks the smallest free id itself; this does the same.
+std::mutex participant_ids_mutex;
+std::set<int> participant_ids;
+constexpr int kMaxParticipantId = 120;
+}  // namespace
+
 DdsWire::DdsWire(const DdsOptions& options) : impl_(std::make_unique<Impl>()) {
   options.validate();
   Impl& m = *impl_;
@@ -400,8 +413,19 @@ DdsWire::DdsWire(const DdsOptions& options) : impl_(std::make_unique<Impl>()) {
   discovery.initial_announcements.count = 10;
   discovery.initial_announcements.period = eprosima::fastrtps::Duration_t(0, 50'000'000);
   m.participant_listener.impl = &m;
-  m.participant = dds::DomainParticipantFactory::get_instance()->create_participant(
-      options.domain_id, qos, &m.participant_listener, dds::StatusMask::none());
+  {
+    std::lock_guard lock(participant_ids_mutex);
+    for (int id = 0; id < kMaxParticipantId && !m.participant; ++id) {
+      if (participant_ids.count(id)) continue;
+      qos.wire_protocol().participant_id = id;
+      m.participant = dds::DomainParticipantFactory::get_instance()->create_participant(
+          options.domain_id, qos, &m.participant_listener, dds::StatusMask::none());
+      if (m.participant) {
+        m.participant_id = id;
+        participant_ids.insert(id);
+      }
+    }
+  }
   if (!m.participant)
     throw DdsError("DDS: cannot create a participant on domain " +
                    std::to_string(options.domain_id) + " (interface " + options.iface + ")");
@@ -422,6 +446,8 @@ DdsWire::~DdsWire() {
   for (auto& [name, w] : m.writers) m.publisher->delete_datawriter(w);
   m.participant->delete_contained_entities();
   dds::DomainParticipantFactory::get_instance()->delete_participant(m.participant);
+  std::lock_guard lock(participant_ids_mutex);
+  participant_ids.erase(m.participant_id);
 }
 
 void DdsWire::on_low_state(const std::string& t, Handler<LowState> h) {

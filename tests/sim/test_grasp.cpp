@@ -1,172 +1,184 @@
+// Grasping by contact and friction: the G1's Dex3-1 hand in MuJoCo lifts a box held between its
+// palm, thumb and fingers (no weld, no assist), and the scripted expert's plan is what it says.
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
+#include <sstream>
 
 #include "omnidp/robot/arm_kinematics.hpp"
 #include "omnidp/robot/robot_model.hpp"
 #include "omnidp/sim/mujoco_world.hpp"
+#include "omnidp/sim/tasks/expert.hpp"
 #include "omnidp/sim/tasks/task.hpp"
+#include "omnidp/teleop/arm_ik.hpp"
+#include "omnidp/teleop/hand_mapping.hpp"
+#include "omnidp/xr/xr_types.hpp"
 
 using namespace omnidp;
 
-TEST(GraspProbe, Tree) {
-  const auto& m = robot::RobotModel::g1();
-  std::vector<double> q(m.joints().size(), 0.0);
-  robot::KinematicsData kd;
-  robot::forward_kinematics(m, q, kd);
-  for (size_t i = 0; i < m.links().size(); ++i) {
-    const auto& l = m.links()[i];
-    if (l.name.find("right") == std::string::npos && l.name != "torso_link") continue;
-    const auto& T = kd.root_T_link[i];
-    std::printf(
-        "%-34s parent %-28s joint %3d  pos %.3f %.3f %.3f  x-axis %.2f %.2f %.2f  axis %.0f %.0f "
-        "%.0f\n",
-        l.name.c_str(), l.parent >= 0 ? m.links()[l.parent].name.c_str() : "-", l.joint,
-        T.translation().x(), T.translation().y(), T.translation().z(), T.linear()(0, 0),
-        T.linear()(1, 0), T.linear()(2, 0), l.axis.x(), l.axis.y(), l.axis.z());
-  }
-  for (int j = 36; j < 43; ++j)
-    std::printf("joint %d %s [%.2f, %.2f] effort %.1f\n", j, m.joints()[j].name.c_str(),
-                m.joints()[j].lower, m.joints()[j].upper, m.joints()[j].effort);
-}
-
-#include "omnidp/teleop/arm_ik.hpp"
-
-TEST(GraspProbe, Reach) {
-  const auto& m = robot::RobotModel::g1();
-  const auto chain = robot::ArmChain::make(m, robot::Arm::kRight);
-  teleop::ArmIk ik(chain);
-  Eigen::Isometry3d ee0;
-  robot::arm_forward(chain, robot::ArmVector::Zero(), ee0);
-  std::printf("zero-pose ee in torso: %.3f %.3f %.3f\n", ee0.translation().x(),
-              ee0.translation().y(), ee0.translation().z());
-  const double torso_z = 0.793 + 0.044;
-  for (double y : {-0.30, -0.22, -0.14, -0.06, 0.02})
-    for (double z = 0.84; z <= 0.89; z += 0.04) {
-      std::printf("y %.2f z %.2f:", y, z);
-      for (double x = 0.20; x <= 0.33; x += 0.02) {
-        Eigen::Isometry3d t = ee0;
-        t.translation() = Eigen::Vector3d(x + 0.004, y, z - torso_z);
-        const auto r = ik.solve_from_anywhere(t, 16, 1);
-        std::printf("  %.2f:%3.0fmm/%2.0fdeg", x, r.position_error_m * 1e3,
-                    r.rotation_error_rad * 57.3);
-      }
-      std::printf("\n");
-    }
-}
-
-#include <sstream>
-
-#include "omnidp/teleop/hand_mapping.hpp"
-
 namespace {
-std::string probe_scene(double top_z, const Eigen::Vector3d& box, double h) {
+
+std::string scene(double top_z, const Eigen::Vector3d& box, double half) {
   std::ostringstream s;
   s << "<scene><geom name=\"floor\" type=\"plane\" size=\"10 10 0.1\"/>"
     << "<body name=\"table\" pos=\"0.52 0 " << top_z / 2
     << "\"><geom name=\"table_top\" type=\"box\" size=\"0.30 0.6 " << top_z / 2 << "\"/></body>"
     << "<body name=\"box\" pos=\"" << box.x() << " " << box.y() << " " << box.z()
-    << "\"><freejoint/>"
-    << "<geom type=\"box\" size=\"" << h << " " << h << " " << h
-    << "\" mass=\"0.1\" friction=\"1.2 0.01 0.001\"/></body></scene>";
+    << "\"><freejoint/><geom type=\"box\" size=\"" << half << " " << half << " " << half
+    << "\" mass=\"0.12\" friction=\"1.2 0.01 0.001\"/></body></scene>";
   return s.str();
 }
-}  // namespace
 
-TEST(GraspProbe, Lift) {
+// Closes the right hand on a box whose centre is `grasp` from the end-effector (torso axes),
+// then lifts the hand by 8 cm; returns how far the box rose [m].
+double lift_with_grasp(const Eigen::Vector3d& grasp, bool close) {
   const auto& m = robot::RobotModel::g1();
   const auto chain = robot::ArmChain::make(m, robot::Arm::kRight);
   teleop::ArmIk ik(chain);
   Eigen::Isometry3d ee0;
   robot::arm_forward(chain, robot::ArmVector::Zero(), ee0);
-  const double pelvis = 0.74, torso_z = pelvis + 0.044;
-  const double gx = std::getenv("GX") ? std::atof(std::getenv("GX")) : 0.06;
-  const double gy = std::getenv("GY") ? std::atof(std::getenv("GY")) : 0.055;
-  const double h = 0.025;
-  // grasp: ee at (ex, ey, ez) world; box centre at ee + (gx, gy, 0)
-  const Eigen::Vector3d ee_world(0.25, -0.16, torso_z + 0.03);
-  const Eigen::Vector3d box = ee_world + Eigen::Vector3d(gx, gy, 0);
-  const double top = box.z() - h;
+  const double pelvis = 0.74, half = 0.025;
+  std::vector<double> zero(m.joints().size(), 0.0);
+  robot::KinematicsData kd;
+  robot::forward_kinematics(m, zero, kd);
+  const Eigen::Vector3d torso =
+      Eigen::Vector3d(0, 0, pelvis) +
+      kd.root_T_link[static_cast<size_t>(m.require_link("torso_link"))].translation();
+  const Eigen::Vector3d ee(0.25, -0.16, torso.z() + 0.03);  // world
+  const Eigen::Vector3d box = ee + grasp;
   sim::WorldOptions wo;
-  wo.scene_xml = probe_scene(top, box, h);
+  wo.scene_xml = scene(box.z() - half, box, half);
   sim::World w(wo);
   w.set_base_height(pelvis);
   auto solve = [&](const Eigen::Vector3d& p) {
     Eigen::Isometry3d t = ee0;
-    t.translation() = p - Eigen::Vector3d(-0.004, 0, torso_z);
-    auto r = ik.solve_from_anywhere(t, 16, 1);
-    std::printf("ik %.3f %.3f %.3f: %.1f mm %.1f deg\n", p.x(), p.y(), p.z(),
-                r.position_error_m * 1e3, r.rotation_error_rad * 57.3);
-    return r.q;
+    t.translation() = p - torso;
+    return ik.solve_from_anywhere(t, 16, 1).q;
   };
-  const auto q_above = solve(ee_world + Eigen::Vector3d(0, 0, 0.07));
-  const auto q_grasp = solve(ee_world);
-  const auto q_lift = solve(ee_world + Eigen::Vector3d(0, 0, 0.08));
-  teleop::HandMapping hm(m, robot::Hand::kRight);
-  xr::XrController open_c, closed_c;
-  closed_c.trigger = 1;
-  closed_c.thumb = std::getenv("THUMB") != nullptr;
-  const auto hand_open = hm.map(open_c), hand_closed = hm.map(closed_c);
-  auto set_arm = [&](const robot::ArmVector& q) {
-    for (int i = 0; i < 7; ++i) w.set_target(22 + i, {q[i], 0, 0, 80, 3, true, 1.0});
-  };
-  auto set_hand = [&](const teleop::HandTargets& q) {
-    for (int i = 0; i < 7; ++i) w.set_target(36 + i, {q[i], 0, 0, 2, 0.1, true, 1.0});
-  };
-  auto box_pos = [&] {
+  const auto above = solve(ee + Eigen::Vector3d(0, 0, 0.07)), at = solve(ee),
+             lifted = solve(ee + Eigen::Vector3d(0, 0, 0.08));
+  teleop::HandMapping hands(m, robot::Hand::kRight);
+  xr::XrController open, closed;
+  closed.trigger = close ? 1.0 : 0.0;
+  const auto hand_open = hands.map(open), hand_closed = hands.map(closed);
+  auto box_z = [&] {
     for (const auto& b : w.free_bodies())
-      if (b.name == "box") return b.pos;
-    return std::array<double, 3>{};
+      if (b.name == "box") return b.pos[2];
+    return std::nan("");
   };
-  auto run = [&](double seconds, const robot::ArmVector& a, const robot::ArmVector& b,
-                 const teleop::HandTargets& ha, const teleop::HandTargets& hb) {
+  auto move = [&](double seconds, const robot::ArmVector& a, const robot::ArmVector& b,
+                  const teleop::HandTargets& ha, const teleop::HandTargets& hb) {
     const int n = static_cast<int>(seconds / 0.002);
     for (int k = 0; k < n; ++k) {
       const double s = std::min(1.0, (k + 1.0) / (0.7 * n));
-      set_arm(a + s * (b - a));
-      teleop::HandTargets hq;
-      for (int i = 0; i < 7; ++i) hq[i] = ha[i] + s * (hb[i] - ha[i]);
-      set_hand(hq);
+      const robot::ArmVector q = a + s * (b - a);
+      for (int i = 0; i < 7; ++i) w.set_target(22 + i, {q[i], 0, 0, 80, 3, true, 1.0});
+      for (int i = 0; i < 7; ++i)
+        w.set_target(36 + i, {ha[i] + s * (hb[i] - ha[i]), 0, 0, 2, 0.1, true, 1.0});
       w.step();
     }
-    const auto p = box_pos();
-    std::printf("t %.2f box %.3f %.3f %.3f\n", w.time_s(), p[0], p[1], p[2]);
   };
-  const robot::ArmVector zero = robot::ArmVector::Zero();
-  run(1.5, zero, q_above, hand_open, hand_open);
-  run(1.5, q_above, q_grasp, hand_open, hand_open);
-  run(1.0, q_grasp, q_grasp, hand_open, hand_closed);
-  run(1.5, q_grasp, q_lift, hand_closed, hand_closed);
-  run(1.0, q_lift, q_lift, hand_closed, hand_closed);
-  std::printf("box start z %.3f end z %.3f\n", box.z(), box_pos()[2]);
+  const double z0 = box_z();
+  move(1.5, robot::ArmVector::Zero(), above, hand_open, hand_open);
+  move(1.5, above, at, hand_open, hand_open);
+  move(1.0, at, at, hand_open, hand_closed);
+  move(1.5, at, lifted, hand_closed, hand_closed);
+  move(1.0, lifted, lifted, hand_closed, hand_closed);
+  return box_z() - z0;
 }
 
-TEST(GraspProbe, Seeds) {
-  const auto& m = robot::RobotModel::g1();
-  for (uint64_t seed = 0; seed < 12; ++seed) {
-    const auto l = sim::tasks::make_layout(sim::tasks::TaskKind::kPickPlace, seed);
-    const auto& b = l.objects[0];
-    const bool right = b.pos[1] < 0;
-    const auto chain = robot::ArmChain::make(m, right ? robot::Arm::kRight : robot::Arm::kLeft);
-    teleop::ArmIk ik(chain);
-    Eigen::Isometry3d ee0;
-    robot::arm_forward(chain, robot::ArmVector::Zero(), ee0);
-    const double torso_z = 0.74 + 0.044;
-    const double inward = right ? 1 : -1;
-    auto err = [&](double x, double y, double z) {
-      Eigen::Isometry3d t = ee0;
-      t.translation() = Eigen::Vector3d(x + 0.004, y, z - torso_z);
-      const auto r = ik.solve_from_anywhere(t, 16, 1);
-      return r.position_error_m * 1e3;
-    };
-    const double gx = b.pos[0] - 0.06, gy = b.pos[1] - inward * 0.045;
-    const double px = l.zone_center[0] - 0.06, py = l.zone_center[1] - inward * 0.045;
-    std::printf(
-        "seed %2llu box %.3f %+.3f yaw %+.2f zone %.3f %+.3f | grasp %.0f above %.0f place %.0f up "
-        "%.0f mm\n",
-        (unsigned long long)seed, b.pos[0], b.pos[1], b.yaw, l.zone_center[0], l.zone_center[1],
-        err(gx, gy, b.pos[2]), err(gx, gy, b.pos[2] + 0.065), err(px, py, b.pos[2]),
-        err(px, py, b.pos[2] + 0.06));
+}  // namespace
+
+// The grasp the expert uses (centre 5-7 cm ahead of the end-effector, 3-5 cm inwards) holds the
+// box by friction alone; with the hand left open the same motion does not lift it.
+TEST(DexGrasp, LiftsABoxByFriction) {
+  for (double gx : {0.055, 0.065})
+    for (double gy : {0.033, 0.043}) {
+      const double rise = lift_with_grasp({gx, gy, 0}, true);
+      EXPECT_GT(rise, 0.035) << "grasp " << gx << ", " << gy;
+    }
+  EXPECT_LT(lift_with_grasp({0.06, 0.038, 0}, false), 0.01) << "an open hand lifted the box";
+}
+
+TEST(Expert, PlanIsSeededAndDrivesTheHandOnTheBoxSide) {
+  using namespace sim::tasks;
+  for (uint64_t seed : {0u, 3u, 8u}) {
+    const auto layout = make_layout(TaskKind::kPickPlace, seed);
+    ExpertOptions o;
+    o.seed = seed;
+    const auto a = plan_expert(layout, o), b = plan_expert(layout, o);
+    ASSERT_EQ(a.trace.frames.size(), b.trace.frames.size());
+    for (size_t k = 0; k < a.trace.frames.size(); k += 50)
+      EXPECT_EQ(a.trace.frames[k].right.head_T_controller.position,
+                b.trace.frames[k].right.head_T_controller.position);
+    const bool right = layout.objects.at(0).pos[1] < 0;
+    EXPECT_EQ(a.arm, right ? "right" : "left");
+    // X pressed twice (start, save); the active grip held between, the other never.
+    int presses = 0;
+    bool was = false, other_grip = false, grip = false;
+    double max_trigger = 0;
+    for (const auto& f : a.trace.frames) {
+      if (f.left.button_lower && !was) ++presses;
+      was = f.left.button_lower;
+      const auto& active = right ? f.right : f.left;
+      const auto& idle = right ? f.left : f.right;
+      grip = grip || active.grip > 0.6;
+      other_grip = other_grip || idle.grip > 0.6;
+      max_trigger = std::max(max_trigger, active.trigger);
+    }
+    EXPECT_EQ(presses, 2);
+    EXPECT_TRUE(grip);
+    EXPECT_FALSE(other_grip);
+    EXPECT_DOUBLE_EQ(max_trigger, 1.0);
+    // Frames at the XR rate, times increasing.
+    for (size_t k = 1; k < a.trace.frames.size(); ++k)
+      ASSERT_GT(a.trace.frames[k].t_ns, a.trace.frames[k - 1].t_ns);
+    ExpertOptions other = o;
+    other.seed = seed + 1000;
+    EXPECT_NE(plan_expert(layout, other).duration_s, a.duration_s) << "no variation";
   }
+  EXPECT_THROW(plan_expert(make_layout(TaskKind::kPourOv, 1)), std::invalid_argument);
+}
+
+// The controller's displacement from its engage pose is the planned wrist displacement, turned
+// into OpenXR axes: at the grasp, the hand is where the box is, less the grasp offset.
+TEST(Expert, ControllerDisplacementReachesTheBox) {
+  using namespace sim::tasks;
+  const auto layout = make_layout(TaskKind::kPickPlace, 2);
+  ExpertOptions o;
+  o.vary = false;
+  const auto plan = plan_expert(layout, o);
+  const bool right = plan.arm == "right";
+  const auto& first = plan.trace.frames.front();
+  const Eigen::Vector3d c0 = (right ? first.right : first.left).head_T_controller.position;
+  // The frame where the trigger first reaches 1: the hand closed at the grasp.
+  const xr::XrFrame* closed = nullptr;
+  for (const auto& f : plan.trace.frames)
+    if ((right ? f.right : f.left).trigger >= 1.0) {
+      closed = &f;
+      break;
+    }
+  ASSERT_NE(closed, nullptr);
+  const Eigen::Vector3d d =
+      xr::robot_from_openxr() *
+      ((right ? closed->right : closed->left).head_T_controller.position - c0);
+  // The wrist's neutral target (zero pose) plus d, in the world, is the box centre less the
+  // grasp offset (0.06 ahead, 0.038 inwards, turned by the grasp yaw).
+  const auto& m = robot::RobotModel::g1();
+  const auto chain = robot::ArmChain::make(m, right ? robot::Arm::kRight : robot::Arm::kLeft);
+  Eigen::Isometry3d ee0;
+  robot::arm_forward(chain, robot::ArmVector::Zero(), ee0);
+  std::vector<double> zero(m.joints().size(), 0.0);
+  robot::KinematicsData kd;
+  robot::forward_kinematics(m, zero, kd);
+  const Eigen::Vector3d torso =
+      Eigen::Vector3d(0, 0, 0.74) +
+      kd.root_T_link[static_cast<size_t>(m.require_link("torso_link"))].translation();
+  const Eigen::Vector3d hand = torso + ee0.translation() + d;
+  const auto& box = layout.objects.at(0);
+  const double yaw = std::clamp(std::remainder(box.yaw, M_PI / 2), -0.35, 0.35);
+  const Eigen::Vector3d offset = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                                 Eigen::Vector3d(0.06, right ? 0.038 : -0.038, 0);
+  const Eigen::Vector3d expected = Eigen::Vector3d(box.pos[0], box.pos[1], box.pos[2]) - offset;
+  EXPECT_LT((hand - expected).norm(), 1e-6) << hand.transpose() << " vs " << expected.transpose();
 }

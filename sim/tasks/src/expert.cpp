@@ -116,10 +116,13 @@ ExpertPlan plan_expert(const TaskLayout& layout, const ExpertOptions& o) {
   const Eigen::Matrix3d turn = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Vector3d box_c = to_torso(box->pos[0], box->pos[1], box->pos[2]);
   const Eigen::Vector3d ee_grasp = box_c - turn * grasp;
-  // Put down over the zone's centre (a little off, as a person would), a few mm above rest.
-  const Eigen::Vector3d place_c =
-      to_torso(layout.zone_center[0] + vary(0, -0.005, 0.005),
-               layout.zone_center[1] + vary(0, -0.005, 0.005), box->pos[2] + 0.006);
+  // Put down over the zone's centre (a little off, as a person would), pressed 8 mm into the
+  // table: the arm sags and the IK misses by up to 1 cm, and a box let go above the table falls
+  // and is knocked by the opening fingers. 1.5 cm short of the centre: the thumb, straightening
+  // as the hand opens, pushes the box 1-4 cm inwards (measured).
+  const Eigen::Vector3d place_c = to_torso(
+      layout.zone_center[0] + vary(0, -0.005, 0.005),
+      layout.zone_center[1] - inward * 0.015 + vary(0, -0.005, 0.005), box->pos[2] - 0.008);
   const Eigen::Vector3d ee_place = place_c - turn * grasp;
   const Eigen::Vector3d up(0, 0, 1);
   const double approach = vary(0.065, 0.05, 0.08), lift = vary(0.06, 0.05, 0.07);

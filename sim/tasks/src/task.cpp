@@ -51,7 +51,7 @@ TaskLayout pick_place(uint64_t seed) {
   l.table_top_z = kPickTableTop;
   l.table_front_x = kPickTableFront;
   l.table_back_x = kPickTableBack;
-  l.zone_half_size = 0.05;
+  l.zone_half_size = 0.06;
   // The box on one side (the arm on that side takes it), the zone near the middle: both within
   // that hand's reach (0.28-0.34 m ahead of the pelvis).
   const double side = rng.coin() ? 1.0 : -1.0;  // -1: the box to the right

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace omnidp::dataset {
@@ -20,6 +21,9 @@ struct SimState {
   std::vector<double> object_pose;        // S × O × 7: x, y, z [m], qw, qx, qy, qz (world)
   int success = -1;                       // the verdict: 1, 0 (root attribute `success` too)
   std::string verdict;                    // the predicate's one-line summary (attribute)
+  /// The task's fixed geometry the predicate judges against, as float64 attributes of /raw/sim
+  /// (pick-place: zone_center [x, y], zone_half_size, table_top_z, rest_tolerance_m [m]).
+  std::vector<std::pair<std::string, std::vector<double>>> geometry;
 };
 
 /// Adds /raw/sim to a saved (closed) episode and sets its `success` attribute to the verdict.

@@ -1,0 +1,79 @@
+#!/usr/bin/env bash
+# omnidp generate and omnidp eval, end to end on the embedded simulator: one pick-place episode
+# by the scripted expert (through the teleop path and the recorder) validates, its recorded box
+# ends in the zone — judged here from /raw/sim, independently of the predicate — and is labelled
+# a success; `eval --policy replay` of it on the same layout succeeds, `eval --policy hold` fails.
+set -uo pipefail
+omnidp=$1
+export HDF5_PLUGIN_PATH=$2
+py=/usr/bin/python3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+domain=$((160 + RANDOM % 20))
+seed=2
+
+$omnidp generate --task pick-place --episodes 1 --seed $seed --out "$tmp/gen" --domain $domain \
+  >"$tmp/gen.out" 2>"$tmp/gen.err" || { tail -20 "$tmp/gen.err"; fail "generate exited non-zero"; }
+grep "omnidp generate: episode_" "$tmp/gen.err"
+ep=$(head -1 "$tmp/gen.out")
+[ -f "$ep" ] || fail "generate printed no episode: $(cat "$tmp/gen.out")"
+$omnidp validate "$ep" >"$tmp/validate.txt" 2>&1 || { cat "$tmp/validate.txt"; fail "the generated episode does not validate"; }
+
+# Under a sanitizer (2-5x slower) the real-time loop lags and the physics with it: there the
+# mechanics are checked (recorded, labelled, evaluated), the outcomes only in the normal build.
+judge=1
+[ "${OMNIDP_SANITIZED:-0}" = 1 ] && judge=0
+$py - "$ep" $judge <<'PY' || fail "the recorded box is not in the zone"
+import sys, h5py, numpy as np
+f = h5py.File(sys.argv[1], "r")
+sim = f["raw/sim"]
+names = [n.decode() if isinstance(n, bytes) else n for n in sim["object_names"][...]]
+pose = sim["object_pose"][...]
+t = sim["t_ns"][...]
+assert pose.shape == (len(t), len(names), 7), pose.shape
+assert np.all(np.diff(t) > 0)
+frames = f["observations/t_ns"][...]
+assert frames[0] <= t[0] and t[-1] <= frames[-1], "snapshots outside the episode"
+box = pose[:, names.index("box"), :3]
+assert int(f.attrs["success"]) in (0, 1)
+if sys.argv[2] == "0":
+    print("sanitized build: outcome not judged:", sim.attrs["verdict"]); sys.exit(0)
+zone = sim.attrs["zone_center"]; half = float(sim.attrs["zone_half_size"][0])
+top = float(sim.attrs["table_top_z"][0])
+def in_zone(p): return abs(p[0] - zone[0]) <= half and abs(p[1] - zone[1]) <= half
+assert not in_zone(box[0]), f"the box starts in the zone: {box[0]}"
+assert in_zone(box[-1]), f"the box ends at {box[-1]}, the zone is {zone} +- {half}"
+assert box[:, 2].max() > box[0, 2] + 0.015, f"the box was never lifted: z {box[:, 2].max()} vs {box[0, 2]}"
+assert abs(box[-1, 2] - box[0, 2]) < 0.01, "the box does not rest on the table at the end"
+assert int(f.attrs["success"]) == 1, f.attrs["success"]
+assert sim.attrs["task"] in ("pick-place", b"pick-place")
+assert int(sim.attrs["layout_seed"]) == 2
+print(f"box from {box[0].round(3)} to {box[-1].round(3)}, highest {box[:, 2].max():.3f} m; zone {np.round(zone, 3)}")
+PY
+
+$omnidp eval --task pick-place --policy replay --episode "$ep" --seed $seed --trials 1 --domain $domain \
+  --json --out "$tmp/eval_replay" >"$tmp/replay.json" 2>"$tmp/replay.err" || { tail "$tmp/replay.err"; fail "eval replay exited non-zero"; }
+$omnidp eval --task pick-place --policy hold --seed $seed --trials 1 --time-limit 6 --domain $domain \
+  --json >"$tmp/hold.json" 2>"$tmp/hold.err" || { tail "$tmp/hold.err"; fail "eval hold exited non-zero"; }
+$py - "$tmp/replay.json" "$tmp/hold.json" "$tmp/eval_replay" $judge <<'PY' || fail "eval results"
+import sys, json, os
+replay, hold = (json.load(open(p)) for p in sys.argv[1:3])
+print("replay:", replay["results"][0]["outcome"], replay["results"][0]["verdict"])
+print("hold:", hold["results"][0]["outcome"], hold["results"][0]["verdict"])
+out = sys.argv[3]
+assert os.path.exists(os.path.join(out, "report.json"))
+assert any(n.startswith("trial_000") and n.endswith(".png") for n in os.listdir(out)), os.listdir(out)
+assert replay["trials"] == 1 and hold["trials"] == 1
+if sys.argv[4] == "0":
+    sys.exit(0)
+assert replay["successes"] == 1, replay
+assert replay["results"][0]["layout_seed"] == 2
+assert "its bottom -0.0" in replay["results"][0]["verdict"] or "its bottom 0.00" in replay["results"][0]["verdict"], replay
+assert hold["successes"] == 0, hold
+assert hold["results"][0]["outcome"] == "time limit", hold
+lo, hi = hold["interval_95"]
+z = 1.959963984540054
+assert lo == 0 and abs(hi - z * z / (1 + z * z)) < 1e-9, hold["interval_95"]  # Wilson, 0 of 1
+PY
+echo PASS
