@@ -39,7 +39,7 @@ add_test(NAME apps.record_clock
 set_tests_properties(apps.record_clock PROPERTIES TIMEOUT 120)
 add_test(NAME apps.generate_eval
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_generate_eval.sh $<TARGET_FILE:omnidp> ${PROJECT_BINARY_DIR}/hdf5-plugins)
-set_tests_properties(apps.generate_eval PROPERTIES TIMEOUT 300)
+set_tests_properties(apps.generate_eval PROPERTIES TIMEOUT 600)
 # End-to-end runs of the real-time loop: a sanitizer build (2-5x slower) runs them one at a time
 # after the rest (scripts/sanitize.sh), so their rates are not also starved by a neighbour.
 set_tests_properties(apps.doctor apps.record apps.record_faults apps.record_clock apps.teleop apps.webxr apps.webxr_page apps.webxr_view

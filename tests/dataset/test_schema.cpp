@@ -9,7 +9,9 @@
 #include <vector>
 
 #include "omnidp/dataset/episode_reader.hpp"
+#include "omnidp/dataset/errors.hpp"
 #include "omnidp/dataset/schema.hpp"
+#include "omnidp/dataset/sim_state.hpp"
 #include "test_util.hpp"
 
 using namespace omnidp::dataset;
@@ -52,6 +54,15 @@ TEST(Schema, EveryDatasetOfAWrittenEpisodeIsInTheTableAsWritten) {
   TempDir dir;
   const auto file = write_fixture(dir.path(), 12);
   const int points = EpisodeReader(file).attributes().points_per_frame;
+  // /raw/sim, as `omnidp generate` adds it once the episode is labelled: two objects.
+  constexpr int kObjectsWritten = 2;
+  SimState sim;
+  sim.task = "pick-place";
+  sim.object_names = {"box", "distractor_0"};
+  sim.t_ns = {1, 2, 3};
+  sim.object_pose.assign(3 * kObjectsWritten * 7, 0.5);
+  sim.success = 1;
+  write_sim_state(file, sim);
   hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(f, 0);
   std::set<std::string> in_file;
@@ -67,7 +78,7 @@ TEST(Schema, EveryDatasetOfAWrittenEpisodeIsInTheTableAsWritten) {
     EXPECT_TRUE(dtype_is(type, d.dtype)) << "dtype is not " << schema::dtype_name(d.dtype);
     std::vector<hsize_t> dims(H5Sget_simple_extent_ndims(space));
     H5Sget_simple_extent_dims(space, dims.data(), nullptr);
-    const auto row = schema::row_shape(d, points);
+    const auto row = schema::row_shape(d, points, kObjectsWritten);
     const size_t lead = d.rows == schema::Rows::kFixed ? 0 : 1;
     ASSERT_EQ(dims.size(), row.size() + lead) << schema::shape_text(d);
     for (size_t i = 0; i < row.size(); ++i) EXPECT_EQ(dims[i + lead], row[i]);
@@ -119,4 +130,36 @@ TEST(Schema, LooksUpPathsAndNamesTheUnknownOne) {
   } catch (const std::out_of_range& e) {
     EXPECT_NE(std::string(e.what()).find("/raw/proprio/nope"), std::string::npos);
   }
+}
+
+TEST(SimState, RoundTripsAndRefusesWhatDoesNotFit) {
+  TempDir dir;
+  const auto file = write_fixture(dir.path(), 5);
+  EXPECT_FALSE(read_sim_state(file).has_value());
+  SimState s;
+  s.task = "pick-place";
+  s.layout_seed = 7;
+  s.verdict = "success: box over the zone";
+  s.object_names = {"box"};
+  s.t_ns = {10, 20};
+  s.object_pose = {0.3, -0.1, 0.8, 1, 0, 0, 0, 0.31, -0.05, 0.81, 0, 0, 0, 1};
+  s.success = 1;
+  s.geometry = {{"zone_center", {0.28, 0.01}}, {"zone_half_size", {0.06}}};
+  SimState wrong = s;
+  wrong.object_pose.pop_back();
+  EXPECT_THROW(write_sim_state(file, wrong), EpisodeError);
+  EXPECT_FALSE(read_sim_state(file).has_value()) << "a refused write left something behind";
+  write_sim_state(file, s);
+  const auto back = read_sim_state(file);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->task, s.task);
+  EXPECT_EQ(back->layout_seed, 7u);
+  EXPECT_EQ(back->verdict, s.verdict);
+  EXPECT_EQ(back->object_names, s.object_names);
+  EXPECT_EQ(back->t_ns, s.t_ns);
+  EXPECT_EQ(back->object_pose, s.object_pose);
+  EXPECT_EQ(back->success, 1);
+  EXPECT_EQ(back->geometry, s.geometry);
+  EXPECT_EQ(EpisodeReader(file).attributes().success, 1) << "the root's label follows the verdict";
+  EXPECT_THROW(write_sim_state(file, s), EpisodeError) << "written twice";
 }
