@@ -9,6 +9,7 @@
 
 #include "omnidp/robot/arm_kinematics.hpp"
 #include "omnidp/robot/robot_model.hpp"
+#include "split_mix.hpp"
 
 namespace omnidp::sim::tasks {
 
@@ -16,20 +17,10 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// SplitMix64, as the layouts (portable across machines).
-class Rng {
+// The operator's variation: a seed-salted SplitMix64, as the layouts (portable).
+class Rng : public detail::SplitMix64 {
  public:
-  explicit Rng(uint64_t seed) : s_(seed ^ 0x6578706572742d31ULL) {}
-  double uniform(double lo, double hi) {
-    uint64_t z = (s_ += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    z ^= z >> 31;
-    return lo + (hi - lo) * static_cast<double>(z >> 11) * 0x1.0p-53;
-  }
-
- private:
-  uint64_t s_;
+  explicit Rng(uint64_t seed) : SplitMix64(seed ^ 0x6578706572742d31ULL) {}
 };
 
 double smooth(double x) {  // 0..1 -> 0..1, zero slope at both ends

@@ -5,25 +5,16 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "split_mix.hpp"
+
 namespace omnidp::sim::tasks {
 
 namespace {
 
-// SplitMix64: the same numbers for a seed everywhere (std's distributions are not portable).
-class Rng {
+// The layouts' numbers: a seed-salted SplitMix64.
+class Rng : public detail::SplitMix64 {
  public:
-  explicit Rng(uint64_t seed) : s_(seed ^ 0x6f6d6e6964702d74ULL) {}
-  uint64_t next() {
-    uint64_t z = (s_ += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-  }
-  double uniform(double lo, double hi) { return lo + (hi - lo) * (next() >> 11) * 0x1.0p-53; }
-  bool coin() { return next() >> 63; }
-
- private:
-  uint64_t s_;
+  explicit Rng(uint64_t seed) : SplitMix64(seed ^ 0x6f6d6e6964702d74ULL) {}
 };
 
 constexpr double kTableTop = 0.75;
