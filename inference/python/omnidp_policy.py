@@ -4,7 +4,8 @@ the same outputs for the same weights, inputs and noise; docs/inference.md).
 Observation: the last T LiDAR frames (P points each, as prepared by omnidp's crop + sample) and
 the 43-D joint state. Encoder: per-point MLP stages with max pooling across stages (iDP3-style),
 then Time-Aware Attention Pooling over all T*P points with each point's normalised age (newest 0,
-oldest 1). Decoder: a 1-D temporal conv U-Net with FiLM conditioning (diffusion policy), sampled
+oldest 1), or ("encoder": "maxpool", the ablation baseline, trained with T = 1) max pooling over the
+points. Decoder: a 1-D temporal conv U-Net with FiLM conditioning (diffusion policy), sampled
 with DDIM; actions are normalised to [-1, 1] by per-joint limits.
 
 Weight file (HDF5): every state_dict tensor at its key with "." replaced by "/", float32; the
@@ -24,6 +25,7 @@ DEFAULT_CONFIG = {
     "feature_dim": 128,      # per-point feature and global feature width
     "attention_hidden": 64,
     "attention_uses_feature": True,  # logit from [feature, age] (else from age only)
+    "encoder": "tap",        # "tap": attention pooling; "maxpool": max over the points, no attention
     "state_dim": 43,
     "action_dim": 28,
     "horizon": 16,
@@ -48,9 +50,13 @@ class PointEncoder(nn.Module):
             self.stages.append(nn.ModuleDict({"linear": nn.Linear(prev if i == 0 else 2 * prev, d), "norm": nn.LayerNorm(d)}))
             prev = d
         self.project = nn.Linear(prev, c["feature_dim"])
-        a_in = c["feature_dim"] + 1 if c["attention_uses_feature"] else 1
-        self.attention = nn.ModuleDict({"hidden": nn.Linear(a_in, c["attention_hidden"]),
-                                        "logit": nn.Linear(c["attention_hidden"], 1)})
+        if c["encoder"] not in ("tap", "maxpool"):
+            raise ValueError(f"encoder must be 'tap' or 'maxpool', not {c['encoder']!r}")
+        self.maxpool = c["encoder"] == "maxpool"
+        if not self.maxpool:
+            a_in = c["feature_dim"] + 1 if c["attention_uses_feature"] else 1
+            self.attention = nn.ModuleDict({"hidden": nn.Linear(a_in, c["attention_hidden"]),
+                                            "logit": nn.Linear(c["attention_hidden"], 1)})
         self.out_norm = nn.LayerNorm(c["feature_dim"])
         self.uses_feature = c["attention_uses_feature"]
 
@@ -62,6 +68,8 @@ class PointEncoder(nn.Module):
                 x = torch.cat([x, x.max(dim=1, keepdim=True).values.expand_as(x)], dim=-1)
             x = F.relu(s["norm"](s["linear"](x)))
         f = self.project(x)
+        if self.maxpool:
+            return self.out_norm(f.max(dim=1).values)
         a_in = torch.cat([f, age.unsqueeze(-1)], dim=-1) if self.uses_feature else age.unsqueeze(-1)
         logits = self.attention["logit"](F.relu(self.attention["hidden"](a_in))).squeeze(-1)
         w = torch.softmax(logits, dim=1)
@@ -214,7 +222,7 @@ def save_weights(policy, path):
 def load_weights(path):
     import h5py
     with h5py.File(path, "r") as f:
-        p = Policy(json.loads(f.attrs["config"]))
+        p = Policy(dict({"encoder": "tap"}, **json.loads(f.attrs["config"])))
         sd = {k: torch.from_numpy(f[k.replace(".", "/")][...]) for k in p.state_dict()}
     p.load_state_dict(sd)
     return p

@@ -1,10 +1,17 @@
-"""Fits the reference policy on a dp3-zarr export (omnidp export --to dp3-zarr) for a few steps:
-the training loop end to end (DDPM noise-prediction loss), then writes an omnidp weight file.
+"""Trains the reference policy on a dp3-zarr export (omnidp export --to dp3-zarr): DDPM
+noise-prediction loss, AdamW with warm-up and cosine decay, an EMA of the weights, checkpoints;
+writes an omnidp weight file (the EMA weights) that omnidp infer / run-policy / eval read.
 
-usage: /usr/bin/python3 train.py DATA.zarr OUT_WEIGHTS.h5 [--steps N] [--batch B] [--frames T]
-       [--points P] [--lr LR] [--seed S]
+usage: /usr/bin/python3 train.py DATA.zarr OUT_WEIGHTS.h5 [--encoder tap|maxpool] [--steps N]
+       [--batch B] [--frames T] [--points P] [--lr LR] [--seed S] [--device cpu|cuda]
+       [--checkpoint-dir DIR --checkpoint-every N] [--resume CKPT] [--config JSON]
+
+Several processes (GPUs, or CPU processes with gloo) under PyTorch's launcher, same arguments:
+       /usr/bin/python3 -m torch.distributed.run --nproc_per_node N train.py DATA OUT ...
+(`torchrun` is that module's script where PyTorch is installed by pip). Each process samples its
+own batches (--batch per process); gradients are averaged by DistributedDataParallel; rank 0 writes.
 """
-import argparse, os, sys
+import argparse, json, math, os, sys, time
 
 import numpy as np
 import torch
@@ -14,69 +21,190 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import omnidp_policy as op  # noqa: E402
 
 
-def main():
+def parse():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("data")
-    ap.add_argument("out")
-    ap.add_argument("--steps", type=int, default=20)
-    ap.add_argument("--batch", type=int, default=8)
-    ap.add_argument("--frames", type=int, default=3)
-    ap.add_argument("--points", type=int, default=1024)
-    ap.add_argument("--lr", type=float, default=1e-4)
+    ap.add_argument("data", help="dp3-zarr export (--state qpos --action upper, the defaults)")
+    ap.add_argument("out", help="weight file to write (HDF5, docs/inference.md)")
+    ap.add_argument("--encoder", choices=["tap", "maxpool"], default="tap",
+                    help="tap: Time-Aware Attention Pooling over --frames frames; maxpool: max pooling "
+                         "over a single frame (the ablation baseline)")
+    ap.add_argument("--steps", type=int, default=20, help="optimiser steps")
+    ap.add_argument("--batch", type=int, default=8, help="samples per step (per process)")
+    ap.add_argument("--frames", type=int, default=None, help="observation frames T (default 3; maxpool 1)")
+    ap.add_argument("--points", type=int, default=1024, help="points per frame (the first P of each)")
+    ap.add_argument("--lr", type=float, default=1e-4, help="peak learning rate")
+    ap.add_argument("--warmup", type=int, default=None, help="warm-up steps (default 5%% of --steps)")
+    ap.add_argument("--ema", type=float, default=0.999,
+                    help="EMA decay of the written weights (0: the raw weights)")
     ap.add_argument("--seed", type=int, default=0)
-    a = ap.parse_args()
-    torch.manual_seed(a.seed)
-    rng = np.random.default_rng(a.seed)
-    z = zarr.open(a.data, "r")
-    pc, state, action = z["data/point_cloud"], z["data/state"][:], z["data/action"][:]
-    if pc.nbytes < 4 << 30:
-        pc = pc[:]  # in memory: one chunk decode per frame and sample cost more than the model step
-    ends = z["meta/episode_ends"][:]
+    ap.add_argument("--device", choices=["cpu", "cuda"], default="cpu")
+    ap.add_argument("--threads", type=int, default=0, help="CPU threads per process (0: PyTorch's default)")
+    ap.add_argument("--checkpoint-dir", default=None, help="where checkpoints go (model, EMA, optimiser)")
+    ap.add_argument("--checkpoint-every", type=int, default=0, help="steps between checkpoints (0: none)")
+    ap.add_argument("--resume", default=None, help="checkpoint to continue from")
+    ap.add_argument("--log-every", type=int, default=1, help="steps between loss lines")
+    ap.add_argument("--config", default="{}",
+                    help='network overrides as JSON, e.g. \'{"down_dims": [64, 128, 256]}\' (keys: '
+                         "omnidp_policy.DEFAULT_CONFIG)")
+    return ap.parse_args()
+
+
+def fail(msg):
+    sys.exit(f"train.py: {msg}")
+
+
+class Denoiser(torch.nn.Module):
+    """The training forward as one module, so that DistributedDataParallel sees one call."""
+
+    def __init__(self, policy):
+        super().__init__()
+        self.policy = policy
+
+    def forward(self, xt, t, pts, st):
+        return self.policy.unet(xt, t, self.policy.global_cond(pts, st))
+
+
+def main():
+    a = parse()
+    world = int(os.environ.get("WORLD_SIZE", "1"))
+    rank = int(os.environ.get("RANK", "0"))
+    local_rank = int(os.environ.get("LOCAL_RANK", "0"))
+    if a.device == "cuda" and not torch.cuda.is_available():
+        fail("--device cuda, but this PyTorch sees no CUDA device")
+    if world > 1:
+        import torch.distributed as dist
+        dist.init_process_group("nccl" if a.device == "cuda" else "gloo")
+    device = torch.device(f"cuda:{local_rank}" if a.device == "cuda" else "cpu")
+    if a.threads > 0:
+        torch.set_num_threads(a.threads)
+    torch.manual_seed(a.seed)  # the same initial weights on every rank
+    rng = np.random.default_rng([a.seed, rank])  # each rank its own batches
+    frames = a.frames if a.frames is not None else (1 if a.encoder == "maxpool" else 3)
+    try:
+        overrides = json.loads(a.config)
+    except json.JSONDecodeError as e:
+        fail(f"--config is not JSON: {e}")
+    unknown = set(overrides) - set(op.DEFAULT_CONFIG)
+    if unknown:
+        fail(f"--config: unknown keys {sorted(unknown)}")
+
+    try:
+        z = zarr.open(a.data, "r")
+        pc, state, action = z["data/point_cloud"], z["data/state"][:], z["data/action"][:]
+        ends = z["meta/episode_ends"][:]
+    except (KeyError, ValueError, OSError) as e:
+        fail(f"{a.data}: not a dp3-zarr export ({e})")
     if state.shape[1] != 43 or action.shape[1] != 28:
-        sys.exit(f"train.py: expects --state qpos (43) and --action upper (28) exports, got {state.shape[1]} / {action.shape[1]}")
+        fail(f"{a.data}: expects --state qpos (43) and --action upper (28) exports, got "
+             f"{state.shape[1]} / {action.shape[1]}")
     if pc.shape[1] < a.points:
-        sys.exit(f"train.py: the export has {pc.shape[1]} points per frame, fewer than --points {a.points}")
+        fail(f"{a.data}: the export has {pc.shape[1]} points per frame, fewer than --points {a.points}")
+    t0 = time.monotonic()
+    pc = pc[:, : a.points]  # in memory: one chunk decode per frame, once
+    if rank == 0:
+        print(f"data: {len(ends)} episodes, {len(state)} frames, {a.points} points per frame "
+              f"({pc.nbytes / 2**20:.0f} MiB, read in {time.monotonic() - t0:.1f} s); "
+              f"{world} process{'es' if world > 1 else ''} on {a.device}", flush=True)
     starts = np.concatenate([[0], ends[:-1]])
     episode_of = np.repeat(np.arange(len(ends)), np.diff(np.concatenate([[0], ends])))
-    policy = op.Policy({"frames": a.frames, "points": a.points})
+
+    policy = op.Policy(dict(overrides, frames=frames, points=a.points, encoder=a.encoder))
     c = policy.c
     lo, hi = action.min(axis=0), action.max(axis=0)
     span = np.maximum(hi - lo, 1e-3)
     lo, hi = lo - 0.05 * span, hi + 0.05 * span  # margin: targets near the data's edge stay inside [-1, 1]
     policy.action_min.copy_(torch.from_numpy(lo.astype(np.float32)))
     policy.action_max.copy_(torch.from_numpy(hi.astype(np.float32)))
-    ac = torch.tensor(op.ddim_alphas_cumprod(c["train_timesteps"]), dtype=torch.float32)
+    policy.to(device)
+    ema = op.Policy(c).to(device)
+    ema.load_state_dict(policy.state_dict())
+    for p in ema.parameters():
+        p.requires_grad_(False)
+    model = Denoiser(policy)
+    if world > 1:
+        model = torch.nn.parallel.DistributedDataParallel(
+            model, device_ids=[local_rank] if a.device == "cuda" else None)
+    ac = torch.tensor(op.ddim_alphas_cumprod(c["train_timesteps"]), dtype=torch.float32, device=device)
     opt = torch.optim.AdamW(policy.parameters(), lr=a.lr, weight_decay=1e-6)
+    warmup = a.warmup if a.warmup is not None else max(1, a.steps // 20)
+    sched = torch.optim.lr_scheduler.LambdaLR(
+        opt, lambda s: min(1.0, (s + 1) / warmup) * 0.5 * (1 + math.cos(math.pi * min(1.0, s / max(1, a.steps)))))
+    first = 0
+    if a.resume:
+        ck = torch.load(a.resume, map_location=device)
+        if ck["config"] != c:
+            fail(f"{a.resume}: checkpoint config differs from this run's ({ck['config']} vs {c})")
+        policy.load_state_dict(ck["model"])
+        ema.load_state_dict(ck["ema"])
+        opt.load_state_dict(ck["optimizer"])
+        sched.load_state_dict(ck["scheduler"])
+        first = ck["step"]
+        if rank == 0:
+            print(f"resumed from {a.resume} at step {first}", flush=True)
+    if a.checkpoint_every > 0 and not a.checkpoint_dir:
+        fail("--checkpoint-every needs --checkpoint-dir")
+    if a.checkpoint_dir and rank == 0:
+        os.makedirs(a.checkpoint_dir, exist_ok=True)
+
     n = len(episode_of)
-    for step in range(a.steps):
+    H, T = c["horizon"], c["frames"]
+    t_start = time.monotonic()
+    for step in range(first, a.steps):
         idx = rng.integers(0, n, a.batch)
-        pts, st, chunks = [], [], []
-        for i in idx:
-            e = episode_of[i]
-            s, end = starts[e], ends[e]
-            window = [max(s, i - (c["frames"] - 1) + f) for f in range(c["frames"])]  # oldest first, padded
-            pts.append(np.stack([pc[w][: a.points] for w in window]))
-            st.append(state[i])
-            rows = [min(end - 1, i + h) for h in range(c["horizon"])]
-            chunks.append((action[rows] - lo) / (hi - lo) * 2 - 1)
-        pts = torch.from_numpy(np.stack(pts).astype(np.float32))
-        st = torch.from_numpy(np.stack(st).astype(np.float32))
-        x0 = torch.from_numpy(np.stack(chunks).astype(np.float32))
-        t = torch.randint(0, c["train_timesteps"], (a.batch,))
+        e = episode_of[idx]
+        s, end = starts[e], ends[e]
+        window = np.maximum(s[:, None], idx[:, None] - (T - 1) + np.arange(T)[None, :])  # oldest first, padded
+        rows = np.minimum(end[:, None] - 1, idx[:, None] + np.arange(H)[None, :])
+        pts = torch.from_numpy(pc[window].astype(np.float32)).to(device)
+        st = torch.from_numpy(state[idx].astype(np.float32)).to(device)
+        x0 = torch.from_numpy(((action[rows] - lo) / (hi - lo) * 2 - 1).astype(np.float32)).to(device)
+        t = torch.randint(0, c["train_timesteps"], (a.batch,), device=device)
         eps = torch.randn_like(x0)
         abar = ac[t].view(-1, 1, 1)
         xt = abar.sqrt() * x0 + (1 - abar).sqrt() * eps
-        pred = policy.unet(xt, t, policy.global_cond(pts, st))
+        pred = model(xt, t, pts, st)
         target = eps if c["prediction_type"] == "epsilon" else x0
         loss = torch.nn.functional.mse_loss(pred, target)
+        if not torch.isfinite(loss):
+            fail(f"loss is not finite at step {step + 1}")
         opt.zero_grad()
         loss.backward()
         opt.step()
-        if not torch.isfinite(loss):
-            sys.exit(f"train.py: loss is not finite at step {step}")
-        print(f"step {step + 1}/{a.steps}  loss {loss.item():.4f}", flush=True)
-    op.save_weights(policy, a.out)
-    print(f"wrote {a.out}")
+        sched.step()
+        with torch.no_grad():
+            d = min(a.ema, (1 + step) / (10 + step))  # the usual warm-up of the decay
+            for pe, pm in zip(ema.parameters(), policy.parameters()):
+                pe.mul_(d).add_(pm.detach(), alpha=1 - d)
+            for be, bm in zip(ema.buffers(), policy.buffers()):
+                be.copy_(bm)
+        if rank == 0 and ((step + 1) % a.log_every == 0 or step + 1 == a.steps):
+            el = time.monotonic() - t_start
+            rate = (step + 1 - first) / max(el, 1e-9)
+            print(f"step {step + 1}/{a.steps}  loss {loss.item():.4f}  lr {sched.get_last_lr()[0]:.2e}  "
+                  f"{rate:.2f} steps/s  eta {(a.steps - step - 1) / max(rate, 1e-9) / 60:.1f} min", flush=True)
+        if rank == 0 and a.checkpoint_every > 0 and (step + 1) % a.checkpoint_every == 0:
+            path = os.path.join(a.checkpoint_dir, f"step_{step + 1:07d}.pt")
+            torch.save({"step": step + 1, "config": c, "model": policy.state_dict(), "ema": ema.state_dict(),
+                        "optimizer": opt.state_dict(), "scheduler": sched.state_dict()}, path + ".tmp")
+            os.replace(path + ".tmp", path)  # a crash never leaves half a checkpoint
+            print(f"checkpoint {path}", flush=True)
+    if world > 1:  # DistributedDataParallel keeps the replicas equal: check it before writing one
+        sums = torch.stack([p.detach().double().sum() for p in policy.parameters()])
+        spread = sums.clone()
+        torch.distributed.all_reduce(spread, op=torch.distributed.ReduceOp.MAX)
+        low = sums.clone()
+        torch.distributed.all_reduce(low, op=torch.distributed.ReduceOp.MIN)
+        if not torch.allclose(spread, low, rtol=0, atol=1e-9):
+            fail(f"rank {rank}: the replicas' weights differ after training")
+        if rank == 0:
+            print(f"replicas equal on all {world} processes", flush=True)
+    if rank == 0:
+        written = ema if a.ema > 0 else policy
+        op.save_weights(written.cpu(), a.out)
+        print(f"wrote {a.out} ({a.encoder}, {c['frames']} frames x {a.points} points, "
+              f"{'EMA' if a.ema > 0 else 'raw'} weights)")
+    if world > 1:
+        torch.distributed.destroy_process_group()
 
 
 if __name__ == "__main__":

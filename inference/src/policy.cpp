@@ -312,6 +312,11 @@ Policy Policy::load(const std::filesystem::path& path) {
     c.inference_steps = j.at("inference_steps");
     c.predict_epsilon = j.at("prediction_type") == "epsilon";
     c.clip_sample = j.at("clip_sample");
+    const std::string encoder = j.value("encoder", std::string("tap"));  // files before it: tap
+    if (encoder != "tap" && encoder != "maxpool")
+      throw std::runtime_error(m.file + ": config: encoder '" + encoder +
+                               "' is neither 'tap' nor 'maxpool'");
+    c.max_pooling = encoder == "maxpool";
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(m.file + ": config: " + e.what());
   }
@@ -326,9 +331,11 @@ Policy Policy::load(const std::filesystem::path& path) {
   }
   const hsize_t fd = static_cast<hsize_t>(c.feature_dim);
   m.project = m.linear("encoder/project", prev, fd);
-  m.att_hidden = m.linear("encoder/attention/hidden", c.attention_uses_feature ? fd + 1 : 1,
-                          static_cast<hsize_t>(c.attention_hidden));
-  m.att_logit = m.linear("encoder/attention/logit", static_cast<hsize_t>(c.attention_hidden), 1);
+  if (!c.max_pooling) {
+    m.att_hidden = m.linear("encoder/attention/hidden", c.attention_uses_feature ? fd + 1 : 1,
+                            static_cast<hsize_t>(c.attention_hidden));
+    m.att_logit = m.linear("encoder/attention/logit", static_cast<hsize_t>(c.attention_hidden), 1);
+  }
   m.out_norm = m.layer_norm("encoder/out_norm", fd);
   const hsize_t dsed = static_cast<hsize_t>(c.step_embed_dim);
   m.fc1 = m.linear("unet/step_embed/fc1", dsed, 4 * dsed);
@@ -407,6 +414,14 @@ Eigen::VectorXf Policy::global_cond(const Matrix& points, std::span<const float>
     x = x.cwiseMax(0.f);
   }
   const Matrix f = m.project.rows(x);
+  Eigen::VectorXf out(c.feature_dim + c.state_dim);
+  for (int i = 0; i < c.state_dim; ++i) out[c.feature_dim + i] = state[i];
+  if (c.max_pooling) {
+    Matrix g = f.colwise().maxCoeff();
+    m.out_norm.rows(g);
+    out.head(c.feature_dim) = g.row(0).transpose();
+    return out;
+  }
   // Time-Aware Attention Pooling: each point's age (newest frame 0, oldest 1) -> logit.
   // hidden = W [f, age] + b, with W split into its feature columns and its age column.
   const Linear& ah = m.att_hidden;
@@ -427,9 +442,7 @@ Eigen::VectorXf Policy::global_cond(const Matrix& points, std::span<const float>
   const Eigen::VectorXf w = (logits.array() - mx).exp();
   Matrix g = (w.transpose() * f) / w.sum();
   m.out_norm.rows(g);
-  Eigen::VectorXf out(c.feature_dim + c.state_dim);
   out.head(c.feature_dim) = g.row(0).transpose();
-  for (int i = 0; i < c.state_dim; ++i) out[c.feature_dim + i] = state[i];
   return out;
 }
 

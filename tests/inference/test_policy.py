@@ -1,6 +1,6 @@
 """The C++ policy against the PyTorch reference: same random weights, inputs and noise; outputs
-must agree to 1e-4 (relative to their scale). Two configurations (epsilon / sample prediction,
-attention with and without the point feature).
+must agree to 1e-4 (relative to their scale). Three configurations (epsilon / sample prediction,
+attention with and without the point feature, max pooling).
 
 usage: test_policy.py POLICY_CHECK REFERENCE_DIR
 """
@@ -18,6 +18,7 @@ configs = [
     {},
     {"prediction_type": "sample", "attention_uses_feature": False, "frames": 2, "points": 256,
      "stage_dims": [32, 64, 64], "down_dims": [32, 64, 128], "horizon": 16, "inference_steps": 5},
+    {"encoder": "maxpool", "frames": 1, "points": 512},  # the ablation baseline
 ]
 for i, cfg in enumerate(configs):
     torch.manual_seed(100 + i)

@@ -33,6 +33,27 @@ hold = float(np.sqrt(np.mean(np.square(errs))))
 assert abs(r['hold_rms_rad'] - hold) < 1e-6 * max(1, hold), (r['hold_rms_rad'], hold)
 print('infer ok: %d steps, RMS %.3f rad, %.1f ms per step' % (r['steps'], r['rms_rad'], r['step_ms_median']))
 " "$tmp/infer.json" "$tmp/ds/episode_000000.h5" || fail "infer report"
+# The ablation baseline (max pooling over one frame), checkpoints and resume, and two processes
+# under PyTorch's launcher (gloo on CPU; Debian's launcher needs the explicit --redirects/--tee
+# mapping, docs/inference.md): each writes a weight file the C++ policy reads.
+/usr/bin/python3 "$train" "$tmp/data.zarr" "$tmp/wm.h5" --encoder maxpool --steps 2 --batch 4 --points $points \
+  --checkpoint-dir "$tmp/ck" --checkpoint-every 2 >"$tmp/trainm.txt" 2>&1 || { cat "$tmp/trainm.txt"; fail "train maxpool"; }
+grep -q "(maxpool, 1 frames" "$tmp/trainm.txt" || { cat "$tmp/trainm.txt"; fail "maxpool summary"; }
+/usr/bin/python3 "$train" "$tmp/data.zarr" "$tmp/wr.h5" --encoder maxpool --steps 3 --batch 4 --points $points \
+  --resume "$tmp/ck/step_0000002.pt" >"$tmp/trainr.txt" 2>&1 || { cat "$tmp/trainr.txt"; fail "resume"; }
+grep -q "resumed from .* at step 2" "$tmp/trainr.txt" && ! grep -q "step 1/3" "$tmp/trainr.txt" \
+  && grep -q "step 3/3" "$tmp/trainr.txt" || { cat "$tmp/trainr.txt"; fail "resume did not continue at step 3"; }
+/usr/bin/python3 "$train" "$tmp/data.zarr" "$tmp/wx.h5" --steps 3 --points $points --resume "$tmp/ck/step_0000002.pt" \
+  >"$tmp/trainx.txt" 2>&1 && fail "a maxpool checkpoint resumed as tap"
+grep -q "checkpoint config differs" "$tmp/trainx.txt" || { cat "$tmp/trainx.txt"; fail "resume mismatch message"; }
+/usr/bin/python3 -m torch.distributed.run --standalone --nproc_per_node 2 --redirects 0:1,1:1 --tee 0:1,1:1 \
+  --log_dir "$tmp/ddp" "$train" "$tmp/data.zarr" "$tmp/wd.h5" --steps 2 --batch 2 --points $points \
+  >"$tmp/traind.txt" 2>&1 || { cat "$tmp/traind.txt"; fail "train under torch.distributed.run"; }
+grep -q "2 processes on cpu" "$tmp/traind.txt" && grep -q "replicas equal on all 2 processes" "$tmp/traind.txt" \
+  || { cat "$tmp/traind.txt"; fail "distributed summary"; }
+for w in wm wr wd; do
+  $omnidp infer "$tmp/ds/episode_000000.h5" --weights "$tmp/$w.h5" --every 10 --json >"$tmp/$w.json" || fail "infer $w"
+done
 $omnidp infer "$tmp/ds/episode_000000.h5" --weights "$tmp/ds/episode_000000.h5" >/dev/null 2>"$tmp/bad.err" && fail "an episode accepted as weights"
 grep -q "config" "$tmp/bad.err" || { cat "$tmp/bad.err"; fail "bad weights message"; }
 # Closing the loop in the simulator through the replay safety layer: in the normal build only.

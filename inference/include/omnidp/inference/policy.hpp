@@ -1,8 +1,8 @@
 #pragma once
 // The omnidp policy forward pass on Eigen (no ML framework at run time): point encoder with
-// Time-Aware Attention Pooling over the last T frames, a FiLM-conditioned 1-D conv U-Net and a
-// DDIM sampler producing a chunk of 28-D joint targets. Same network as
-// inference/python/omnidp_policy.py (weights: docs/inference.md).
+// Time-Aware Attention Pooling over the last T frames (or max pooling, the ablation baseline), a
+// FiLM-conditioned 1-D conv U-Net and a DDIM sampler producing a chunk of 28-D joint targets. Same
+// network as inference/python/omnidp_policy.py (weights: docs/inference.md).
 
 #include <Eigen/Dense>
 #include <cstdint>
@@ -28,6 +28,9 @@ struct PolicyConfig {
   int feature_dim = 128;                 ///< per-point feature and global feature width
   int attention_hidden = 64;             ///< hidden width of the attention logit MLP
   bool attention_uses_feature = true;    ///< logit from [feature, τ]; false: from τ alone
+  /// `"encoder": "maxpool"` (the ablation baseline, trained with T = 1): the global feature is
+  /// the max over all T·P projected point features; no attention tensors. Default "tap".
+  bool max_pooling = false;
   // Decoder: a 1-D temporal conv U-Net over a chunk [horizon × action_dim], FiLM-conditioned on
   // [step embedding, global feature, state].
   int state_dim = 43;       ///< joint state, radians, in /observations/qpos order
