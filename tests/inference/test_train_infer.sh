@@ -68,4 +68,14 @@ $omnidp run-policy --weights "$tmp/w.h5" --duration 2 --ramp 0.5 --max-error 3 -
   >"$tmp/run.txt" 2>&1 \
   || { cat "$tmp/run.txt"; fail "run-policy"; }
 grep -Eq "^completed: ran 2.0 s, [1-9][0-9]* policy steps" "$tmp/run.txt" || { cat "$tmp/run.txt"; fail "run-policy report"; }
-echo "train + infer + run-policy: all checks passed"
+# omnidp eval reads the trained weights (here the max-pooling ones): one short trial, reported.
+$omnidp eval --task pick-place --trials 1 --seed 7 --weights "$tmp/wm.h5" --time-limit 3 --domain 144 --json \
+  >"$tmp/eval.json" 2>"$tmp/eval.err" || { cat "$tmp/eval.err"; fail "eval --weights"; }
+/usr/bin/python3 -c "
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r['policy'] == 'wm.h5' and r['trials'] == 1 and len(r['results']) == 1, r
+t = r['results'][0]
+assert t['layout_seed'] == 7 and t['duration_s'] > 0 and t['verdict'], t
+" "$tmp/eval.json" || { cat "$tmp/eval.json"; fail "eval report"; }
+echo "train + infer + run-policy + eval: all checks passed"
