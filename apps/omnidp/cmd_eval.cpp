@@ -28,6 +28,7 @@
 #include "omnidp/sim/tasks/evaluation.hpp"
 #include "omnidp/sim/tasks/task.hpp"
 #include "omnidp/validation/image.hpp"
+#include "task_poses.hpp"
 #include "teleop_run.hpp"
 
 namespace omnidp::app {
@@ -58,12 +59,6 @@ struct EvalConfig {
   bool json = false;
   replay::ReplayOptions options;
 };
-
-std::vector<sim::tasks::BodyPose> poses_of(const sim::SimRunner::Snapshot& s) {
-  std::vector<sim::tasks::BodyPose> poses;
-  for (const auto& b : s.bodies) poses.push_back({b.name, b.pos, b.quat});
-  return poses;
-}
 
 // Frames of the robot's own LiDAR drawn small while a trial runs (first, middle, last kept for
 // the picture strip).
@@ -275,7 +270,7 @@ Run add_eval(CLI::App& app) {
           }
           if (snap && std::isfinite(snap->sim_time_s) && snap->sim_time_s > last_t) {
             last_t = snap->sim_time_s;
-            const auto v = sim::tasks::evaluate(layout, poses_of(*snap));
+            const auto v = sim::tasks::evaluate(layout, task_poses(snap->bodies));
             r.verdict = v.summary;
             r.duration_s = snap->sim_time_s;
             // Success is a state that lasts (a box carried low over the zone is not yet put

@@ -18,6 +18,7 @@
 #include "omnidp/sim/tasks/evaluation.hpp"
 #include "omnidp/sim/tasks/expert.hpp"
 #include "omnidp/sim/tasks/task.hpp"
+#include "task_poses.hpp"
 #include "teleop_run.hpp"
 
 namespace omnidp::app {
@@ -143,9 +144,7 @@ Run add_generate(CLI::App& app) {
         std::lock_guard lock(snaps->mutex);
         if (!snaps->last)
           throw std::runtime_error(path.string() + ": the simulator gave no snapshot");
-        std::vector<sim::tasks::BodyPose> poses;
-        for (const auto& b : snaps->last->bodies) poses.push_back({b.name, b.pos, b.quat});
-        const auto v = sim::tasks::evaluate(layout, poses);
+        const auto v = sim::tasks::evaluate(layout, task_poses(snaps->last->bodies));
         st.success = v.success ? 1 : 0;
         st.verdict = v.summary;
         st.object_names = snaps->names;

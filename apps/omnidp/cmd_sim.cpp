@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "omnidp/sim/sim_runner.hpp"
 #include "omnidp/sim/tasks/task.hpp"
+#include "task_poses.hpp"
 
 namespace omnidp::app {
 
@@ -110,9 +111,7 @@ Run add_sim(CLI::App& app) {
         static_cast<unsigned long long>(st.lidar_points),
         static_cast<unsigned long long>(st.commands));
     if (layout) {
-      std::vector<sim::tasks::BodyPose> poses;
-      for (const auto& b : runner.world().free_bodies()) poses.push_back({b.name, b.pos, b.quat});
-      const auto v = sim::tasks::evaluate(*layout, poses);
+      const auto v = sim::tasks::evaluate(*layout, task_poses(runner.world().free_bodies()));
       std::printf("task %s (seed %llu) after %.2f s: %s\n", cfg->task.c_str(),
                   static_cast<unsigned long long>(cfg->task_seed), st.sim_time_s,
                   v.summary.c_str());
