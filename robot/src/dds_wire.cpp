@@ -170,9 +170,15 @@ struct DdsWire::Impl {
   std::map<std::string, dds::Topic*> topics;
   std::map<std::string, dds::DataWriter*> writers;
   std::vector<std::unique_ptr<ReaderBase>> readers;
-  // Two locks: `entities` while creating or looking up readers/writers (held across DDS calls),
-  // `mutex` for the counters only (taken by DDS listener threads, never held across DDS calls).
+  // Three locks, none held while Fast DDS creates a reader or writer: it then matches the new
+  // entity with the participant's local ones under *their* locks, and a listener thread inside
+  // such a reader's callback may be waiting for one of ours (the simulator answering an API
+  // request in its callback while its own thread made its first rt/dex3 writer: a deadlock, seen
+  // in omnidp eval). `entities` for types, topics and the reader list (held across the short
+  // register_type / create_topic calls only), `writers_mutex` for the writer map, `mutex` for the
+  // counters (taken by listener threads).
   std::mutex entities;
+  std::mutex writers_mutex;
   mutable std::mutex mutex;
   std::map<std::string, TopicStats> stats;
   // Writers of other participants per topic, from discovery (by GUID, whether or not we read
@@ -283,12 +289,15 @@ struct DdsWire::Impl {
         impl->stats[topic].matched_writers = s.current_count;
       }
     };
-    std::lock_guard lock(entities);
     {
       std::lock_guard stats_lock(mutex);
       stats[name];
     }
-    dds::Topic* t = topic_for<Plain>(name);
+    dds::Topic* t = nullptr;
+    {
+      std::lock_guard lock(entities);
+      t = topic_for<Plain>(name);
+    }
     auto r = std::make_unique<Reader>();
     r->impl = this;
     r->topic = name;
@@ -304,6 +313,7 @@ struct DdsWire::Impl {
     qos.data_sharing().off();  // see the participant's transports below
     r->reader = subscriber->create_datareader(t, qos, r.get(), dds::StatusMask::all());
     if (!r->reader) throw DdsError("DDS: cannot create reader for " + name);
+    std::lock_guard lock(entities);
     readers.push_back(std::move(r));
   }
 
@@ -333,30 +343,37 @@ struct DdsWire::Impl {
     return ok;
   }
 
-  // The topic's writer, created on first use.
+  // The topic's writer, created on first use (outside our locks: see `entities`). Two threads
+  // publishing a topic's first sample at once may both create one: the first kept wins.
   template <typename Plain>
   dds::DataWriter* writer_for(const std::string& name) {
-    dds::DataWriter* w = nullptr;
+    {
+      std::lock_guard lock(writers_mutex);
+      if (auto it = writers.find(name); it != writers.end()) return it->second;
+    }
+    dds::Topic* t = nullptr;
     {
       std::lock_guard lock(entities);
-      auto it = writers.find(name);
-      if (it == writers.end()) {
-        dds::Topic* t = topic_for<Plain>(name);
-        auto l = std::make_unique<WriterListener>();
-        l->impl = this;
-        l->topic = name;
-        dds::DataWriterQos qos = dds::DATAWRITER_QOS_DEFAULT;  // reliable, keep last 1
-        qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-        qos.history().depth = 1;
-        qos.data_sharing().off();  // see the participant's transports below
-        w = publisher->create_datawriter(t, qos, l.get(), dds::StatusMask::all());
-        if (!w) throw DdsError("DDS: cannot create writer for " + name);
-        writer_listeners.push_back(std::move(l));
-        it = writers.emplace(name, w).first;
-      }
-      w = it->second;
+      t = topic_for<Plain>(name);
     }
-    return w;
+    auto l = std::make_unique<WriterListener>();
+    l->impl = this;
+    l->topic = name;
+    dds::DataWriterQos qos = dds::DATAWRITER_QOS_DEFAULT;  // reliable, keep last 1
+    qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
+    qos.history().depth = 1;
+    qos.data_sharing().off();  // see the participant's transports below
+    dds::DataWriter* w = publisher->create_datawriter(t, qos, l.get(), dds::StatusMask::all());
+    if (!w) throw DdsError("DDS: cannot create writer for " + name);
+    dds::DataWriter* kept = nullptr;
+    {
+      std::lock_guard lock(writers_mutex);
+      auto [it, inserted] = writers.emplace(name, w);
+      kept = it->second;
+      if (inserted) writer_listeners.push_back(std::move(l));
+    }
+    if (kept != w) publisher->delete_datawriter(w);  // its listener `l` outlives it
+    return kept;
   }
 };
 

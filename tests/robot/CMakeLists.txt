@@ -22,7 +22,8 @@ endif()
 
 add_executable(test_robot test_crc.cpp test_robot_state.cpp test_robot_link.cpp
                           test_interop_cyclone.cpp test_robot_model.cpp
-                          test_command_filter.cpp test_loco_client.cpp test_tick_clock.cpp)
+                          test_command_filter.cpp test_loco_client.cpp test_tick_clock.cpp
+                          test_dds_wire.cpp)
 target_link_libraries(test_robot PRIVATE omnidp::robot GTest::gtest_main
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(test_robot PRIVATE
