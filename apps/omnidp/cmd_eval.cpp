@@ -106,10 +106,16 @@ class StripFrames {
 };
 
 nlohmann::json to_json(const TrialResult& t) {
-  return {{"trial", t.index},           {"layout_seed", t.layout_seed},
-          {"success", t.success},       {"outcome", sim::tasks::to_text(t.end)},
-          {"duration_s", t.duration_s}, {"verdict", t.verdict},
-          {"policy_end", t.policy_end}};
+  return {
+      {"trial", t.index},
+      {"layout_seed", t.layout_seed},
+      {"success", t.success},
+      {"outcome", sim::tasks::to_text(t.end)},
+      {"duration_s", t.duration_s},
+      {"verdict", t.verdict},
+      {"policy_end", t.policy_end},
+      {"object_rise_max_m", std::isfinite(t.object_rise_max_m) ? nlohmann::json(t.object_rise_max_m)
+                                                               : nlohmann::json(nullptr)}};
 }
 
 }  // namespace
@@ -260,6 +266,8 @@ Run add_eval(CLI::App& app) {
         double last_t = -1;
         // Simulated time the predicate began to hold; NaN while it does not.
         double success_since = std::numeric_limits<double>::quiet_NaN();
+        const std::string carried = sim::tasks::carried_object(layout.kind);
+        double start_z = std::numeric_limits<double>::quiet_NaN();  // at the first snapshot
         for (;;) {
           lock.unlock();
           const auto snap = robot.sim_snapshot();
@@ -272,6 +280,12 @@ Run add_eval(CLI::App& app) {
             last_t = snap->sim_time_s;
             const auto v = sim::tasks::evaluate(layout, task_poses(snap->bodies));
             r.verdict = v.summary;
+            for (const auto& b : snap->bodies)
+              if (b.name == carried) {
+                if (std::isnan(start_z)) start_z = b.pos[2];
+                const double rise = b.pos[2] - start_z;
+                if (!(rise <= r.object_rise_max_m)) r.object_rise_max_m = rise;  // NaN at first
+              }
             r.duration_s = snap->sim_time_s;
             // Success is a state that lasts (a box carried low over the zone is not yet put
             // down): the predicate holding for success_hold_s, or holding when the trial ends.

@@ -70,8 +70,10 @@ if sys.argv[4] == "0":
 assert replay["successes"] == 1, replay
 assert replay["results"][0]["layout_seed"] == 2
 assert "its bottom -0.0" in replay["results"][0]["verdict"] or "its bottom 0.00" in replay["results"][0]["verdict"], replay
+assert replay["results"][0]["object_rise_max_m"] > 0.015, replay  # carried, not pushed
 assert hold["successes"] == 0, hold
 assert hold["results"][0]["outcome"] == "time limit", hold
+assert abs(hold["results"][0]["object_rise_max_m"]) < 0.005, hold  # the box stays on the table
 lo, hi = hold["interval_95"]
 z = 1.959963984540054
 assert lo == 0 and abs(hi - z * z / (1 + z * z)) < 1e-9, hold["interval_95"]  # Wilson, 0 of 1

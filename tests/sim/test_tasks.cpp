@@ -193,4 +193,11 @@ TEST(TaskEvaluation, TableCountsFinishedTrialsOnly) {
   const std::string t = success_table("pick-place", "hold", r);
   EXPECT_NE(t.find("success: 1 / 2 = 50 %"), std::string::npos) << t;
   EXPECT_NE(t.find("stopped"), std::string::npos) << t;
+  // The carried object's rise is shown where it was measured, and only there.
+  EXPECT_EQ(t.find("rose at most"), std::string::npos) << t;
+  r[0].object_rise_max_m = 0.0612;
+  const std::string t2 = success_table("pick-place", "hold", r);
+  EXPECT_NE(t2.find("rose at most 0.061 m"), std::string::npos) << t2;
+  EXPECT_EQ(carried_object(TaskKind::kPickPlace), "box");
+  EXPECT_EQ(carried_object(TaskKind::kPourOv), "cup");
 }

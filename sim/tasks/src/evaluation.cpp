@@ -45,6 +45,8 @@ TrialCounts count_trials(const std::vector<TrialResult>& trials) {
   return c;
 }
 
+std::string carried_object(TaskKind kind) { return kind == TaskKind::kPickPlace ? "box" : "cup"; }
+
 std::string success_table(const std::string& task, const std::string& policy,
                           const std::vector<TrialResult>& trials) {
   std::ostringstream s;
@@ -58,6 +60,10 @@ std::string success_table(const std::string& task, const std::string& policy,
                   static_cast<unsigned long long>(t.layout_seed), to_text(t.end).c_str(),
                   t.duration_s);
     s << line << t.verdict;
+    if (std::isfinite(t.object_rise_max_m)) {
+      std::snprintf(line, sizeof line, "; rose at most %.3f m", t.object_rise_max_m);
+      s << line;
+    }
     if (!t.policy_end.empty()) s << " [policy: " << t.policy_end << "]";
     s << "\n";
   }

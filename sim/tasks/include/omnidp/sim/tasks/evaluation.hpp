@@ -3,8 +3,11 @@
 // its 95 % interval, the report table. Pure: no MuJoCo, no I/O.
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
+
+#include "omnidp/sim/tasks/task.hpp"
 
 namespace omnidp::sim::tasks {
 
@@ -34,7 +37,14 @@ struct TrialResult {
   double duration_s = 0;   // simulated time until success, or until the trial ended [s]
   std::string verdict;     // TaskVerdict::summary at the end (or at success)
   std::string policy_end;  // what the safety layer said ("completed", the abort reason)
+  // The task's object to carry (pick-place: the box, pour-ov: the cup): its greatest height
+  // above where it stood at the first snapshot [m]; NaN when never seen. A box pushed or
+  // knocked into the zone satisfies the predicate too: this tells a carried one (> 2 cm).
+  double object_rise_max_m = std::numeric_limits<double>::quiet_NaN();
 };
+
+/// The object `object_rise_max_m` follows: "box" (pick-place), "cup" (pour-ov).
+std::string carried_object(TaskKind kind);
 
 /// The report: one line per trial (index, seed, outcome, duration, verdict), then the rate
 /// "k / N = r % (95 % interval lo–hi %)". Stopped trials are listed but not counted.
