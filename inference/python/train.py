@@ -2,7 +2,8 @@
 noise-prediction loss, AdamW with warm-up and cosine decay, an EMA of the weights, checkpoints;
 writes an omnidp weight file (the EMA weights) that omnidp infer / run-policy / eval read.
 
-usage: /usr/bin/python3 train.py DATA.zarr OUT_WEIGHTS.h5 [--encoder tap|maxpool] [--steps N]
+usage: /usr/bin/python3 train.py DATA.zarr OUT_WEIGHTS.h5 [--encoder tap|maxpool]
+       [--prediction sample|epsilon] [--steps N]
        [--batch B] [--frames T] [--points P] [--lr LR] [--seed S] [--device cpu|cuda]
        [--checkpoint-dir DIR --checkpoint-every N] [--resume CKPT] [--config JSON]
 
@@ -28,6 +29,9 @@ def parse():
     ap.add_argument("--encoder", choices=["tap", "maxpool"], default="tap",
                     help="tap: Time-Aware Attention Pooling over --frames frames; maxpool: max pooling "
                          "over a single frame (the ablation baseline)")
+    ap.add_argument("--prediction", choices=["sample", "epsilon"], default="sample",
+                    help="what the network predicts: the clean chunk (sample) or the noise (epsilon). "
+                         "On a short (CPU) budget epsilon's samples stay noise: docs/inference.md")
     ap.add_argument("--steps", type=int, default=20, help="optimiser steps")
     ap.add_argument("--batch", type=int, default=8, help="samples per step (per process)")
     ap.add_argument("--frames", type=int, default=None, help="observation frames T (default 3; maxpool 1)")
@@ -108,7 +112,10 @@ def main():
     starts = np.concatenate([[0], ends[:-1]])
     episode_of = np.repeat(np.arange(len(ends)), np.diff(np.concatenate([[0], ends])))
 
-    policy = op.Policy(dict(overrides, frames=frames, points=a.points, encoder=a.encoder))
+    if "prediction_type" in overrides and overrides["prediction_type"] != a.prediction:
+        fail(f"--config prediction_type {overrides['prediction_type']!r} contradicts --prediction {a.prediction}")
+    policy = op.Policy(dict(overrides, frames=frames, points=a.points, encoder=a.encoder,
+                            prediction_type=a.prediction))
     c = policy.c
     lo, hi = action.min(axis=0), action.max(axis=0)
     span = np.maximum(hi - lo, 1e-3)
@@ -202,7 +209,7 @@ def main():
         written = ema if a.ema > 0 else policy
         op.save_weights(written.cpu(), a.out)
         print(f"wrote {a.out} ({a.encoder}, {c['frames']} frames x {a.points} points, "
-              f"{'EMA' if a.ema > 0 else 'raw'} weights)")
+              f"{c['prediction_type']} prediction, {'EMA' if a.ema > 0 else 'raw'} weights)")
     if world > 1:
         torch.distributed.destroy_process_group()
 
