@@ -222,7 +222,7 @@ def save_weights(policy, path):
 def load_weights(path):
     import h5py
     with h5py.File(path, "r") as f:
-        p = Policy(dict({"encoder": "tap"}, **json.loads(f.attrs["config"])))
+        p = Policy(json.loads(f.attrs["config"]))  # DEFAULT_CONFIG fills keys older files lack ("encoder")
         sd = {k: torch.from_numpy(f[k.replace(".", "/")][...]) for k in p.state_dict()}
     p.load_state_dict(sd)
     return p

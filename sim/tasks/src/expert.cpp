@@ -129,9 +129,10 @@ ExpertPlan plan_expert(const TaskLayout& layout, const ExpertOptions& o) {
   // Up first, then across: at rest the fingers lie beside the box at about its height, and a
   // straight line to above it sweeps them through it (measured: most scripted failures were a box
   // tipped in the first second of the approach).
-  const double clear_z = std::max(neutral.z(), ee_grasp.z() + approach);
-  const Eigen::Vector3d over_rest(neutral.x(), neutral.y(), clear_z);
-  at(0.8, over_rest, 0, 0);                   // up from rest
+  auto above_rest = [&](double z) -> Eigen::Vector3d {
+    return {neutral.x(), neutral.y(), std::max(neutral.z(), z + approach)};
+  };
+  at(0.8, above_rest(ee_grasp.z()), 0, 0);    // up from rest
   at(1.2, ee_grasp + approach * up, yaw, 0);  // over the box
   at(1.2, ee_grasp, yaw, 0);                  // down around it
   at(0.3, ee_grasp, yaw, 0);                  // settle
@@ -146,9 +147,8 @@ ExpertPlan plan_expert(const TaskLayout& layout, const ExpertOptions& o) {
   const Eigen::Vector3d away(0, -inward * 0.045, 0);
   at(0.8, ee_place + away, yaw, 0);
   at(0.8, ee_place + away + approach * up, yaw, 0);  // up
-  at(1.0, Eigen::Vector3d(neutral.x(), neutral.y(), std::max(neutral.z(), ee_place.z() + approach)),
-     0, 0);                // back above the rest pose (not through the placed box)
-  at(0.6, neutral, 0, 0);  // down to it
+  at(1.0, above_rest(ee_place.z()), 0, 0);  // back above the rest pose (not through the placed box)
+  at(0.6, neutral, 0, 0);                   // down to it
   const double release_s = t + 0.3, save_s = t + 0.6, end_s = t + 1.2;
 
   // Controller poses: OpenXR axes relative to the head. The engage pose is c0 with the
