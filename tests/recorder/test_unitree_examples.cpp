@@ -214,7 +214,12 @@ TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
   std::printf("velocity in force for %.3f s of simulated time (requested %.3f s)\n", walked_s,
               walk_s);
 #ifdef OMNIDP_SANITIZED
-  EXPECT_NEAR(walked_s, walk_s, 0.3);
+  // Under ASan beside the other tests on two cores the simulator fell behind the host's clock by
+  // a quarter (1.106 s stepped in the 1.5 s, once in CI): what is judged there is that the
+  // velocity was in force for most of its duration and not past it; the path below is judged
+  // against the time it was in force.
+  EXPECT_GT(walked_s, 0.5 * walk_s);
+  EXPECT_LT(walked_s, walk_s + 0.3);
 #else
   EXPECT_NEAR(walked_s, walk_s, 0.1);
 #endif
