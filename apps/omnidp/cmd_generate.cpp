@@ -42,6 +42,7 @@ struct Snapshots {
   std::vector<std::string> names;
   std::vector<int64_t> t_ns;
   std::vector<double> pose;  // S × O × 7
+  std::vector<double> base;  // S × 4
   std::optional<sim::SimRunner::Snapshot> last;
   void add(const sim::SimRunner::Snapshot& s, int64_t t) {
     std::lock_guard lock(mutex);
@@ -56,6 +57,7 @@ struct Snapshots {
       pose.insert(pose.end(), b.pos.begin(), b.pos.end());
       pose.insert(pose.end(), b.quat.begin(), b.quat.end());
     }
+    base.insert(base.end(), s.base_pose.begin(), s.base_pose.end());
     last = s;
   }
 };
@@ -69,8 +71,7 @@ Run add_generate(CLI::App& app) {
       "Record demonstrations of a simulated task by a scripted expert: its XR frames drive the "
       "embedded simulator through the teleop path, the recorder writes each episode, the task's "
       "predicate labels it (docs/sim.md \"Generated demonstrations\")");
-  cmd->add_option("--task", cfg->task, "pick-place (pour-ov has no scripted expert yet)")
-      ->required();
+  cmd->add_option("--task", cfg->task, "pick-place or pour-ov")->required();
   cmd->add_option("--episodes", cfg->episodes, "How many episodes")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
@@ -97,6 +98,11 @@ Run add_generate(CLI::App& app) {
       throw std::invalid_argument(
           "--speed: only 1 (real time) for now: the teleop loop, the recorder and the simulator "
           "share the host's clock");
+    if (kind == sim::tasks::TaskKind::kPourOv)
+      std::cerr << "omnidp generate: warning: pour-ov's scripted expert is a first cut: it turns "
+                   "and steps to the cup and back to the bowl, but its grasp does not yet hold "
+                   "the cup (docs/sim.md \"Generated demonstrations\"); each episode is "
+                   "labelled by the predicate all the same\n";
     const std::atomic<bool>& stop = stop_on_signals();
     const auto wall0 = std::chrono::steady_clock::now();
     int successes = 0, recorded = 0;
@@ -106,8 +112,9 @@ Run add_generate(CLI::App& app) {
       sim::tasks::ExpertOptions eo;
       eo.seed = seed;
       eo.vary = cfg->vary;
-      const auto plan = sim::tasks::plan_expert(layout, eo);
       TeleopRunConfig t;
+      eo.loco = t.session.teleop.loco;  // the map the session will apply to the expert's sticks
+      const auto plan = sim::tasks::plan_expert(layout, eo);
       t.xr_trace_frames = std::make_shared<xr::XrTrace>(plan.trace);
       t.xr_trace_name =
           "of the scripted expert (" + cfg->task + ", seed " + std::to_string(seed) + ")";
@@ -136,10 +143,18 @@ Run add_generate(CLI::App& app) {
       dataset::SimState st;
       st.task = cfg->task;
       st.layout_seed = seed;
-      st.geometry = {{"zone_center", {layout.zone_center[0], layout.zone_center[1]}},
-                     {"zone_half_size", {layout.zone_half_size}},
-                     {"table_top_z", {layout.table_top_z}},
-                     {"rest_tolerance_m", {layout.rest_tolerance_m}}};
+      if (kind == sim::tasks::TaskKind::kPourOv)
+        st.geometry = {
+            {"bowl_center", {layout.bowl_center[0], layout.bowl_center[1], layout.bowl_center[2]}},
+            {"bowl_inner_radius", {layout.bowl_inner_radius}},
+            {"bowl_height", {layout.bowl_height}},
+            {"cup_stand", {layout.cup_stand[0], layout.cup_stand[1], layout.cup_stand[2]}},
+            {"table_top_z", {layout.table_top_z}}};
+      else
+        st.geometry = {{"zone_center", {layout.zone_center[0], layout.zone_center[1]}},
+                       {"zone_half_size", {layout.zone_half_size}},
+                       {"table_top_z", {layout.table_top_z}},
+                       {"rest_tolerance_m", {layout.rest_tolerance_m}}};
       {
         std::lock_guard lock(snaps->mutex);
         if (!snaps->last)
@@ -160,6 +175,9 @@ Run add_generate(CLI::App& app) {
           st.object_pose.insert(st.object_pose.end(),
                                 snaps->pose.begin() + static_cast<std::ptrdiff_t>(k * o),
                                 snaps->pose.begin() + static_cast<std::ptrdiff_t>((k + 1) * o));
+          st.base_pose.insert(st.base_pose.end(),
+                              snaps->base.begin() + static_cast<std::ptrdiff_t>(k * 4),
+                              snaps->base.begin() + static_cast<std::ptrdiff_t>((k + 1) * 4));
         }
       }
       dataset::write_sim_state(path, st);

@@ -18,6 +18,9 @@ void write_sim_state(const std::filesystem::path& episode, const SimState& s) {
     throw EpisodeError(name + ": /raw/sim: object_pose has " +
                        std::to_string(s.object_pose.size()) + " values, expected " +
                        std::to_string(rows) + " x " + std::to_string(objects) + " x 7");
+  if (!s.base_pose.empty() && s.base_pose.size() != rows * 4)
+    throw EpisodeError(name + ": /raw/sim: base_pose has " + std::to_string(s.base_pose.size()) +
+                       " values, expected " + std::to_string(rows) + " x 4 (or none)");
   for (size_t i = 1; i < rows; ++i)
     if (s.t_ns[i] <= s.t_ns[i - 1])
       throw EpisodeError(name + ": /raw/sim/t_ns is not increasing at row " + std::to_string(i));
@@ -49,6 +52,13 @@ void write_sim_state(const std::filesystem::path& episode, const SimState& s) {
                                  static_cast<hsize_t>(pose_spec.chunk_rows),
                                  h5::Filter::kShuffleZstd, 3, &fill_pose));
     if (rows && objects) h5::append_rows(p, H5T_NATIVE_DOUBLE, 0, rows, s.object_pose.data());
+    if (!s.base_pose.empty()) {
+      const auto& base_spec = schema::dataset(path::kSimBasePose);
+      h5::Handle b(h5::create_rows(file, base_spec.path, H5T_NATIVE_DOUBLE, {4},
+                                   static_cast<hsize_t>(base_spec.chunk_rows),
+                                   h5::Filter::kShuffleZstd, 3, &fill_pose));
+      if (rows) h5::append_rows(b, H5T_NATIVE_DOUBLE, 0, rows, s.base_pose.data());
+    }
     h5::write_attr(file, "success", static_cast<int64_t>(s.success));
   } catch (const std::exception& e) {
     throw EpisodeError(name + ": writing " + path::kSim + ": " + e.what());
@@ -71,7 +81,7 @@ std::optional<SimState> read_sim_state(const std::filesystem::path& episode) {
   s.verdict = h5::read_attr_string(group, "verdict").value_or("");
   s.success = static_cast<int>(h5::read_attr_int(file, "success").value_or(-1));
   for (const char* key : {"zone_center", "zone_half_size", "table_top_z", "rest_tolerance_m",
-                          "bowl_center", "bowl_inner_radius", "bowl_height"})
+                          "bowl_center", "bowl_inner_radius", "bowl_height", "cup_stand"})
     if (auto v = h5::read_attr_doubles(group, key)) s.geometry.emplace_back(key, std::move(*v));
   for (const char* p : {path::kSimTime, path::kSimObjectPose, path::kSimObjectNames})
     if (!h5::exists(file, p)) throw EpisodeError(name + ": has " + path::kSim + " but no " + p);
@@ -91,6 +101,15 @@ std::optional<SimState> read_sim_state(const std::filesystem::path& episode) {
   if (td[0]) {
     h5::read_rows(t, H5T_NATIVE_INT64, 0, td[0], s.t_ns.data());
     if (pd[1]) h5::read_rows(p, H5T_NATIVE_DOUBLE, 0, td[0], s.object_pose.data());
+  }
+  if (h5::exists(file, path::kSimBasePose)) {
+    h5::Handle b(H5Dopen2(file, path::kSimBasePose, H5P_DEFAULT));
+    const auto bd = h5::dims(b);
+    if (bd.size() != 2 || bd[0] != td[0] || bd[1] != 4)
+      throw EpisodeError(name + ": " + path::kSimBasePose +
+                         " is not [S, 4] with S = " + std::to_string(td[0]) + " (t_ns)");
+    s.base_pose.resize(td[0] * 4);
+    if (td[0]) h5::read_rows(b, H5T_NATIVE_DOUBLE, 0, td[0], s.base_pose.data());
   }
   return s;
 }

@@ -238,7 +238,7 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
       std::optional<Snapshot> snap;
       if (st.sim_time_s >= next_snapshot) {
         next_snapshot = st.sim_time_s + o.snapshot_period_s;
-        snap = Snapshot{st.sim_time_s, s.world->free_bodies()};
+        snap = Snapshot{st.sim_time_s, s.world->free_bodies(), s.world->base_pose()};
       }
       std::lock_guard lock(s.pose_mutex);
       s.latest_base_pose = s.world->base_pose();

@@ -3,4 +3,4 @@
 add_library(omnidp_sim_tasks src/task.cpp src/evaluation.cpp src/expert.cpp)
 add_library(omnidp::sim_tasks ALIAS omnidp_sim_tasks)
 target_include_directories(omnidp_sim_tasks PUBLIC include)
-target_link_libraries(omnidp_sim_tasks PUBLIC omnidp::xr PRIVATE omnidp::robot)
+target_link_libraries(omnidp_sim_tasks PUBLIC omnidp::xr omnidp::teleop PRIVATE omnidp::robot)

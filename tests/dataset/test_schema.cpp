@@ -61,6 +61,7 @@ TEST(Schema, EveryDatasetOfAWrittenEpisodeIsInTheTableAsWritten) {
   sim.object_names = {"box", "distractor_0"};
   sim.t_ns = {1, 2, 3};
   sim.object_pose.assign(3 * kObjectsWritten * 7, 0.5);
+  sim.base_pose.assign(3 * 4, 0.1);
   sim.success = 1;
   write_sim_state(file, sim);
   hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
@@ -145,9 +146,13 @@ TEST(SimState, RoundTripsAndRefusesWhatDoesNotFit) {
   s.object_pose = {0.3, -0.1, 0.8, 1, 0, 0, 0, 0.31, -0.05, 0.81, 0, 0, 0, 1};
   s.success = 1;
   s.geometry = {{"zone_center", {0.28, 0.01}}, {"zone_half_size", {0.06}}};
+  s.base_pose = {0, 0, 0.793, 0, 0.05, -0.02, 0.793, -0.4};
   SimState wrong = s;
   wrong.object_pose.pop_back();
   EXPECT_THROW(write_sim_state(file, wrong), EpisodeError);
+  wrong = s;
+  wrong.base_pose.pop_back();
+  EXPECT_THROW(write_sim_state(file, wrong), EpisodeError) << "a base pose row short";
   EXPECT_FALSE(read_sim_state(file).has_value()) << "a refused write left something behind";
   write_sim_state(file, s);
   const auto back = read_sim_state(file);
@@ -158,6 +163,7 @@ TEST(SimState, RoundTripsAndRefusesWhatDoesNotFit) {
   EXPECT_EQ(back->object_names, s.object_names);
   EXPECT_EQ(back->t_ns, s.t_ns);
   EXPECT_EQ(back->object_pose, s.object_pose);
+  EXPECT_EQ(back->base_pose, s.base_pose);
   EXPECT_EQ(back->success, 1);
   EXPECT_EQ(back->geometry, s.geometry);
   EXPECT_EQ(EpisodeReader(file).attributes().success, 1) << "the root's label follows the verdict";

@@ -137,7 +137,51 @@ TEST(Expert, PlanIsSeededAndDrivesTheHandOnTheBoxSide) {
     other.seed = seed + 1000;
     EXPECT_NE(plan_expert(layout, other).duration_s, a.duration_s) << "no variation";
   }
-  EXPECT_THROW(plan_expert(make_layout(TaskKind::kPourOv, 1)), std::invalid_argument);
+}
+
+// pour-ov's plan walks: the sticks it holds, put through the session's own loco map at the
+// control rate and integrated as the simulator moves its base, bring the robot to where the cup
+// lies at the planned take-over point (ahead, to the hand's side), and back to the start.
+TEST(Expert, PourPlanWalksToWhereTheCupLiesAtTheHandAndBack) {
+  using namespace sim::tasks;
+  for (uint64_t seed : {1u, 2u, 5u, 11u}) {
+    const auto layout = make_layout(TaskKind::kPourOv, seed);
+    ExpertOptions o;
+    o.seed = seed;
+    const auto plan = plan_expert(layout, o);
+    const auto& cup = layout.objects.at(0);
+    ASSERT_EQ(cup.name, "cup");
+    const double side = cup.pos[1] >= 0 ? 1.0 : -1.0;
+    EXPECT_EQ(plan.arm, side > 0 ? "left" : "right");
+    teleop::LocoMapping loco(o.loco);
+    const double dt = 0.01;
+    double x = 0, y = 0, yaw = 0, best = 1e9;
+    size_t f = 0;
+    bool walked = false;
+    for (double t = 0; t < plan.duration_s; t += dt) {
+      while (f + 1 < plan.trace.frames.size() && plan.trace.frames[f + 1].t_ns <= t * 1e9) ++f;
+      const auto& frame = plan.trace.frames[f];
+      const auto u = loco.update(frame.left, frame.right, dt);
+      walked = walked || u.vx != 0 || u.dyaw != 0;
+      yaw += u.dyaw * dt;
+      x += (std::cos(yaw) * u.vx - std::sin(yaw) * u.vy) * dt;
+      y += (std::sin(yaw) * u.vx + std::cos(yaw) * u.vy) * dt;
+      // The cup in the robot's frame; closest to the take-over point when the robot stands.
+      const double dx = cup.pos[0] - x, dy = cup.pos[1] - y;
+      const double ahead = std::cos(yaw) * dx + std::sin(yaw) * dy,
+                   left = -std::sin(yaw) * dx + std::cos(yaw) * dy;
+      if (u.vx == 0 && u.dyaw == 0)
+        best = std::min(best,
+                        std::hypot(ahead - o.pour_take_ahead_m, left - side * o.pour_take_side_m));
+    }
+    EXPECT_TRUE(walked) << "seed " << seed;
+    EXPECT_LT(best, 0.01) << "seed " << seed << ": the cup never lay at the take-over point";
+    // Back at the start, facing the table, then stepped towards the bowl (no turn left over).
+    EXPECT_NEAR(yaw, 0.0, 0.01) << "seed " << seed;
+    EXPECT_LT(std::hypot(x, y), 0.3) << "seed " << seed;
+    const auto again = plan_expert(layout, o);
+    ASSERT_EQ(again.trace.frames.size(), plan.trace.frames.size()) << "not seeded";
+  }
 }
 
 // The controller's displacement from its engage pose is the planned wrist displacement, turned

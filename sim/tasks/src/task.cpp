@@ -19,7 +19,7 @@ class Rng : public detail::SplitMix64 {
 
 constexpr double kTableTop = 0.75;
 // pick-place: a table at the height and distance the G1's hand reaches with the palm turned
-// inwards and the pelvis at the teleop's stand height 0.74 m (docs/sim.md "Tasks", reach).
+// inwards and the pelvis taken for 0.74 m (it stands at 0.793 m: docs/sim.md "Tasks", reach).
 constexpr double kPickTableTop = 0.78, kPickTableFront = 0.20, kPickTableBack = 0.80;
 constexpr double kPi = 3.14159265358979323846;
 
@@ -90,7 +90,9 @@ TaskLayout pour_ov(uint64_t seed) {
   TaskObject cup;
   cup.name = "cup";
   cup.shape = "cup";
-  cup.size = {rng.uniform(0.030, 0.036), rng.uniform(0.045, 0.055), 0.004};
+  // 7-8 cm tall: the hand going over it to take it clears its rim at the arm's highest reach
+  // with the palm level (a 9-11 cm cup was knocked over by the fingers; measured).
+  cup.size = {rng.uniform(0.030, 0.036), rng.uniform(0.035, 0.040), 0.004};
   cup.mass = 0.06;
   cup.pos = {stand_x, stand_y, kTableTop + cup.size[1]};
   cup.yaw = rng.uniform(-kPi, kPi);

@@ -73,6 +73,7 @@ inline constexpr const char* kTeleopLatency = "/raw/teleop/latency_ns";
 inline constexpr const char* kSimTime = "/raw/sim/t_ns";
 inline constexpr const char* kSimObjectPose = "/raw/sim/object_pose";
 inline constexpr const char* kSimObjectNames = "/raw/sim/object_names";
+inline constexpr const char* kSimBasePose = "/raw/sim/base_pose";
 }  // namespace path
 
 namespace schema {
@@ -165,6 +166,7 @@ inline constexpr Dataset kDatasets[] = {
   {path::kSimTime,                   kInt64,   kSim,     {0, 0},           kSc, kShuffleZstd,   false, "ns",    "host time of the simulator snapshot"},
   {path::kSimObjectPose,             kFloat64, kSim,     {kObjects, 7},    kSc, kShuffleZstd,   false, "m, 1",  "each movable object's pose in the world: x, y, z, qw, qx, qy, qz"},
   {path::kSimObjectNames,            kString,  kFixed,   {kObjects, 0},    0,   kNone,          false, "",      "the objects of object_pose, in its order (the task's bodies)"},
+  {path::kSimBasePose,               kFloat64, kSim,     {4, 0},           kSc, kShuffleZstd,   false, "m, rad", "the robot's pelvis in the world (the simulator's base): x, y, z, yaw; absent in older files"},
 };
 // clang-format on
 }  // namespace table

@@ -19,6 +19,8 @@ struct SimState {
   std::vector<std::string> object_names;  // O names: /raw/sim/object_names
   std::vector<int64_t> t_ns;              // S snapshot times, host clock, increasing
   std::vector<double> object_pose;        // S × O × 7: x, y, z [m], qw, qx, qy, qz (world)
+  std::vector<double> base_pose;          // S × 4: the robot's pelvis x, y, z [m], yaw [rad]
+                                          // (world); empty: not known (older files)
   int success = -1;                       // the verdict: 1, 0 (root attribute `success` too)
   std::string verdict;                    // the predicate's one-line summary (attribute)
   /// The task's fixed geometry the predicate judges against, as float64 attributes of /raw/sim

@@ -86,6 +86,7 @@ class SimRunner {
   struct Snapshot {
     double sim_time_s = std::numeric_limits<double>::quiet_NaN();
     std::vector<World::FreeBody> bodies;
+    std::array<double, 4> base_pose{};  // the pelvis in the world: x, y, z [m], yaw [rad]
   };
   Snapshot snapshot() const;
 

@@ -14,16 +14,38 @@
 #include <string>
 
 #include "omnidp/sim/tasks/task.hpp"
+#include "omnidp/teleop/loco_mapping.hpp"
 #include "omnidp/xr/xr_trace.hpp"
 
 namespace omnidp::sim::tasks {
 
 struct ExpertOptions {
-  uint64_t seed = 0;              // the operator's variation (timing, approach, grasp, tremor)
-  bool vary = true;               // false: the nominal plan, no variation
-  double rate_hz = 72.0;          // XR frame rate (Quest 3) [Hz]
-  double pelvis_height_m = 0.74;  // teleop's stand height (LocoMappingOptions::height_default)
-  double tremor_m = 0.002;        // amplitude of the slow hand wander [m]
+  uint64_t seed = 0;      // the operator's variation (timing, approach, grasp, tremor)
+  bool vary = true;       // false: the nominal plan, no variation
+  double rate_hz = 72.0;  // XR frame rate (Quest 3) [Hz]
+  // Where the simulator's pelvis stands: the G1's own height, 0.793 m, which teleop keeps (the
+  // session does not send the loco map's first height; measured from /raw/sim/base_pose).
+  double pelvis_height_m = 0.793;
+  double tremor_m = 0.002;  // amplitude of the slow hand wander [m]
+  // Walking (pour-ov): the session's joystick map, which the expert inverts to cover a planned
+  // distance and turn (the sticks held for distance / speed), and the speeds it walks at.
+  teleop::LocoMappingOptions loco;
+  double walk_vx_m_s = 0.25;      // forward [m/s]
+  double walk_vx_back_m_s = 0.2;  // backward [m/s]
+  double walk_vy_m_s = 0.2;       // sideways [m/s]
+  double walk_dyaw_rad_s = 0.5;   // turning [rad/s]
+  // pour-ov: where the cup lies in the pelvis frame when the hand takes it (ahead, to the hand's
+  // side), the cup's centre from the end-effector inwards and below in the grasp (the fingers
+  // hang below the end-effector) and how far outside that the hand comes down, how high it is
+  // lifted,
+  // where it is held at the bowl (ahead, to the side; raised above the lift), the wrist's roll
+  // that tips it, and where the balls fall relative to the upright cup's centre (ahead, inwards).
+  double pour_take_ahead_m = 0.31, pour_take_side_m = 0.12;
+  double pour_grasp_inward_m = 0.045, pour_grasp_below_m = 0.053, pour_clearance_m = 0.0;
+  double pour_lift_m = 0.06;
+  double pour_at_ahead_m = 0.31, pour_at_side_m = 0.12, pour_raise_m = 0.04;
+  double pour_tilt_rad = 2.0;
+  double pour_fall_ahead_m = 0.0, pour_fall_inward_m = 0.06;
   void validate() const;
 };
 
