@@ -37,9 +37,14 @@ TEST(DdsWire, AnswersInACallbackWhileItsOwnThreadCreatesWriters) {
   });
   client.advertise_api_request(request);
   client.on_api_response(response, [&](const ApiResponse&, int64_t) { ++received; });
+  // Both ends of both topics: a reader that has matched the writer is not enough, the writer
+  // sends to the readers it has matched itself (under TSan the two sides matched seconds apart,
+  // and every request went nowhere).
   ASSERT_TRUE(wait_for([&] {
     return service.stats(request).matched_writers >= 1 &&
-           client.stats(response).matched_writers >= 1;
+           client.stats(request).matched_readers >= 1 &&
+           client.stats(response).matched_writers >= 1 &&
+           service.stats(response).matched_readers >= 1;
   })) << "the two participants never matched";
 
   constexpr int kTopics = 40;
