@@ -143,18 +143,7 @@ Run add_generate(CLI::App& app) {
       dataset::SimState st;
       st.task = cfg->task;
       st.layout_seed = seed;
-      if (kind == sim::tasks::TaskKind::kPourOv)
-        st.geometry = {
-            {"bowl_center", {layout.bowl_center[0], layout.bowl_center[1], layout.bowl_center[2]}},
-            {"bowl_inner_radius", {layout.bowl_inner_radius}},
-            {"bowl_height", {layout.bowl_height}},
-            {"cup_stand", {layout.cup_stand[0], layout.cup_stand[1], layout.cup_stand[2]}},
-            {"table_top_z", {layout.table_top_z}}};
-      else
-        st.geometry = {{"zone_center", {layout.zone_center[0], layout.zone_center[1]}},
-                       {"zone_half_size", {layout.zone_half_size}},
-                       {"table_top_z", {layout.table_top_z}},
-                       {"rest_tolerance_m", {layout.rest_tolerance_m}}};
+      st.geometry = sim::tasks::predicate_geometry(layout);
       {
         std::lock_guard lock(snaps->mutex);
         if (!snaps->last)

@@ -39,9 +39,9 @@ void SimOptions::validate() const {
 }
 
 struct SimRunner::Impl {
-  mutable std::mutex pose_mutex;             // guards latest_base_pose (read by base_pose())
-  std::array<double, 4> latest_base_pose{};  // after the latest step
-  SimRunner::Snapshot latest_snapshot;       // also guarded by pose_mutex
+  mutable std::mutex pose_mutex;  // guards latest_base_pose (read by base_pose())
+  std::array<double, 4> latest_base_pose = kUnmeasuredPose;  // after the latest step
+  SimRunner::Snapshot latest_snapshot;                       // also guarded by pose_mutex
   SimOptions options;
   std::unique_ptr<World> world;
   std::unique_ptr<robot::DdsWire> wire;

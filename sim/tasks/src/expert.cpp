@@ -240,7 +240,6 @@ constexpr double kPickPlaceAimAboveM = 0.053;
 
 ExpertPlan plan_pick_place(const TaskLayout& layout, const ExpertOptions& o, Rng& rng) {
   Timeline tl{rng, o, {}, {}};
-  auto vary = [&](double nominal, double lo, double hi) { return tl.vary(nominal, lo, hi); };
   const Eigen::Vector3d torso = torso_in_world(o) - Eigen::Vector3d(0, 0, kPickPlaceAimAboveM);
   auto to_torso = [&](double x, double y, double z) -> Eigen::Vector3d {
     return Eigen::Vector3d(x, y, z) - torso;
@@ -256,7 +255,10 @@ ExpertPlan plan_pick_place(const TaskLayout& layout, const ExpertOptions& o, Rng
   const Eigen::Quaterniond turned = about_z(yaw), level = about_z(0);
   // The object's centre in the grasp, from the end-effector (measured in the simulator: the
   // box lifts with the centre 5-7 cm ahead and 3-5 cm inwards; docs/sim.md).
-  const Eigen::Vector3d grasp(vary(0.06, 0.055, 0.065), inward * vary(0.038, 0.033, 0.043), 0);
+  // (Drawn in this order, one per statement: the order GCC gave the constructor's arguments when
+  // the plan was tuned; argument order is unspecified in C++.)
+  const double grasp_in = tl.vary(0.038, 0.033, 0.043), grasp_ahead = tl.vary(0.06, 0.055, 0.065);
+  const Eigen::Vector3d grasp(grasp_ahead, inward * grasp_in, 0);
   const Eigen::Matrix3d turn = turned.toRotationMatrix();
   const Eigen::Vector3d box_c = to_torso(box->pos[0], box->pos[1], box->pos[2]);
   const Eigen::Vector3d ee_grasp = box_c - turn * grasp;
@@ -264,12 +266,13 @@ ExpertPlan plan_pick_place(const TaskLayout& layout, const ExpertOptions& o, Rng
   // table: the arm sags and the IK misses by up to 1 cm, and a box let go above the table falls
   // and is knocked by the opening fingers. 1.5 cm short of the centre: the thumb, straightening
   // as the hand opens, pushes the box 1-4 cm inwards (measured).
-  const Eigen::Vector3d place_c = to_torso(
-      layout.zone_center[0] + vary(0, -0.005, 0.005),
-      layout.zone_center[1] - inward * 0.015 + vary(0, -0.005, 0.005), box->pos[2] - 0.008);
+  const double place_dy = tl.vary(0, -0.005, 0.005), place_dx = tl.vary(0, -0.005, 0.005);
+  const Eigen::Vector3d place_c =
+      to_torso(layout.zone_center[0] + place_dx, layout.zone_center[1] - inward * 0.015 + place_dy,
+               box->pos[2] - 0.008);
   const Eigen::Vector3d ee_place = place_c - turn * grasp;
   const Eigen::Vector3d up(0, 0, 1);
-  const double approach = vary(0.11, 0.095, 0.125), lift = vary(0.06, 0.05, 0.07);
+  const double approach = tl.vary(0.11, 0.095, 0.125), lift = tl.vary(0.06, 0.05, 0.07);
   const Eigen::Vector3d neutral = body().ee_neutral[arm];
 
   tl.keys.push_back({tl.t, neutral, level, 0});
@@ -313,7 +316,6 @@ ExpertPlan plan_pick_place(const TaskLayout& layout, const ExpertOptions& o, Rng
 // wrist, is over it; pour, hold, straighten (docs/sim.md "Generated demonstrations").
 ExpertPlan plan_pour(const TaskLayout& layout, const ExpertOptions& o, Rng& rng) {
   Timeline tl{rng, o, {}, {}};
-  auto vary = [&](double nominal, double lo, double hi) { return tl.vary(nominal, lo, hi); };
   const Eigen::Vector3d torso = torso_in_world(o);
   const TaskObject& cup = object(layout, "cup");
   const double side = cup.pos[1] >= 0 ? 1.0 : -1.0;  // +1: the cup to the left, the left hand
@@ -328,12 +330,12 @@ ExpertPlan plan_pour(const TaskLayout& layout, const ExpertOptions& o, Rng& rng)
   const double turn_rad =
       std::atan2(cup.pos[1], cup.pos[0]) - side * std::atan2(take_side, step_m + take_ahead);
   const Eigen::Vector3d cup_taken(take_ahead, side * take_side, cup.pos[2]);
-  const Eigen::Vector3d grasp(vary(0.06, 0.055, 0.065),
-                              inward * (o.pour_grasp_inward_m + vary(0, -0.004, 0.004)),
+  const double grasp_in_dy = tl.vary(0, -0.004, 0.004), grasp_ahead = tl.vary(0.06, 0.055, 0.065);
+  const Eigen::Vector3d grasp(grasp_ahead, inward * (o.pour_grasp_inward_m + grasp_in_dy),
                               -o.pour_grasp_below_m);
   const Eigen::Vector3d ee_grasp = cup_taken - torso - grasp;
   const Eigen::Vector3d up(0, 0, 1);
-  const double lift = o.pour_lift_m + vary(0, -0.005, 0.005);
+  const double lift = o.pour_lift_m + tl.vary(0, -0.005, 0.005);
   const Eigen::Vector3d neutral = body().ee_neutral[arm];
   const Eigen::Quaterniond level = about_z(0);
   // The pour: the wrist rolls about forward, the cup's top inwards.
@@ -345,9 +347,9 @@ ExpertPlan plan_pour(const TaskLayout& layout, const ExpertOptions& o, Rng& rng)
                                     cup.pos[2] + lift + o.pour_raise_m);
   const Eigen::Vector3d fall(o.pour_fall_ahead_m, inward * o.pour_fall_inward_m, 0);
   const double to_bowl_x =
-                   layout.bowl_center[0] - (cup_at_bowl.x() + fall.x()) + vary(0, -0.006, 0.006),
+                   layout.bowl_center[0] - (cup_at_bowl.x() + fall.x()) + tl.vary(0, -0.006, 0.006),
                to_bowl_y =
-                   layout.bowl_center[1] - (cup_at_bowl.y() + fall.y()) + vary(0, -0.006, 0.006);
+                   layout.bowl_center[1] - (cup_at_bowl.y() + fall.y()) + tl.vary(0, -0.006, 0.006);
   const Eigen::Vector3d ee_at_bowl = cup_at_bowl - torso - grasp;
 
   // The Dex3-1's fingers hang about 9 cm below the end-effector: at the arm's highest reach with
@@ -355,7 +357,7 @@ ExpertPlan plan_pour(const TaskLayout& layout, const ExpertOptions& o, Rng& rng)
   // robot stepped up), and a hand moved sideways up there drags the cup along (measured). So the
   // hand goes straight up at rest, the step brings the cup under the fingers, the hand moves over
   // the grasp and comes down (pour_clearance_m outside it, then in).
-  const double approach = vary(0.11, 0.10, 0.12);
+  const double approach = tl.vary(0.11, 0.10, 0.12);
   const Eigen::Vector3d out(0, side * o.pour_clearance_m, 0);
   const Eigen::Vector3d high(neutral.x(), neutral.y(), ee_grasp.z() + approach);
   tl.keys.push_back({tl.t, neutral, level, 0});

@@ -292,4 +292,17 @@ TaskVerdict evaluate(const TaskLayout& l, const std::vector<BodyPose>& poses) {
   return v;
 }
 
+std::vector<std::pair<std::string, std::vector<double>>> predicate_geometry(const TaskLayout& l) {
+  if (l.kind == TaskKind::kPourOv)
+    return {{"bowl_center", {l.bowl_center[0], l.bowl_center[1], l.bowl_center[2]}},
+            {"bowl_inner_radius", {l.bowl_inner_radius}},
+            {"bowl_height", {l.bowl_height}},
+            {"cup_stand", {l.cup_stand[0], l.cup_stand[1], l.cup_stand[2]}},
+            {"table_top_z", {l.table_top_z}}};
+  return {{"zone_center", {l.zone_center[0], l.zone_center[1]}},
+          {"zone_half_size", {l.zone_half_size}},
+          {"table_top_z", {l.table_top_z}},
+          {"rest_tolerance_m", {l.rest_tolerance_m}}};
+}
+
 }  // namespace omnidp::sim::tasks

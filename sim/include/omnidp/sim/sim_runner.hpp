@@ -19,6 +19,11 @@
 
 namespace omnidp::sim {
 
+/// A pose never measured (before the first step): NaN, never zeros.
+inline constexpr std::array<double, 4> kUnmeasuredPose = {
+    std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(),
+    std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+
 struct SimOptions {
   robot::DdsOptions dds;  // domain 1 on lo by default (unitree_mujoco's convention)
   WorldOptions world;
@@ -64,7 +69,7 @@ struct SimStats {
   /// duration runs on the host's clock, as on the robot; when the simulation lags behind real
   /// time and catches up, this differs from the requested duration.
   double loco_velocity_sim_s = 0;
-  std::array<double, 4> base_pose{};  // x, y, z [m], yaw [rad] at the end
+  std::array<double, 4> base_pose = kUnmeasuredPose;  // x, y, z [m], yaw [rad] at the end
 };
 
 class SimRunner {
@@ -86,7 +91,8 @@ class SimRunner {
   struct Snapshot {
     double sim_time_s = std::numeric_limits<double>::quiet_NaN();
     std::vector<World::FreeBody> bodies;
-    std::array<double, 4> base_pose{};  // the pelvis in the world: x, y, z [m], yaw [rad]
+    std::array<double, 4> base_pose =
+        kUnmeasuredPose;  // the pelvis in the world: x, y, z [m], yaw [rad]
   };
   Snapshot snapshot() const;
 

@@ -34,17 +34,16 @@ struct ExpertOptions {
   double walk_vx_back_m_s = 0.2;  // backward [m/s]
   double walk_vy_m_s = 0.2;       // sideways [m/s]
   double walk_dyaw_rad_s = 0.5;   // turning [rad/s]
-  // pour-ov: where the cup lies in the pelvis frame when the hand takes it (ahead, to the hand's
-  // side), the cup's centre from the end-effector inwards and below in the grasp (the fingers
-  // hang below the end-effector) and how far outside that the hand comes down, how high it is
-  // lifted,
-  // where it is held at the bowl (ahead, to the side; raised above the lift), the wrist's roll
-  // that tips it, and where the balls fall relative to the upright cup's centre (ahead, inwards).
-  double pour_take_ahead_m = 0.31, pour_take_side_m = 0.12;
+  // pour-ov, all in the pelvis frame [m, rad]:
+  double pour_take_ahead_m = 0.31, pour_take_side_m = 0.12;  // where the cup lies when taken
+  // The cup's centre from the end-effector in the grasp, inwards and below (the fingers hang
+  // below the end-effector); how far outside that the hand comes down.
   double pour_grasp_inward_m = 0.045, pour_grasp_below_m = 0.053, pour_clearance_m = 0.0;
-  double pour_lift_m = 0.06;
+  double pour_lift_m = 0.06;  // how high the cup is lifted
+  // Where the cup is held at the bowl (ahead, to the side; raised above the lift).
   double pour_at_ahead_m = 0.31, pour_at_side_m = 0.12, pour_raise_m = 0.04;
-  double pour_tilt_rad = 2.0;
+  double pour_tilt_rad = 2.0;  // the wrist's roll that tips the cup
+  // Where the balls fall relative to the upright cup's centre (ahead, inwards).
   double pour_fall_ahead_m = 0.0, pour_fall_inward_m = 0.06;
   void validate() const;
 };

@@ -16,6 +16,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace omnidp::sim::tasks {
@@ -88,5 +89,12 @@ struct TaskVerdict {
 /// Judges the layout's predicate on the objects' poses (every object of the layout must be
 /// there: std::invalid_argument names the one missing).
 TaskVerdict evaluate(const TaskLayout& layout, const std::vector<BodyPose>& poses);
+
+/// The fixed geometry evaluate() judges against, named as an episode's /raw/sim attributes:
+/// pick-place: zone_center [x, y], zone_half_size, table_top_z, rest_tolerance_m; pour-ov:
+/// bowl_center [x, y, z], bowl_inner_radius, bowl_height, cup_stand [x, y, z], table_top_z
+/// (world frame, metres).
+std::vector<std::pair<std::string, std::vector<double>>> predicate_geometry(
+    const TaskLayout& layout);
 
 }  // namespace omnidp::sim::tasks
