@@ -12,7 +12,6 @@
 #include <thread>
 
 #include "omnidp/clock.hpp"
-#include "omnidp/pacer.hpp"
 
 namespace omnidp::session {
 
@@ -26,6 +25,9 @@ void SessionOptions::validate() const {
     throw std::invalid_argument("session: episode_duration_success must be -1, 0 or 1");
   if (max_episodes < 0) throw std::invalid_argument("session: max_episodes must be >= 0");
   if (!(robot_wait_s > 0)) throw std::invalid_argument("session: robot_wait_s must be > 0");
+  if (!std::isfinite(xr_frame_wait_s) || xr_frame_wait_s < 1 / rate_hz || xr_frame_wait_s > 1.0)
+    throw std::invalid_argument("session: xr_frame_wait_s must be within 1 / rate_hz..1 s, got " +
+                                std::to_string(xr_frame_wait_s));
   teleop.validate();
 }
 
@@ -149,8 +151,9 @@ struct TeleopSession::Impl {
     return true;
   }
 
-  // A new XR frame: into the trace being saved, and its episode buttons into `pending`.
-  void take_xr_frame(const std::optional<xr::XrFrame>& xr, std::deque<Command>& pending) {
+  // A new XR frame: into the trace being saved, and its episode buttons into `pending`. True
+  // when it is new.
+  bool take_xr_frame(const std::optional<xr::XrFrame>& xr, std::deque<Command>& pending) {
     const bool new_frame = xr && xr->t_ns != last_xr_t_ns;
     if (new_frame) {
       last_xr_t_ns = xr->t_ns;
@@ -169,6 +172,7 @@ struct TeleopSession::Impl {
           break;
       }
     }
+    return new_frame;
   }
 
   // The recorder's writer stopped on an error: said once, and what was written is saved.
@@ -195,8 +199,8 @@ struct TeleopSession::Impl {
   // After a step is on the wire: its /raw/teleop row, a tracking glitch said, the status and
   // latency statistics, the step callback.
   void record_step(const teleop::TeleopStep& step, const std::optional<xr::XrFrame>& xr, bool fresh,
-                   int64_t now, int64_t mono, int64_t loop_start, int64_t publish_ns,
-                   int64_t published) {
+                   bool on_xr_frame, int64_t now, int64_t mono, int64_t loop_start,
+                   int64_t publish_ns, int64_t published) {
     dataset::TeleopSample sample = step.sample;
     sample.latency_ns[2] = publish_ns;
     if (recording()) recorder->push(sample);
@@ -222,6 +226,7 @@ struct TeleopSession::Impl {
       s.engaged = step.engaged;
       s.robot_ok = fresh;
       ++s.steps;
+      s.steps_on_xr_frame += on_xr_frame;
       s.latency.loop_hz_average = s.steps / std::max(1e-9, (mono - loop_start) * 1e-9);
       step_mono_ns[step_count++ % step_mono_ns.size()] = mono;
       ik.add(sample.latency_ns[1] * 1e-6);
@@ -232,7 +237,7 @@ struct TeleopSession::Impl {
       }
       cb = step_cb;
     }
-    if (cb) cb({xr ? xr->t_ns : 0, step.xr_fresh, now, published});
+    if (cb) cb({xr ? xr->t_ns : 0, step.xr_fresh, now, published, on_xr_frame});
   }
 
   // control_call is held across the call: on_control() returns once a call in flight is done.
@@ -430,7 +435,9 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
   robot::OtherWriterWatch other_writers;
   double loco_height = m.options.teleop.loco.height_default;  // the last height sent
 
-  FixedRatePacer pacer(m.options.rate_hz);
+  const auto clock_period_ns = static_cast<int64_t>(1e9 / m.options.rate_hz);
+  const auto xr_wait_ns = static_cast<int64_t>(m.options.xr_frame_wait_s * 1e9);
+  bool woke_on_frame = false;  // the wait before this step ended as an XR frame arrived
   bool ending = false, warned_stale = false, started = false;
   int64_t ending_since = 0;
   std::exception_ptr failure;
@@ -448,6 +455,7 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
   for (;;) {
     const int64_t now = host_time_ns();
     const int64_t mono = monotonic_ns();
+    bool new_frame = false;
     try {
       // Commands from other threads and from the XR buttons.
       std::deque<Command> pending;
@@ -456,7 +464,7 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
         pending.swap(m.commands);
       }
       const std::optional<xr::XrFrame> xr = m.source.latest(now);
-      m.take_xr_frame(xr, pending);
+      new_frame = m.take_xr_frame(xr, pending);
       if (!ending) {
         for (Command c : pending)
           if (!m.handle(c, now)) begin_ending(mono);
@@ -497,7 +505,8 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
         if (!sent && m.send_failures++ % 1000 == 0)
           m.say("a command was not sent (rejected or DDS write failed): " +
                 std::to_string(m.send_failures) + " so far");
-        m.record_step(step, xr, fresh, now, mono, loop_start, publish_ns, published);
+        m.record_step(step, xr, fresh, woke_on_frame && new_frame, now, mono, loop_start,
+                      publish_ns, published);
         m.tell_control(step, *last_state);
       } else {
         {
@@ -526,9 +535,24 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
                        static_cast<int64_t>((m.options.teleop.filter.ramp_down_s + 2.0) * 1e9)))
       break;
 
-    if (!pacer.wait()) {  // an overrun: no burst of late steps follows
+    // The next step: as the next XR frame arrives, or on the clock. After a step on a new
+    // frame the clock waits xr_frame_wait_s for the next (a headset streams every 11-14 ms);
+    // otherwise it steps every 1 / rate_hz. A step that took longer than the clock's period is
+    // an overrun: the next follows at once, and no burst of late steps catches up.
+    const int64_t step_end = monotonic_ns();
+    if (step_end - mono > clock_period_ns) {
       std::lock_guard lock(m.mutex);
       ++m.status.overruns;
+    }
+    const int64_t deadline =
+        mono + (m.options.step_on_xr_frame && woke_on_frame && new_frame ? xr_wait_ns
+                                                                          : clock_period_ns);
+    if (m.options.step_on_xr_frame) {
+      woke_on_frame = m.source.wait_for_frame(m.last_xr_t_ns, deadline);
+    } else {
+      const int64_t left = deadline - monotonic_ns();
+      if (left > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(left));
+      woke_on_frame = false;
     }
   }
   // A save in progress finishes before the session reports.

@@ -19,6 +19,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -302,6 +303,7 @@ struct WebXrServer::Impl {
 
   mutable std::mutex mutex;
   std::optional<xr::XrFrame> latest;
+  std::condition_variable frame_arrived;  // notified as `latest` takes a frame
   WebXrStats stats;
   std::function<void(const std::string&)> event_cb;
   std::vector<std::string> early_events;  // told before a callback was set
@@ -554,6 +556,7 @@ struct WebXrServer::Impl {
       latest = std::move(f);
       ++stats.messages;
     }
+    frame_arrived.notify_all();
     if (!told.empty()) event(told);
   }
 
@@ -1185,6 +1188,15 @@ WebXrServer::~WebXrServer() {
 std::optional<xr::XrFrame> WebXrServer::latest(int64_t) {
   std::lock_guard lock(impl_->mutex);
   return impl_->latest;
+}
+
+bool WebXrServer::wait_for_frame(int64_t after_t_ns, int64_t deadline_mono_ns) {
+  // steady_clock reads CLOCK_MONOTONIC, as monotonic_ns() does.
+  const std::chrono::steady_clock::time_point deadline{std::chrono::nanoseconds(deadline_mono_ns)};
+  std::unique_lock lock(impl_->mutex);
+  return impl_->frame_arrived.wait_until(lock, deadline, [&] {
+    return impl_->latest && impl_->latest->t_ns > after_t_ns;
+  });
 }
 
 std::string WebXrServer::url() const {

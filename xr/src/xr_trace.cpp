@@ -1,11 +1,14 @@
 #include "omnidp/xr/xr_trace.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
+#include <thread>
 
+#include "omnidp/clock.hpp"
 #include "omnidp/xr/xr_message.hpp"
 
 namespace omnidp::xr {
@@ -98,6 +101,32 @@ std::optional<xr::XrFrame> XrTracePlayer::latest(int64_t now_ns) {
   xr::XrFrame f = trace_.frames[next_ - 1];
   f.t_ns = start_ns_ + (f.t_ns - t0);
   return f;
+}
+
+bool XrSource::wait_for_frame(int64_t, int64_t deadline_mono_ns) {
+  const int64_t left = deadline_mono_ns - monotonic_ns();
+  if (left > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(left));
+  return false;
+}
+
+bool XrTracePlayer::wait_for_frame(int64_t after_t_ns, int64_t deadline_mono_ns) {
+  for (;;) {
+    const int64_t now = host_time_ns();
+    const auto f = latest(now);
+    if (f && f->t_ns > after_t_ns) return true;
+    const int64_t left = deadline_mono_ns - monotonic_ns();
+    if (left <= 0 || trace_.frames.empty()) return false;
+    // When the next frame is due on the host clock: the next one of this play, else the next
+    // play's first; none after the last play.
+    const int64_t t0 = trace_.frames.front().t_ns;
+    int64_t due = INT64_MAX;
+    if (next_ < trace_.frames.size())
+      due = start_ns_ + (trace_.frames[next_].t_ns - t0);
+    else if (play_ + 1 < plays_)
+      due = start_ns_ + trace_.duration_ns() + pause_ns_;
+    const int64_t wait = std::min(left, due == INT64_MAX ? left : std::max<int64_t>(0, due - now));
+    if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
+  }
 }
 
 bool XrTracePlayer::finished(int64_t now_ns) const {

@@ -1,6 +1,7 @@
 #pragma once
-// The operator's session: XR source -> TeleopController -> RobotLink at a fixed rate, with the
-// recorder and episode control (XR buttons, keyboard, command line) on top.
+// The operator's session: XR source -> TeleopController -> RobotLink, a control step as each XR
+// frame arrives and on a clock when none comes, with the recorder and episode control (XR
+// buttons, keyboard, command line) on top.
 
 #include <atomic>
 #include <cstdint>
@@ -19,7 +20,14 @@
 namespace omnidp::session {
 
 struct SessionOptions {
-  double rate_hz = 100.0;  // control loop rate [Hz]
+  // A control step runs as each new XR frame arrives (the command rate follows the headset,
+  // 72-90 Hz); the clock runs one when no frame has come for xr_frame_wait_s since the last
+  // step, and at rate_hz while none comes (before the headset streams, ramps, holds, staleness,
+  // the loco keep-alive). step_on_xr_frame = false: a fixed rate_hz loop, a frame waiting for
+  // the next tick.
+  double rate_hz = 100.0;          // the clock's step rate [Hz]
+  bool step_on_xr_frame = true;
+  double xr_frame_wait_s = 0.025;  // [s], >= 1 / rate_hz
   teleop::TeleopOptions teleop;
   robot::RobotLinkOptions link;  // where the robot is (domain 1 on lo: the simulator)
   std::optional<std::filesystem::path> save_xr_trace;  // save the XR session here
@@ -52,6 +60,7 @@ struct SessionStatus {
   bool robot_ok = false;  // fresh robot state
   LatencyStats latency;
   uint64_t steps = 0, overruns = 0;  // overruns: steps that took longer than 1/rate
+  uint64_t steps_on_xr_frame = 0;    // steps run as an XR frame arrived (the rest: the clock)
   uint64_t implausible_steps = 0;    // steps holding an arm on an implausible XR pose
   int episodes_saved = 0, episodes_discarded = 0;
   int episodes_failed = 0;           // could not be finalized (a .partial stays)
@@ -66,6 +75,7 @@ struct StepReport {
   bool xr_fresh = false;      // it was younger than the XR timeout (steered the robot)
   int64_t step_start_ns = 0;  // host clock when the step began
   int64_t published_ns = 0;   // host clock after the last command was written
+  bool on_xr_frame = false;   // the step ran because this frame arrived (else: the clock)
 };
 
 class TeleopSession {

@@ -130,6 +130,8 @@ class WebXrServer final : public XrSource, public ViewSink {
 
   std::optional<xr::XrFrame> latest(int64_t now_ns) override;
   bool finished(int64_t) const override { return false; }
+  /// Wakes as the driving page's frame is received (on its connection thread).
+  bool wait_for_frame(int64_t after_t_ns, int64_t deadline_mono_ns) override;
 
   /// The page to open in the headset's browser, token included.
   std::string url() const;

@@ -54,6 +54,12 @@ class XrSource {
   /// Called once by the session when its control loop starts (the robot is heard). A trace
   /// replays from then on, so start-up time never eats its first seconds; live sources ignore it.
   virtual void start(int64_t now_ns) { (void)now_ns; }
+  /// Blocks until latest() has a frame received after `after_t_ns` (host clock), or until
+  /// `deadline_mono_ns` (monotonic_ns()) passes. True: such a frame is there. The session's
+  /// control step runs as a frame arrives, not at the next tick. This default cannot tell when
+  /// frames come: it sleeps to the deadline and returns false (the step that follows is the
+  /// clock's, whether or not a frame came meanwhile).
+  virtual bool wait_for_frame(int64_t after_t_ns, int64_t deadline_mono_ns);
 };
 
 /// Replays a trace in real time from `start_ns`, frames re-stamped onto the host clock;
@@ -65,6 +71,8 @@ class XrTracePlayer final : public XrSource {
   bool finished(int64_t now_ns) const override;
   /// Restarts the replay at `now_ns`.
   void start(int64_t now_ns) override { restart(now_ns); }
+  /// Sleeps until the trace's next frame is due (or the deadline): frames come when they are due.
+  bool wait_for_frame(int64_t after_t_ns, int64_t deadline_mono_ns) override;
   /// Restarts the replay at `start_ns`, all plays again.
   void restart(int64_t start_ns);
   const XrTrace& trace() const { return trace_; }
