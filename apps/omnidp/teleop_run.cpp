@@ -44,9 +44,14 @@ void add_teleop_options(CLI::App& cmd, TeleopRunConfig& cfg) {
                  "topic: rt/omnidp/loco_cmd for a lower-body policy of your own (docs/dds.md)")
       ->check(CLI::IsMember({"unitree", "topic"}))
       ->capture_default_str();
-  cmd.add_option("--rate", cfg.session.rate_hz, "Control rate [Hz]")
+  cmd.add_option("--rate", cfg.session.rate_hz,
+                 "The clock's control rate [Hz]: steps when no XR frame comes (a step runs as "
+                 "each XR frame arrives)")
       ->check(CLI::Range(10.0, 1000.0))
       ->capture_default_str();
+  cmd.add_flag("!--step-on-clock-only", cfg.session.step_on_xr_frame,
+               "Step at --rate only, an XR frame waiting for the next tick (the old loop; "
+               "8-9 ms more latency)");
   cmd.add_option("--ramp", cfg.ramp_s, "Blend-weight ramp up on start and down on stop [s]")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();

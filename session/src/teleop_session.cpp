@@ -25,8 +25,8 @@ void SessionOptions::validate() const {
     throw std::invalid_argument("session: episode_duration_success must be -1, 0 or 1");
   if (max_episodes < 0) throw std::invalid_argument("session: max_episodes must be >= 0");
   if (!(robot_wait_s > 0)) throw std::invalid_argument("session: robot_wait_s must be > 0");
-  if (!std::isfinite(xr_frame_wait_s) || xr_frame_wait_s < 1 / rate_hz || xr_frame_wait_s > 1.0)
-    throw std::invalid_argument("session: xr_frame_wait_s must be within 1 / rate_hz..1 s, got " +
+  if (!std::isfinite(xr_frame_wait_s) || xr_frame_wait_s <= 0 || xr_frame_wait_s > 1.0)
+    throw std::invalid_argument("session: xr_frame_wait_s must be within 0..1 s, got " +
                                 std::to_string(xr_frame_wait_s));
   teleop.validate();
 }
@@ -436,7 +436,8 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
   double loco_height = m.options.teleop.loco.height_default;  // the last height sent
 
   const auto clock_period_ns = static_cast<int64_t>(1e9 / m.options.rate_hz);
-  const auto xr_wait_ns = static_cast<int64_t>(m.options.xr_frame_wait_s * 1e9);
+  const auto xr_wait_ns =
+      std::max(clock_period_ns, static_cast<int64_t>(m.options.xr_frame_wait_s * 1e9));
   bool woke_on_frame = false;  // the wait before this step ended as an XR frame arrived
   bool ending = false, warned_stale = false, started = false;
   int64_t ending_since = 0;
@@ -545,8 +546,8 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
       ++m.status.overruns;
     }
     const int64_t deadline =
-        mono + (m.options.step_on_xr_frame && woke_on_frame && new_frame ? xr_wait_ns
-                                                                          : clock_period_ns);
+        mono +
+        (m.options.step_on_xr_frame && woke_on_frame && new_frame ? xr_wait_ns : clock_period_ns);
     if (m.options.step_on_xr_frame) {
       woke_on_frame = m.source.wait_for_frame(m.last_xr_t_ns, deadline);
     } else {

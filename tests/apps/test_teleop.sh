@@ -37,7 +37,9 @@ for name, s in (("proprio", pt), ("command", ct), ("teleop", tt)):
     # every frame lies within the stream's span: one clock
     assert s[0] - 0.2e9 <= t[0] and t[-1] <= s[-1] + 0.2e9, (name, s[0], s[-1], t[0], t[-1])
 # Rates are judged in the normal build only.
-assert sanitized or 80 <= len(tt) / (len(t) / 10) <= 110, "teleop rows are not ~100 Hz"
+# A control step per XR frame: the rows follow the bundled trace's 72 Hz (not the 100 Hz clock).
+assert sanitized or 65 <= len(tt) / (len(t) / 10) <= 80, ("teleop rows do not follow the 72 Hz trace", len(tt) / (len(t) / 10))
+assert sanitized or abs(np.median(np.diff(tt)) - 1e9 / 72) < 1.5e6, ("teleop row spacing", np.median(np.diff(tt)) / 1e6)
 # (Rows near the episode's ends fall either side of it: more of them in a slower sanitizer build.)
 assert abs(len(ct) - len(tt)) <= (20 if sanitized else 5), ("one command row per teleop step", len(ct), len(tt))
 q = f["observations/qpos"][:]; a = f["action"][:]

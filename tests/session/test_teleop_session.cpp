@@ -3,12 +3,14 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "omnidp/clock.hpp"
 #include "omnidp/dataset/episode_reader.hpp"
 #include "omnidp/robot/dds_wire.hpp"
 #include "omnidp/robot/loco_api.hpp"
@@ -230,4 +232,94 @@ TEST(TeleopSession, WalksThroughTheLocoServiceAndStopsAtOnceOnRelease) {
       << "the release did not send a zero velocity with its next request";
   EXPECT_NEAR(runner.base_pose()[0], x_stop, 1e-9)
       << "the pelvis still moves after the zero velocity";
+}
+
+namespace {
+// Frames the test hands over one at a time; a session waiting for one wakes as it comes.
+class PushedFrames final : public xr::XrSource {
+ public:
+  void push(const xr::XrFrame& f) {
+    {
+      std::lock_guard lock(mu_);
+      latest_ = f;
+    }
+    cv_.notify_all();
+  }
+  std::optional<xr::XrFrame> latest(int64_t) override {
+    std::lock_guard lock(mu_);
+    return latest_;
+  }
+  bool finished(int64_t) const override { return false; }
+  bool wait_for_frame(int64_t after_t_ns, int64_t deadline_mono_ns) override {
+    std::unique_lock lock(mu_);
+    return cv_.wait_until(
+        lock, std::chrono::steady_clock::time_point{std::chrono::nanoseconds(deadline_mono_ns)},
+        [&] { return latest_ && latest_->t_ns > after_t_ns; });
+  }
+
+ private:
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::optional<xr::XrFrame> latest_;
+};
+}  // namespace
+
+// A control step runs as each XR frame arrives, not at the clock's next tick; with no frame the
+// clock steps. The clock here is slow (10 Hz) and waits a whole second after a frame: a fixed
+// rate loop would have run every step below on its tick.
+TEST(TeleopSession, StepsAsEachXrFrameArrivesAndOnTheClockOtherwise) {
+  const int kDomain = test::dds_domain();
+  sim::SimOptions so;
+  so.dds.domain_id = kDomain;
+  so.lidar_udp = false;
+  sim::SimRunner runner(so);
+  Background sim_thread([&](const std::atomic<bool>& stop) { runner.run(stop); });
+
+  PushedFrames xr;
+  auto options = session_options(kDomain);
+  options.rate_hz = 10;
+  options.xr_frame_wait_s = 1.0;
+  session::TeleopSession session(options, xr, nullptr);
+  std::mutex mu;
+  std::vector<session::StepReport> reports;
+  session.on_step([&](const session::StepReport& r) {
+    std::lock_guard lock(mu);
+    reports.push_back(r);
+  });
+  auto reports_now = [&] {
+    std::lock_guard lock(mu);
+    return reports;
+  };
+  Background loop([&](const std::atomic<bool>& stop) { session.run(stop); });
+  // No frame yet: the clock steps.
+  ASSERT_TRUE(wait_for([&] { return reports_now().size() >= 3; }));
+  for (const auto& r : reports_now()) EXPECT_FALSE(r.on_xr_frame);
+
+  const size_t before = reports_now().size();
+  constexpr int kFrames = 20;
+  for (int k = 0; k < kFrames; ++k) {
+    xr::XrFrame f;
+    f.t_ns = host_time_ns();
+    xr.push(f);
+    ASSERT_TRUE(wait_for([&] {
+      const auto r = reports_now();
+      return !r.empty() && r.back().xr_t_ns == f.t_ns;
+    })) << "frame "
+        << k << " steered no step";
+  }
+  auto during = reports_now();
+  during.erase(during.begin(), during.begin() + static_cast<long>(before));
+  // The steps that used the frames ran as they arrived, one step per frame (a clock step
+  // between them would have used a frame twice).
+  int on_frame = 0;
+  for (const auto& r : during) on_frame += r.on_xr_frame;
+  EXPECT_GE(on_frame, kFrames - 1);  // the first may meet a clock step already under way
+  EXPECT_LE(during.size(), static_cast<size_t>(kFrames + 1));
+  EXPECT_GE(session.status().steps_on_xr_frame, static_cast<uint64_t>(on_frame));
+  // The frames stop: after xr_frame_wait_s the clock steps again.
+  const size_t after_frames = reports_now().size();
+  ASSERT_TRUE(wait_for([&] { return reports_now().size() >= after_frames + 2; }));
+  EXPECT_FALSE(reports_now().back().on_xr_frame);
+  loop.join();
+  sim_thread.join();
 }

@@ -2,6 +2,7 @@
 
 #include <fstream>
 
+#include "omnidp/clock.hpp"
 #include "omnidp/xr/xr_message.hpp"
 #include "omnidp/xr/xr_trace.hpp"
 #include "test_support.hpp"
@@ -125,6 +126,38 @@ TEST(XrTrace, WriteReadAndReplayInRealTime) {
   EXPECT_EQ(twice.play(), 1);
   EXPECT_FALSE(twice.finished(2 * d + pause));
   EXPECT_TRUE(twice.finished(2 * d + pause + 1));
+}
+
+// The player wakes a waiting session as its next frame falls due, not before, and gives up at
+// the deadline when none does; a second play's first frame counts as the next one.
+TEST(XrTrace, PlayerWaitsForItsNextFrame) {
+  XrTrace trace;
+  for (int64_t k = 0; k < 3; ++k) {
+    XrFrame f;
+    f.t_ns = 1'000 + k * 200'000'000;  // 200 ms apart
+    trace.frames.push_back(f);
+  }
+  const int64_t start = omnidp::host_time_ns();
+  XrTracePlayer player(trace, start, 2, 100'000'000);
+  const auto first = player.latest(omnidp::host_time_ns());
+  ASSERT_TRUE(first.has_value());
+  EXPECT_EQ(first->t_ns, start);
+  // Due in ~200 ms: a 1 ms deadline passes first.
+  EXPECT_FALSE(player.wait_for_frame(first->t_ns, omnidp::monotonic_ns() + 1'000'000));
+  int64_t after = first->t_ns;
+  // The first play's second frame, then the second play's first two (the first play's last
+  // frame, at the instant its pause begins, is never current: the pause delivers nothing).
+  const int64_t second_play = start + 400'000'000 + 100'000'000;
+  for (const int64_t due : {start + 200'000'000, second_play, second_play + 200'000'000}) {
+    ASSERT_TRUE(player.wait_for_frame(after, omnidp::monotonic_ns() + 5'000'000'000));
+    const int64_t woke = omnidp::host_time_ns();
+    const auto f = player.latest(woke);
+    ASSERT_TRUE(f.has_value());
+    EXPECT_EQ(f->t_ns, due);
+    EXPECT_GE(woke, due);
+    after = f->t_ns;
+  }
+  EXPECT_EQ(player.play(), 1);
 }
 
 TEST(XrTrace, TheBundledTraceIsTheScriptedOne) {

@@ -19,8 +19,8 @@
 #include <array>
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cmath>
+#include <condition_variable>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -1194,9 +1194,8 @@ bool WebXrServer::wait_for_frame(int64_t after_t_ns, int64_t deadline_mono_ns) {
   // steady_clock reads CLOCK_MONOTONIC, as monotonic_ns() does.
   const std::chrono::steady_clock::time_point deadline{std::chrono::nanoseconds(deadline_mono_ns)};
   std::unique_lock lock(impl_->mutex);
-  return impl_->frame_arrived.wait_until(lock, deadline, [&] {
-    return impl_->latest && impl_->latest->t_ns > after_t_ns;
-  });
+  return impl_->frame_arrived.wait_until(
+      lock, deadline, [&] { return impl_->latest && impl_->latest->t_ns > after_t_ns; });
 }
 
 std::string WebXrServer::url() const {

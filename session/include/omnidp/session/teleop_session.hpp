@@ -25,9 +25,9 @@ struct SessionOptions {
   // step, and at rate_hz while none comes (before the headset streams, ramps, holds, staleness,
   // the loco keep-alive). step_on_xr_frame = false: a fixed rate_hz loop, a frame waiting for
   // the next tick.
-  double rate_hz = 100.0;          // the clock's step rate [Hz]
+  double rate_hz = 100.0;  // the clock's step rate [Hz]
   bool step_on_xr_frame = true;
-  double xr_frame_wait_s = 0.025;  // [s], >= 1 / rate_hz
+  double xr_frame_wait_s = 0.025;  // [s], 0..1 (at least 1 / rate_hz is waited)
   teleop::TeleopOptions teleop;
   robot::RobotLinkOptions link;  // where the robot is (domain 1 on lo: the simulator)
   std::optional<std::filesystem::path> save_xr_trace;  // save the XR session here
