@@ -240,6 +240,9 @@ ArmIk::ArmIk(const ArmChain& chain, const ArmIkOptions& options) : impl_(std::ma
   opts->SetStringValue("sb", "yes");
   opts->SetIntegerValue("max_iter", options.max_iterations);
   opts->SetNumericValue("max_cpu_time", options.max_cpu_time_s);
+  // One back-solve per step, refined only when its residual asks for it (a MUMPS solve less
+  // per iteration; the accuracy table is unchanged).
+  opts->SetIntegerValue("min_refinement_steps", 0);
   opts->SetNumericValue("tol", options.tolerance);
   opts->SetNumericValue("acceptable_tol", options.tolerance * 100);
   // Warm starts reuse the previous primal point and bound multipliers with a tiny barrier, so a
