@@ -1,7 +1,9 @@
 // Latency of the teleop pipeline, XR sample -> upper-body command on the wire, measured by a
 // second DDS participant that observes rt/arm_sdk. Simulator, session and observer in one
 // process, DDS over loopback. Two sources:
-//   trace:  the bundled 72 Hz trace (an XR sample waits up to one XR frame for the next step)
+//   trace:  the bundled 72 Hz trace, a control step as each frame falls due (the session's way)
+//   clock:  the same trace through the fixed 100 Hz loop (--step-on-clock-only): a frame waits
+//           for the next tick (the peer the first row is compared with)
 //   fresh:  an XR sample made at every step (the pipeline alone: IK, filter, publish, delivery)
 #include <algorithm>
 #include <atomic>
@@ -35,7 +37,7 @@ class FreshSource final : public xr::XrSource {
   xr::XrTracePlayer player_;
 };
 
-void run(const char* name, xr::XrSource& source, int domain) {
+void run(const char* name, xr::XrSource& source, int domain, bool step_on_xr_frame = true) {
   sim::SimOptions so;
   so.dds.domain_id = domain;
   so.lidar_udp = false;
@@ -56,6 +58,7 @@ void run(const char* name, xr::XrSource& source, int domain) {
 
   session::SessionOptions opt;
   opt.link.dds.domain_id = domain;
+  opt.step_on_xr_frame = step_on_xr_frame;
   session::TeleopSession s(opt, source, nullptr);
   std::vector<session::StepReport> steps;
   s.on_step([&](const session::StepReport& r) {
@@ -88,18 +91,22 @@ void run(const char* name, xr::XrSource& source, int domain) {
   std::printf(
       "%-6s  steps %5zu  XR sample -> on the wire: p50 %6.2f ms  p99 %6.2f ms  max %6.2f ms"
       "  | step start -> on the wire p50 %.2f ms  | IK p50 %.2f ms p99 %.2f ms  | loop %.1f Hz, "
-      "%llu overruns\n",
+      "%llu overruns, %llu steps on XR frames\n",
       name, total.size(), pct(total, 0.5), pct(total, 0.99), pct(total, 1.0), pct(wire, 0.5),
       status.latency.ik_p50, status.latency.ik_p99, status.latency.loop_hz_average,
-      static_cast<unsigned long long>(status.overruns));
+      static_cast<unsigned long long>(status.overruns),
+      static_cast<unsigned long long>(status.steps_on_xr_frame));
 }
 }  // namespace
 
 int main() {
   std::printf(
-      "teleop pipeline latency, 100 Hz control loop, simulator + observer on loopback DDS\n");
+      "teleop pipeline latency, a step per XR frame (100 Hz clock otherwise), simulator + "
+      "observer on loopback DDS\n");
   xr::XrTracePlayer trace(xr::bundled_trace("pick-and-place"), omnidp::host_time_ns());
   run("trace", trace, 160);
+  xr::XrTracePlayer clocked(xr::bundled_trace("pick-and-place"), omnidp::host_time_ns());
+  run("clock", clocked, 162, false);
   FreshSource fresh(xr::bundled_trace("pick-and-place"));
   run("fresh", fresh, 161);
   return 0;
