@@ -30,6 +30,12 @@ const char* to_string(IkStatus s) {
   return "?";
 }
 
+bool is_ipopt_linear_solver(const std::string& name) {
+  for (const char* known : {"mumps", "ma27", "ma57", "ma77", "ma86", "ma97"})
+    if (name == known) return true;
+  return false;
+}
+
 void ArmIkOptions::validate() const {
   auto bad = [](const char* what) { throw std::invalid_argument(what); };
   if (!(w_position > 0)) bad("w_position must be > 0");
@@ -40,6 +46,10 @@ void ArmIkOptions::validate() const {
   if (!(max_cpu_time_s > 0)) bad("max_cpu_time_s must be > 0");
   if (!(tolerance > 0)) bad("tolerance must be > 0");
   if (!q_rest.allFinite()) bad("q_rest must be finite");
+  if (!is_ipopt_linear_solver(linear_solver))
+    throw std::invalid_argument(
+        "linear_solver must be one of mumps, ma27, ma57, ma77, ma86, ma97; got '" + linear_solver +
+        "'");
 }
 
 namespace {
@@ -253,12 +263,30 @@ ArmIk::ArmIk(const ArmChain& chain, const ArmIkOptions& options) : impl_(std::ma
   opts->SetNumericValue("warm_start_mult_bound_push", 1e-9);
   if (options.hessian == IkHessian::kLimitedMemory)
     opts->SetStringValue("hessian_approximation", "limited-memory");
+  if (!opts->SetStringValue("linear_solver", options.linear_solver))
+    throw std::invalid_argument("Ipopt does not know the linear solver '" + options.linear_solver +
+                                "'");
   if (m.app->Initialize() != Ipopt::Solve_Succeeded)
     throw std::runtime_error("Ipopt: could not initialize the IK solver");
   m.problem = new IkProblem();
   m.problem->chain = &m.chain;
   m.problem->options = &m.options;
   m.last_good = m.clamp(options.q_rest);
+  // An HSL solver is loaded at the first solve: try one now, so that a missing library is said
+  // at start, not as a held arm in the middle of a session.
+  if (options.linear_solver != "mumps") {
+    Eigen::Isometry3d rest_pose;
+    arm_forward(m.chain, m.last_good, rest_pose);
+    const IkResult probe = solve(rest_pose, &m.last_good);
+    if (probe.status == IkStatus::kSolverError)
+      throw std::runtime_error(
+          "Ipopt could not solve with the linear solver '" + options.linear_solver + "' (" +
+          probe.message +
+          "): Ipopt loads HSL solvers from libhsl.so on the library path (LD_LIBRARY_PATH); "
+          "Debian ships none (the default, mumps, needs nothing)");
+    m.last_good = m.clamp(options.q_rest);
+    m.have_multipliers = false;
+  }
 }
 
 ArmIk::~ArmIk() = default;

@@ -100,6 +100,12 @@ $omnidp teleop --xr-trace pick-and-place --record "$tmp/auto" --auto-start --epi
 echo '{"not": "a trace"}' >"$tmp/bad.xrtrace"
 $omnidp teleop --xr-trace "$tmp/bad.xrtrace" --domain 138 >/dev/null 2>"$tmp/bad.err" && fail "bad trace accepted"
 grep -q "bad.xrtrace:1: not an omnidp XR trace" "$tmp/bad.err" || { cat "$tmp/bad.err"; fail "bad trace message"; }
+# An HSL linear solver for the IK: without libhsl.so (Debian ships none) one clear line at start.
+if ! /sbin/ldconfig -p | grep -q "libhsl.so "; then
+  $omnidp teleop --xr-trace pick-and-place --ipopt-linear-solver ma27 --domain 138 --no-keyboard \
+    >/dev/null 2>"$tmp/hsl.err" && fail "ma27 accepted without libhsl.so"
+  grep -q "linear solver 'ma27'.*libhsl.so" "$tmp/hsl.err" || { cat "$tmp/hsl.err"; fail "no libhsl.so message"; }
+fi
 
 # kill -9 of a recording teleop session, then recover: a valid episode.
 $omnidp teleop --xr-trace pick-and-place --record "$tmp/crash" --domain 139 --no-keyboard \

@@ -44,7 +44,10 @@ t = f["observations/t_ns"][:]
 assert 35 <= len(t) <= 45, len(t)            # X at 0.5 s and 4.6 s: 4.1 s at 10 Hz
 tt = f["raw/teleop/t_ns"][:]
 import os  # a sanitizer build (OMNIDP_SANITIZED) steps slower: rates are judged in the normal build
-assert os.environ.get("OMNIDP_SANITIZED") or len(tt) > 350, len(tt)
+# A control step per XR frame: the rows follow the client's 72 Hz stream (the clock's 100 Hz
+# only fills a gap in it).
+dur = len(t) / 10
+assert os.environ.get("OMNIDP_SANITIZED") or 0.85 * 72 * dur <= len(tt) <= 100 * dur + 10, (len(tt), dur)
 q = f["observations/qpos"][:]; a = f["action"][:]
 assert np.ptp(a[:, 7:14], axis=0).max() > 0.05, "right arm targets did not move"
 assert np.ptp(a[:, 21:28]) > 1.0, "right hand did not close"

@@ -42,6 +42,19 @@ session::SessionOptions session_options(int domain) {
 
 using test::Background;
 
+// The simulator on `domain` without its LiDAR, stepping until the test ends.
+struct Simulator {
+  explicit Simulator(int domain) : runner(options(domain)) {}
+  static sim::SimOptions options(int domain) {
+    sim::SimOptions so;
+    so.dds.domain_id = domain;
+    so.lidar_udp = false;
+    return so;
+  }
+  sim::SimRunner runner;
+  Background thread{[this](const std::atomic<bool>& stop) { runner.run(stop); }};
+};
+
 // What the session said to the operator.
 class Messages {
  public:
@@ -114,11 +127,7 @@ TEST(TeleopSession, AStartWhileTheLastEpisodeIsSavedFollowsWithoutBlockingTheLoo
 // appears and when it is gone; the session's own writer and the simulator do not count.
 TEST(TeleopSession, WarnsWhileAnotherProgramCommandsTheArms) {
   const int kDomain = test::dds_domain();
-  sim::SimOptions so;
-  so.dds.domain_id = kDomain;
-  so.lidar_udp = false;
-  sim::SimRunner runner(so);
-  Background sim_thread([&](const std::atomic<bool>& stop) { runner.run(stop); });
+  Simulator sim(kDomain);
 
   NoXr xr;
   session::TeleopSession session(session_options(kDomain), xr, nullptr);
@@ -148,7 +157,7 @@ TEST(TeleopSession, WarnsWhileAnotherProgramCommandsTheArms) {
   ASSERT_TRUE(wait_for([&] { return said("the other program commanding the robot is gone"); }));
   EXPECT_EQ(session.status().other_command_writers, 0);
   loop.join();
-  sim_thread.join();
+  sim.thread.join();
 }
 
 namespace {
@@ -180,11 +189,7 @@ class StickOperator final : public xr::XrSource {
 // zero velocity with the very next request.
 TEST(TeleopSession, WalksThroughTheLocoServiceAndStopsAtOnceOnRelease) {
   const int kDomain = test::dds_domain();
-  sim::SimOptions so;
-  so.dds.domain_id = kDomain;
-  so.lidar_udp = false;
-  sim::SimRunner runner(so);
-  Background sim_thread([&](const std::atomic<bool>& stop) { runner.run(stop); });
+  Simulator sim(kDomain);
   robot::DdsOptions oo;
   oo.domain_id = kDomain;
   oo.iface = "lo";
@@ -205,7 +210,7 @@ TEST(TeleopSession, WalksThroughTheLocoServiceAndStopsAtOnceOnRelease) {
   ASSERT_TRUE(wait_for([&] { return session.status().steps > 10; }));
   EXPECT_EQ(messages.count("locomotion service"), 0) << "the simulator's service answers";
   op.walking = true;
-  ASSERT_TRUE(wait_for([&] { return runner.base_pose()[0] > 0.3; }));
+  ASSERT_TRUE(wait_for([&] { return sim.runner.base_pose()[0] > 0.3; }));
   size_t before_release;
   {
     std::lock_guard lock(mu);
@@ -218,7 +223,7 @@ TEST(TeleopSession, WalksThroughTheLocoServiceAndStopsAtOnceOnRelease) {
     std::lock_guard lock(mu);
     return requests.size() > before_release + 2;
   }));
-  const double x_stop = runner.base_pose()[0];
+  const double x_stop = sim.runner.base_pose()[0];
   loop.join();
   std::lock_guard lock(mu);
   // The first request after the release and every one after it: zero.
@@ -230,7 +235,7 @@ TEST(TeleopSession, WalksThroughTheLocoServiceAndStopsAtOnceOnRelease) {
     }
   EXPECT_EQ(requests[before_release + 1], (std::array<double, 3>{0, 0, 0}))
       << "the release did not send a zero velocity with its next request";
-  EXPECT_NEAR(runner.base_pose()[0], x_stop, 1e-9)
+  EXPECT_NEAR(sim.runner.base_pose()[0], x_stop, 1e-9)
       << "the pelvis still moves after the zero velocity";
 }
 
@@ -269,11 +274,7 @@ class PushedFrames final : public xr::XrSource {
 // rate loop would have run every step below on its tick.
 TEST(TeleopSession, StepsAsEachXrFrameArrivesAndOnTheClockOtherwise) {
   const int kDomain = test::dds_domain();
-  sim::SimOptions so;
-  so.dds.domain_id = kDomain;
-  so.lidar_udp = false;
-  sim::SimRunner runner(so);
-  Background sim_thread([&](const std::atomic<bool>& stop) { runner.run(stop); });
+  Simulator sim(kDomain);
 
   PushedFrames xr;
   auto options = session_options(kDomain);
@@ -321,5 +322,5 @@ TEST(TeleopSession, StepsAsEachXrFrameArrivesAndOnTheClockOtherwise) {
   ASSERT_TRUE(wait_for([&] { return reports_now().size() >= after_frames + 2; }));
   EXPECT_FALSE(reports_now().back().on_xr_frame);
   loop.join();
-  sim_thread.join();
+  sim.thread.join();
 }

@@ -1,3 +1,4 @@
+#include <dlfcn.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -164,5 +165,39 @@ TEST(ArmIkOptions, ValidateNamesTheField) {
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("w_position"), std::string::npos);
+  }
+}
+
+// An HSL linear solver is Ipopt's to load from libhsl.so: where there is none (Debian ships
+// none) the solver says so at construction, naming the library; where there is one, it solves.
+// An unknown name is refused naming the choices.
+TEST(ArmIk, AnHslLinearSolverIsLoadedOrRefusedAtStart) {
+  const ArmChain c = ArmChain::make(robot::RobotModel::g1(), robot::Arm::kLeft);
+  ArmIkOptions o = tracking();
+  o.linear_solver = "ma27";
+  void* hsl = dlopen("libhsl.so", RTLD_LAZY);
+  if (hsl == nullptr) {
+    try {
+      ArmIk ik(c, o);
+      FAIL() << "no libhsl.so here, and yet ma27 was accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("libhsl.so"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("ma27"), std::string::npos) << e.what();
+    }
+  } else {
+    dlclose(hsl);
+    ArmIk ik(c, o);
+    Eigen::Isometry3d target;
+    robot::arm_forward(c, ArmVector((c.lower + c.upper) / 2), target);
+    EXPECT_TRUE(ik.solve(target).reached);
+  }
+  o.linear_solver = "ma28";
+  try {
+    o.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("linear_solver must be one of mumps, ma27"),
+              std::string::npos)
+        << e.what();
   }
 }
