@@ -7,6 +7,7 @@
 
 #include "omnidp/clock.hpp"
 #include "omnidp/robot/robot_model.hpp"
+#include "omnidp/teleop/arm_ik.hpp"
 
 namespace omnidp::app {
 
@@ -51,8 +52,8 @@ void add_teleop_options(CLI::App& cmd, TeleopRunConfig& cfg) {
       ->capture_default_str();
   cmd.add_option("--ipopt-linear-solver", cfg.session.teleop.ik.linear_solver,
                  "The IK's linear solver inside Ipopt: mumps (Debian's), or an HSL one (ma27, "
-                 "ma57, ma77, ma86, ma97) that Ipopt loads from libhsl.so on the library path")
-      ->check(CLI::IsMember({"mumps", "ma27", "ma57", "ma77", "ma86", "ma97"}))
+                 "ma57, ...) that Ipopt loads from libhsl.so on the library path")
+      ->check(CLI::IsMember(teleop::kIpoptLinearSolvers))
       ->capture_default_str();
   cmd.add_flag("!--step-on-clock-only", cfg.session.step_on_xr_frame,
                "Step at --rate only, an XR frame waiting for the next tick (the old loop; "

@@ -1,6 +1,7 @@
 #include "omnidp/inference/policy.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -279,6 +280,105 @@ struct Policy::Impl {
   }
 };
 
+namespace {
+
+// The weight file's `config` attribute (PolicyConfig), every setting range-checked before a
+// tensor is read: a number that is not an integer, out of range, or inconsistent with another
+// setting is refused naming the setting (what the tensors fix — widths, kernel — is checked
+// against their shapes as they load).
+PolicyConfig parse_config(const std::string& file, const std::string& text) {
+  const auto fail = [&](const std::string& what) {
+    return std::runtime_error(file + ": config: " + what);
+  };
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw fail(e.what());
+  }
+  if (!j.is_object()) throw fail("not a JSON object");
+  const auto field = [&](const char* name) -> const nlohmann::json& {
+    const auto it = j.find(name);
+    if (it == j.end()) throw fail(std::string("'") + name + "' is missing");
+    return *it;
+  };
+  const auto integer = [&](const nlohmann::json& v, const std::string& name, int64_t lo,
+                           int64_t hi) {
+    // An unsigned JSON number above int64's range is out of range too, never wrapped.
+    const bool whole =
+        v.is_number_integer() &&
+        (!v.is_number_unsigned() || v.get<uint64_t>() <= static_cast<uint64_t>(INT64_MAX));
+    if (!whole || v.get<int64_t>() < lo || v.get<int64_t>() > hi)
+      throw fail("'" + name + "' must be an integer in [" + std::to_string(lo) + ", " +
+                 std::to_string(hi) + "], not " + v.dump());
+    return static_cast<int>(v.get<int64_t>());
+  };
+  const auto setting = [&](const char* name, int64_t lo, int64_t hi) {
+    return integer(field(name), name, lo, hi);
+  };
+  const auto widths = [&](const char* name) {
+    const nlohmann::json& v = field(name);
+    if (!v.is_array() || v.empty() || v.size() > 16)
+      throw fail(std::string("'") + name + "' must be a list of 1 to 16 widths, not " + v.dump());
+    std::vector<int> out;
+    for (size_t i = 0; i < v.size(); ++i)
+      out.push_back(integer(v[i], std::string(name) + "[" + std::to_string(i) + "]", 1, 4096));
+    return out;
+  };
+  const auto flag = [&](const char* name) {
+    const nlohmann::json& v = field(name);
+    if (!v.is_boolean()) throw fail(std::string("'") + name + "' must be true or false");
+    return v.get<bool>();
+  };
+  constexpr int kMaxWidth = 4096;
+  PolicyConfig c;
+  c.frames = setting("frames", 1, 64);
+  c.points = setting("points", 1, 65536);
+  if (c.frames * c.points > 64 * 4096)
+    throw fail("frames x points = " + std::to_string(int64_t{c.frames} * c.points) +
+               " is over 262144 points per observation");
+  c.stage_dims = widths("stage_dims");
+  c.feature_dim = setting("feature_dim", 1, kMaxWidth);
+  c.attention_hidden = setting("attention_hidden", 1, kMaxWidth);
+  c.attention_uses_feature = flag("attention_uses_feature");
+  c.state_dim = setting("state_dim", 1, kMaxWidth);
+  c.action_dim = setting("action_dim", 1, kMaxWidth);
+  c.horizon = setting("horizon", 1, 1024);
+  c.step_embed_dim = setting("step_embed_dim", 4, kMaxWidth);
+  if (c.step_embed_dim % 2 != 0)
+    throw fail("'step_embed_dim' must be even (sin and cos halves), not " +
+               std::to_string(c.step_embed_dim));
+  c.down_dims = widths("down_dims");
+  c.kernel_size = setting("kernel_size", 1, 31);
+  if (c.kernel_size % 2 == 0)
+    throw fail("'kernel_size' must be odd (the convolution keeps the length), not " +
+               std::to_string(c.kernel_size));
+  c.n_groups = setting("n_groups", 1, kMaxWidth);
+  for (size_t i = 0; i < c.down_dims.size(); ++i)  // every GroupNorm is over a U-Net width
+    if (c.down_dims[i] % c.n_groups != 0)
+      throw fail("'n_groups' " + std::to_string(c.n_groups) + " does not divide down_dims[" +
+                 std::to_string(i) + "] = " + std::to_string(c.down_dims[i]));
+  // The U-Net halves the length at every level but the last and doubles it back.
+  const int halvings = static_cast<int>(c.down_dims.size()) - 1;
+  if (halvings > 10 || c.horizon % (1 << halvings) != 0)
+    throw fail("'horizon' " + std::to_string(c.horizon) + " must be a multiple of 2^" +
+               std::to_string(halvings) + " (one halving per level of down_dims but the last)");
+  c.train_timesteps = setting("train_timesteps", 1, 10000);
+  c.inference_steps = setting("inference_steps", 1, c.train_timesteps);
+  const nlohmann::json& prediction = field("prediction_type");
+  if (prediction != "epsilon" && prediction != "sample")
+    throw fail("'prediction_type' must be \"epsilon\" or \"sample\", not " + prediction.dump());
+  c.predict_epsilon = prediction == "epsilon";
+  c.clip_sample = flag("clip_sample");
+  const auto encoder = j.find("encoder");  // files written before it: tap
+  if (encoder != j.end() && *encoder != "tap" && *encoder != "maxpool")
+    throw fail("'encoder' must be \"tap\" or \"maxpool\", not " + encoder->dump());
+  c.max_pooling = encoder != j.end() && *encoder == "maxpool";
+  return c;
+}
+
+}  // namespace
+
 Policy::Policy() : impl_(std::make_unique<Impl>()) {}
 Policy::~Policy() = default;
 Policy::Policy(Policy&&) noexcept = default;
@@ -291,35 +391,7 @@ Policy Policy::load(const std::filesystem::path& path) {
   Impl& m = *p.impl_;
   m.file = path.string();
   const std::string config_text = read_weight_file(m.file, m.t);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(config_text);
-    PolicyConfig& c = m.c;
-    c.frames = j.at("frames");
-    c.points = j.at("points");
-    c.stage_dims = j.at("stage_dims").get<std::vector<int>>();
-    c.feature_dim = j.at("feature_dim");
-    c.attention_hidden = j.at("attention_hidden");
-    c.attention_uses_feature = j.at("attention_uses_feature");
-    c.state_dim = j.at("state_dim");
-    c.action_dim = j.at("action_dim");
-    c.horizon = j.at("horizon");
-    c.step_embed_dim = j.at("step_embed_dim");
-    c.down_dims = j.at("down_dims").get<std::vector<int>>();
-    c.kernel_size = j.at("kernel_size");
-    c.n_groups = j.at("n_groups");
-    c.train_timesteps = j.at("train_timesteps");
-    c.inference_steps = j.at("inference_steps");
-    c.predict_epsilon = j.at("prediction_type") == "epsilon";
-    c.clip_sample = j.at("clip_sample");
-    const std::string encoder = j.value("encoder", std::string("tap"));  // files before it: tap
-    if (encoder != "tap" && encoder != "maxpool")
-      throw std::runtime_error(m.file + ": config: encoder '" + encoder +
-                               "' is neither 'tap' nor 'maxpool'");
-    c.max_pooling = encoder == "maxpool";
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(m.file + ": config: " + e.what());
-  }
+  m.c = parse_config(m.file, config_text);
   const PolicyConfig& c = m.c;
   hsize_t prev = 3;
   for (size_t i = 0; i < c.stage_dims.size(); ++i) {

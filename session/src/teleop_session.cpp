@@ -456,7 +456,7 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
   for (;;) {
     const int64_t now = host_time_ns();
     const int64_t mono = monotonic_ns();
-    bool new_frame = false;
+    bool stepped_on_frame = false;  // this step steers by a frame whose arrival woke it
     try {
       // Commands from other threads and from the XR buttons.
       std::deque<Command> pending;
@@ -465,7 +465,7 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
         pending.swap(m.commands);
       }
       const std::optional<xr::XrFrame> xr = m.source.latest(now);
-      new_frame = m.take_xr_frame(xr, pending);
+      stepped_on_frame = m.take_xr_frame(xr, pending) && woke_on_frame;
       if (!ending) {
         for (Command c : pending)
           if (!m.handle(c, now)) begin_ending(mono);
@@ -506,8 +506,8 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
         if (!sent && m.send_failures++ % 1000 == 0)
           m.say("a command was not sent (rejected or DDS write failed): " +
                 std::to_string(m.send_failures) + " so far");
-        m.record_step(step, xr, fresh, woke_on_frame && new_frame, now, mono, loop_start,
-                      publish_ns, published);
+        m.record_step(step, xr, fresh, stepped_on_frame, now, mono, loop_start, publish_ns,
+                      published);
         m.tell_control(step, *last_state);
       } else {
         {
@@ -545,16 +545,10 @@ void TeleopSession::run(const std::atomic<bool>& stop) {
       std::lock_guard lock(m.mutex);
       ++m.status.overruns;
     }
-    const int64_t deadline =
-        mono +
-        (m.options.step_on_xr_frame && woke_on_frame && new_frame ? xr_wait_ns : clock_period_ns);
-    if (m.options.step_on_xr_frame) {
-      woke_on_frame = m.source.wait_for_frame(m.last_xr_t_ns, deadline);
-    } else {
-      const int64_t left = deadline - monotonic_ns();
-      if (left > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(left));
-      woke_on_frame = false;
-    }
+    const int64_t deadline = mono + (stepped_on_frame ? xr_wait_ns : clock_period_ns);
+    woke_on_frame = m.options.step_on_xr_frame
+                        ? m.source.wait_for_frame(m.last_xr_t_ns, deadline)
+                        : m.source.XrSource::wait_for_frame(m.last_xr_t_ns, deadline);  // sleeps
   }
   // A save in progress finishes before the session reports.
   if (m.recorder) {

@@ -30,12 +30,6 @@ const char* to_string(IkStatus s) {
   return "?";
 }
 
-bool is_ipopt_linear_solver(const std::string& name) {
-  for (const char* known : {"mumps", "ma27", "ma57", "ma77", "ma86", "ma97"})
-    if (name == known) return true;
-  return false;
-}
-
 void ArmIkOptions::validate() const {
   auto bad = [](const char* what) { throw std::invalid_argument(what); };
   if (!(w_position > 0)) bad("w_position must be > 0");
@@ -46,10 +40,13 @@ void ArmIkOptions::validate() const {
   if (!(max_cpu_time_s > 0)) bad("max_cpu_time_s must be > 0");
   if (!(tolerance > 0)) bad("tolerance must be > 0");
   if (!q_rest.allFinite()) bad("q_rest must be finite");
-  if (!is_ipopt_linear_solver(linear_solver))
-    throw std::invalid_argument(
-        "linear_solver must be one of mumps, ma27, ma57, ma77, ma86, ma97; got '" + linear_solver +
-        "'");
+  if (std::find(kIpoptLinearSolvers.begin(), kIpoptLinearSolvers.end(), linear_solver) ==
+      kIpoptLinearSolvers.end()) {
+    std::string choices;
+    for (const auto& name : kIpoptLinearSolvers) choices += (choices.empty() ? "" : ", ") + name;
+    throw std::invalid_argument("linear_solver must be one of " + choices + "; got '" +
+                                linear_solver + "'");
+  }
 }
 
 namespace {

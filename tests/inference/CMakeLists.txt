@@ -21,3 +21,9 @@ target_link_libraries(test_policy_runner PRIVATE omnidp::policy_runner omnidp::s
 target_compile_definitions(test_policy_runner PRIVATE OMNIDP_TINY_POLICY="${OMNIDP_TINY_POLICY}")
 gtest_discover_tests(test_policy_runner DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED tiny_policy)
+add_executable(test_policy_config test_policy_config.cpp)
+target_link_libraries(test_policy_config PRIVATE omnidp::inference omnidp::h5 ${HDF5_C_LIBRARIES}
+                      nlohmann_json::nlohmann_json GTest::gtest_main)
+target_compile_definitions(test_policy_config PRIVATE OMNIDP_TINY_POLICY="${OMNIDP_TINY_POLICY}")
+gtest_discover_tests(test_policy_config DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 60 FIXTURES_REQUIRED tiny_policy)

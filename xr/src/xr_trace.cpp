@@ -120,11 +120,10 @@ bool XrTracePlayer::wait_for_frame(int64_t after_t_ns, int64_t deadline_mono_ns)
     // play's first; none after the last play.
     const int64_t t0 = trace_.frames.front().t_ns;
     // (In a pause, none is current until the next play: its first frame is the next.)
-    const bool more_plays = play_ + 1 < plays_;
     int64_t due = INT64_MAX;
     if (next_ < trace_.frames.size() && now - start_ns_ <= trace_.duration_ns())
       due = start_ns_ + (trace_.frames[next_].t_ns - t0);
-    else if (more_plays)
+    else if (play_ + 1 < plays_)
       due = start_ns_ + trace_.duration_ns() + pause_ns_;
     const int64_t wait = std::min(left, due == INT64_MAX ? left : std::max<int64_t>(0, due - now));
     if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));

@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "omnidp/robot/arm_kinematics.hpp"
 
@@ -32,16 +33,17 @@ struct ArmIkOptions {
   double tolerance = 1e-7;                  // Ipopt's convergence tolerance
   double reached_position_m = 1e-3;         // "reached": position error at most this [m]
   double reached_rotation_rad = 0.0174533;  // ... and rotation error at most this (1°)
-  // Ipopt's linear solver: "mumps" (Debian's Ipopt has only MUMPS built in), or an HSL solver
-  // ("ma27", "ma57", "ma77", "ma86", "ma97") that Ipopt loads at run time from libhsl.so on the
-  // library path, where a user has one (HSL's licence keeps it out of Debian).
+  // Ipopt's linear solver, one of kIpoptLinearSolvers: "mumps" (Debian's Ipopt has only MUMPS
+  // built in), or an HSL solver that Ipopt loads at run time from libhsl.so on the library path,
+  // where a user has one (HSL's licence keeps it out of Debian).
   std::string linear_solver = "mumps";
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };
 
-/// Whether `name` is one of ArmIkOptions::linear_solver's choices.
-bool is_ipopt_linear_solver(const std::string& name);
+/// ArmIkOptions::linear_solver's choices: Ipopt's names, MUMPS first (the default).
+inline const std::vector<std::string> kIpoptLinearSolvers{"mumps", "ma27", "ma57",
+                                                          "ma77",  "ma86", "ma97"};
 
 enum class IkStatus {
   kConverged,      // Ipopt converged (the target may still be out of reach: see reached)
