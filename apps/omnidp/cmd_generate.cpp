@@ -114,6 +114,9 @@ Run add_generate(CLI::App& app) {
       eo.vary = cfg->vary;
       TeleopRunConfig t;
       eo.loco = t.session.teleop.loco;  // the map the session will apply to the expert's sticks
+      // The expert's wrist plans start from the zero pose, where the robot stands (its neutral
+      // targets, sim/tasks/src/expert.cpp): no ready pose to ramp to first.
+      t.session.teleop.ready_pose.reset();
       const auto plan = sim::tasks::plan_expert(layout, eo);
       t.xr_trace_frames = std::make_shared<xr::XrTrace>(plan.trace);
       t.xr_trace_name =

@@ -189,8 +189,9 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
   // Through the printer, after the lines still queued.
   std::ostringstream summary;
   summary << st.steps << " control steps (" << st.steps_on_xr_frame << " on XR frames, "
-          << st.overruns << " overran), " << st.episodes_saved << " episodes saved, "
-          << st.episodes_discarded << " discarded; "
+          << st.overruns << " overran, IK reached on "
+          << (st.steps ? std::to_string(100 * st.steps_ik_ok / st.steps) + " %" : "none") << "), "
+          << st.episodes_saved << " episodes saved, " << st.episodes_discarded << " discarded; "
           << "XR->wire p50 " << ms(st.latency.xr_to_wire_p50) << " ms p99 "
           << ms(st.latency.xr_to_wire_p99) << " ms, IK p50 " << ms(st.latency.ik_p50) << " ms p99 "
           << ms(st.latency.ik_p99) << " ms";

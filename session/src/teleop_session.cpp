@@ -227,6 +227,7 @@ struct TeleopSession::Impl {
       s.robot_ok = fresh;
       ++s.steps;
       s.steps_on_xr_frame += on_xr_frame;
+      s.steps_ik_ok += sample.ik_ok;
       s.latency.loop_hz_average = s.steps / std::max(1e-9, (mono - loop_start) * 1e-9);
       step_mono_ns[step_count++ % step_mono_ns.size()] = mono;
       ik.add(sample.latency_ns[1] * 1e-6);

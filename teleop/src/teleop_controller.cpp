@@ -10,7 +10,17 @@
 
 namespace omnidp::teleop {
 
+std::array<robot::ArmVector, 2> g1_ready_pose() {
+  std::array<robot::ArmVector, 2> q;
+  q[0] << -0.3, 0.15, 0.0, -0.5, 0.0, 0.8, 0.0;
+  q[1] << -0.3, -0.15, 0.0, -0.5, 0.0, 0.8, 0.0;
+  return q;
+}
+
 void TeleopOptions::validate() const {
+  if (ready_pose)
+    for (const auto& q : *ready_pose)
+      if (!q.allFinite()) throw std::invalid_argument("teleop: ready_pose must be finite");
   arm.validate();
   ik.validate();
   loco.validate();
@@ -61,7 +71,21 @@ struct TeleopController::Impl {
         head_gate(o.tracking.max_head_from_origin_m, o.tracking),
         hand_gate{TrackingGate(o.tracking.max_controller_from_head_m, o.tracking),
                   TrackingGate(o.tracking.max_controller_from_head_m, o.tracking)} {
-    for (int a = 0; a < 2; ++a) ik[a] = std::make_unique<ArmIk>(chains[a], o.ik);
+    for (int a = 0; a < 2; ++a) {
+      ArmIkOptions arm_ik = o.ik;
+      if (o.ready_pose) {
+        const robot::ArmVector& q = (*o.ready_pose)[a];
+        for (int i = 0; i < 7; ++i)
+          if (q[i] < chains[a].lower[i] || q[i] > chains[a].upper[i])
+            throw std::invalid_argument(
+                "teleop: ready_pose: " + model.joints()[chains[a].joints[i]].name + " " +
+                std::to_string(q[i]) + " rad is outside its limits [" +
+                std::to_string(chains[a].lower[i]) + ", " + std::to_string(chains[a].upper[i]) +
+                "]");
+        arm_ik.q_rest = q;
+      }
+      ik[a] = std::make_unique<ArmIk>(chains[a], arm_ik);
+    }
   }
 };
 
@@ -82,7 +106,10 @@ void TeleopController::start(const robot::RobotState& measured, int64_t steady_n
   Impl& m = *impl_;
   for (int a = 0; a < 2; ++a) {
     robot::ArmVector q;
-    for (int i = 0; i < 7; ++i) q[i] = measured.q[m.chains[a].joints[i]];
+    if (m.options.ready_pose)
+      q = (*m.options.ready_pose)[a];
+    else
+      for (int i = 0; i < 7; ++i) q[i] = measured.q[m.chains[a].joints[i]];
     m.ik[a]->reset(q);
     Eigen::Isometry3d wrist;
     robot::arm_forward(m.chains[a], m.ik[a]->last_good(), wrist);

@@ -58,6 +58,7 @@ constexpr double kIkSlowdown = 1;
 
 TEST(TeleopController, TakesOverFromTheMeasuredPoseThenFollowsTheEngagedController) {
   TeleopOptions o;
+  o.ready_pose.reset();  // the arms stay where they are measured
   o.ik.max_cpu_time_s *= kIkSlowdown;
   o.filter.ramp_up_s = 0.2;
   // Tracking weights (the default regularisation makes the wrist trail by design).
@@ -118,6 +119,65 @@ TEST(TeleopController, TakesOverFromTheMeasuredPoseThenFollowsTheEngagedControll
   EXPECT_TRUE(tc.finished());
   EXPECT_EQ(st.command.arm_sdk_weight, 0.0);
   for (int i = 0; i < 14; ++i) EXPECT_NEAR(st.command.q[i], held[i], 1e-6);
+}
+
+// The default options: the arms ramp from the measured pose (elbows straightened) to the ready
+// pose, then the engaged right hand reaches down, forward and across like the bundled trace,
+// its orientation kept, and the IK reaches (default weights) at nearly every step.
+TEST(TeleopController, RampsToTheReadyPoseThenReachesDownForwardAndAcross) {
+  TeleopOptions o;
+  o.ik.max_cpu_time_s *= kIkSlowdown;
+  ASSERT_TRUE(o.ready_pose.has_value());
+  const auto ready = *o.ready_pose;
+  TeleopController tc(robot::RobotModel::g1(), o);
+  const auto s = measured_state();
+  tc.start(s, kT0);
+  int64_t t = kT0;
+  TeleopStep st;
+  for (int k = 1; k <= 150; ++k) {  // 1.5 s, nobody engaged: the ramp, then the ready pose
+    t += 10 * kMs;
+    st = tc.step(nullptr, s, t);
+  }
+  EXPECT_EQ(st.command.arm_sdk_weight, 1.0);
+  for (int a = 0; a < 2; ++a)
+    for (int i = 0; i < 7; ++i)
+      EXPECT_NEAR(st.command.q[7 * a + i], ready[a][i], 1e-9) << "arm " << a << " joint " << i;
+  const auto chain = robot::ArmChain::make(robot::RobotModel::g1(), robot::Arm::kRight);
+  Eigen::Isometry3d ready_wrist;
+  robot::arm_forward(chain, ready[1], ready_wrist);
+  EXPECT_TRUE(st.sample.right_wrist_target[0] == ready_wrist.translation().x() &&
+              st.sample.right_wrist_target[2] == ready_wrist.translation().z())
+      << "the neutral target is the ready pose's wrist";
+
+  // Down 8 cm and forward 3 cm, then 15 cm to the left (OpenXR: -y, -z, then -x), at 72 Hz.
+  int steps = 0, reached = 0;
+  const auto move = [&](const Eigen::Vector3d& from, const Eigen::Vector3d& to, double seconds) {
+    const int n = static_cast<int>(seconds * 72);
+    for (int k = 1; k <= n; ++k) {
+      t += 13'889'000;
+      xr::XrFrame f = xr_frame(t, 1.0);
+      const double u = static_cast<double>(k) / n;
+      f.right.head_T_controller.position += from + u * (to - from);
+      st = tc.step(&f, s, t);
+      ++steps;
+      reached += st.sample.ik_ok;
+    }
+  };
+  const Eigen::Vector3d down(0, -0.08, -0.03), across(-0.15, -0.08, -0.03);
+  move({0, 0, 0}, {0, 0, 0}, 0.3);  // engage
+  move({0, 0, 0}, down, 1.5);
+  move(down, across, 1.5);
+  EXPECT_GE(reached, steps * 95 / 100) << "of " << steps << " steps";
+  robot::ArmVector q;
+  for (int i = 0; i < 7; ++i) q[i] = st.ik[1].q[i];
+  Eigen::Isometry3d wrist;
+  robot::arm_forward(chain, q, wrist);
+  const Eigen::Vector3d moved = wrist.translation() - ready_wrist.translation();
+  EXPECT_NEAR(moved.x(), 0.03, 2e-3);  // robot axes: forward, left, up
+  EXPECT_NEAR(moved.y(), 0.15, 2e-3);
+  EXPECT_NEAR(moved.z(), -0.08, 2e-3);
+  EXPECT_LT(Eigen::AngleAxisd(wrist.rotation().transpose() * ready_wrist.rotation()).angle(),
+            0.0175);
 }
 
 TEST(TeleopController, WalksOnlyWithTheDeadManHeldAndFreshXr) {
@@ -182,6 +242,7 @@ TEST(EpisodeButtons, PressEdgesAreEventsDebounced) {
 // the engaged arm holds instead of being dragged to its reach limit, and resumes without a jump.
 TEST(TeleopController, ImplausiblePosesHoldTheArm) {
   TeleopOptions o;
+  o.ready_pose.reset();  // held from the first step (no ramp to the ready pose)
   o.ik.max_cpu_time_s *= kIkSlowdown;
   o.filter.ramp_up_s = 0.1;
   TeleopController tc(robot::RobotModel::g1(), o);

@@ -61,6 +61,7 @@ struct SessionStatus {
   LatencyStats latency;
   uint64_t steps = 0, overruns = 0;  // overruns: steps that took longer than 1/rate
   uint64_t steps_on_xr_frame = 0;    // steps run as an XR frame arrived (the rest: the clock)
+  uint64_t steps_ik_ok = 0;          // steps whose both arms' IK converged and reached (ik_ok)
   uint64_t implausible_steps = 0;    // steps holding an arm on an implausible XR pose
   int episodes_saved = 0, episodes_discarded = 0;
   int episodes_failed = 0;           // could not be finalized (a .partial stays)

@@ -24,8 +24,8 @@ enum class IkHessian {
 struct ArmIkOptions {
   double w_position = 50.0;        // weight of ‖p − p*‖² [1/m²]
   double w_rotation = 1.0;         // weight of ‖log(R*ᵀR)‖² [1/rad²]
-  double w_regularization = 0.02;  // weight of ‖q − q_rest‖² [1/rad²]
-  double w_smoothness = 0.1;       // weight of ‖q − q_prev‖² (q_prev = last good solution)
+  double w_regularization = 1e-3;  // weight of ‖q − q_rest‖² [1/rad²]
+  double w_smoothness = 0.05;      // weight of ‖q − q_prev‖² (q_prev = last good solution)
   ArmVector q_rest = ArmVector::Zero();              // [rad]
   IkHessian hessian = IkHessian::kFiniteDifference;  // fastest at equal accuracy (measured)
   int max_iterations = 50;

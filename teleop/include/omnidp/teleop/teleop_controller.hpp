@@ -21,7 +21,19 @@
 
 namespace omnidp::teleop {
 
+/// The G1's ready pose (docs/teleop.md): left, right arm in ArmVector order (shoulder pitch, roll,
+/// yaw, elbow, wrist roll, pitch, yaw) [rad]. The upper arms swing 0.3 rad forward and 0.15 rad
+/// out, the elbows bend 0.5 rad past the zero pose's right angle (forearms raised), and the wrists
+/// pitch 0.8 rad down so the hands stay level (the three pitches sum to zero); roll mirrored.
+/// From here the hands reach forward, down and across with their orientation kept, which the zero
+/// pose (upper arms hanging straight, the elbow at its lowest) cannot.
+std::array<robot::ArmVector, 2> g1_ready_pose();
+
 struct TeleopOptions {
+  // Where the arms go before the operator engages: start() ramps them from the measured pose to
+  // this one and calibrates the wrists' neutral targets there, and each arm's IK is pulled toward
+  // it (its q_rest). Unset: the arms stay where they are measured, the IK's q_rest is ik.q_rest.
+  std::optional<std::array<robot::ArmVector, 2>> ready_pose = g1_ready_pose();
   ArmMappingOptions arm;
   ArmIkOptions ik;
   LocoMappingOptions loco;
@@ -53,8 +65,9 @@ class TeleopController {
   TeleopController(const TeleopController&) = delete;
   TeleopController& operator=(const TeleopController&) = delete;
 
-  /// Takes over from the measured pose: calibrates both wrists' neutral targets at their current
-  /// pose, seeds the IK with the measured arms and starts the filter's ramp-up.
+  /// Takes over from the measured pose: the filter's ramp-up blends the arms from there to the
+  /// ready pose (or holds them where measured without one), where both wrists' neutral targets
+  /// are calibrated and the IK is seeded.
   /// `steady_ns` is a monotonic clock: ramps and rate limits must not jump with the wall clock.
   void start(const robot::RobotState& measured, int64_t steady_ns);
   /// Begins the ramp-down (targets held, blend weight to 0).
