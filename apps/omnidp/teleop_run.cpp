@@ -58,6 +58,10 @@ void add_teleop_options(CLI::App& cmd, TeleopRunConfig& cfg) {
   cmd.add_flag("!--step-on-clock-only", cfg.session.step_on_xr_frame,
                "Step at --rate only, an XR frame waiting for the next tick (the old loop; "
                "8-9 ms more latency)");
+  cmd.add_flag_callback(
+      "--start-as-measured", [&cfg] { cfg.session.teleop.ready_pose.reset(); },
+      "Take the arms over where they are, not ramping them to the ready pose first "
+      "(docs/teleop.md)");
   cmd.add_option("--ramp", cfg.ramp_s, "Blend-weight ramp up on start and down on stop [s]")
       ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();

@@ -14,6 +14,8 @@ $omnidp demo --out "$tmp/demo" --episodes 1 --domain 137 >"$tmp/demo.txt" 2>"$tm
   || { cat "$tmp/demo.err"; fail "demo"; }
 grep -q "episode_000000.h5: valid (0 errors" "$tmp/demo.err" || { cat "$tmp/demo.err"; fail "demo validation"; }
 [ -s "$tmp/demo/episode_000000.png" ] || fail "no preview PNG"
+[ -n "${OMNIDP_SANITIZED:-}" ] || grep -Eq "control steps \([0-9]+ on XR frames, [0-9]+ overran, IK reached on (9[0-9]|100) %\)" "$tmp/demo.err" \
+  || { grep "control steps" "$tmp/demo.err"; fail "demo summary: the IK reached on < 90 % of the steps"; }
 # 10 Hz of simulated time: a simulator slowed below real time by a busy 2-core machine (tests
 # run in parallel) sends fewer frames in the same wall-clock episode, seen down to 78.
 frames_re="(7[0-9]|8[0-9]|9[0-2])"
@@ -48,6 +50,10 @@ assert np.ptp(q[:, 25]) > 0.3, "right elbow did not move"
 assert np.corrcoef(q[:, 25], a[:, 10])[0, 1] > 0.9, "measured right elbow does not follow its target"
 assert np.median(np.abs(q[:, 22:29] - a[:, 7:14])) < 0.1, "measured arm far from its targets"
 assert np.ptp(a[:, 21:28]) > 1.0, "right hand never closed"
+# From the ready pose the bundled trace stays in reach: the IK reached (ik_ok) on >= 90 % of the
+# steps (~26 % from the zero pose). A sanitizer build's IK runs into its time cap: normal build only.
+ik_ok = f["raw/teleop/ik_ok"][:]
+assert sanitized or ik_ok.mean() >= 0.9, ("ik_ok share", ik_ok.mean())
 lat = f["raw/teleop/latency_ns"][:]
 assert lat.shape == (len(tt), 3) and np.all(lat >= 0)
 assert f.attrs["success"] == 1 and f.attrs["task"].startswith("pick and place")
