@@ -13,9 +13,9 @@ target_link_libraries(bench_lidar PRIVATE omnidp::lidar omnidp::sim benchmark::b
 
 add_executable(bench_teleop bench_teleop.cpp)
 target_link_libraries(bench_teleop PRIVATE omnidp::teleop)
-# Both arms in one NLP, a peer of two ArmIk solves (Step 18: measured, not adopted).
+# Both arms in one NLP (solve_both) against two ArmIk solves.
 add_executable(bench_dual_arm_ik bench_dual_arm_ik.cpp)
-target_link_libraries(bench_dual_arm_ik PRIVATE omnidp::teleop PkgConfig::IPOPT)
+target_link_libraries(bench_dual_arm_ik PRIVATE omnidp::teleop)
 
 add_executable(bench_sim bench_sim.cpp)
 target_link_libraries(bench_sim PRIVATE omnidp::sim)

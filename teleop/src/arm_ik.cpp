@@ -80,53 +80,70 @@ Terms evaluate(const ArmChain& c, const ArmIkOptions& o, const Eigen::Isometry3d
   return t;
 }
 
+// One arm's NLP, or both arms' in one (the objective is their sum; the Hessian block-diagonal):
+// Ipopt's cost per iteration is mostly fixed, so one solve of both is about the price of one arm's
+// (bench/bench_dual_arm_ik). Entries 7a..7a+6 of the vectors belong to arm a.
+using Stacked = Eigen::Matrix<double, 14, 1>;
+
 class IkProblem : public Ipopt::TNLP {
  public:
-  const ArmChain* chain = nullptr;
-  const ArmIkOptions* options = nullptr;
-  Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
-  ArmVector q_prev = ArmVector::Zero();
-  ArmVector q_start = ArmVector::Zero();
-  ArmVector q_best = ArmVector::Zero();
-  ArmVector z_lower = ArmVector::Constant(1e-3), z_upper = ArmVector::Constant(1e-3);
+  int arms = 1;
+  std::array<const ArmChain*, 2> chain{};
+  std::array<const ArmIkOptions*, 2> options{};  // per arm (q_rest); Ipopt's settings: arm 0's
+  std::array<Eigen::Isometry3d, 2> target{Eigen::Isometry3d::Identity(),
+                                          Eigen::Isometry3d::Identity()};
+  Stacked q_prev = Stacked::Zero(), q_start = Stacked::Zero(), q_best = Stacked::Zero();
+  Stacked z_lower = Stacked::Constant(1e-3), z_upper = Stacked::Constant(1e-3);
   Ipopt::SolverReturn status = Ipopt::INTERNAL_ERROR;
   bool finalized = false;
 
-  bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
+  int n() const { return 7 * arms; }
+  Terms arm_terms(int a, const Number* x) const {
+    return evaluate(*chain[a], *options[a], target[a], q_prev.segment<7>(7 * a),
+                    Eigen::Map<const ArmVector>(x + 7 * a));
+  }
+
+  bool get_nlp_info(Index& n_vars, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override {
-    n = 7;
+    n_vars = n();
     m = 0;
     nnz_jac_g = 0;
-    nnz_h_lag = 28;  // lower triangle of 7 × 7
+    nnz_h_lag = 28 * arms;  // lower triangle of 7 × 7 per arm
     index_style = C_STYLE;
     return true;
   }
   bool get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number*, Number*) override {
-    for (int i = 0; i < 7; ++i) {
-      x_l[i] = chain->lower[i];
-      x_u[i] = chain->upper[i];
-    }
+    for (int a = 0; a < arms; ++a)
+      for (int i = 0; i < 7; ++i) {
+        x_l[7 * a + i] = chain[a]->lower[i];
+        x_u[7 * a + i] = chain[a]->upper[i];
+      }
     return true;
   }
   bool get_starting_point(Index, bool, Number* x, bool init_z, Number* z_l, Number* z_u, Index,
                           bool, Number*) override {
-    for (int i = 0; i < 7; ++i) x[i] = q_start[i];
+    for (int i = 0; i < n(); ++i) x[i] = q_start[i];
     if (init_z)
-      for (int i = 0; i < 7; ++i) {
+      for (int i = 0; i < n(); ++i) {
         z_l[i] = z_lower[i];
         z_u[i] = z_upper[i];
       }
     return true;
   }
   bool eval_f(Index, const Number* x, bool, Number& f) override {
-    f = evaluate(*chain, *options, target, q_prev, Eigen::Map<const ArmVector>(x)).f;
+    f = 0;
+    for (int a = 0; a < arms; ++a) f += arm_terms(a, x).f;
     return std::isfinite(f);
   }
   bool eval_grad_f(Index, const Number* x, bool, Number* g) override {
-    const Terms t = evaluate(*chain, *options, target, q_prev, Eigen::Map<const ArmVector>(x));
-    Eigen::Map<ArmVector> out(g);
-    out = t.grad;
-    return t.grad.allFinite();
+    bool finite = true;
+    for (int a = 0; a < arms; ++a) {
+      const Terms t = arm_terms(a, x);
+      Eigen::Map<ArmVector> out(g + 7 * a);
+      out = t.grad;
+      finite = finite && t.grad.allFinite();
+    }
+    return finite;
   }
   bool eval_g(Index, const Number*, bool, Index, Number*) override { return true; }
   bool eval_jac_g(Index, const Number*, bool, Index, Index, Index*, Index*, Number*) override {
@@ -134,47 +151,56 @@ class IkProblem : public Ipopt::TNLP {
   }
   bool eval_h(Index, const Number* x, bool, Number obj_factor, Index, const Number*, bool, Index,
               Index* rows, Index* cols, Number* values) override {
+    int k = 0;
     if (!values) {
-      int k = 0;
-      for (int i = 0; i < 7; ++i)
-        for (int j = 0; j <= i; ++j, ++k) {
-          rows[k] = i;
-          cols[k] = j;
-        }
+      for (int a = 0; a < arms; ++a)
+        for (int i = 0; i < 7; ++i)
+          for (int j = 0; j <= i; ++j, ++k) {
+            rows[k] = 7 * a + i;
+            cols[k] = 7 * a + j;
+          }
       return true;
     }
-    const ArmVector q = Eigen::Map<const ArmVector>(x);
-    Eigen::Matrix<double, 7, 7> h;
-    if (options->hessian == IkHessian::kFiniteDifference) {
-      const double step = 1e-6;
-      for (int i = 0; i < 7; ++i) {
-        ArmVector qp = q, qm = q;
-        qp[i] += step;
-        qm[i] -= step;
-        h.col(i) = (evaluate(*chain, *options, target, q_prev, qp).grad -
-                    evaluate(*chain, *options, target, q_prev, qm).grad) /
-                   (2 * step);
+    bool finite = true;
+    for (int a = 0; a < arms; ++a) {
+      const ArmVector q = Eigen::Map<const ArmVector>(x + 7 * a);
+      const ArmVector prev = q_prev.segment<7>(7 * a);
+      const ArmChain& c = *chain[a];
+      const ArmIkOptions& o = *options[a];
+      Eigen::Matrix<double, 7, 7> h;
+      if (o.hessian == IkHessian::kFiniteDifference) {
+        const double step = 1e-6;
+        for (int i = 0; i < 7; ++i) {
+          ArmVector qp = q, qm = q;
+          qp[i] += step;
+          qm[i] -= step;
+          h.col(i) = (evaluate(c, o, target[a], prev, qp).grad -
+                      evaluate(c, o, target[a], prev, qm).grad) /
+                     (2 * step);
+        }
+        h = 0.5 * (h + h.transpose()).eval();
+      } else {
+        const Terms t = evaluate(c, o, target[a], prev, q);
+        h = 2 * o.w_position * t.jac.topRows<3>().transpose() * t.jac.topRows<3>() +
+            2 * o.w_rotation * t.jac.bottomRows<3>().transpose() * t.jac.bottomRows<3>();
+        h.diagonal().array() += 2 * (o.w_regularization + o.w_smoothness);
       }
-      h = 0.5 * (h + h.transpose()).eval();
-    } else {
-      const Terms t = evaluate(*chain, *options, target, q_prev, q);
-      h = 2 * options->w_position * t.jac.topRows<3>().transpose() * t.jac.topRows<3>() +
-          2 * options->w_rotation * t.jac.bottomRows<3>().transpose() * t.jac.bottomRows<3>();
-      h.diagonal().array() += 2 * (options->w_regularization + options->w_smoothness);
+      for (int i = 0; i < 7; ++i)
+        for (int j = 0; j <= i; ++j, ++k) values[k] = obj_factor * h(i, j);
+      finite = finite && h.allFinite();
     }
-    int k = 0;
-    for (int i = 0; i < 7; ++i)
-      for (int j = 0; j <= i; ++j, ++k) values[k] = obj_factor * h(i, j);
-    return h.allFinite();
+    return finite;
   }
   void finalize_solution(Ipopt::SolverReturn s, Index, const Number* x, const Number* z_l,
                          const Number* z_u, Index, const Number*, const Number*, Number,
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
     status = s;
-    q_best = Eigen::Map<const ArmVector>(x);
-    // Bound multipliers seed the next (warm) solve.
-    z_lower = Eigen::Map<const ArmVector>(z_l).cwiseMax(1e-9);
-    z_upper = Eigen::Map<const ArmVector>(z_u).cwiseMax(1e-9);
+    for (int i = 0; i < n(); ++i) {
+      q_best[i] = x[i];
+      // Bound multipliers seed the next (warm) solve.
+      z_lower[i] = std::max(z_l[i], 1e-9);
+      z_upper[i] = std::max(z_u[i], 1e-9);
+    }
     finalized = true;
   }
 };
@@ -223,26 +249,12 @@ double ik_objective(const ArmChain& chain, const ArmIkOptions& options,
   return t.f;
 }
 
-struct ArmIk::Impl {
-  ArmChain chain;
-  ArmIkOptions options;
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
-  Ipopt::SmartPtr<IkProblem> problem;
-  ArmVector last_good = ArmVector::Zero();
-  bool have_multipliers = false;  // a previous solve left multipliers for a warm start
+namespace {
 
-  ArmVector clamp(const ArmVector& q) const {
-    return q.cwiseMax(chain.lower).cwiseMin(chain.upper);
-  }
-};
-
-ArmIk::ArmIk(const ArmChain& chain, const ArmIkOptions& options) : impl_(std::make_unique<Impl>()) {
-  options.validate();
-  Impl& m = *impl_;
-  m.chain = chain;
-  m.options = options;
-  m.app = IpoptApplicationFactory();
-  auto opts = m.app->Options();
+// An Ipopt application with the IK's settings (the per-solve ones are set in solve()).
+Ipopt::SmartPtr<Ipopt::IpoptApplication> make_ipopt(const ArmIkOptions& options) {
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  auto opts = app->Options();
   opts->SetIntegerValue("print_level", 0);
   opts->SetStringValue("sb", "yes");
   opts->SetIntegerValue("max_iter", options.max_iterations);
@@ -263,11 +275,80 @@ ArmIk::ArmIk(const ArmChain& chain, const ArmIkOptions& options) : impl_(std::ma
   if (!opts->SetStringValue("linear_solver", options.linear_solver))
     throw std::invalid_argument("Ipopt does not know the linear solver '" + options.linear_solver +
                                 "'");
-  if (m.app->Initialize() != Ipopt::Solve_Succeeded)
+  if (app->Initialize() != Ipopt::Solve_Succeeded)
     throw std::runtime_error("Ipopt: could not initialize the IK solver");
+  return app;
+}
+
+// Sets the per-solve options for a warm or a cold solve of `arms` arms.
+void set_solve_options(Ipopt::IpoptApplication& app, const ArmIkOptions& o, bool warm, int arms) {
+  auto opts = app.Options();
+  opts->SetStringValue("warm_start_init_point", warm ? "yes" : "no");
+  opts->SetNumericValue("mu_init", warm ? 1e-8 : 0.1);
+  opts->SetIntegerValue("max_iter", warm ? o.max_iterations : 4 * o.max_iterations);
+  opts->SetNumericValue("max_cpu_time", arms * (warm ? o.max_cpu_time_s : 10 * o.max_cpu_time_s));
+}
+
+}  // namespace
+
+struct ArmIk::Impl {
+  ArmChain chain;
+  ArmIkOptions options;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+  Ipopt::SmartPtr<IkProblem> problem;
+  // Both arms in one NLP (solve_both, made at its first use on the left arm's solver).
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> dual_app;
+  Ipopt::SmartPtr<IkProblem> dual_problem;
+  ArmVector last_good = ArmVector::Zero();
+  bool have_multipliers = false;  // a previous solve left multipliers for a warm start
+
+  ArmVector clamp(const ArmVector& q) const {
+    return q.cwiseMax(chain.lower).cwiseMin(chain.upper);
+  }
+  // The result of an Ipopt solve whose point for this arm is `q_best`, against `target`;
+  // keeps it as the last good solution when usable.
+  IkResult judge(Ipopt::ApplicationReturnStatus st, bool finalized, const ArmVector& q_best,
+                 const Eigen::Isometry3d& target, int iterations) {
+    IkResult r;
+    r.iterations = iterations;
+    const bool converged = st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level;
+    const bool capped =
+        st == Ipopt::Maximum_Iterations_Exceeded || st == Ipopt::Maximum_CpuTime_Exceeded;
+    if (!finalized || !q_best.allFinite() || (!converged && !capped)) {
+      r.q = last_good;
+      r.held = true;
+      r.status = IkStatus::kSolverError;
+      r.message = "Ipopt returned status " + std::to_string(static_cast<int>(st));
+      return r;
+    }
+    // Ipopt may relax bounds by ~1e-8: the result we hand out is within the limits exactly.
+    r.q = clamp(q_best);
+    r.status = converged ? IkStatus::kConverged : IkStatus::kNotConverged;
+    Eigen::Isometry3d pose;
+    arm_forward(chain, r.q, pose);
+    r.position_error_m = (pose.translation() - target.translation()).norm();
+    r.rotation_error_rad = rotation_error(target.linear(), pose.linear()).norm();
+    r.reached = r.position_error_m <= options.reached_position_m &&
+                r.rotation_error_rad <= options.reached_rotation_rad;
+    if (!converged)
+      r.message = st == Ipopt::Maximum_CpuTime_Exceeded ? "time cap" : "iteration cap";
+    else if (!r.reached)
+      r.message = "target out of reach: closest pose returned";
+    last_good = r.q;
+    have_multipliers = true;
+    return r;
+  }
+};
+
+ArmIk::ArmIk(const ArmChain& chain, const ArmIkOptions& options) : impl_(std::make_unique<Impl>()) {
+  options.validate();
+  Impl& m = *impl_;
+  m.chain = chain;
+  m.options = options;
+  m.app = make_ipopt(options);
   m.problem = new IkProblem();
-  m.problem->chain = &m.chain;
-  m.problem->options = &m.options;
+  m.problem->chain[0] = &m.chain;
+  m.problem->options[0] = &m.options;
   m.last_good = m.clamp(options.q_rest);
   // An HSL solver is loaded at the first solve: try one now, so that a missing library is said
   // at start, not as a held arm in the middle of a session.
@@ -288,67 +369,100 @@ ArmIk::ArmIk(const ArmChain& chain, const ArmIkOptions& options) : impl_(std::ma
 
 ArmIk::~ArmIk() = default;
 
+namespace {
+
+// A target as the problem uses it: orthonormalised, so a slightly non-orthogonal rotation does
+// not bias the log map.
+Eigen::Isometry3d orthonormal(const Eigen::Isometry3d& target) {
+  Eigen::Isometry3d t = target;
+  t.linear() = Eigen::Quaterniond(target.linear()).normalized().toRotationMatrix();
+  return t;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+IkResult invalid_target(const ArmVector& held) {
+  IkResult r;
+  r.q = held;
+  r.held = true;
+  r.status = IkStatus::kInvalidTarget;
+  r.message = "target pose is not finite";
+  return r;
+}
+
+}  // namespace
+
 IkResult ArmIk::solve(const Eigen::Isometry3d& target, const ArmVector* q_start) {
   Impl& m = *impl_;
-  IkResult r;
   const auto t0 = std::chrono::steady_clock::now();
-  auto finish = [&]() {
-    r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return r;
-  };
   if (!target.matrix().allFinite()) {
-    r.q = m.last_good;
-    r.held = true;
-    r.status = IkStatus::kInvalidTarget;
-    r.message = "target pose is not finite";
-    return finish();
+    IkResult r = invalid_target(m.last_good);
+    r.solve_time_s = seconds_since(t0);
+    return r;
   }
   IkProblem& p = *m.problem;
-  p.target = target;
-  // Orthonormalise: a slightly non-orthogonal target rotation must not bias the log map.
-  p.target.linear() = Eigen::Quaterniond(target.linear()).normalized().toRotationMatrix();
-  p.q_prev = m.last_good;
-  p.q_start = m.clamp(q_start && q_start->allFinite() ? *q_start : m.last_good);
+  p.target[0] = orthonormal(target);
+  p.q_prev.head<7>() = m.last_good;
+  p.q_start.head<7>() = m.clamp(q_start && q_start->allFinite() ? *q_start : m.last_good);
   p.finalized = false;
   // Warm: continue from the last good solution with its multipliers. Cold: seed with a few
   // damped least-squares steps, then Ipopt from its default barrier, with a larger budget.
   const bool warm = m.have_multipliers && q_start == nullptr;
-  if (!warm) p.q_start = seed_towards(m.chain, p.target, p.q_start);
-  auto opts = m.app->Options();
-  opts->SetStringValue("warm_start_init_point", warm ? "yes" : "no");
-  opts->SetNumericValue("mu_init", warm ? 1e-8 : 0.1);
-  opts->SetIntegerValue("max_iter", warm ? m.options.max_iterations : 4 * m.options.max_iterations);
-  opts->SetNumericValue("max_cpu_time",
-                        warm ? m.options.max_cpu_time_s : 10 * m.options.max_cpu_time_s);
+  if (!warm) p.q_start.head<7>() = seed_towards(m.chain, p.target[0], p.q_start.head<7>());
+  set_solve_options(*m.app, m.options, warm, 1);
   const Ipopt::ApplicationReturnStatus st = m.app->OptimizeTNLP(m.problem);
   const auto stats = m.app->Statistics();
-  r.iterations = Ipopt::IsValid(stats) ? stats->IterationCount() : 0;
-  const bool converged = st == Ipopt::Solve_Succeeded || st == Ipopt::Solved_To_Acceptable_Level;
-  const bool capped =
-      st == Ipopt::Maximum_Iterations_Exceeded || st == Ipopt::Maximum_CpuTime_Exceeded;
-  if (!p.finalized || !p.q_best.allFinite() || (!converged && !capped)) {
-    r.q = m.last_good;
-    r.held = true;
-    r.status = IkStatus::kSolverError;
-    r.message = "Ipopt returned status " + std::to_string(static_cast<int>(st));
-    return finish();
+  IkResult r = m.judge(st, p.finalized, p.q_best.head<7>(), p.target[0],
+                       Ipopt::IsValid(stats) ? stats->IterationCount() : 0);
+  r.solve_time_s = seconds_since(t0);
+  return r;
+}
+
+std::array<IkResult, 2> solve_both(ArmIk& left, ArmIk& right, const Eigen::Isometry3d& left_target,
+                                   const Eigen::Isometry3d& right_target) {
+  ArmIk::Impl& l = *left.impl_;
+  ArmIk::Impl& r = *right.impl_;
+  const ArmIkOptions &lo = l.options, &ro = r.options;
+  const bool same_settings = lo.hessian == ro.hessian && lo.linear_solver == ro.linear_solver &&
+                             lo.max_iterations == ro.max_iterations &&
+                             lo.max_cpu_time_s == ro.max_cpu_time_s && lo.tolerance == ro.tolerance;
+  if (&l == &r || !l.have_multipliers || !r.have_multipliers || !same_settings ||
+      !left_target.matrix().allFinite() || !right_target.matrix().allFinite())
+    return {left.solve(left_target), right.solve(right_target)};
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!Ipopt::IsValid(l.dual_app)) {
+    l.dual_app = make_ipopt(lo);
+    l.dual_problem = new IkProblem();
+    l.dual_problem->arms = 2;
   }
-  // Ipopt may relax bounds by ~1e-8: the result we hand out is within the limits exactly.
-  r.q = m.clamp(p.q_best);
-  r.status = converged ? IkStatus::kConverged : IkStatus::kNotConverged;
-  Eigen::Isometry3d pose;
-  arm_forward(m.chain, r.q, pose);
-  r.position_error_m = (pose.translation() - p.target.translation()).norm();
-  r.rotation_error_rad = rotation_error(p.target.linear(), pose.linear()).norm();
-  r.reached = r.position_error_m <= m.options.reached_position_m &&
-              r.rotation_error_rad <= m.options.reached_rotation_rad;
-  if (!converged)
-    r.message = st == Ipopt::Maximum_CpuTime_Exceeded ? "time cap" : "iteration cap";
-  else if (!r.reached)
-    r.message = "target out of reach: closest pose returned";
-  m.last_good = r.q;
-  m.have_multipliers = true;
-  return finish();
+  IkProblem& p = *l.dual_problem;
+  p.chain = {&l.chain, &r.chain};
+  p.options = {&lo, &ro};
+  p.target = {orthonormal(left_target), orthonormal(right_target)};
+  p.q_prev << l.last_good, r.last_good;
+  p.q_start = p.q_prev;
+  // Each arm's multipliers from its own last solve, whichever problem it was.
+  p.z_lower << l.problem->z_lower.head<7>(), r.problem->z_lower.head<7>();
+  p.z_upper << l.problem->z_upper.head<7>(), r.problem->z_upper.head<7>();
+  p.finalized = false;
+  set_solve_options(*l.dual_app, lo, true, 2);
+  const Ipopt::ApplicationReturnStatus st = l.dual_app->OptimizeTNLP(l.dual_problem);
+  const auto stats = l.dual_app->Statistics();
+  const int iterations = Ipopt::IsValid(stats) ? stats->IterationCount() : 0;
+  std::array<IkResult, 2> out{
+      l.judge(st, p.finalized, p.q_best.head<7>(), p.target[0], iterations),
+      r.judge(st, p.finalized, p.q_best.tail<7>(), p.target[1], iterations)};
+  if (p.finalized) {  // the single-arm problems warm-start from these multipliers next
+    l.problem->z_lower.head<7>() = p.z_lower.head<7>();
+    l.problem->z_upper.head<7>() = p.z_upper.head<7>();
+    r.problem->z_lower.head<7>() = p.z_lower.tail<7>();
+    r.problem->z_upper.head<7>() = p.z_upper.tail<7>();
+  }
+  const double seconds = seconds_since(t0);
+  for (IkResult& result : out) result.solve_time_s = seconds;
+  return out;
 }
 
 IkResult ArmIk::solve_from_anywhere(const Eigen::Isometry3d& target, int attempts, uint64_t seed) {

@@ -188,11 +188,15 @@ TeleopStep TeleopController::step(const xr::XrFrame* xr, const robot::RobotState
       m.mapping[a].update(released);
     }
     out.engaged[a] = m.mapping[a].engaged();
-    const Eigen::Isometry3d& target = m.mapping[a].target();
-    if (!target.isApprox(m.solved_target[a], 1e-12)) {
-      m.solved[a] = m.ik[a]->solve(target);
-      m.solved_target[a] = target;
-    }
+  }
+  // An arm whose target stands still keeps its solution; both moving: one solve for the two.
+  std::array<bool, 2> moved;
+  for (int a = 0; a < 2; ++a) moved[a] = !m.mapping[a].target().isApprox(m.solved_target[a], 1e-12);
+  if (moved[0] && moved[1])
+    m.solved = solve_both(*m.ik[0], *m.ik[1], m.mapping[0].target(), m.mapping[1].target());
+  for (int a = 0; a < 2; ++a) {
+    if (moved[a] && !(moved[0] && moved[1])) m.solved[a] = m.ik[a]->solve(m.mapping[a].target());
+    if (moved[a]) m.solved_target[a] = m.mapping[a].target();
     out.ik[a] = m.solved[a];
   }
   const int64_t ik_ns = monotonic_ns() - ik_begin;

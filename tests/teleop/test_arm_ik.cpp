@@ -1,8 +1,10 @@
 #include <dlfcn.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <random>
 
 #include "omnidp/teleop/arm_ik.hpp"
@@ -122,6 +124,60 @@ TEST(ArmIk, UnreachableTargetGivesTheClosestPoseWithinLimits) {
   EXPECT_TRUE(within_limits(c, r.q));
   EXPECT_GT(r.position_error_m, 0.5);
   EXPECT_EQ(r.message, "target out of reach: closest pose returned");
+}
+
+// solve_both: one Ipopt solve for both arms gives what a solve per arm gives, warm-started along
+// the same trajectories; before a warm start, and for a non-finite target, it solves each alone.
+TEST(ArmIk, BothArmsInOneSolveGiveWhatEachSolveGives) {
+  const auto& model = robot::RobotModel::g1();
+  const std::array<ArmChain, 2> chains{ArmChain::make(model, robot::Arm::kLeft),
+                                       ArmChain::make(model, robot::Arm::kRight)};
+  ArmIkOptions o;  // the default weights, as teleop solves
+  o.max_cpu_time_s *= kSlowdown;
+  std::array<ArmVector, 2> q0;
+  q0[0] << 0.2, 0.3, 0.0, 0.8, 0.0, 0.0, 0.0;
+  q0[1] << 0.2, -0.3, 0.0, 0.8, 0.0, 0.0, 0.0;
+  std::array<std::unique_ptr<ArmIk>, 2> each, both;
+  for (int a = 0; a < 2; ++a) {
+    each[a] = std::make_unique<ArmIk>(chains[a], o);
+    both[a] = std::make_unique<ArmIk>(chains[a], o);
+    each[a]->reset(q0[a]);
+    both[a]->reset(q0[a]);
+  }
+  for (int k = 0; k < 100; ++k) {
+    std::array<Eigen::Isometry3d, 2> target;
+    for (int a = 0; a < 2; ++a) {
+      ArmVector q = q0[a];
+      q[0] += (a == 0 ? 0.3 : -0.2) * std::sin(k / 40.0);
+      q[3] += 0.3 * std::sin(0.7 * k / 40.0);
+      robot::arm_forward(chains[a], q, target[a]);
+    }
+    const std::array<IkResult, 2> one = solve_both(*both[0], *both[1], target[0], target[1]);
+    for (int a = 0; a < 2; ++a) {
+      const IkResult alone = each[a]->solve(target[a]);
+      ASSERT_TRUE(one[a].ok()) << "step " << k << " arm " << a << ": " << one[a].message;
+      ASSERT_TRUE(alone.ok()) << "step " << k << " arm " << a << ": " << alone.message;
+      EXPECT_LT((one[a].q - alone.q).cwiseAbs().maxCoeff(), 1e-3) << "step " << k << " arm " << a;
+      EXPECT_EQ(both[a]->last_good(), one[a].q);
+      if (k == 0) {
+        EXPECT_EQ(one[a].iterations, alone.iterations) << "cold: solved alone";
+      } else {
+        EXPECT_LE(one[a].iterations, 10) << "warm";
+      }
+    }
+    if (k > 0) {
+      EXPECT_EQ(one[0].solve_time_s, one[1].solve_time_s) << "one solve for both";
+    }
+  }
+  Eigen::Isometry3d bad = Eigen::Isometry3d::Identity();
+  bad.translation().x() = NAN;
+  Eigen::Isometry3d fine;
+  robot::arm_forward(chains[1], both[1]->last_good(), fine);
+  const auto held = both[0]->last_good();
+  const auto r = solve_both(*both[0], *both[1], bad, fine);
+  EXPECT_EQ(r[0].status, IkStatus::kInvalidTarget);
+  EXPECT_EQ(r[0].q, held);
+  EXPECT_TRUE(r[1].ok());
 }
 
 TEST(ArmIk, NonFiniteTargetsHoldTheLastGoodSolution) {

@@ -4,6 +4,7 @@
 //   subject to the URDF joint limits, in torso_link coordinates.
 
 #include <Eigen/Geometry>
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -94,7 +95,19 @@ class ArmIk {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  friend std::array<IkResult, 2> solve_both(ArmIk&, ArmIk&, const Eigen::Isometry3d&,
+                                            const Eigen::Isometry3d&);
 };
+
+/// Both arms in one Ipopt solve: the sum of their objectives over 14 joints, one factorisation
+/// per iteration for the two. Ipopt's cost per iteration is mostly fixed, so this takes about as
+/// long as one arm's solve (bench/bench_dual_arm_ik: 0.52 of two solves). Each result is what
+/// `solve(target)` on that arm would give (its own reached, errors and last good solution); the
+/// status, iterations and `solve_time_s` are the one solve's, and its time cap is twice one
+/// arm's. Falls back to two `solve` calls where either is not warm yet (its first
+/// solve, after `reset`), a target is not finite, or the two differ in Ipopt's settings.
+std::array<IkResult, 2> solve_both(ArmIk& left, ArmIk& right, const Eigen::Isometry3d& left_target,
+                                   const Eigen::Isometry3d& right_target);
 
 /// The objective and its analytic gradient at q (exposed for tests and benchmarks).
 double ik_objective(const robot::ArmChain& chain, const ArmIkOptions& options,
