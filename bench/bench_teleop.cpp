@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "omnidp/teleop/arm_ik.hpp"
@@ -42,12 +43,20 @@ int main(int argc, char** argv) {
 
   std::printf(
       "warm-started tracking, smooth wrist trajectory at 60 Hz, 1200 steps, default weights\n");
-  std::printf("%-24s %9s %9s %7s %9s %12s %12s\n", "Hessian", "median", "p99", "iters", "converged",
+  std::printf("%-34s %9s %9s %7s %9s %12s %12s\n", "Hessian", "median", "p99", "iters", "converged",
               "pos err p99", "rot err p99");
-  for (IkHessian h :
-       {IkHessian::kFiniteDifference, IkHessian::kGaussNewton, IkHessian::kLimitedMemory}) {
+  struct Mode {
+    IkHessian hessian;
+    int predictor_steps;
+  };
+  const int steps = ArmIkOptions{}.predictor_steps;  // the default
+  for (const Mode mode :
+       {Mode{IkHessian::kFiniteDifference, steps}, Mode{IkHessian::kFiniteDifference, 0},
+        Mode{IkHessian::kGaussNewton, steps}, Mode{IkHessian::kLimitedMemory, steps}}) {
+    const IkHessian h = mode.hessian;
     ArmIkOptions o;
     o.hessian = h;
+    o.predictor_steps = mode.predictor_steps;
     ArmIk ik(chain, o);
     robot::ArmVector q0;
     q0 << 0.2, 0.3, 0.0, 0.8, 0.0, 0.0, 0.0;
@@ -71,7 +80,9 @@ int main(int argc, char** argv) {
       rot.push_back(r.rotation_error_rad * 180 / M_PI);
       converged += r.status == teleop::IkStatus::kConverged;
     }
-    std::printf("%-24s %6.3f ms %6.3f ms %7.1f %5d/%zu %9.3f mm %10.3f deg\n", name(h),
+    const std::string label =
+        std::string(name(h)) + (mode.predictor_steps ? ", predictor" : ", no predictor");
+    std::printf("%-34s %6.3f ms %6.3f ms %7.1f %5d/%zu %9.3f mm %10.3f deg\n", label.c_str(),
                 pct(ms, 0.5), pct(ms, 0.99), pct(iters, 0.5), converged, ms.size(), pct(pos, 0.99),
                 pct(rot, 0.99));
   }

@@ -37,6 +37,7 @@ void ArmIkOptions::validate() const {
   if (!(w_regularization >= 0)) bad("w_regularization must be >= 0");
   if (!(w_smoothness >= 0)) bad("w_smoothness must be >= 0");
   if (max_iterations < 1) bad("max_iterations must be >= 1");
+  if (predictor_steps < 0 || predictor_steps > 10) bad("predictor_steps must be in [0, 10]");
   if (!(max_cpu_time_s > 0)) bad("max_cpu_time_s must be > 0");
   if (!(tolerance > 0)) bad("tolerance must be > 0");
   if (!q_rest.allFinite()) bad("q_rest must be finite");
@@ -78,6 +79,48 @@ Terms evaluate(const ArmChain& c, const ArmIkOptions& o, const Eigen::Isometry3d
            2 * o.w_rotation * t.jac.bottomRows<3>().transpose() * (target.linear() * theta) +
            2 * o.w_regularization * dr + 2 * o.w_smoothness * ds;
   return t;
+}
+
+// The objective's Hessian at q: exact, by central differences of the analytic gradient, or its
+// Gauss-Newton approximation (IkHessian).
+Eigen::Matrix<double, 7, 7> objective_hessian(const ArmChain& c, const ArmIkOptions& o,
+                                              const Eigen::Isometry3d& target,
+                                              const ArmVector& q_prev, const ArmVector& q) {
+  Eigen::Matrix<double, 7, 7> h;
+  if (o.hessian == IkHessian::kFiniteDifference) {
+    const double step = 1e-6;
+    for (int i = 0; i < 7; ++i) {
+      ArmVector qp = q, qm = q;
+      qp[i] += step;
+      qm[i] -= step;
+      h.col(i) =
+          (evaluate(c, o, target, q_prev, qp).grad - evaluate(c, o, target, q_prev, qm).grad) /
+          (2 * step);
+    }
+    return 0.5 * (h + h.transpose());
+  }
+  const Terms t = evaluate(c, o, target, q_prev, q);
+  h = 2 * o.w_position * t.jac.topRows<3>().transpose() * t.jac.topRows<3>() +
+      2 * o.w_rotation * t.jac.bottomRows<3>().transpose() * t.jac.bottomRows<3>();
+  h.diagonal().array() += 2 * (o.w_regularization + o.w_smoothness);
+  return h;
+}
+
+// Newton steps on the objective from a warm start, clamped to the limits, each kept only where
+// the Hessian is positive definite and the objective falls: after a small move of the target
+// they land on the optimum, and Ipopt — which still decides the result — finds the start
+// converged at its first check, without a factorisation.
+ArmVector predict(const ArmChain& c, const ArmIkOptions& o, const Eigen::Isometry3d& target,
+                  const ArmVector& q_prev, ArmVector q) {
+  for (int s = 0; s < o.predictor_steps; ++s) {
+    const Terms t = evaluate(c, o, target, q_prev, q);
+    const Eigen::LDLT<Eigen::Matrix<double, 7, 7>> ldlt(objective_hessian(c, o, target, q_prev, q));
+    if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0).all()) break;
+    const ArmVector next = (q - ldlt.solve(t.grad)).cwiseMax(c.lower).cwiseMin(c.upper);
+    if (!next.allFinite() || !(evaluate(c, o, target, q_prev, next).f < t.f)) break;
+    q = next;
+  }
+  return q;
 }
 
 // One arm's NLP, or both arms' in one (the objective is their sum; the Hessian block-diagonal):
@@ -165,26 +208,8 @@ class IkProblem : public Ipopt::TNLP {
     for (int a = 0; a < arms; ++a) {
       const ArmVector q = Eigen::Map<const ArmVector>(x + 7 * a);
       const ArmVector prev = q_prev.segment<7>(7 * a);
-      const ArmChain& c = *chain[a];
-      const ArmIkOptions& o = *options[a];
-      Eigen::Matrix<double, 7, 7> h;
-      if (o.hessian == IkHessian::kFiniteDifference) {
-        const double step = 1e-6;
-        for (int i = 0; i < 7; ++i) {
-          ArmVector qp = q, qm = q;
-          qp[i] += step;
-          qm[i] -= step;
-          h.col(i) = (evaluate(c, o, target[a], prev, qp).grad -
-                      evaluate(c, o, target[a], prev, qm).grad) /
-                     (2 * step);
-        }
-        h = 0.5 * (h + h.transpose()).eval();
-      } else {
-        const Terms t = evaluate(c, o, target[a], prev, q);
-        h = 2 * o.w_position * t.jac.topRows<3>().transpose() * t.jac.topRows<3>() +
-            2 * o.w_rotation * t.jac.bottomRows<3>().transpose() * t.jac.bottomRows<3>();
-        h.diagonal().array() += 2 * (o.w_regularization + o.w_smoothness);
-      }
+      const Eigen::Matrix<double, 7, 7> h =
+          objective_hessian(*chain[a], *options[a], target[a], prev, q);
       for (int i = 0; i < 7; ++i)
         for (int j = 0; j <= i; ++j, ++k) values[k] = obj_factor * h(i, j);
       finite = finite && h.allFinite();
@@ -410,7 +435,8 @@ IkResult ArmIk::solve(const Eigen::Isometry3d& target, const ArmVector* q_start)
   // Warm: continue from the last good solution with its multipliers. Cold: seed with a few
   // damped least-squares steps, then Ipopt from its default barrier, with a larger budget.
   const bool warm = m.have_multipliers && q_start == nullptr;
-  if (!warm) p.q_start.head<7>() = seed_towards(m.chain, p.target[0], p.q_start.head<7>());
+  p.q_start.head<7>() = warm ? predict(m.chain, m.options, p.target[0], m.last_good, m.last_good)
+                             : seed_towards(m.chain, p.target[0], p.q_start.head<7>());
   set_solve_options(*m.app, m.options, warm, 1);
   const Ipopt::ApplicationReturnStatus st = m.app->OptimizeTNLP(m.problem);
   const auto stats = m.app->Statistics();
@@ -442,7 +468,8 @@ std::array<IkResult, 2> solve_both(ArmIk& left, ArmIk& right, const Eigen::Isome
   p.options = {&lo, &ro};
   p.target = {orthonormal(left_target), orthonormal(right_target)};
   p.q_prev << l.last_good, r.last_good;
-  p.q_start = p.q_prev;
+  p.q_start << predict(l.chain, lo, p.target[0], l.last_good, l.last_good),
+      predict(r.chain, ro, p.target[1], r.last_good, r.last_good);
   // Each arm's multipliers from its own last solve, whichever problem it was.
   p.z_lower << l.problem->z_lower.head<7>(), r.problem->z_lower.head<7>();
   p.z_upper << l.problem->z_upper.head<7>(), r.problem->z_upper.head<7>();

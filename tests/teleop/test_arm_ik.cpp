@@ -126,6 +126,39 @@ TEST(ArmIk, UnreachableTargetGivesTheClosestPoseWithinLimits) {
   EXPECT_EQ(r.message, "target out of reach: closest pose returned");
 }
 
+// The predictor (Newton steps of our own before Ipopt on a warm solve) lands on the optimum that
+// Ipopt alone reaches; Ipopt checks it and needs no iteration of its own.
+TEST(ArmIk, ThePredictorLandsWhereIpoptConvergesAndIpoptConfirmsIt) {
+  const ArmChain c = ArmChain::make(robot::RobotModel::g1(), robot::Arm::kLeft);
+  ArmIkOptions with, without;  // the default weights
+  with.max_cpu_time_s *= kSlowdown;
+  without.max_cpu_time_s *= kSlowdown;
+  ASSERT_GT(with.predictor_steps, 0);
+  without.predictor_steps = 0;
+  ArmIk predicted(c, with), alone(c, without);
+  ArmVector q0;
+  q0 << 0.2, 0.3, 0.0, 0.8, 0.0, 0.0, 0.0;
+  predicted.reset(q0);
+  alone.reset(q0);
+  int no_ipopt_iteration = 0, no_iteration_alone = 0, warm = 0;
+  for (int k = 0; k < 120; ++k) {
+    ArmVector q = q0;
+    q[0] += 0.3 * std::sin(k / 60.0);
+    q[3] += 0.3 * std::sin(0.7 * k / 60.0);
+    Eigen::Isometry3d target;
+    robot::arm_forward(c, q, target);
+    const IkResult a = predicted.solve(target), b = alone.solve(target);
+    ASSERT_TRUE(a.ok() && b.ok()) << k << ": " << a.message << " / " << b.message;
+    EXPECT_LT((a.q - b.q).cwiseAbs().maxCoeff(), 1e-4) << "step " << k;
+    if (k == 0) continue;  // cold: no predictor
+    ++warm;
+    no_ipopt_iteration += a.iterations == 0;
+    no_iteration_alone += b.iterations == 0;
+  }
+  EXPECT_GE(no_ipopt_iteration, warm * 9 / 10) << "of " << warm << " warm solves";
+  EXPECT_EQ(no_iteration_alone, 0);
+}
+
 // solve_both: one Ipopt solve for both arms gives what a solve per arm gives, warm-started along
 // the same trajectories; before a warm start, and for a non-finite target, it solves each alone.
 TEST(ArmIk, BothArmsInOneSolveGiveWhatEachSolveGives) {

@@ -38,6 +38,9 @@ struct ArmIkOptions {
   // built in), or an HSL solver that Ipopt loads at run time from libhsl.so on the library path,
   // where a user has one (HSL's licence keeps it out of Debian).
   std::string linear_solver = "mumps";
+  // Newton steps of our own from a warm start before Ipopt (0: none): Ipopt then starts at, or
+  // next to, the optimum and checks it (docs/teleop.md).
+  int predictor_steps = 3;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };
