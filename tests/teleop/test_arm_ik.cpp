@@ -22,6 +22,16 @@ ArmVector random_in_limits(const ArmChain& c, std::mt19937& rng) {
   return q;
 }
 
+// Step k of a smooth 60 Hz wrist trajectory around the pose of q0 (shoulder pitch and elbow).
+Eigen::Isometry3d smooth_target(const ArmChain& c, const ArmVector& q0, int k) {
+  ArmVector q = q0;
+  q[0] += 0.3 * std::sin(k / 60.0);
+  q[3] += 0.3 * std::sin(0.7 * k / 60.0);
+  Eigen::Isometry3d target;
+  robot::arm_forward(c, q, target);
+  return target;
+}
+
 bool within_limits(const ArmChain& c, const ArmVector& q) {
   return q.allFinite() && (q.array() >= c.lower.array()).all() &&
          (q.array() <= c.upper.array()).all();
@@ -98,11 +108,7 @@ TEST(ArmIk, TracksASmoothTrajectoryWarmStarted) {
   q0 << 0.2, 0.3, 0.0, 0.8, 0.0, 0.0, 0.0;
   ik.reset(q0);
   for (int k = 0; k < 120; ++k) {
-    ArmVector q = q0;
-    q[0] += 0.3 * std::sin(k / 60.0);
-    q[3] += 0.3 * std::sin(0.7 * k / 60.0);
-    Eigen::Isometry3d target;
-    robot::arm_forward(c, q, target);
+    const Eigen::Isometry3d target = smooth_target(c, q0, k);
     const IkResult r = ik.solve(target);
     ASSERT_TRUE(r.ok()) << k << ": " << to_string(r.status) << " " << r.message << " "
                         << r.position_error_m << " m";
@@ -142,11 +148,7 @@ TEST(ArmIk, ThePredictorLandsWhereIpoptConvergesAndIpoptConfirmsIt) {
   alone.reset(q0);
   int no_ipopt_iteration = 0, no_iteration_alone = 0, warm = 0;
   for (int k = 0; k < 120; ++k) {
-    ArmVector q = q0;
-    q[0] += 0.3 * std::sin(k / 60.0);
-    q[3] += 0.3 * std::sin(0.7 * k / 60.0);
-    Eigen::Isometry3d target;
-    robot::arm_forward(c, q, target);
+    const Eigen::Isometry3d target = smooth_target(c, q0, k);
     const IkResult a = predicted.solve(target), b = alone.solve(target);
     ASSERT_TRUE(a.ok() && b.ok()) << k << ": " << a.message << " / " << b.message;
     EXPECT_LT((a.q - b.q).cwiseAbs().maxCoeff(), 1e-4) << "step " << k;
