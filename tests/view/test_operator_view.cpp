@@ -121,7 +121,8 @@ TEST(OperatorView, StreamsTheSimulatorsCloudRobotAndHud) {
   for (size_t i = 0; i < cropped.xyz.size(); i += 3)
     ASSERT_LE(std::hypot(cropped.xyz[i], cropped.xyz[i + 1], cropped.xyz[i + 2]), 1.3 + 0.001);
   const auto st = view->stats();
-  EXPECT_GE(st.clouds_in, st.clouds_out);
+  // A cloud gives at most one message per wanted channel: two while full and cropped are wanted.
+  EXPECT_LE(st.clouds_out, 2 * st.clouds_in);
   EXPECT_GT(st.hud_out, 0u);
   EXPECT_GT(st.robot_out, 0u);
 

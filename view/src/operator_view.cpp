@@ -108,6 +108,7 @@ struct OperatorView::Impl {
   std::deque<IkTally> ik_tally;  // last ~10 s of steps with an engaged arm
   OperatorViewStats stats;
   double encode_ms_sum = 0;
+  uint64_t clouds_encoded = 0;  // clouds that gave at least one message
   std::thread thread;
 
   Impl(session::TeleopSession& s, xr::ViewSink& k, const OperatorViewOptions& o)
@@ -209,7 +210,7 @@ struct OperatorView::Impl {
     stats.clouds_out += out;
     if (out > 0) {
       encode_ms_sum += ms;
-      stats.encode_ms_mean = encode_ms_sum / static_cast<double>(stats.clouds_out);
+      stats.encode_ms_mean = encode_ms_sum / static_cast<double>(++clouds_encoded);
     }
   }
 
