@@ -80,8 +80,9 @@ Run add_generate(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--out", cfg->out, "Dataset directory (created if missing)")->required();
   cmd->add_option("--speed", cfg->speed,
-                  "Real-time factor: 1 only (the control loop, the recorder and the simulator "
-                  "run on the host's clock)")
+                  "Real-time factor of the simulation; 0: as fast as the machine runs it. Other "
+                  "than 1 the simulator drives the clock of the control loop, the expert's trace "
+                  "and the recorder (docs/sim.md \"Faster than real time\")")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
   cmd->add_flag("!--no-variation", cfg->vary,
@@ -94,10 +95,6 @@ Run add_generate(CLI::App& app) {
       ->capture_default_str();
   return [cfg]() {
     const auto kind = sim::tasks::parse_task(cfg->task);
-    if (cfg->speed != 1.0)
-      throw std::invalid_argument(
-          "--speed: only 1 (real time) for now: the teleop loop, the recorder and the simulator "
-          "share the host's clock");
     if (kind == sim::tasks::TaskKind::kPourOv)
       std::cerr << "omnidp generate: warning: pour-ov's scripted expert is a first cut: it turns "
                    "and steps to the cup and back to the bowl, but its grasp does not yet hold "
@@ -122,6 +119,7 @@ Run add_generate(CLI::App& app) {
       t.xr_trace_name =
           "of the scripted expert (" + cfg->task + ", seed " + std::to_string(seed) + ")";
       t.sim_scene_xml = sim::tasks::scene_mjcf(layout);
+      t.sim_speed = cfg->speed;
       t.record_dir = cfg->out;
       t.task = cfg->task;
       t.operator_name = "omnidp generate (scripted expert)";

@@ -145,7 +145,8 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
   std::thread status_thread([&] {
     int ticks = 0;
     while (!done) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(cfg.on_sim_snapshot ? 100 : 250));
+      // On the process's clock: a simulated one keeps the snapshots 100 ms of it apart.
+      omnidp::sleep_for_ns(cfg.on_sim_snapshot ? 100'000'000 : 250'000'000);
       if (cfg.on_sim_snapshot)
         if (const auto snap = robot.sim_snapshot())
           cfg.on_sim_snapshot(*snap, omnidp::host_time_ns());

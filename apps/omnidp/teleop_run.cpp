@@ -144,6 +144,9 @@ std::unique_ptr<xr::XrSource> make_xr_source(const TeleopRunConfig& cfg) {
   if (!cfg.xr_trace.empty())
     return std::make_unique<xr::XrTracePlayer>(xr::load_xr_trace(cfg.xr_trace),
                                                omnidp::host_time_ns(), cfg.plays);
+  if (cfg.sim_speed != 1.0)
+    throw std::invalid_argument(
+        "a simulator faster or slower than real time takes XR traces only, not a headset");
   xr::WebXrServerOptions wo;
   parse_endpoint(cfg.listen, "--listen", wo.host, wo.port, true, 0);
   if (!cfg.cert_dir.empty()) wo.cert_dir = cfg.cert_dir;
@@ -171,7 +174,11 @@ std::string source_description(const TeleopRunConfig& cfg, xr::XrSource& source)
 }
 
 EmbeddedRobot::EmbeddedRobot(const TeleopRunConfig& cfg)
-    : sim_(!cfg.robot), dds_(cfg.dds), seed_(cfg.seed), scene_xml_(cfg.sim_scene_xml) {}
+    : sim_(!cfg.robot),
+      dds_(cfg.dds),
+      seed_(cfg.seed),
+      speed_(cfg.sim_speed),
+      scene_xml_(cfg.sim_scene_xml) {}
 
 EmbeddedRobot::~EmbeddedRobot() {
   if (sim_thread_) sim_thread_->stop();
@@ -242,6 +249,8 @@ void EmbeddedRobot::start_sim() {
   so.dds = dds_;
   so.seed = seed_;
   so.world.scene_xml = scene_xml_;
+  so.speed = speed_;
+  so.drive_process_clock = speed_ != 1.0;
   if (lidar_port_ != 0) {
     so.lidar_port = lidar_port_;
     so.imu_port = imu_port_;

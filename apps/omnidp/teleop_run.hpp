@@ -45,6 +45,10 @@ struct TeleopRunConfig {
   size_t view_points = 30000;  // --view-points: the full scan thinned to at most this many
   session::SessionOptions session;
   std::string sim_scene_xml;  // the embedded simulator's scene (a task's); empty: the default
+  // The embedded simulator's real-time factor (0: as fast as it runs). Other than 1 the
+  // simulator drives the process's clock (omnidp/clock.hpp), so the session, the XR trace and
+  // the recorder run at its pace; for traces only, never a person's headset.
+  double sim_speed = 1.0;
   std::shared_ptr<const xr::XrTrace> xr_trace_frames;  // a trace made here (wins over xr_trace)
   std::string xr_trace_name;                           // how to name it in the log
   /// Called about every 100 ms while the session runs, and once after it ended, with the
@@ -91,6 +95,7 @@ class EmbeddedRobot {
   robot::DdsOptions dds_;
   uint16_t lidar_port_ = 0, imu_port_ = 0;
   uint64_t seed_ = 1;
+  double speed_ = 1.0;
   std::string scene_xml_;
   std::unique_ptr<sim::EmbeddedSim> sim_thread_;
 };

@@ -415,9 +415,7 @@ SessionStatus TeleopSession::status() const {
     std::tie(s.latency.publish_p50, s.latency.publish_p99) = m.publish.p50_p99();
     std::tie(s.latency.xr_to_wire_p50, s.latency.xr_to_wire_p99) = m.xr_to_wire.p50_p99();
     // Steps in the last second, counted now: a loop that stopped shows 0 at once.
-    const int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                            std::chrono::steady_clock::now().time_since_epoch())
-                            .count();
+    const int64_t now = monotonic_ns();
     const uint64_t n = std::min<uint64_t>(m.step_count, m.step_mono_ns.size());
     int recent = 0;
     for (uint64_t i = 0; i < n; ++i) recent += now - m.step_mono_ns[i] <= 1'000'000'000;

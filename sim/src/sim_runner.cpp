@@ -215,6 +215,17 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
   std::mt19937_64 rng(o.seed);
   const double dt = o.world.timestep_s;
   const auto wall0 = Clock::now();
+  // The process's clocks follow the steps below until run() returns, however it returns.
+  struct ClockDrive {
+    bool on;
+    explicit ClockDrive(bool drive) : on(drive) {
+      if (on) omnidp::start_simulated_clock();
+    }
+    ~ClockDrive() {
+      if (on) omnidp::stop_simulated_clock();
+    }
+  } clock_drive(o.drive_process_clock);
+  const auto dt_ns = static_cast<int64_t>(std::llround(dt * 1e9));
   const int64_t sensor0 = omnidp::host_time_ns();  // the LiDAR's clock starts at the host's
   uint64_t next_ray = 0;
   double ray_budget = 0;
@@ -231,6 +242,7 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
         s.world->set_base_height(z + std::clamp(s.height_target_m - z, -step_m, step_m));
     }
     s.world->step(base);
+    if (clock_drive.on) omnidp::advance_simulated_clock(dt_ns);
     if (s.service_velocity) st.loco_velocity_sim_s += dt;
     ++st.steps;
     st.sim_time_s = s.world->time_s();
@@ -249,11 +261,9 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
 
     robot::LowState low;
     low.mode_machine = o.mode_machine;
-    // The robot's clock [ms] runs in real time whatever the simulation's pace: the host's
-    // monotonic clock when the state is sent.
-    low.tick = static_cast<uint32_t>(
-        std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now().time_since_epoch())
-            .count());
+    // The robot's clock [ms]: the process's monotonic clock when the state is sent (the host's,
+    // or the simulated time where the simulation drives the clock).
+    low.tick = static_cast<uint32_t>(omnidp::monotonic_ns() / 1'000'000);
     const auto q = s.world->q(), dq = s.world->dq(), tau = s.world->tau();
     for (int j = 0; j < robot::kBodyJoints; ++j) {
       auto& m = low.motor_state[j];

@@ -52,6 +52,37 @@ assert int(sim.attrs["layout_seed"]) == 2
 print(f"box from {box[0].round(3)} to {box[-1].round(3)}, highest {box[:, 2].max():.3f} m; zone {np.round(zone, 3)}")
 PY
 
+# Faster than real time (--speed 0): the simulator drives the process's clock, so the episode's
+# stamps are simulated time — 10 Hz frames and 500 Hz joint states as at real time, an episode
+# as long as the real-time one — and the expert still succeeds. (The wall times are printed, not
+# judged.)
+s0=$(date +%s.%N)
+$omnidp generate --task pick-place --episodes 1 --seed $seed --out "$tmp/fast" --domain $domain \
+  --speed 0 >"$tmp/fast.out" 2>"$tmp/fast.err" || { tail -20 "$tmp/fast.err"; fail "generate --speed 0 exited non-zero"; }
+s1=$(date +%s.%N)
+grep "omnidp generate: episode_\|episodes per hour" "$tmp/fast.err"
+fast=$(head -1 "$tmp/fast.out")
+$omnidp validate "$fast" >"$tmp/validate_fast.txt" 2>&1 || { cat "$tmp/validate_fast.txt"; fail "the --speed 0 episode does not validate"; }
+$py - "$ep" "$fast" $judge <<'PY' || fail "the --speed 0 episode's clock or outcome"
+import sys, h5py, numpy as np
+real, fast = (h5py.File(p, "r") for p in sys.argv[1:3])
+def rates(f):
+    frames = np.diff(f["observations/t_ns"][...]) * 1e-9
+    proprio = np.diff(f["raw/proprio/t_ns"][...]) * 1e-9
+    return np.median(frames), np.median(proprio), (f["observations/t_ns"][-1] - f["observations/t_ns"][0]) * 1e-9
+for name, f in (("real time", real), ("--speed 0", fast)):
+    fr, pr, dur = rates(f)
+    print(f"{name}: frames every {fr * 1e3:.1f} ms, joint states every {pr * 1e3:.2f} ms, {dur:.2f} s")
+fr, pr, dur = rates(fast)
+assert abs(fr - 0.1) < 0.002, f"frames every {fr} s of the episode's clock, not 0.1"
+assert abs(pr - 0.002) < 0.0002, f"joint states every {pr} s, not 0.002"
+dur_real = rates(real)[2]
+assert abs(dur - dur_real) < 0.05 * dur_real, f"{dur} s against {dur_real} s at real time"
+if sys.argv[3] == "1":
+    assert int(fast.attrs["success"]) == 1, fast["raw/sim"].attrs["verdict"]
+PY
+echo "wall: generate at real time and at --speed 0: $(awk -v a="$s0" -v b="$s1" 'BEGIN{printf "%.1f", b-a}') s for the latter"
+
 $omnidp eval --task pick-place --policy replay --episode "$ep" --seed $seed --trials 1 --domain $domain \
   --json --out "$tmp/eval_replay" >"$tmp/replay.json" 2>"$tmp/replay.err" || { tail "$tmp/replay.err"; fail "eval replay exited non-zero"; }
 $omnidp eval --task pick-place --policy hold --seed $seed --trials 1 --time-limit 6 --domain $domain \

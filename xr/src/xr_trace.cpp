@@ -104,8 +104,7 @@ std::optional<xr::XrFrame> XrTracePlayer::latest(int64_t now_ns) {
 }
 
 bool XrSource::wait_for_frame(int64_t, int64_t deadline_mono_ns) {
-  const int64_t left = deadline_mono_ns - monotonic_ns();
-  if (left > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(left));
+  sleep_until_monotonic(deadline_mono_ns);
   return false;
 }
 
@@ -126,7 +125,7 @@ bool XrTracePlayer::wait_for_frame(int64_t after_t_ns, int64_t deadline_mono_ns)
     else if (play_ + 1 < plays_)
       due = start_ns_ + trace_.duration_ns() + pause_ns_;
     const int64_t wait = std::min(left, due == INT64_MAX ? left : std::max<int64_t>(0, due - now));
-    if (wait > 0) std::this_thread::sleep_for(std::chrono::nanoseconds(wait));
+    sleep_for_ns(wait);
   }
 }
 

@@ -34,7 +34,11 @@ struct SimOptions {
   uint16_t imu_port = 56401;
   bool lidar_pointcloud2 = false;  // also publish 10 Hz PointCloud2 frames
   std::string pointcloud2_topic = "rt/livox/lidar";
-  double speed = 1.0;              // real-time factor; 0: as fast as possible
+  double speed = 1.0;  // real-time factor; 0: as fast as possible
+  // Drive the process's clocks (omnidp/clock.hpp's simulated clock) while running: every stamp,
+  // deadline and sleep of the process follows the simulated time, at whatever speed. Off: the
+  // simulation paces itself on the host's clock and the process keeps that one.
+  bool drive_process_clock = false;
   double duration_s = 0;           // 0: until stopped
   uint64_t seed = 1;               // range noise
   uint8_t mode_machine = 5;        // reported in rt/lowstate (G1 29-DoF)
