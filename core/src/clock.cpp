@@ -98,11 +98,14 @@ void sleep_until_monotonic(int64_t t_ns) {
       const int64_t now = s.read_locked();
       if (now >= t_ns) return;
       s.earliest_sleeper_ns = std::min(s.earliest_sleeper_ns, t_ns);
-      // Woken by the step that reaches t_ns, or when the pace says it is reached (within a
-      // step); at most 10 ms of the host's between looks, in case the simulator stalls.
-      const double host_left = static_cast<double>(t_ns - now) / std::max(s.pace, 1e-3);
-      s.stepped.wait_for(
-          lock, std::chrono::nanoseconds(static_cast<int64_t>(std::min(host_left + 1000.0, 10e6))));
+      // Within the step under way, the pace says when t_ns comes; beyond it, the step that
+      // reaches t_ns wakes the sleeper. At most 10 ms of the host's between looks, in case the
+      // simulator stalls.
+      double host_wait_ns = 10e6;
+      if (t_ns < s.base_ns + s.step_ns)
+        host_wait_ns = std::min(host_wait_ns,
+                                1000.0 + static_cast<double>(t_ns - now) / std::max(s.pace, 1e-3));
+      s.stepped.wait_for(lock, std::chrono::nanoseconds(static_cast<int64_t>(host_wait_ns)));
     }
   }
   sleep_on_host(t_ns);

@@ -68,7 +68,10 @@ TEST(Clock, ASleeperWakesWhenTheSimulatorReachesItsTime) {
   });
   int64_t steps = 0;
   while (monotonic_ns() < wake_at + 10 * kStep) {
-    EXPECT_EQ(woke_at.load(), 0) << "woke before its time";
+    // Only this thread steps the clock: short of the time, the sleeper cannot have woken.
+    if (monotonic_ns() < wake_at) {
+      EXPECT_EQ(woke_at.load(), 0) << "woke before its time";
+    }
     advance_simulated_clock(kStep);
     ++steps;
   }
