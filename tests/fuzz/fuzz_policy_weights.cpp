@@ -9,6 +9,7 @@
 
 #include "fuzz_support.hpp"
 #include "omnidp/inference/policy.hpp"
+#include "policy_config_file.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace omnidp;
@@ -16,24 +17,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto file = dir / "policy.h5";
   std::filesystem::copy_file(OMNIDP_POLICY_SEED, file,
                              std::filesystem::copy_options::overwrite_existing);
-  {
-    const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-    FUZZ_CHECK(f >= 0, "cannot open the seed weight file");
-    H5Adelete(f, "config");
-    const hid_t type = H5Tcopy(H5T_C_S1);
-    H5Tset_size(type, H5T_VARIABLE);
-    H5Tset_cset(type, H5T_CSET_UTF8);
-    const hid_t space = H5Screate(H5S_SCALAR);
-    const hid_t a = H5Acreate2(f, "config", type, space, H5P_DEFAULT, H5P_DEFAULT);
-    const std::string text(
-        fuzz::as_text(data, size).substr(0, fuzz::as_text(data, size).find('\0')));
-    const char* p = text.c_str();
-    H5Awrite(a, type, &p);
-    H5Aclose(a);
-    H5Sclose(space);
-    H5Tclose(type);
-    H5Fclose(f);
-  }
+  const std::string text(fuzz::as_text(data, size).substr(0, fuzz::as_text(data, size).find('\0')));
+  FUZZ_CHECK(test::write_policy_config(file, text), "cannot rewrite the seed weight file");
   try {
     const auto policy = inference::Policy::load(file);
     const auto& c = policy.config();

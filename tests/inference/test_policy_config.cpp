@@ -11,6 +11,7 @@
 #include <string>
 
 #include "omnidp/inference/policy.hpp"
+#include "policy_config_file.hpp"
 
 using namespace omnidp;
 
@@ -37,20 +38,7 @@ std::filesystem::path with_config(const nlohmann::json& config) {
                     ("omnidp_policy_config_" + std::to_string(getpid()) + ".h5");
   std::filesystem::copy_file(OMNIDP_TINY_POLICY, file,
                              std::filesystem::copy_options::overwrite_existing);
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-  EXPECT_GE(f, 0);
-  H5Adelete(f, "config");
-  const hid_t type = H5Tcopy(H5T_C_S1);
-  H5Tset_size(type, H5T_VARIABLE);
-  const hid_t space = H5Screate(H5S_SCALAR);
-  const hid_t a = H5Acreate2(f, "config", type, space, H5P_DEFAULT, H5P_DEFAULT);
-  const std::string text = config.dump();
-  const char* p = text.c_str();
-  EXPECT_GE(H5Awrite(a, type, &p), 0);
-  H5Aclose(a);
-  H5Sclose(space);
-  H5Tclose(type);
-  H5Fclose(f);
+  EXPECT_TRUE(test::write_policy_config(file, config.dump())) << file;
   return file;
 }
 
