@@ -41,9 +41,11 @@ $py - "$path" <<'PY' || fail "episode content"
 import sys, h5py, numpy as np
 f = h5py.File(sys.argv[1], "r")
 t = f["observations/t_ns"][:]
-assert 35 <= len(t) <= 45, len(t)            # X at 0.5 s and 4.6 s: 4.1 s at 10 Hz
-tt = f["raw/teleop/t_ns"][:]
 import os  # a sanitizer build (OMNIDP_SANITIZED) steps slower: rates are judged in the normal build
+# X at 0.5 s and 4.6 s: 4.1 s at 10 Hz (under a sanitizer the simulator lags real time and sends
+# fewer: 33 of them once, with "no LiDAR frame for 500 ms" warnings)
+assert (20 if os.environ.get("OMNIDP_SANITIZED") else 35) <= len(t) <= 45, len(t)
+tt = f["raw/teleop/t_ns"][:]
 # A control step per XR frame: the rows follow the client's 72 Hz stream (the clock's 100 Hz
 # only fills a gap in it).
 dur = len(t) / 10
