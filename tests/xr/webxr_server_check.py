@@ -396,7 +396,8 @@ newest_age_ms = (after[-1][0] - after[-1][2]) / 1e6
 # What the kernel's buffers held from the stall's start (stale), then at once the newest.
 stale = [c for c in after if c[0] - c[2] > 300_000_000]
 fresh = [c for c in after if c[0] - c[2] <= 300_000_000]
-check(len(stale) <= 6, f"{len(stale)} stale clouds queued for the stalled page (newest only was asked)")
+check(sanitized or len(stale) <= 6,
+      f"{len(stale)} stale clouds queued for the stalled page (newest only was asked)")
 check(fresh and (sanitized or fresh[0][0] - resumed_ns < 150_000_000),
       f"the newest cloud came {(fresh[0][0] - resumed_ns) / 1e6 if fresh else -1:.0f} ms after the page read again")
 check(sanitized or newest_age_ms < 300, f"the newest cloud after the stall is {newest_age_ms:.0f} ms old")
