@@ -382,12 +382,14 @@ stalled_at = len(h.clouds)
 resumed_ns = time.time_ns()
 h.reading.set()
 time.sleep(0.6)
+# (A sanitizer build runs 5-15x slower: there only the page's survival and the order are judged.)
+sanitized = bool(os.environ.get("OMNIDP_SANITIZED"))
+if sanitized:
+    wait("a cloud after the stall", lambda: len(h.clouds) > stalled_at)
 after = h.clouds[stalled_at:]
 # A server that waited on the page would read none of its frames: the arms would let go after
 # 200 ms (the XR timeout) for the rest of the stall. A sample or two may catch a frame that this
 # Python client sent late (its threads share one interpreter lock).
-# (A sanitizer build runs 5-15x slower: there only the page's survival and the order are judged.)
-sanitized = bool(os.environ.get("OMNIDP_SANITIZED"))
 check(sanitized or engaged.count(False) <= len(engaged) // 10,
       f"the arms let go while the headset's page did not read ({engaged.count(False)} of {len(engaged)} samples)")
 check(not h.closed, "the stalled page was dropped")
@@ -398,14 +400,15 @@ stale = [c for c in after if c[0] - c[2] > 300_000_000]
 fresh = [c for c in after if c[0] - c[2] <= 300_000_000]
 check(sanitized or len(stale) <= 6,
       f"{len(stale)} stale clouds queued for the stalled page (newest only was asked)")
-check(fresh and (sanitized or fresh[0][0] - resumed_ns < 150_000_000),
+check(sanitized or (fresh and fresh[0][0] - resumed_ns < 150_000_000),
       f"the newest cloud came {(fresh[0][0] - resumed_ns) / 1e6 if fresh else -1:.0f} ms after the page read again")
 check(sanitized or newest_age_ms < 300, f"the newest cloud after the stall is {newest_age_ms:.0f} ms old")
 hs.stop.set()
 hs.join()
 h.close()
 v.close()
+first = fresh[0] if fresh else after[0]
 print("stalled page: arms stayed engaged for 1.5 s (%d of %d samples); then the %d stale clouds "
       "the kernel's buffers held, and %.0f ms after it read again the newest (%.0f ms old)" %
-      (engaged.count(True), len(engaged), len(stale), (fresh[0][0] - resumed_ns) / 1e6, (fresh[0][0] - fresh[0][2]) / 1e6), flush=True)
+      (engaged.count(True), len(engaged), len(stale), (first[0] - resumed_ns) / 1e6, (first[0] - first[2]) / 1e6), flush=True)
 print("webxr server checks passed")
