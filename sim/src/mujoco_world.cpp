@@ -126,6 +126,8 @@ void WorldOptions::validate() const {
   if (!(timestep_s > 0 && timestep_s <= 0.01))
     throw std::invalid_argument("timestep_s must be in (0, 0.01]");
   if (!(hold_kp >= 0 && hold_kd >= 0)) throw std::invalid_argument("hold gains must be >= 0");
+  if (!(base_armature >= 1 && base_armature <= 1e9))
+    throw std::invalid_argument("base_armature must be within 1..1e9");
 }
 
 struct World::Impl {
@@ -139,6 +141,8 @@ struct World::Impl {
   int torso_body = -1, pelvis_body = -1;
   Eigen::Isometry3d torso_T_lidar = Eigen::Isometry3d::Identity();
   double base_x = 0, base_y = 0, base_yaw = 0, base_z = 0.793;
+  double last_base_z = 0.793;          // at the previous step: the vertical velocity
+  int base_qadr = -1, base_dadr = -1;  // the base's x, y, z, yaw joints (consecutive)
   WorldOptions options;
 
   ~Impl() {
@@ -153,8 +157,11 @@ World::World(const WorldOptions& options) : impl_(std::make_unique<Impl>()) {
   s.options = options;
   s.model = &robot::RobotModel::g1();
   s.base_z = options.pelvis_height_m;
-  // 1. MuJoCo compiles the URDF (pelvis becomes the world); 2. we wrap the robot into a mocap
-  // "pelvis" body (kinematic base), add defaults and the scene, and compile the MJCF.
+  // 1. MuJoCo compiles the URDF (pelvis becomes the world); 2. we wrap the robot into a "pelvis"
+  // body, the kinematic base: on four joints (x, y, z, yaw) whose position and velocity step()
+  // sets to the locomotion's, or a mocap body (WorldOptions::base_on_joints); add defaults and
+  // the scene, and compile the MJCF. A mocap body's motion has no velocity for MuJoCo's contacts:
+  // a hand moving with it seems to stand still and friction cannot carry what it holds.
   mjModel* urdf = load_from_memory("g1.urdf", robot::RobotModel::g1_urdf_text());
   char tmpl[] = "/tmp/omnidp-sim-XXXXXX.xml";
   const int fd = mkstemps(tmpl, 4);
@@ -180,8 +187,21 @@ World::World(const WorldOptions& options) : impl_(std::make_unique<Impl>()) {
   if (wb == std::string::npos || we == std::string::npos)
     throw std::runtime_error("MuJoCo: unexpected robot MJCF (no worldbody)");
   std::ostringstream pelvis;
+  if (options.base_on_joints) {
+    pelvis << "<worldbody>\n<body name=\"pelvis\" pos=\"0 0 0\">";
+    struct BaseJoint {
+      const char *name, *type, *axis;
+    };
+    for (const BaseJoint& j :
+         {BaseJoint{"x", "slide", "1 0 0"}, BaseJoint{"y", "slide", "0 1 0"},
+          BaseJoint{"z", "slide", "0 0 1"}, BaseJoint{"yaw", "hinge", "0 0 1"}})
+      pelvis << "<joint name=\"omnidp_base_" << j.name << "\" type=\"" << j.type << "\" axis=\""
+             << j.axis << "\" armature=\"" << options.base_armature
+             << "\" damping=\"0\" limited=\"false\"/>";
+  } else {
+    pelvis << "<worldbody>\n<body name=\"pelvis\" mocap=\"true\" pos=\"0 0 " << s.base_z << "\">";
+  }
   pelvis
-      << "<worldbody>\n<body name=\"pelvis\" mocap=\"true\" pos=\"0 0 " << s.base_z << "\">"
       << "<geom type=\"capsule\" fromto=\"0 -0.07 -0.03 0 0.07 -0.03\" size=\"0.07\" group=\"1\" "
          "contype=\"1\" conaffinity=\"2\" rgba=\"0.7 0.7 0.75 1\"/>";
   mjcf = mjcf.substr(0, wb) + pelvis.str() + mjcf.substr(wb + 11, we - wb - 11) + "</body>\n" +
@@ -201,6 +221,14 @@ World::World(const WorldOptions& options) : impl_(std::make_unique<Impl>()) {
     s.qadr[j] = s.m->jnt_qposadr[id];
     s.dadr[j] = s.m->jnt_dofadr[id];
     s.effort[j] = joints[j].effort > 0 ? joints[j].effort : 100.0;
+  }
+  if (options.base_on_joints) {
+    const int bx = mj_name2id(s.m, mjOBJ_JOINT, "omnidp_base_x");
+    if (bx < 0) throw std::runtime_error("MuJoCo model lacks the base's joints");
+    s.base_qadr = s.m->jnt_qposadr[bx];
+    s.base_dadr = s.m->jnt_dofadr[bx];
+    s.last_base_z = s.base_z;
+    s.d->qpos[s.base_qadr + 2] = s.base_z;
   }
   s.torso_body = mj_name2id(s.m, mjOBJ_BODY, "torso_link");
   if (s.torso_body < 0) throw std::runtime_error("MuJoCo model lacks torso_link");
@@ -230,13 +258,29 @@ void World::step(const std::array<double, 3>& v) {
   s.base_yaw += v[2] * dt;
   s.base_x += (std::cos(s.base_yaw) * v[0] - std::sin(s.base_yaw) * v[1]) * dt;
   s.base_y += (std::sin(s.base_yaw) * v[0] + std::cos(s.base_yaw) * v[1]) * dt;
-  s.d->mocap_pos[0] = s.base_x;
-  s.d->mocap_pos[1] = s.base_y;
-  s.d->mocap_pos[2] = s.base_z;
-  s.d->mocap_quat[0] = std::cos(s.base_yaw / 2);
-  s.d->mocap_quat[1] = 0;
-  s.d->mocap_quat[2] = 0;
-  s.d->mocap_quat[3] = std::sin(s.base_yaw / 2);
+  if (s.base_qadr >= 0) {  // the base where the locomotion has it, moving as it moves
+    mjtNum* q = s.d->qpos + s.base_qadr;
+    mjtNum* qd = s.d->qvel + s.base_dadr;
+    q[0] = s.base_x;
+    q[1] = s.base_y;
+    q[2] = s.base_z;
+    q[3] = s.base_yaw;
+    qd[0] = std::cos(s.base_yaw) * v[0] - std::sin(s.base_yaw) * v[1];
+    qd[1] = std::sin(s.base_yaw) * v[0] + std::cos(s.base_yaw) * v[1];
+    // A height change faster than any stand motion (1 m/s) is a placement: no velocity.
+    const double vz = (s.base_z - s.last_base_z) / dt;
+    qd[2] = std::abs(vz) <= 1.0 ? vz : 0.0;
+    qd[3] = v[2];
+    s.last_base_z = s.base_z;
+  } else {
+    s.d->mocap_pos[0] = s.base_x;
+    s.d->mocap_pos[1] = s.base_y;
+    s.d->mocap_pos[2] = s.base_z;
+    s.d->mocap_quat[0] = std::cos(s.base_yaw / 2);
+    s.d->mocap_quat[1] = 0;
+    s.d->mocap_quat[2] = 0;
+    s.d->mocap_quat[3] = std::sin(s.base_yaw / 2);
+  }
   for (int j = 0; j < kNumJoints; ++j) {
     const double q = s.d->qpos[s.qadr[j]], dq = s.d->qvel[s.dadr[j]];
     const MotorTarget& t = s.targets[j];

@@ -94,7 +94,7 @@ TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
       }
       c.q[3] = -0.4;  // left elbow (joint 18), forearm up, clear of the table
       teleop.send(c);
-      teleop.send(robot::LocoCommand{0.1, 0.0, 0.0, 0.74});
+      teleop.send(robot::LocoCommand{-0.1, 0.0, 0.0, 0.74});  // away from the table
     }
     std::this_thread::sleep_for(20ms);
   }
@@ -123,7 +123,7 @@ TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
   const dataset::Frame last = r.frame(r.num_frames() - 1);
   EXPECT_NEAR(last.action[3], -0.4, 1e-6);
   EXPECT_NEAR(last.qpos[18], -0.4, 0.07);
-  EXPECT_NEAR(last.loco.vx, 0.1, 1e-9);
+  EXPECT_NEAR(last.loco.vx, -0.1, 1e-9);
   EXPECT_NEAR(last.loco.height, 0.74, 1e-9);
   double max_r = 0;
   for (size_t i = 0; i < last.xyz.size() / 3; ++i)

@@ -30,8 +30,10 @@ std::string scene(double top_z, const Eigen::Vector3d& box, double half) {
 }
 
 // Closes the right hand on a box whose centre is `grasp` from the end-effector (torso axes),
-// then lifts the hand by 8 cm; returns how far the box rose [m].
-double lift_with_grasp(const Eigen::Vector3d& grasp, bool close) {
+// then lifts the hand by 8 cm, then the base (pelvis) by `base_rise_m` in 1 s; returns how far
+// the box rose [m].
+double lift_with_grasp(const Eigen::Vector3d& grasp, bool close, double base_rise_m = 0,
+                       bool base_on_joints = true) {
   const auto& m = robot::RobotModel::g1();
   const auto chain = robot::ArmChain::make(m, robot::Arm::kRight);
   teleop::ArmIk ik(chain);
@@ -48,6 +50,7 @@ double lift_with_grasp(const Eigen::Vector3d& grasp, bool close) {
   const Eigen::Vector3d box = ee + grasp;
   sim::WorldOptions wo;
   wo.scene_xml = scene(box.z() - half, box, half);
+  wo.base_on_joints = base_on_joints;
   sim::World w(wo);
   w.set_base_height(pelvis);
   auto solve = [&](const Eigen::Vector3d& p) {
@@ -67,10 +70,11 @@ double lift_with_grasp(const Eigen::Vector3d& grasp, bool close) {
     return std::nan("");
   };
   auto move = [&](double seconds, const robot::ArmVector& a, const robot::ArmVector& b,
-                  const teleop::HandTargets& ha, const teleop::HandTargets& hb) {
+                  const teleop::HandTargets& ha, const teleop::HandTargets& hb, double rise_m = 0) {
     const int n = static_cast<int>(seconds / 0.002);
     for (int k = 0; k < n; ++k) {
       const double s = std::min(1.0, (k + 1.0) / (0.7 * n));
+      if (rise_m != 0) w.set_base_height(pelvis + rise_m * s * s * (3 - 2 * s));
       const robot::ArmVector q = a + s * (b - a);
       for (int i = 0; i < 7; ++i) w.set_target(22 + i, {q[i], 0, 0, 80, 3, true, 1.0});
       for (int i = 0; i < 7; ++i)
@@ -84,6 +88,10 @@ double lift_with_grasp(const Eigen::Vector3d& grasp, bool close) {
   move(1.0, at, at, hand_open, hand_closed);
   move(1.5, at, lifted, hand_closed, hand_closed);
   move(1.0, lifted, lifted, hand_closed, hand_closed);
+  if (base_rise_m != 0) {
+    move(1.0, lifted, lifted, hand_closed, hand_closed, base_rise_m);
+    move(1.0, lifted, lifted, hand_closed, hand_closed);
+  }
   return box_z() - z0;
 }
 
@@ -98,6 +106,16 @@ TEST(DexGrasp, LiftsABoxByFriction) {
       EXPECT_GT(rise, 0.035) << "grasp " << gx << ", " << gy;
     }
   EXPECT_LT(lift_with_grasp({0.06, 0.038, 0}, false), 0.01) << "an open hand lifted the box";
+}
+
+// What the hand holds moves with the robot's body: the pelvis rising 6 cm lifts the held box
+// 6 cm more. (On a mocap base, whose motion MuJoCo gives contacts no velocity, friction cannot
+// carry it: the box fell from the grip — docs/sim.md "The base".)
+TEST(DexGrasp, CarriesTheBoxAsTheBodyRises) {
+  const double arm_only = lift_with_grasp({0.06, 0.038, 0}, true);
+  const double with_body = lift_with_grasp({0.06, 0.038, 0}, true, 0.06);
+  EXPECT_GT(arm_only, 0.035);
+  EXPECT_GT(with_body, arm_only + 0.05) << "the box did not rise with the body: " << with_body;
 }
 
 TEST(Expert, PlanIsSeededAndDrivesTheHandOnTheBoxSide) {

@@ -24,6 +24,13 @@ struct WorldOptions {
   double pelvis_height_m = 0.793;  // standing pelvis height [m]
   double hold_kp = 60.0;           // PD holding joints nobody commands [N·m/rad]
   double hold_kd = 2.0;            // [N·m·s/rad]
+  // The kinematic base. true: the pelvis on four joints (x, y, z, yaw) that each step sets to
+  // the base's pose and velocity, so contacts see the body move and friction carries what a
+  // hand holds; their armature [kg, kg·m²] keeps the limbs' forces from moving it within a step
+  // (1e4 let them; 1e7 made the solver jitter the scene). false: a mocap body, moved without
+  // velocity (a held object slips out as the body moves; docs/sim.md "The base").
+  bool base_on_joints = true;
+  double base_armature = 1e5;
   void validate() const;
 };
 
@@ -56,7 +63,8 @@ class World {
   World& operator=(const World&) = delete;
 
   /// One physics step: motors, then mj_step; the base moves by `base_velocity` (vx, vy, dyaw in
-  /// the base frame) kinematically.
+  /// the base frame [m/s, rad/s]) kinematically, and vertically to the set height (a change
+  /// faster than 1 m/s is a placement, without velocity).
   void step(const std::array<double, 3>& base_velocity = {0, 0, 0});
   double time_s() const;
   /// Pelvis height above the floor from the next step on [m] (the locomotion controller's
