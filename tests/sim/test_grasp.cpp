@@ -159,7 +159,8 @@ TEST(Expert, PlanIsSeededAndDrivesTheHandOnTheBoxSide) {
 
 // pour-ov's plan walks: the sticks it holds, put through the session's own loco map at the
 // control rate and integrated as the simulator moves its base, bring the robot to where the cup
-// lies at the planned take-over point (ahead, to the hand's side), and back to the start.
+// lies at the planned take-over point (ahead, to the hand's side), and back to the start; its
+// A and B presses crouch the robot to the grasp height for the grasp and stand it up after.
 TEST(Expert, PourPlanWalksToWhereTheCupLiesAtTheHandAndBack) {
   using namespace sim::tasks;
   for (uint64_t seed : {1u, 2u, 5u, 11u}) {
@@ -174,12 +175,16 @@ TEST(Expert, PourPlanWalksToWhereTheCupLiesAtTheHandAndBack) {
     teleop::LocoMapping loco(o.loco);
     const double dt = 0.01;
     double x = 0, y = 0, yaw = 0, best = 1e9;
+    double height_at_close = std::nan(""), lowest = 1e9;
     size_t f = 0;
     bool walked = false;
     for (double t = 0; t < plan.duration_s; t += dt) {
       while (f + 1 < plan.trace.frames.size() && plan.trace.frames[f + 1].t_ns <= t * 1e9) ++f;
       const auto& frame = plan.trace.frames[f];
       const auto u = loco.update(frame.left, frame.right, dt);
+      const auto& hand = side > 0 ? frame.left : frame.right;
+      if (std::isnan(height_at_close) && hand.trigger >= 1.0) height_at_close = u.height;
+      lowest = std::min(lowest, u.height);
       walked = walked || u.vx != 0 || u.dyaw != 0;
       yaw += u.dyaw * dt;
       x += (std::cos(yaw) * u.vx - std::sin(yaw) * u.vy) * dt;
@@ -193,6 +198,10 @@ TEST(Expert, PourPlanWalksToWhereTheCupLiesAtTheHandAndBack) {
                         std::hypot(ahead - o.pour_take_ahead_m, left - side * o.pour_take_side_m));
     }
     EXPECT_TRUE(walked) << "seed " << seed;
+    // Crouched to the grasp height when the hand closes, no lower ever, and up again after.
+    EXPECT_NEAR(height_at_close, o.pour_grasp_pelvis_m, 0.003) << "seed " << seed;
+    EXPECT_GT(lowest, o.pour_grasp_pelvis_m - 0.003) << "seed " << seed;
+    EXPECT_NEAR(loco.command().height, o.loco.height_max, 0.003) << "seed " << seed;
     EXPECT_LT(best, 0.01) << "seed " << seed << ": the cup never lay at the take-over point";
     // Back at the start, facing the table, then stepped towards the bowl (no turn left over).
     EXPECT_NEAR(yaw, 0.0, 0.01) << "seed " << seed;

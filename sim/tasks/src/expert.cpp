@@ -44,6 +44,13 @@ struct Walk {
   double left_x, left_y, right_x;
 };
 
+// The stand height changed: the right controller's B (raise) or A (lower) held from t0_s to
+// t1_s (LocoMapping: the height moves at height_rate while a button is held).
+struct HeightPress {
+  double t0_s, t1_s;
+  bool raise;
+};
+
 Eigen::Quaterniond about_z(double yaw) {
   return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
 }
@@ -103,7 +110,9 @@ struct Timeline {
   const ExpertOptions& o;
   std::vector<Key> keys;
   std::vector<Walk> walks;
-  double t = 1.0;  // engaged at 0.8 s, still until 1.0 s
+  std::vector<HeightPress> presses;
+  double t = 1.0;                               // engaged at 0.8 s, still until 1.0 s
+  double map_height_m = o.loco.height_default;  // the loco map's height so far
 
   double vary(double nominal, double lo, double hi) {
     return o.vary ? rng.uniform(lo, hi) : nominal;
@@ -149,6 +158,19 @@ struct Timeline {
     const Key last = keys.back();
     t = w.t1_s + ramp + 0.4;
     keys.push_back({t, last.ee, last.rot, last.trigger});
+  }
+
+  // From the time the next key starts, hold A or B until the loco map's height is `height_m`
+  // (the simulator's base follows at its own rate; the first height the map sends is its first
+  // change, docs/teleop.md).
+  void set_height(double height_m) {
+    const double d = height_m - map_height_m;
+    if (d == 0) return;
+    if (!(o.loco.height_rate > 0) || height_m < o.loco.height_min || height_m > o.loco.height_max)
+      throw std::invalid_argument("expert: the loco map cannot bring the height to " +
+                                  std::to_string(height_m) + " m");
+    presses.push_back({t, t + std::abs(d) / o.loco.height_rate, d > 0});
+    map_height_m = height_m;
   }
 };
 
@@ -208,6 +230,8 @@ ExpertPlan to_trace(const Timeline& tl, int arm, Rng& rng, const ExpertOptions& 
         f.left.stick = {w.left_x, w.left_y};
         f.right.stick = {w.right_x, 0.0};
       }
+    for (const HeightPress& h : tl.presses)
+      if (s >= h.t0_s && s < h.t1_s) (h.raise ? f.right.button_upper : f.right.button_lower) = true;
     f.left.button_lower = (s >= 0.3 && s < 0.45) || (s >= save_s && s < save_s + 0.15);  // X
     plan.trace.frames.push_back(f);
   }
@@ -239,7 +263,7 @@ Eigen::Vector3d torso_in_world(const ExpertOptions& o) {
 constexpr double kPickPlaceAimAboveM = 0.053;
 
 ExpertPlan plan_pick_place(const TaskLayout& layout, const ExpertOptions& o, Rng& rng) {
-  Timeline tl{rng, o, {}, {}};
+  Timeline tl{rng, o, {}, {}, {}};
   const Eigen::Vector3d torso = torso_in_world(o) - Eigen::Vector3d(0, 0, kPickPlaceAimAboveM);
   auto to_torso = [&](double x, double y, double z) -> Eigen::Vector3d {
     return Eigen::Vector3d(x, y, z) - torso;
@@ -315,8 +339,13 @@ ExpertPlan plan_pick_place(const TaskLayout& layout, const ExpertOptions& o, Rng
 // back away and turn back, step towards the bowl until the cup's mouth, tipped inwards by the
 // wrist, is over it; pour, hold, straighten (docs/sim.md "Generated demonstrations").
 ExpertPlan plan_pour(const TaskLayout& layout, const ExpertOptions& o, Rng& rng) {
-  Timeline tl{rng, o, {}, {}};
-  const Eigen::Vector3d torso = torso_in_world(o);
+  Timeline tl{rng, o, {}, {}, {}};
+  // torso_link in the world for a pelvis height: the robot stands at o.pelvis_height_m, grasps
+  // at pour_grasp_pelvis_m, carries and pours at the loco map's top height.
+  auto torso_at = [&](double pelvis_m) -> Eigen::Vector3d {
+    return Eigen::Vector3d(0, 0, pelvis_m) + body().pelvis_to_torso;
+  };
+  const double carry_pelvis_m = o.loco.height_max;
   const TaskObject& cup = object(layout, "cup");
   const double side = cup.pos[1] >= 0 ? 1.0 : -1.0;  // +1: the cup to the left, the left hand
   const int arm = side > 0 ? 0 : 1;
@@ -330,10 +359,16 @@ ExpertPlan plan_pour(const TaskLayout& layout, const ExpertOptions& o, Rng& rng)
   const double turn_rad =
       std::atan2(cup.pos[1], cup.pos[0]) - side * std::atan2(take_side, step_m + take_ahead);
   const Eigen::Vector3d cup_taken(take_ahead, side * take_side, cup.pos[2]);
-  const double grasp_in_dy = tl.vary(0, -0.004, 0.004), grasp_ahead = tl.vary(0.06, 0.055, 0.065);
+  const double grasp_in_dy = tl.vary(0, -0.004, 0.004);
+  const double grasp_ahead = o.pour_grasp_ahead_m + tl.vary(0, -0.005, 0.005);
   const Eigen::Vector3d grasp(grasp_ahead, inward * (o.pour_grasp_inward_m + grasp_in_dy),
-                              -o.pour_grasp_below_m);
-  const Eigen::Vector3d ee_grasp = cup_taken - torso - grasp;
+                              -o.pour_grasp_above_m);
+  // The grasp in the world and in torso_link with the pelvis lowered.
+  const Eigen::Vector3d grasp_w = cup_taken - grasp;
+  // Aimed past where the hand is to be by how far it lands short of its target there.
+  const Eigen::Vector3d sag(o.pour_hand_sag_m[0], -inward * o.pour_hand_sag_m[1],
+                            o.pour_hand_sag_m[2]);
+  const Eigen::Vector3d ee_grasp = grasp_w - sag - torso_at(o.pour_grasp_pelvis_m);
   const Eigen::Vector3d up(0, 0, 1);
   const double lift = o.pour_lift_m + tl.vary(0, -0.005, 0.005);
   const Eigen::Vector3d neutral = body().ee_neutral[arm];
@@ -350,35 +385,38 @@ ExpertPlan plan_pour(const TaskLayout& layout, const ExpertOptions& o, Rng& rng)
                    layout.bowl_center[0] - (cup_at_bowl.x() + fall.x()) + tl.vary(0, -0.006, 0.006),
                to_bowl_y =
                    layout.bowl_center[1] - (cup_at_bowl.y() + fall.y()) + tl.vary(0, -0.006, 0.006);
-  const Eigen::Vector3d ee_at_bowl = cup_at_bowl - torso - grasp;
+  const Eigen::Vector3d ee_at_bowl = cup_at_bowl - torso_at(carry_pelvis_m) - grasp;
 
-  // The Dex3-1's fingers hang about 9 cm below the end-effector: at the arm's highest reach with
-  // the palm level they pass just over a 7-8 cm cup's rim (a 9-11 cm cup was knocked over as the
-  // robot stepped up), and a hand moved sideways up there drags the cup along (measured). So the
-  // hand goes straight up at rest, the step brings the cup under the fingers, the hand moves over
-  // the grasp and comes down (pour_clearance_m outside it, then in).
-  const double approach = tl.vary(0.11, 0.10, 0.12);
-  const Eigen::Vector3d out(0, side * o.pour_clearance_m, 0);
-  const Eigen::Vector3d high(neutral.x(), neutral.y(), ee_grasp.z() + approach);
+  // The hand steps up held outwards of its rest, beside the cup's path; the robot crouches to
+  // the grasp height as the hand comes down beside the cup, and the hand moves in at the cup's
+  // centre height: the thumb passes behind the cup, the fingers ahead of it, the palm to its
+  // side. (From above, the arm does not reach high enough for the fingers to clear the rim: the
+  // waist, holding the arm's weight, pitches forward ~0.2 rad and the hand hangs 6 cm below
+  // its target; measured, docs/sim.md "pour-ov".)
+  const Eigen::Vector3d out(0, side * o.pour_step_outward_m, 0);
+  const Eigen::Vector3d beside = neutral + out;
   tl.keys.push_back({tl.t, neutral, level, 0});
-  tl.walk(0, 0, turn_rad);                               // turn to the cup, the hand at rest
-  tl.at(0.8, high, level, 0);                            // straight up, above the cup's rim
-  tl.at(0.5, high, level, 0);                            // (the arm follows)
-  tl.walk(step_m, 0, 0);                                 // step up: the cup under the fingers
-  tl.at(1.2, ee_grasp + out + approach * up, level, 0);  // over the grasp
-  tl.at(1.2, ee_grasp + out, level, 0);                  // down
-  tl.at(0.6, ee_grasp, level, 0);                        // the palm against the cup
-  tl.at(0.3, ee_grasp, level, 0);                        // settle
-  tl.at(0.7, ee_grasp, level, 1);                        // close
-  tl.at(0.3, ee_grasp, level, 1);                        // hold
-  tl.at(1.0, ee_grasp + lift * up, level, 1);            // lift it off the stand
-  tl.walk(-step_m, 0, 0);                                // back away
-  tl.walk(0, 0, -turn_rad);                              // turn back to the table
-  tl.walk(to_bowl_x, to_bowl_y, 0);                      // step to the bowl
-  tl.at(1.0, ee_at_bowl, level, 1);                      // the cup beside the bowl, high
-  tl.at(1.5, ee_at_bowl, tipped, 1);                     // tip it
-  tl.at(2.0, ee_at_bowl, tipped, 1);                     // hold while the balls roll out
-  tl.at(1.0, ee_at_bowl, level, 1);                      // straighten
+  tl.walk(0, 0, turn_rad);                     // turn to the cup, the hand at rest
+  tl.at(0.8, beside, level, 0);                // out of the cup's way
+  tl.at(0.3, beside, level, 0);                // (the arm follows)
+  tl.walk(step_m, 0, 0);                       // step up: the cup beside the hand
+  tl.set_height(o.pour_grasp_pelvis_m);        // crouch
+  tl.at(1.2, ee_grasp + out, level, 0);        // the hand down beside the cup
+  tl.at(0.3, ee_grasp + out, level, 0);        // (the body settles)
+  tl.at(1.2, ee_grasp, level, 0);              // in: the palm against the cup
+  tl.at(0.4, ee_grasp, level, 0);              // settle
+  tl.at(0.7, ee_grasp, level, 1);              // close
+  tl.at(0.3, ee_grasp, level, 1);              // hold
+  tl.at(1.0, ee_grasp + lift * up, level, 1);  // lift it off the stand
+  tl.set_height(carry_pelvis_m);               // stand up again with it
+  tl.at(0.6, ee_grasp + lift * up, level, 1);
+  tl.walk(-step_m, 0, 0);             // back away
+  tl.walk(0, 0, -turn_rad);           // turn back to the table
+  tl.walk(to_bowl_x, to_bowl_y, 0);   // step to the bowl
+  tl.at(1.0, ee_at_bowl, level, 1);   // the cup beside the bowl, high
+  tl.at(1.5, ee_at_bowl, tipped, 1);  // tip it
+  tl.at(2.0, ee_at_bowl, tipped, 1);  // hold while the balls roll out
+  tl.at(1.0, ee_at_bowl, level, 1);   // straighten
   const double release_s = tl.t + 0.3, save_s = tl.t + 0.6, end_s = tl.t + 1.2;
   ExpertPlan plan = to_trace(tl, arm, rng, o, release_s, save_s, end_s);
   std::ostringstream d;

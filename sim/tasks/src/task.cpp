@@ -17,7 +17,9 @@ class Rng : public detail::SplitMix64 {
   explicit Rng(uint64_t seed) : SplitMix64(seed ^ 0x6f6d6e6964702d74ULL) {}
 };
 
-constexpr double kTableTop = 0.75;
+// pour-ov: the table and the cup's stand (0.72 m: the hands at rest, the waist sagging under
+// them, pass 3 cm over the table's edge as the robot turns).
+constexpr double kTableTop = 0.72;
 // pick-place: a table at the height and distance the G1's hand reaches with the palm turned
 // inwards and the pelvis taken for 0.74 m (it stands at 0.793 m: docs/sim.md "Tasks", reach).
 constexpr double kPickTableTop = 0.78, kPickTableFront = 0.20, kPickTableBack = 0.80;
@@ -90,9 +92,10 @@ TaskLayout pour_ov(uint64_t seed) {
   TaskObject cup;
   cup.name = "cup";
   cup.shape = "cup";
-  // 7-8 cm tall: the hand going over it to take it clears its rim at the arm's highest reach
-  // with the palm level (a 9-11 cm cup was knocked over by the fingers; measured).
-  cup.size = {rng.uniform(0.030, 0.036), rng.uniform(0.035, 0.040), 0.004};
+  // 9-10 cm tall: grasped at its centre height the Dex3-1's index finger lies below the rim and
+  // the middle finger above the stand, the thumb opposite: held by three fingers (a 7-8 cm cup
+  // pivoted about the two that reached it and tipped in 6 of 16; docs/sim.md "pour-ov").
+  cup.size = {rng.uniform(0.030, 0.036), rng.uniform(0.045, 0.050), 0.004};
   cup.mass = 0.06;
   cup.pos = {stand_x, stand_y, kTableTop + cup.size[1]};
   cup.yaw = rng.uniform(-kPi, kPi);
@@ -116,7 +119,9 @@ TaskLayout pour_ov(uint64_t seed) {
   }
   l.bowl_inner_radius = rng.uniform(0.065, 0.08);
   l.bowl_height = 0.04;
-  l.bowl_center = {rng.uniform(0.42, 0.50), side * rng.uniform(-0.02, 0.12), kTableTop + 0.005};
+  // Beyond the hands' sweep as the robot turns to the cup and back (0.42-0.50 m ahead, the
+  // idle hand caught on the bowl's wall and the waist twisted 0.2 rad: measured).
+  l.bowl_center = {rng.uniform(0.48, 0.55), side * rng.uniform(-0.02, 0.12), kTableTop + 0.005};
   TaskObject d;
   d.name = "distractor_0";
   d.shape = "box";

@@ -10,6 +10,7 @@
 // inwards, as the G1's Dex3-1 hand holds at its zero pose: the object between the palm, the
 // thumb and the two fingers, closed by the trigger (docs/sim.md "Generated demonstrations").
 
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -36,9 +37,18 @@ struct ExpertOptions {
   double walk_dyaw_rad_s = 0.5;   // turning [rad/s]
   // pour-ov, all in the pelvis frame [m, rad]:
   double pour_take_ahead_m = 0.31, pour_take_side_m = 0.12;  // where the cup lies when taken
-  // The cup's centre from the end-effector in the grasp, inwards and below (the fingers hang
-  // below the end-effector); how far outside that the hand comes down.
-  double pour_grasp_inward_m = 0.045, pour_grasp_below_m = 0.053, pour_clearance_m = 0.0;
+  // The grasp: the cup's centre from the end-effector, ahead and inwards, and the end-effector's
+  // height above the cup's centre (the index finger then lies below the rim, the middle finger
+  // above the stand: docs/sim.md "pour-ov"); reached with the pelvis lowered to
+  // pour_grasp_pelvis_m through the loco map (A held), raised back to the map's height_max (B)
+  // once the cup is lifted. The hand steps up held pour_step_outward_m outwards of its rest
+  // (beside the cup's path), comes down there to the grasp height and moves in.
+  double pour_grasp_ahead_m = 0.065, pour_grasp_inward_m = 0.038, pour_grasp_above_m = 0.005;
+  double pour_grasp_pelvis_m = 0.72, pour_step_outward_m = 0.08;
+  // Where the hand lands from its target at the grasp, ahead, outwards and up: the arm and the
+  // waist, at the session's gains, sag under their weight (measured in the simulator: 1.7 cm
+  // behind, 3.8 cm outwards, 2 cm below); the plan aims that much beyond.
+  std::array<double, 3> pour_hand_sag_m = {-0.017, 0.02, -0.02};
   double pour_lift_m = 0.06;  // how high the cup is lifted
   // Where the cup is held at the bowl (ahead, to the side; raised above the lift).
   double pour_at_ahead_m = 0.31, pour_at_side_m = 0.12, pour_raise_m = 0.04;
