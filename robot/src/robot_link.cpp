@@ -12,6 +12,7 @@
 #include "omnidp/clock.hpp"
 #include "omnidp/robot/loco_api.hpp"
 #include "omnidp/robot/loco_client.hpp"
+#include "omnidp/robot/robot_model.hpp"
 #include "omnidp/robot/tick_clock.hpp"
 
 namespace omnidp::robot {
@@ -33,6 +34,7 @@ struct RobotLink::Impl {
   RobotState state;
   TickClock tick_clock;
   std::optional<std::array<double, 3>> waist_hold;  // rt/arm_sdk waist targets (first send)
+  KinematicsData kinematics;                        // the waist feed-forward's workspace
   bool body_heard = false;
   std::function<void(const RobotState&)> state_cb;
   std::function<void(const ObservedCommand&)> command_cb;
@@ -343,14 +345,28 @@ bool RobotLink::send(const UpperBodyCommand& c) {
         (*m.waist_hold)[j] = std::isfinite(q) ? q : 0.0;
       }
     }
-    if (m.options.arm_topic == ArmTopic::kArmSdk)
+    if (m.options.arm_topic == ArmTopic::kArmSdk) {
+      std::array<double, 3> waist_tau{};
+      if (m.options.waist_gravity_feedforward && m.body_heard) {
+        // The upper body's weight at the measured pose, the arms at their targets.
+        const auto& model = RobotModel::g1();
+        std::vector<double> q(model.joints().size(), 0.0);
+        for (size_t j = 0; j < q.size(); ++j)
+          if (std::isfinite(m.state.q[j])) q[j] = m.state.q[j];
+        for (int i = 0; i < kNumArmTargets; ++i)
+          if (std::isfinite(c.q[i])) q[static_cast<size_t>(kFirstUpperBodyJoint + i)] = c.q[i];
+        const auto tau = gravity_torques(model, q, m.kinematics);
+        for (int j = 0; j < 3; ++j) waist_tau[j] = tau[static_cast<size_t>(kFirstArmSdkSlot + j)];
+      }
       for (int j = 0; j < 3; ++j) {
         MotorCommand& mc = low.motor_cmd[kFirstArmSdkSlot + j];
         mc.mode = 1;
         mc.q = static_cast<float>((*m.waist_hold)[j]);
+        mc.tau = static_cast<float>(waist_tau[j]);
         mc.kp = static_cast<float>(m.options.waist_kp);
         mc.kd = static_cast<float>(m.options.waist_kd);
       }
+    }
   }
   for (int i = 0; i < kNumArmTargets; ++i) {
     MotorCommand& mc = low.motor_cmd[kFirstArmJoint + i];

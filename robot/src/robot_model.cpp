@@ -82,6 +82,13 @@ RobotModel RobotModel::parse(const std::string& xml, const std::string& source) 
         info.axis = Eigen::Vector3d(j->axis.x, j->axis.y, j->axis.z).normalized();
       }
     }
+    if (link->inertial) {
+      info.mass_kg = link->inertial->mass;
+      const auto& o = link->inertial->origin.position;
+      info.com = Eigen::Vector3d(o.x, o.y, o.z);
+      if (!(info.mass_kg >= 0) || !info.com.allFinite())
+        throw std::runtime_error(source + ": link " + link->name + " has an invalid <inertial>");
+    }
     const int index = static_cast<int>(m.links_.size());
     m.links_.push_back(info);
     for (auto it = link->child_links.rbegin(); it != link->child_links.rend(); ++it)
@@ -143,6 +150,35 @@ void forward_kinematics(const RobotModel& model, std::span<const double> q, Kine
     if (l.joint >= 0) t.rotate(Eigen::AngleAxisd(q[l.joint], l.axis));
     data.root_T_link[i] = t;
   }
+}
+
+std::vector<double> gravity_torques(const RobotModel& model, std::span<const double> q,
+                                    KinematicsData& data) {
+  forward_kinematics(model, q, data);
+  const auto& links = model.links();
+  const Eigen::Vector3d g(0, 0, -9.81);
+  // Each link's subtree: its mass and mass-weighted centre (children after parents, so a
+  // backwards pass adds every child into its parent).
+  std::vector<double> mass(links.size(), 0.0);
+  std::vector<Eigen::Vector3d> moment(links.size(), Eigen::Vector3d::Zero());
+  for (size_t i = links.size(); i-- > 0;) {
+    mass[i] += links[i].mass_kg;
+    moment[i] += links[i].mass_kg * (data.root_T_link[i] * links[i].com);
+    if (links[i].parent >= 0) {
+      mass[static_cast<size_t>(links[i].parent)] += mass[i];
+      moment[static_cast<size_t>(links[i].parent)] += moment[i];
+    }
+  }
+  std::vector<double> tau(model.joints().size(), 0.0);
+  for (size_t i = 0; i < links.size(); ++i) {
+    if (links[i].joint < 0) continue;
+    const Eigen::Vector3d p = data.root_T_link[i].translation();
+    const Eigen::Vector3d axis = data.root_T_link[i].linear() * links[i].axis;
+    // Gravity's moment about the joint: (centre − p) × (m g) = moment × g − m p × g.
+    const Eigen::Vector3d torque = moment[i].cross(g) - mass[i] * p.cross(g);
+    tau[static_cast<size_t>(links[i].joint)] = -axis.dot(torque);
+  }
+  return tau;
 }
 
 Eigen::Isometry3d relative_pose(const RobotModel&, const KinematicsData& data, int base, int link) {

@@ -41,7 +41,9 @@ dataset::Pose7 to_pose7(const Eigen::Isometry3d& pose) {
 }
 
 struct TeleopController::Impl {
+  const robot::RobotModel* robot_model;
   TeleopOptions options;
+  robot::KinematicsData kinematics;  // gravity feed-forward workspace
   std::array<robot::ArmChain, 2> chains;
   std::array<std::unique_ptr<ArmIk>, 2> ik;
   std::array<ArmMapping, 2> mapping;
@@ -61,7 +63,8 @@ struct TeleopController::Impl {
   std::array<bool, 2> implausible{};
 
   Impl(const robot::RobotModel& model, const TeleopOptions& o)
-      : options(o),
+      : robot_model(&model),
+        options(o),
         chains{robot::ArmChain::make(model, robot::Arm::kLeft),
                robot::ArmChain::make(model, robot::Arm::kRight)},
         mapping{ArmMapping(o.arm), ArmMapping(o.arm)},
@@ -213,6 +216,17 @@ TeleopStep TeleopController::step(const xr::XrFrame* xr, const robot::RobotState
   robot::set_gains(desired, m.options.gains);
   out.command = m.filter.apply(desired, steady_ns);
   out.phase = m.filter.phase();
+  if (m.options.gravity_feedforward) {
+    // The weight of the arms at the targets sent, the rest of the body as measured.
+    std::vector<double> q(m.robot_model->joints().size(), 0.0);
+    for (size_t j = 0; j < q.size() && j < measured.q.size(); ++j)
+      if (std::isfinite(measured.q[j])) q[j] = measured.q[j];
+    for (int i = 0; i < g1::kNumArmTargets; ++i)
+      q[static_cast<size_t>(robot::kFirstUpperBodyJoint + i)] = out.command.q[i];
+    const auto tau = robot::gravity_torques(*m.robot_model, q, m.kinematics);
+    for (int i = 0; i < g1::kNumArmTargets; ++i)
+      out.command.tau[i] = tau[static_cast<size_t>(robot::kFirstUpperBodyJoint + i)];
+  }
 
   robot::LocoCommand u;
   if (out.deadman) {

@@ -260,7 +260,7 @@ Eigen::Vector3d torso_in_world(const ExpertOptions& o) {
 // below where it stands: its end-effector goes 5.3 cm above the heights the plan names (the
 // grasp at the box's centre is one 5.3 cm above it, the put-down "8 mm into the table" 4.5 cm
 // above it). Kept as tuned: its success rate is measured so (docs/sim.md).
-constexpr double kPickPlaceAimAboveM = 0.053;
+constexpr double kPickPlaceAimAboveM = 0.0;
 
 ExpertPlan plan_pick_place(const TaskLayout& layout, const ExpertOptions& o, Rng& rng) {
   Timeline tl{rng, o, {}, {}, {}};
@@ -387,23 +387,25 @@ ExpertPlan plan_pour(const TaskLayout& layout, const ExpertOptions& o, Rng& rng)
                    layout.bowl_center[1] - (cup_at_bowl.y() + fall.y()) + tl.vary(0, -0.006, 0.006);
   const Eigen::Vector3d ee_at_bowl = cup_at_bowl - torso_at(carry_pelvis_m) - grasp;
 
-  // The hand steps up held outwards of its rest, beside the cup's path; the robot crouches to
-  // the grasp height as the hand comes down beside the cup, and the hand moves in at the cup's
-  // centre height: the thumb passes behind the cup, the fingers ahead of it, the palm to its
-  // side. (From above, the arm does not reach high enough for the fingers to clear the rim: the
-  // waist, holding the arm's weight, pitches forward ~0.2 rad and the hand hangs 6 cm below
-  // its target; measured, docs/sim.md "pour-ov".)
+  // The hand steps up held outwards of its rest, beside the cup's path (its thumb, across the
+  // palm, would sweep the cup), goes up beside the cup, in over the grasp pour_approach_m above
+  // it, and comes down onto it as the robot crouches to the grasp height (the end-effector at
+  // the cup's centre height is below what the arm reaches with the pelvis at the stand height).
+  // From the side at the cup's height the hand pushed the cup 2-4 cm (measured).
   const Eigen::Vector3d out(0, side * o.pour_step_outward_m, 0);
   const Eigen::Vector3d beside = neutral + out;
+  const double approach = o.pour_approach_m + tl.vary(0, -0.005, 0.005);
+  const Eigen::Vector3d over = grasp_w - sag + approach * up - torso_at(o.pelvis_height_m);
+  const Eigen::Vector3d beside_high(beside.x(), beside.y(), over.z());
   tl.keys.push_back({tl.t, neutral, level, 0});
   tl.walk(0, 0, turn_rad);                     // turn to the cup, the hand at rest
   tl.at(0.8, beside, level, 0);                // out of the cup's way
   tl.at(0.3, beside, level, 0);                // (the arm follows)
   tl.walk(step_m, 0, 0);                       // step up: the cup beside the hand
-  tl.set_height(o.pour_grasp_pelvis_m);        // crouch
-  tl.at(1.2, ee_grasp + out, level, 0);        // the hand down beside the cup
-  tl.at(0.3, ee_grasp + out, level, 0);        // (the body settles)
-  tl.at(1.2, ee_grasp, level, 0);              // in: the palm against the cup
+  tl.at(0.8, beside_high, level, 0);           // up beside it, above its rim
+  tl.at(1.0, over, level, 0);                  // over the grasp
+  tl.set_height(o.pour_grasp_pelvis_m);        // crouch as the hand comes down
+  tl.at(1.5, ee_grasp, level, 0);              // down around the cup
   tl.at(0.4, ee_grasp, level, 0);              // settle
   tl.at(0.7, ee_grasp, level, 1);              // close
   tl.at(0.3, ee_grasp, level, 1);              // hold

@@ -46,6 +46,10 @@ struct RobotLinkOptions {
   // (unitree_sdk2 example/g1/high_level/g1_arm7_sdk_dds_example.cpp, 21d0a3b: kp 60, kd 1.5;
   // xr_teleoperate's 300 / 3 rings in the simulator, whose waist has no motor friction).
   double waist_kp = 60.0, waist_kd = 1.5;
+  // With the waist's hold, the torque that holds the upper body's weight at the measured pose
+  // (gravity_torques), as the arms get theirs (TeleopOptions::gravity_feedforward): rt/arm_sdk
+  // slots are applied alike. Without it the waist pitches forward ~0.2 rad under the arms.
+  bool waist_gravity_feedforward = true;
   int64_t stale_after_ns = 100'000'000;  // a stream older than this is stale [ns]
   bool observe_commands = false;         // also deliver the commands on the wire (any sender)
 };

@@ -28,6 +28,8 @@ struct LinkInfo {
   Eigen::Isometry3d parent_T_joint = Eigen::Isometry3d::Identity();  // joint origin in parent
   int joint = -1;  // episode index of the joint moving this link; -1 fixed
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // joint axis in the joint frame
+  double mass_kg = 0;                               // the URDF's <inertial> mass; 0 without one
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();    // centre of mass in the link frame [m]
 };
 
 class RobotModel {
@@ -66,6 +68,14 @@ struct KinematicsData {
 
 /// Poses of all links for joint positions `q` (episode order, joints().size() values).
 void forward_kinematics(const RobotModel& model, std::span<const double> q, KinematicsData& data);
+
+/// The joint torques that hold the robot still against gravity at `q` (episode order, [N·m]):
+/// for each joint, minus the moment about its axis of the weight of every link it carries,
+/// the root (pelvis) upright and fixed (gravity −9.81 m/s² along the root's z). What
+/// xr_teleoperate sends as the arms' feed-forward torque (Pinocchio's RNEA at zero velocity and
+/// acceleration). Fills `data` by forward_kinematics.
+std::vector<double> gravity_torques(const RobotModel& model, std::span<const double> q,
+                                    KinematicsData& data);
 
 /// Pose of `link` relative to `base` for `q` (e.g. wrist in torso_link).
 Eigen::Isometry3d relative_pose(const RobotModel& model, const KinematicsData& data, int base,

@@ -41,6 +41,11 @@ struct TeleopOptions {
   TrackingGateOptions tracking;         // implausible poses count as tracking lost
   int64_t xr_timeout_ns = 200'000'000;  // an older XR sample counts as lost: hold, stop walking
   robot::UpperBodyGains gains;          // PD gains sent with the arm and hand targets
+  // The arms' feed-forward torque: what holds them against gravity at the targets sent
+  // (robot::gravity_torques, the rest of the body as measured), as xr_teleoperate sends it
+  // (teleop/robot_control/robot_arm_ik.py, pin.rnea at the IK solution; d1510db). Without it the
+  // PD alone leaves the arms sagging under their weight (0.03-0.08 rad at kp 80).
+  bool gravity_feedforward = true;
   void validate() const;
 };
 

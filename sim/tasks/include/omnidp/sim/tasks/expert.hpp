@@ -42,19 +42,20 @@ struct ExpertOptions {
   // above the stand: docs/sim.md "pour-ov"); reached with the pelvis lowered to
   // pour_grasp_pelvis_m through the loco map (A held), raised back to the map's height_max (B)
   // once the cup is lifted. The hand steps up held pour_step_outward_m outwards of its rest
-  // (beside the cup's path), comes down there to the grasp height and moves in.
+  // (beside the cup's path), goes up beside the cup and in over the grasp pour_approach_m above
+  // it (with the pelvis at the stand height; the arm's reach limits it), then down.
   double pour_grasp_ahead_m = 0.065, pour_grasp_inward_m = 0.038, pour_grasp_above_m = 0.005;
-  double pour_grasp_pelvis_m = 0.72, pour_step_outward_m = 0.08;
+  double pour_grasp_pelvis_m = 0.72, pour_step_outward_m = 0.08, pour_approach_m = 0.13;
   // Where the hand lands from its target at the grasp, ahead, outwards and up: the arm and the
   // waist, at the session's gains, sag under their weight (measured in the simulator: 1.7 cm
   // behind, 3.8 cm outwards, 2 cm below); the plan aims that much beyond.
-  std::array<double, 3> pour_hand_sag_m = {-0.017, 0.02, -0.02};
+  std::array<double, 3> pour_hand_sag_m = {0.0, 0.0, 0.0};
   double pour_lift_m = 0.06;  // how high the cup is lifted
   // Where the cup is held at the bowl (ahead, to the side; raised above the lift).
   double pour_at_ahead_m = 0.31, pour_at_side_m = 0.12, pour_raise_m = 0.04;
   double pour_tilt_rad = 2.0;  // the wrist's roll that tips the cup
   // Where the balls fall relative to the upright cup's centre (ahead, inwards).
-  double pour_fall_ahead_m = 0.0, pour_fall_inward_m = 0.06;
+  double pour_fall_ahead_m = 0.0, pour_fall_inward_m = -0.04;
   void validate() const;
 };
 
