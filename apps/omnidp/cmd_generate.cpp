@@ -95,12 +95,6 @@ Run add_generate(CLI::App& app) {
       ->capture_default_str();
   return [cfg]() {
     const auto kind = sim::tasks::parse_task(cfg->task);
-    if (kind == sim::tasks::TaskKind::kPourOv)
-      std::cerr << "omnidp generate: warning: pour-ov's scripted expert is not yet reliable: it "
-                   "takes the cup in about a quarter of the seeds (2 of 8 measured; the hand, "
-                   "aimed open-loop, lands 1-4 cm from where it is sent; docs/sim.md "
-                   "\"Generated demonstrations\"); each episode is labelled by the predicate "
-                   "all the same\n";
     const std::atomic<bool>& stop = stop_on_signals();
     const auto wall0 = std::chrono::steady_clock::now();
     int successes = 0, recorded = 0;

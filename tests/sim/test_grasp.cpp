@@ -242,8 +242,9 @@ TEST(Expert, ControllerDisplacementReachesTheBox) {
   std::vector<double> zero(m.joints().size(), 0.0);
   robot::KinematicsData kd;
   robot::forward_kinematics(m, zero, kd);
+  // The pelvis where the simulator stands it (the plan aims in the world from there).
   const Eigen::Vector3d torso =
-      Eigen::Vector3d(0, 0, 0.74) +
+      Eigen::Vector3d(0, 0, o.pelvis_height_m) +
       kd.root_T_link[static_cast<size_t>(m.require_link("torso_link"))].translation();
   const Eigen::Vector3d hand = torso + ee0.translation() + d;
   const auto& box = layout.objects.at(0);

@@ -256,15 +256,11 @@ Eigen::Vector3d torso_in_world(const ExpertOptions& o) {
   return Eigen::Vector3d(0, 0, o.pelvis_height_m) + body().pelvis_to_torso;
 }
 
-// pick-place's hand heights were tuned in the simulator with the pelvis taken for 0.74 m, 5.3 cm
-// below where it stands: its end-effector goes 5.3 cm above the heights the plan names (the
-// grasp at the box's centre is one 5.3 cm above it, the put-down "8 mm into the table" 4.5 cm
-// above it). Kept as tuned: its success rate is measured so (docs/sim.md).
-constexpr double kPickPlaceAimAboveM = 0.0;
-
 ExpertPlan plan_pick_place(const TaskLayout& layout, const ExpertOptions& o, Rng& rng) {
   Timeline tl{rng, o, {}, {}, {}};
-  const Eigen::Vector3d torso = torso_in_world(o) - Eigen::Vector3d(0, 0, kPickPlaceAimAboveM);
+  // (Before the arms' gravity feed-forward the hand sagged ~5 cm below its targets and the plan
+  // aimed 5.3 cm above the heights it names; now it aims at them: docs/sim.md.)
+  const Eigen::Vector3d torso = torso_in_world(o);
   auto to_torso = [&](double x, double y, double z) -> Eigen::Vector3d {
     return Eigen::Vector3d(x, y, z) - torso;
   };
@@ -277,11 +273,13 @@ ExpertPlan plan_pick_place(const TaskLayout& layout, const ExpertOptions& o, Rng
   double yaw = std::remainder(box->yaw, kPi / 2);
   yaw = std::clamp(yaw, -0.35, 0.35);
   const Eigen::Quaterniond turned = about_z(yaw), level = about_z(0);
-  // The object's centre in the grasp, from the end-effector (measured in the simulator: the
-  // box lifts with the centre 5-7 cm ahead and 3-5 cm inwards; docs/sim.md).
+  // The object's centre in the grasp, from the end-effector: 5.5-6.5 cm ahead, 2.3-3.3 cm
+  // inwards (measured through the session with the arms' gravity feed-forward: 29 of 30 seeds;
+  // 3.3-4.3 cm, right for a hand placed exactly (DexGrasp.*), lets the thumb come down on the box
+  // here, the session's wrist targets starting from the arm as measured; docs/sim.md).
   // (Drawn in this order, one per statement: the order GCC gave the constructor's arguments when
   // the plan was tuned; argument order is unspecified in C++.)
-  const double grasp_in = tl.vary(0.038, 0.033, 0.043), grasp_ahead = tl.vary(0.06, 0.055, 0.065);
+  const double grasp_in = tl.vary(0.028, 0.023, 0.033), grasp_ahead = tl.vary(0.06, 0.055, 0.065);
   const Eigen::Vector3d grasp(grasp_ahead, inward * grasp_in, 0);
   const Eigen::Matrix3d turn = turned.toRotationMatrix();
   const Eigen::Vector3d box_c = to_torso(box->pos[0], box->pos[1], box->pos[2]);
@@ -365,10 +363,7 @@ ExpertPlan plan_pour(const TaskLayout& layout, const ExpertOptions& o, Rng& rng)
                               -o.pour_grasp_above_m);
   // The grasp in the world and in torso_link with the pelvis lowered.
   const Eigen::Vector3d grasp_w = cup_taken - grasp;
-  // Aimed past where the hand is to be by how far it lands short of its target there.
-  const Eigen::Vector3d sag(o.pour_hand_sag_m[0], -inward * o.pour_hand_sag_m[1],
-                            o.pour_hand_sag_m[2]);
-  const Eigen::Vector3d ee_grasp = grasp_w - sag - torso_at(o.pour_grasp_pelvis_m);
+  const Eigen::Vector3d ee_grasp = grasp_w - torso_at(o.pour_grasp_pelvis_m);
   const Eigen::Vector3d up(0, 0, 1);
   const double lift = o.pour_lift_m + tl.vary(0, -0.005, 0.005);
   const Eigen::Vector3d neutral = body().ee_neutral[arm];
@@ -395,7 +390,7 @@ ExpertPlan plan_pour(const TaskLayout& layout, const ExpertOptions& o, Rng& rng)
   const Eigen::Vector3d out(0, side * o.pour_step_outward_m, 0);
   const Eigen::Vector3d beside = neutral + out;
   const double approach = o.pour_approach_m + tl.vary(0, -0.005, 0.005);
-  const Eigen::Vector3d over = grasp_w - sag + approach * up - torso_at(o.pelvis_height_m);
+  const Eigen::Vector3d over = grasp_w + approach * up - torso_at(o.pelvis_height_m);
   const Eigen::Vector3d beside_high(beside.x(), beside.y(), over.z());
   tl.keys.push_back({tl.t, neutral, level, 0});
   tl.walk(0, 0, turn_rad);                     // turn to the cup, the hand at rest

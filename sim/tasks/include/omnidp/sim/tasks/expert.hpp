@@ -10,7 +10,6 @@
 // inwards, as the G1's Dex3-1 hand holds at its zero pose: the object between the palm, the
 // thumb and the two fingers, closed by the trigger (docs/sim.md "Generated demonstrations").
 
-#include <array>
 #include <cstdint>
 #include <string>
 
@@ -46,15 +45,14 @@ struct ExpertOptions {
   // it (with the pelvis at the stand height; the arm's reach limits it), then down.
   double pour_grasp_ahead_m = 0.065, pour_grasp_inward_m = 0.038, pour_grasp_above_m = 0.005;
   double pour_grasp_pelvis_m = 0.72, pour_step_outward_m = 0.08, pour_approach_m = 0.13;
-  // Where the hand lands from its target at the grasp, ahead, outwards and up: the arm and the
-  // waist, at the session's gains, sag under their weight (measured in the simulator: 1.7 cm
-  // behind, 3.8 cm outwards, 2 cm below); the plan aims that much beyond.
-  std::array<double, 3> pour_hand_sag_m = {0.0, 0.0, 0.0};
   double pour_lift_m = 0.06;  // how high the cup is lifted
   // Where the cup is held at the bowl (ahead, to the side; raised above the lift).
   double pour_at_ahead_m = 0.31, pour_at_side_m = 0.12, pour_raise_m = 0.04;
   double pour_tilt_rad = 2.0;  // the wrist's roll that tips the cup
-  // Where the balls fall relative to the upright cup's centre (ahead, inwards).
+  // Where the balls fall relative to the upright cup's centre (ahead, inwards). Measured: tipped
+  // at the bowl, the cup's centre lay 8 cm outwards of where it stood upright (the wrist rolls
+  // about the end-effector, outside the cup), and the balls fell ~4 cm outwards of that spot
+  // (with 6 cm inwards assumed, 3 of 8 pours reached the bowl: 8 of 8 with -4 cm).
   double pour_fall_ahead_m = 0.0, pour_fall_inward_m = -0.04;
   void validate() const;
 };
