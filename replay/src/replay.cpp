@@ -117,6 +117,7 @@ ReplayReport run_targets(robot::RobotLink& link, const TargetSource& source, con
   o.validate();
   const auto& model = robot::RobotModel::g1();
   robot::CommandFilter filter(model, o.filter);
+  robot::KinematicsData kinematics;  // the gravity feed-forward's workspace
   ReplayReport rep;
   auto fresh_state = [&]() -> std::optional<robot::RobotState> {
     auto s = link.state();
@@ -190,6 +191,7 @@ ReplayReport run_targets(robot::RobotLink& link, const TargetSource& source, con
       filter.stop(m);
     }
     out = filter.apply(desired, m);
+    if (o.gravity_feedforward) robot::set_gravity_feedforward(out, model, last_state.q, kinematics);
     if (o.send_loco) link.send(loco);
     if (link.send(out)) ++rep.commands_sent;
     // Tracking while playing: commanded (after the filter) against measured.

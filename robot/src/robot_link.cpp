@@ -24,6 +24,20 @@ constexpr uint8_t kDex3Enabled = 0x01;  // status bits 4..6 of the Dex3 motor mo
 uint8_t dex3_mode(int motor) { return static_cast<uint8_t>((motor & 0x0F) | (kDex3Enabled << 4)); }
 }  // namespace
 
+namespace {
+// The body's joint angles for a gravity torque: measured, the arms at the command's targets.
+std::vector<double> pose_for_gravity(const RobotModel& model, const UpperBodyCommand& command,
+                                     const std::array<double, kNumJoints>& measured_q) {
+  std::vector<double> q(model.joints().size(), 0.0);
+  for (size_t j = 0; j < q.size() && j < measured_q.size(); ++j)
+    if (std::isfinite(measured_q[j])) q[j] = measured_q[j];
+  for (int i = 0; i < kNumArmTargets; ++i)
+    if (std::isfinite(command.q[i]))
+      q[static_cast<size_t>(kFirstUpperBodyJoint + i)] = command.q[i];
+  return q;
+}
+}  // namespace
+
 struct RobotLink::Impl {
   RobotLinkOptions options;
   std::unique_ptr<DdsWire> wire;
@@ -350,12 +364,8 @@ bool RobotLink::send(const UpperBodyCommand& c) {
       if (m.options.waist_gravity_feedforward && m.body_heard) {
         // The upper body's weight at the measured pose, the arms at their targets.
         const auto& model = RobotModel::g1();
-        std::vector<double> q(model.joints().size(), 0.0);
-        for (size_t j = 0; j < q.size(); ++j)
-          if (std::isfinite(m.state.q[j])) q[j] = m.state.q[j];
-        for (int i = 0; i < kNumArmTargets; ++i)
-          if (std::isfinite(c.q[i])) q[static_cast<size_t>(kFirstUpperBodyJoint + i)] = c.q[i];
-        const auto tau = gravity_torques(model, q, m.kinematics);
+        const auto tau =
+            gravity_torques(model, pose_for_gravity(model, c, m.state.q), m.kinematics);
         for (int j = 0; j < 3; ++j) waist_tau[j] = tau[static_cast<size_t>(kFirstArmSdkSlot + j)];
       }
       for (int j = 0; j < 3; ++j) {
@@ -457,6 +467,14 @@ TopicStats RobotLink::stats(const std::string& topic) const { return impl_->wire
 void RobotLink::on_point_cloud(const std::string& topic,
                                std::function<void(const PointCloud2&, int64_t)> callback) {
   impl_->wire->on_point_cloud(topic, std::move(callback));
+}
+
+void set_gravity_feedforward(UpperBodyCommand& command, const RobotModel& model,
+                             const std::array<double, kNumJoints>& measured_q,
+                             KinematicsData& data) {
+  const auto tau = gravity_torques(model, pose_for_gravity(model, command, measured_q), data);
+  for (int i = 0; i < kNumArmTargets; ++i)
+    command.tau[i] = tau[static_cast<size_t>(kFirstUpperBodyJoint + i)];
 }
 
 void UpperBodyGains::validate() const {

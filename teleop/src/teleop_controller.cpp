@@ -216,17 +216,8 @@ TeleopStep TeleopController::step(const xr::XrFrame* xr, const robot::RobotState
   robot::set_gains(desired, m.options.gains);
   out.command = m.filter.apply(desired, steady_ns);
   out.phase = m.filter.phase();
-  if (m.options.gravity_feedforward) {
-    // The weight of the arms at the targets sent, the rest of the body as measured.
-    std::vector<double> q(m.robot_model->joints().size(), 0.0);
-    for (size_t j = 0; j < q.size() && j < measured.q.size(); ++j)
-      if (std::isfinite(measured.q[j])) q[j] = measured.q[j];
-    for (int i = 0; i < g1::kNumArmTargets; ++i)
-      q[static_cast<size_t>(robot::kFirstUpperBodyJoint + i)] = out.command.q[i];
-    const auto tau = robot::gravity_torques(*m.robot_model, q, m.kinematics);
-    for (int i = 0; i < g1::kNumArmTargets; ++i)
-      out.command.tau[i] = tau[static_cast<size_t>(robot::kFirstUpperBodyJoint + i)];
-  }
+  if (m.options.gravity_feedforward)  // the arms' weight at the targets sent
+    robot::set_gravity_feedforward(out.command, *m.robot_model, measured.q, m.kinematics);
 
   robot::LocoCommand u;
   if (out.deadman) {

@@ -45,6 +45,9 @@ struct ReplayOptions {
   double hold_s = 1.0;          // after an abort: hold this long, then ramp the weight down
   bool send_loco = true;        // the lower body follows the recorded loco command
   robot::UpperBodyGains gains;  // PD gains sent with the arm and hand targets
+  // With the targets, the torque that holds the arms against gravity there, as the teleop
+  // session sends it (TeleopOptions::gravity_feedforward): the targets were recorded so.
+  bool gravity_feedforward = true;
   void validate() const;
 };
 

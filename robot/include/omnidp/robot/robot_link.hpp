@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "omnidp/robot/dds_wire.hpp"
+#include "omnidp/robot/robot_model.hpp"
 #include "omnidp/robot/robot_state.hpp"
 
 namespace omnidp::robot {
@@ -76,6 +77,14 @@ struct UpperBodyGains {
 /// Sets command.kp and command.kd from the gains, arm gains for the arm slots, hand gains for
 /// the hand slots.
 void set_gains(UpperBodyCommand& command, const UpperBodyGains& gains);
+
+/// Sets command.tau of the arm slots to what holds the arms against gravity at command.q, the
+/// rest of the body at `measured_q` (episode order; a NaN joint counts as 0): gravity_torques,
+/// as xr_teleoperate sends it (robot_model.hpp). `data` is the workspace. The hand slots are
+/// left alone.
+void set_gravity_feedforward(UpperBodyCommand& command, const RobotModel& model,
+                             const std::array<double, kNumJoints>& measured_q,
+                             KinematicsData& data);
 
 /// Locomotion command for the lower-body controller (vx, vy [m/s], dyaw [rad/s], height [m]).
 using g1::LocoCommand;
