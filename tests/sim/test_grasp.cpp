@@ -234,7 +234,7 @@ TEST(Expert, ControllerDisplacementReachesTheBox) {
       xr::robot_from_openxr() *
       ((right ? closed->right : closed->left).head_T_controller.position - c0);
   // The wrist's neutral target (zero pose) plus d, in the world, is the box centre less the
-  // grasp offset (0.06 ahead, 0.038 inwards, turned by the grasp yaw).
+  // grasp offset (0.06 ahead, 0.028 inwards, turned by the grasp yaw).
   const auto& m = robot::RobotModel::g1();
   const auto chain = robot::ArmChain::make(m, right ? robot::Arm::kRight : robot::Arm::kLeft);
   Eigen::Isometry3d ee0;
@@ -250,7 +250,7 @@ TEST(Expert, ControllerDisplacementReachesTheBox) {
   const auto& box = layout.objects.at(0);
   const double yaw = std::clamp(std::remainder(box.yaw, M_PI / 2), -0.35, 0.35);
   const Eigen::Vector3d offset = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
-                                 Eigen::Vector3d(0.06, right ? 0.038 : -0.038, 0);
+                                 Eigen::Vector3d(0.06, right ? 0.028 : -0.028, 0);
   const Eigen::Vector3d expected = Eigen::Vector3d(box.pos[0], box.pos[1], box.pos[2]) - offset;
   EXPECT_LT((hand - expected).norm(), 1e-6) << hand.transpose() << " vs " << expected.transpose();
 }
