@@ -8,6 +8,7 @@
 #include <memory>
 #include <thread>
 
+#include "omnidp/clock.hpp"
 #include "omnidp/dataset/episode_reader.hpp"
 #include "omnidp/recorder/wire_input.hpp"
 #include "omnidp/replay/replay.hpp"
@@ -22,10 +23,14 @@ namespace {
 struct Sim {
   sim::SimRunner runner;
   std::atomic<bool> stop{false};
+  std::atomic<int64_t> stopped_ns{-1};  // monotonic time its run returned (-1: still running)
   std::thread thread;
   Sim(int domain, double duration_s, uint16_t lidar_port = 0, uint16_t imu_port = 0)
       : runner(options(domain, duration_s, lidar_port, imu_port)) {
-    thread = std::thread([this] { runner.run(stop); });
+    thread = std::thread([this] {
+      runner.run(stop);
+      stopped_ns = omnidp::monotonic_ns();
+    });
   }
   ~Sim() {
     stop = true;
@@ -132,9 +137,15 @@ TEST(Replay, StaleStateAbortsHoldsAndHandsBack) {
   robot::RobotLink link(lo);
   std::atomic<bool> stop{false};
   const auto r = replay::run_replay(link, elbow_timeline(6.0), fast_options(), stop);
+  const int64_t returned_ns = omnidp::monotonic_ns();
   EXPECT_FALSE(r.completed);
   EXPECT_NE(r.abort_reason.find("stale"), std::string::npos) << r.abort_reason;
-  EXPECT_LT(r.played_s, 2.0);
+  // It stopped because the simulator did, after it, before the 6 s timeline's end. (The
+  // simulator's 2 s are simulated time: a slow build plays more of the timeline before they end.)
+  const int64_t sim_stopped_ns = sim.stopped_ns;
+  ASSERT_GE(sim_stopped_ns, 0) << "the replay gave up while the simulator still ran";
+  EXPECT_GT(returned_ns, sim_stopped_ns);
+  EXPECT_LT(r.played_s, 6.0);
 }
 
 TEST(Replay, ClampsTargetsBeyondTheLimitsAndAbortsOnTrackingError) {
