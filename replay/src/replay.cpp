@@ -134,6 +134,9 @@ ReplayReport run_targets(robot::RobotLink& link, const TargetSource& source, con
   std::array<double, robot::kNumUpperBody> q_now{};
   for (int i = 0; i < robot::kNumUpperBody; ++i) q_now[i] = s->q[robot::kFirstUpperBodyJoint + i];
   filter.start(q_now, monotonic_ns());
+  // Standing, no height commanded: every height the source gives after this is a command, the
+  // first one too (robot::RobotLink::send), as a recording's heights are.
+  if (o.send_loco) link.send(robot::LocoCommand{});
 
   robot::UpperBodyCommand desired;
   robot::set_gains(desired, o.gains);

@@ -71,6 +71,9 @@ struct RobotLink::Impl {
     int zero_repeats = 0;  // zero velocities sent since the last non-zero one
     double last_height = std::nan("");
     int64_t last_height_ns = 0;
+    // A command without a height came before any with one: the heights that follow are
+    // commands (a replay's or a policy's), the first of them sent too.
+    bool height_unset_seen = false;
     std::vector<LocoReply> awaiting_fsm;  // refused walking commands, told once GetFsmId answers
     int64_t fsm_query_id = 0;
     std::map<std::pair<int64_t, int32_t>, std::pair<int64_t, uint64_t>>
@@ -145,10 +148,13 @@ struct RobotLink::Impl {
     }
     if (std::isnan(c.height)) {
       // not commanded: the robot keeps its height
-    } else if (std::isnan(loco.last_height)) {
-      loco.last_height = c.height;  // the first height given is the robot's own: not sent
-    } else if (std::abs(c.height - loco.last_height) > 0.005 &&
-               now - loco.last_height_ns >= 200'000'000) {
+      if (std::isnan(loco.last_height)) loco.height_unset_seen = true;
+    } else if (std::isnan(loco.last_height) && !loco.height_unset_seen) {
+      // The first height of a stream that began with one (the teleop's loco map starts at
+      // its default) is the robot's own: not sent.
+      loco.last_height = c.height;
+    } else if (std::isnan(loco.last_height) || (std::abs(c.height - loco.last_height) > 0.005 &&
+                                                now - loco.last_height_ns >= 200'000'000)) {
       ok = loco_client->send(loco::kSetStandHeight, loco::data_parameter(c.height)) != 0 && ok;
       loco.last_height = c.height;
       loco.last_height_ns = now;

@@ -119,8 +119,11 @@ struct SimRunner::Impl {
     }
     service_velocity = false;
     if (fresh(loco, now, to)) {
-      height_target_m = std::clamp(loco->first.height, options.loco.stand_height_min_m,
-                                   options.loco.stand_height_max_m);
+      // A NaN height (none commanded) keeps the service's.
+      height_target_m = std::isnan(loco->first.height)
+                            ? loco_service->stand_height_m()
+                            : std::clamp(loco->first.height, options.loco.stand_height_min_m,
+                                         options.loco.stand_height_max_m);
       return {loco->first.vx, loco->first.vy, loco->first.dyaw};
     }
     height_target_m = loco_service->stand_height_m();

@@ -216,3 +216,37 @@ TEST(RobotLink, StreamsVelocityToTheLocoServiceAndStopsAtOnce) {
   EXPECT_NE(link.check_loco_service(), std::nullopt);
   EXPECT_FALSE(link.send(LocoCommand{NAN, 0, 0, 0.7}));
 }
+
+// A stream that begins without a height (a replay's, a policy's): its first height is a
+// command and goes out at once; a stream that begins with one takes it for the robot's own
+// (the test above).
+TEST(RobotLink, SendsTheFirstHeightAfterCommandsWithoutOne) {
+  const int domain = dds_domain();
+  FakeService service(domain);
+  RobotLinkOptions o;
+  o.dds = loopback_options(domain);
+  o.loco_output = LocoOutput::kUnitree;
+  RobotLink link(o);
+  EXPECT_EQ(link.check_loco_service(), std::nullopt);
+  ASSERT_TRUE(link.send(LocoCommand{}));  // standing, no height
+  ASSERT_TRUE(link.send(LocoCommand{0, 0, 0, 0.72}));
+  ASSERT_TRUE(wait_for([&] { return service.count(loco::kSetStandHeight) == 1; }));
+  {
+    std::lock_guard lock(service.mutex);
+    for (const auto& r : service.requests) {
+      if (r.api_id == loco::kSetStandHeight) {
+        EXPECT_EQ(loco::parse_data_number(r.parameter), 0.72);
+      }
+    }
+  }
+  // The same height again, or none, is no new request: checked once a later velocity request
+  // (the same writer, so in order) has arrived.
+  const size_t velocities = service.count(loco::kSetVelocity);
+  ASSERT_TRUE(link.send(LocoCommand{0, 0, 0, 0.72}));
+  ASSERT_TRUE(link.send(LocoCommand{}));
+  ASSERT_TRUE(wait_for([&] {  // a changed velocity goes out 20 ms after the last
+    link.send(LocoCommand{0.1, 0, 0, 0.72});
+    return service.count(loco::kSetVelocity) > velocities;
+  }));
+  EXPECT_EQ(service.count(loco::kSetStandHeight), 1u);
+}

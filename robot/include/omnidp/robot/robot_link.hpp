@@ -154,9 +154,12 @@ class RobotLink {
   /// Sends the locomotion command (options.loco_output); false for non-finite values or a
   /// failed write. Send it before the upper-body command of the same step (see on_command).
   /// Locomotion service: the velocity goes out when it changes (at most every 20 ms), at once
-  /// when it becomes zero, and every loco_keepalive_s while non-zero; the height only when it
-  /// changes from the first one given (by > 5 mm, at most every 0.2 s); a NaN height (never
-  /// commanded) leaves the robot's own. The topic output needs every value finite.
+  /// when it becomes zero, and every loco_keepalive_s while non-zero; a NaN height (never
+  /// commanded) leaves the robot's own. The height goes out when it changes (by > 5 mm, at
+  /// most every 0.2 s) from the first one given, which is taken for the robot's own (the
+  /// teleop's loco map starts at its default) — unless commands without a height came first
+  /// (a replay's or a policy's): then the first height is a command and goes out at once.
+  /// The topic output sends the height as given (NaN: the lower body keeps its own).
   bool send(const LocoCommand& command);
   /// Refused or unanswered loco requests since the last call, one line each (the same failure
   /// at most once per 5 s, with a count); empty with the topic output.
