@@ -63,11 +63,12 @@ Run add_export(CLI::App& app) {
   cmd->add_option(
          "--state", cfg->state,
          "State parts, comma-separated: qpos (43), upper (28), arms, hands (14), loco (4), "
-         "loco_velocity (3)")
+         "loco_velocity (3), loco_height (2: the height and whether one is commanded)")
       ->capture_default_str();
   cmd->add_option("--action", cfg->action,
                   "Action parts, comma-separated: upper (28), arms, hands (14), loco (4), "
-                  "loco_velocity (3)")
+                  "loco_velocity (3), loco_height (2: the height and whether one is commanded; "
+                  "upper,loco_velocity,loco_height trains a policy that walks, docs/inference.md)")
       ->capture_default_str();
   cmd->add_flag("--success-only", cfg->options.success_only, "Only episodes labelled success");
   cmd->add_option("--episodes", cfg->episodes, "Only these episode indices, e.g. 0,2-5");

@@ -1,3 +1,4 @@
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -61,7 +62,10 @@ Run add_infer(CLI::App& app) {
                        {"hold_rms_rad", r.hold_rms_rad},
                        {"per_joint_rms_rad", r.per_joint_rms},
                        {"step_ms_median", r.step_ms_median},
-                       {"step_ms_p90", r.step_ms_p90}});
+                       {"step_ms_p90", r.step_ms_p90},
+                       {"loco_velocity_rms", std::isfinite(r.loco_velocity_rms)
+                                                 ? nlohmann::json(r.loco_velocity_rms)
+                                                 : nlohmann::json(nullptr)}});
         continue;
       }
       std::printf(
@@ -76,6 +80,9 @@ Run add_infer(CLI::App& app) {
             "  %lld steps left out: their frames lie in a joint-state silence over 100 ms (no "
             "qpos)\n",
             static_cast<long long>(r.steps_unmeasured));
+      if (std::isfinite(r.loco_velocity_rms))
+        std::printf("  loco vx, vy, dyaw against /loco_command: RMS %.4f (m/s, rad/s)\n",
+                    r.loco_velocity_rms);
       for (int j = 0; j < 28; ++j)
         std::printf("  %-28s %.4f\n", joints[15 + j].name.c_str(), r.per_joint_rms[j]);
     }

@@ -31,6 +31,13 @@ std::vector<double> assemble(const Selection& parts, const std::vector<double>& 
     double* row = &out[k * w];
     for (const auto part : parts) {
       const Columns c = columns(part);
+      if (c.source == Source::kLocoHeight) {  // (height, 1), or (0, 0) where none was commanded
+        const double h = loco[k * g1::kLocoDim + 3];
+        row[0] = std::isnan(h) ? 0.0 : h;
+        row[1] = std::isnan(h) ? 0.0 : 1.0;
+        row += c.count;
+        continue;
+      }
       const double* src = c.source == Source::kQpos     ? &qpos[k * g1::kNumJoints]
                           : c.source == Source::kAction ? &action[k * g1::kNumUpperBody]
                                                         : &loco[k * g1::kLocoDim];
@@ -167,10 +174,11 @@ LowDim low_dim(const dataset::EpisodeReader& r, const StateSelection& state_part
               r.path().string() + ": the " + (v == &d.state ? "state" : "action") + " of frame " +
               std::to_string(i / width) + " has a non-finite value in column " +
               std::to_string(i % width) +
-              (std::isnan((*v)[i]) ? " (NaN: never heard or commanded — a Dex3 hand that sent no "
-                                     "state, or a loco height never set; choose parts without it, "
-                                     "e.g. arms, loco_velocity)"
-                                   : ""));
+              (std::isnan((*v)[i])
+                   ? " (NaN: never heard or commanded — a Dex3 hand that sent no "
+                     "state, or a loco height never set; choose parts without it, "
+                     "e.g. arms, loco_velocity, or loco_height for the height with its flag)"
+                   : ""));
         }
     }
   }
@@ -183,7 +191,19 @@ std::vector<double> state_velocity(const StateSelection& parts, const std::vecto
   const std::vector<double> none_a(static_cast<size_t>(frames) * g1::kNumUpperBody,
                                    std::numeric_limits<double>::quiet_NaN()),
       none_l(static_cast<size_t>(frames) * g1::kLocoDim, std::numeric_limits<double>::quiet_NaN());
-  return assemble(parts, qvel, none_a, none_l, frames);
+  auto out = assemble(parts, qvel, none_a, none_l, frames);
+  // loco_height's (0, 0) means "none commanded", not a speed: NaN like the other loco columns.
+  const int w = width(parts);
+  int first = 0;
+  for (const auto part : parts) {
+    const Columns c = columns(part);
+    if (c.source == Source::kLocoHeight)
+      for (int64_t k = 0; k < frames; ++k)
+        std::fill_n(&out[static_cast<size_t>(k * w + first)], c.count,
+                    std::numeric_limits<double>::quiet_NaN());
+    first += c.count;
+  }
+  return out;
 }
 
 // The first `points` points of each frame of `span`, drawn as images (cloud_image.hpp).

@@ -19,7 +19,8 @@ namespace h5 = dataset::h5;
 
 // The range each action column is scaled from: URDF joint limits for joint targets; for the
 // loco command the teleop's caps (teleop/loco_mapping.hpp defaults: |vx| <= 0.5 m/s, |vy| <=
-// 0.3 m/s, |dyaw| <= 0.6 rad/s, height 0.30..0.74 m).
+// 0.3 m/s, |dyaw| <= 0.6 rad/s, height 0.30..0.74 m; loco_height's 0..0.74 m, its 0 standing
+// for none commanded, and its flag 0..1).
 std::vector<std::pair<double, double>> action_ranges(const ActionSelection& parts) {
   const auto& joints = robot::RobotModel::g1().joints();
   const std::pair<double, double> loco[g1::kLocoDim] = {
@@ -30,6 +31,8 @@ std::vector<std::pair<double, double>> action_ranges(const ActionSelection& part
     for (int i = 0; i < c.count; ++i) {
       if (c.source == Source::kLoco) {
         out.push_back(loco[c.first + i]);
+      } else if (c.source == Source::kLocoHeight) {  // 0: none commanded; the flag 0 or 1
+        out.emplace_back(0.0, i == 0 ? loco[3].second : 1.0);
       } else {
         const auto& j = joints.at(static_cast<size_t>(g1::kFirstUpperBodyJoint + c.first + i));
         out.emplace_back(j.lower, j.upper);

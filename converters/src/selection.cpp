@@ -11,20 +11,22 @@ namespace omnidp::converters {
 
 namespace {
 
-constexpr std::array<std::pair<StatePart, const char*>, 6> kStateNames{{
+constexpr std::array<std::pair<StatePart, const char*>, 7> kStateNames{{
     {StatePart::kQpos, "qpos"},
     {StatePart::kUpper, "upper"},
     {StatePart::kArms, "arms"},
     {StatePart::kHands, "hands"},
     {StatePart::kLoco, "loco"},
     {StatePart::kLocoVelocity, "loco_velocity"},
+    {StatePart::kLocoHeight, "loco_height"},
 }};
-constexpr std::array<std::pair<ActionPart, const char*>, 5> kActionNames{{
+constexpr std::array<std::pair<ActionPart, const char*>, 6> kActionNames{{
     {ActionPart::kUpper, "upper"},
     {ActionPart::kArms, "arms"},
     {ActionPart::kHands, "hands"},
     {ActionPart::kLoco, "loco"},
     {ActionPart::kLocoVelocity, "loco_velocity"},
+    {ActionPart::kLocoHeight, "loco_height"},
 }};
 
 template <typename Part, size_t N>
@@ -93,6 +95,8 @@ Columns columns(StatePart part) {
       return {Source::kLoco, 0, g1::kLocoDim};
     case StatePart::kLocoVelocity:
       return {Source::kLoco, 0, 3};
+    case StatePart::kLocoHeight:
+      return {Source::kLocoHeight, 0, 2};
   }
   throw std::invalid_argument("unknown state part");
 }
@@ -109,6 +113,8 @@ Columns columns(ActionPart part) {
       return {Source::kLoco, 0, g1::kLocoDim};
     case ActionPart::kLocoVelocity:
       return {Source::kLoco, 0, 3};
+    case ActionPart::kLocoHeight:
+      return {Source::kLocoHeight, 0, 2};
   }
   throw std::invalid_argument("unknown action part");
 }

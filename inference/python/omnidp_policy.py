@@ -28,6 +28,7 @@ DEFAULT_CONFIG = {
     "encoder": "tap",        # "tap": attention pooling; "maxpool": max over the points, no attention
     "state_dim": 43,
     "action_dim": 28,
+    "action_layout": "upper",  # the export's --action: "upper" (28) or "upper,loco_velocity,loco_height" (33)
     "horizon": 16,
     "step_embed_dim": 64,
     "down_dims": [64, 128],

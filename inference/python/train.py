@@ -3,6 +3,7 @@ noise-prediction loss, AdamW with warm-up and cosine decay, an EMA of the weight
 writes an omnidp weight file (the EMA weights) that omnidp infer / run-policy / eval read.
 
 usage: /usr/bin/python3 train.py DATA.zarr OUT_WEIGHTS.h5 [--encoder tap|maxpool]
+       [--action upper|upper,loco_velocity,loco_height]
        [--prediction sample|epsilon] [--steps N]
        [--batch B] [--frames T] [--points P] [--lr LR] [--seed S] [--device cpu|cuda]
        [--checkpoint-dir DIR --checkpoint-every N] [--resume CKPT] [--config JSON]
@@ -22,10 +23,19 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import omnidp_policy as op  # noqa: E402
 
 
+# The export's --action texts a policy can be trained on, and their widths (docs/inference.md).
+ACTION_LAYOUTS = {"upper": 28, "upper,loco_velocity,loco_height": 33}
+HEIGHT, HEIGHT_SET = 31, 32  # columns of loco_height in the wider layout
+
+
 def parse():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("data", help="dp3-zarr export (--state qpos --action upper, the defaults)")
+    ap.add_argument("data", help="dp3-zarr export (--state qpos, and --action as below)")
     ap.add_argument("out", help="weight file to write (HDF5, docs/inference.md)")
+    ap.add_argument("--action", choices=list(ACTION_LAYOUTS), default="upper",
+                    help="the export's --action: upper (28 joint targets), or "
+                         "upper,loco_velocity,loco_height (33: also vx, vy, dyaw, the height and its "
+                         "flag; a policy that walks and crouches, e.g. for pour-ov)")
     ap.add_argument("--encoder", choices=["tap", "maxpool"], default="tap",
                     help="tap: Time-Aware Attention Pooling over --frames frames; maxpool: max pooling "
                          "over a single frame (the ablation baseline)")
@@ -98,9 +108,20 @@ def main():
         ends = z["meta/episode_ends"][:]
     except (KeyError, ValueError, OSError) as e:
         fail(f"{a.data}: not a dp3-zarr export ({e})")
-    if state.shape[1] != 43 or action.shape[1] != 28:
-        fail(f"{a.data}: expects --state qpos (43) and --action upper (28) exports, got "
-             f"{state.shape[1]} / {action.shape[1]}")
+    if state.shape[1] != 43 or action.shape[1] != ACTION_LAYOUTS[a.action]:
+        fail(f"{a.data}: expects an export with --state qpos (43) and --action {a.action} "
+             f"({ACTION_LAYOUTS[a.action]}), got {state.shape[1]} / {action.shape[1]} columns")
+    if a.action != "upper":
+        # Where no height is commanded (flag 0) the column holds a 0 that stands for "missing":
+        # the network is taught the middle of the commanded heights there instead, so that the
+        # 0 does not stretch the height's scale; the runner reads the flag and ignores it.
+        action = action.astype(np.float64)
+        flag = action[:, HEIGHT_SET] > 0.5
+        if flag.any():
+            h = action[flag, HEIGHT]
+            action[~flag, HEIGHT] = (h.min() + h.max()) / 2
+        if rank == 0:
+            print(f"loco: a height commanded in {flag.mean() * 100:.0f} % of the frames", flush=True)
     if pc.shape[1] < a.points:
         fail(f"{a.data}: the export has {pc.shape[1]} points per frame, fewer than --points {a.points}")
     t0 = time.monotonic()
@@ -114,8 +135,12 @@ def main():
 
     if "prediction_type" in overrides and overrides["prediction_type"] != a.prediction:
         fail(f"--config prediction_type {overrides['prediction_type']!r} contradicts --prediction {a.prediction}")
+    for key, value in (("action_dim", ACTION_LAYOUTS[a.action]), ("action_layout", a.action)):
+        if key in overrides and overrides[key] != value:
+            fail(f"--config {key} {overrides[key]!r} contradicts --action {a.action}")
     policy = op.Policy(dict(overrides, frames=frames, points=a.points, encoder=a.encoder,
-                            prediction_type=a.prediction))
+                            prediction_type=a.prediction, action_dim=ACTION_LAYOUTS[a.action],
+                            action_layout=a.action))
     c = policy.c
     lo, hi = action.min(axis=0), action.max(axis=0)
     span = np.maximum(hi - lo, 1e-3)

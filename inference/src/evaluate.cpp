@@ -25,12 +25,18 @@ EvaluateReport evaluate_episode(const Policy& policy, const std::filesystem::pat
   if (m < c.frames)
     throw std::runtime_error(name + ": " + std::to_string(m) + " frames, the policy needs " +
                              std::to_string(c.frames));
-  if (c.state_dim != 43 || c.action_dim != 28)
+  const int action_dim = c.action_loco ? 33 : 28;  // the 28 targets (and the loco columns)
+  if (c.state_dim != 43 || c.action_dim != action_dim)
     throw std::runtime_error("the policy's state/action sizes (" + std::to_string(c.state_dim) +
                              "/" + std::to_string(c.action_dim) +
-                             ") are not the episode's qpos/action (43/28)");
+                             ") are not the episode's qpos/action (43/" +
+                             std::to_string(action_dim) + ")");
   const auto qpos = r.read_doubles(dataset::path::kQpos, 0, m);
   const auto action = r.read_doubles(dataset::path::kAction, 0, m);
+  const auto loco =
+      c.action_loco ? r.read_doubles(dataset::path::kLocoCommand, 0, m) : std::vector<double>{};
+  double loco_sq = 0;
+  int64_t loco_n = 0;
   std::vector<std::vector<float>> frames(static_cast<size_t>(m));  // points, loaded as needed
   std::vector<float> xyz(static_cast<size_t>(ppf) * 3);
   auto frame = [&](int64_t k) -> const std::vector<float>& {
@@ -88,6 +94,13 @@ EvaluateReport evaluate_episode(const Policy& policy, const std::filesystem::pat
           ++first_n;
         }
       }
+    if (c.action_loco)  // vx, vy, dyaw against the recorded loco command
+      for (int h = 0; h < c.horizon && k + h < m && measured(k + h); ++h)
+        for (int j = 0; j < 3; ++j) {
+          const double e = chunk(h, 28 + j) - loco[(k + h) * g1::kLocoDim + j];
+          loco_sq += e * e;
+          ++loco_n;
+        }
     ++rep.steps;
   }
   double arms = 0, hands = 0;
@@ -102,6 +115,7 @@ EvaluateReport evaluate_episode(const Policy& policy, const std::filesystem::pat
   rep.first_rms_rad = first_n ? std::sqrt(first_sq / first_n) : 0;
   rep.arms_rms_rad = arms_n ? std::sqrt(arms / arms_n) : 0;
   rep.hands_rms_rad = hands_n ? std::sqrt(hands / hands_n) : 0;
+  if (loco_n) rep.loco_velocity_rms = std::sqrt(loco_sq / loco_n);
   std::sort(ms.begin(), ms.end());
   if (!ms.empty()) {
     rep.step_ms_median = ms[ms.size() / 2];

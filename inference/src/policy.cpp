@@ -374,6 +374,17 @@ PolicyConfig parse_config(const std::string& file, const std::string& text) {
   if (encoder != j.end() && *encoder != "tap" && *encoder != "maxpool")
     throw fail("'encoder' must be \"tap\" or \"maxpool\", not " + encoder->dump());
   c.max_pooling = encoder != j.end() && *encoder == "maxpool";
+  const auto layout = j.find("action_layout");  // files written before it: none given
+  if (layout != j.end()) {
+    if (*layout != "upper" && *layout != "upper,loco_velocity,loco_height")
+      throw fail("'action_layout' must be \"upper\" or \"upper,loco_velocity,loco_height\", not " +
+                 layout->dump());
+    c.action_loco = *layout != "upper";
+    const int width = c.action_loco ? 33 : 28;
+    if (c.action_dim != width)
+      throw fail("'action_dim' " + std::to_string(c.action_dim) + " is not the " +
+                 std::to_string(width) + " columns of 'action_layout' " + layout->dump());
+  }
   return c;
 }
 

@@ -29,6 +29,8 @@ void PolicyRunnerOptions::validate() const {
   if (!std::isfinite(loco.vx) || !std::isfinite(loco.vy) || !std::isfinite(loco.dyaw) ||
       std::isinf(loco.height))
     bad("loco must be finite (a NaN height: leave the robot's own)");
+  for (double v : loco_velocity_max)
+    if (!(v >= 0) || !std::isfinite(v)) bad("loco_velocity_max must be finite and >= 0");
   replay.validate();
 }
 
@@ -36,7 +38,7 @@ namespace {
 
 struct Chunk {
   int64_t t_ns = 0;  // host time of the newest frame it was computed from
-  Matrix actions;    // horizon × 28 [rad]
+  Matrix actions;    // horizon × action_dim (28 targets [rad], then the loco columns if any)
 };
 
 }  // namespace
@@ -189,9 +191,18 @@ replay::SourceStatus PolicyRunner::Impl::target(int64_t play_ns, const robot::Ro
   const double fade = previous_chunk && o.crossfade_s > 0
                           ? std::min(1.0, (now - switch_ns) / (o.crossfade_s * 1e9))
                           : 1.0;
-  for (int i = 0; i < robot::kNumUpperBody; ++i)
-    q[i] = fade >= 1.0 ? target_of(*ch, i)
+  auto column = [&](int i) {
+    return fade >= 1.0 ? target_of(*ch, i)
                        : (1 - fade) * target_of(*previous_chunk, i) + fade * target_of(*ch, i);
+  };
+  for (int i = 0; i < robot::kNumUpperBody; ++i) q[i] = column(i);
+  if (c.action_loco) {  // upper,loco_velocity,loco_height: vx, vy, dyaw, height, height set
+    const int k = robot::kNumUpperBody;
+    loco.vx = std::clamp(column(k), -o.loco_velocity_max[0], o.loco_velocity_max[0]);
+    loco.vy = std::clamp(column(k + 1), -o.loco_velocity_max[1], o.loco_velocity_max[1]);
+    loco.dyaw = std::clamp(column(k + 2), -o.loco_velocity_max[2], o.loco_velocity_max[2]);
+    loco.height = column(k + 4) > 0.5 ? column(k + 3) : o.loco.height;
+  }
   return replay::SourceStatus::kPlay;
 }
 
@@ -200,11 +211,12 @@ PolicyRunner::PolicyRunner(const Policy& policy, robot::RobotLink& link,
     : impl_(std::make_unique<Impl>(policy, link, options)) {
   options.validate();
   const PolicyConfig& c = impl_->config;
-  if (c.state_dim != g1::kNumJoints || c.action_dim != g1::kNumUpperBody)
+  const int action_dim = g1::kNumUpperBody + (c.action_loco ? kLocoActionColumns : 0);
+  if (c.state_dim != g1::kNumJoints || c.action_dim != action_dim)
     throw std::runtime_error("the policy's state/action sizes are " + std::to_string(c.state_dim) +
                              "/" + std::to_string(c.action_dim) + ", not the G1's " +
-                             std::to_string(g1::kNumJoints) + "/" +
-                             std::to_string(g1::kNumUpperBody));
+                             std::to_string(g1::kNumJoints) + "/" + std::to_string(action_dim) +
+                             (c.action_loco ? " (upper,loco_velocity,loco_height)" : ""));
   if (c.points < 1 || c.points > 4096 || c.frames < 1 || c.horizon < 1)
     throw std::runtime_error(
         "the policy's config needs 1..4096 points, >= 1 frame and horizon >= 1");

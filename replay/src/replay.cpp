@@ -183,6 +183,7 @@ ReplayReport run_targets(robot::RobotLink& link, const TargetSource& source, con
       if (status == SourceStatus::kFinished) {
         rep.completed = true;
         ramping_down = true;
+        loco = {0, 0, 0, loco.height};  // the lower body stands while the arms are handed back
         filter.stop(m);
       } else if (status == SourceStatus::kAbort) {
         abort(why);

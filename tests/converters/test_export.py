@@ -76,6 +76,17 @@ check(np.array_equal(z2["data/point_cloud"][:], np.concatenate([e["observations/
 st = np.concatenate([np.concatenate([e["observations/qpos"][:, 15:43], e["loco_command"][:, :3]], axis=1) for e in good])
 check(np.array_equal(z2["data/state"][:], st.astype(np.float32)), "state upper,loco_velocity")
 check(z2["data/action"].shape[1] == 14, "action arms width")
+# loco_height: the height with its flag, (0, 0) where none was commanded (NaN in the episode).
+out_h = f"{tmp}/height.zarr"
+run("export", "--to", "dp3-zarr", src, out_h, "--points", "64", "--action", "upper,loco_velocity,loco_height")
+zh = zarr.open(out_h, "r")["data/action"][:]
+lc = np.concatenate([e["loco_command"][:] for e in eps])
+commanded = ~np.isnan(lc[:, 3])
+check(zh.shape[1] == 33, f"upper,loco_velocity,loco_height is 33 wide: {zh.shape}")
+check(np.array_equal(zh[:, 31], np.where(commanded, lc[:, 3], 0).astype(np.float32)), "loco_height's height")
+check(np.array_equal(zh[:, 32], commanded.astype(np.float32)), "loco_height's flag")
+check(np.array_equal(zh[:, 28:31], lc[:, :3].astype(np.float32)), "loco_velocity beside it")
+check(commanded.any() and not commanded.all(), f"the test data has frames with and without a height: {commanded.mean()}")
 out3 = f"{tmp}/one.zarr"
 run("export", "--to", "dp3-zarr", src, "--out", out3, "--episodes", "2")  # --out instead of the last path
 p = run("export", "--to", "dp3-zarr", src, out2, "--out", f"{tmp}/never.zarr", ok=False)  # out2: no episodes in it

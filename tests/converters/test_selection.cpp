@@ -33,6 +33,8 @@ TEST(Selection, ColumnsComeFromTheirSourceRows) {
   const Columns hands_state = columns(StatePart::kHands);
   EXPECT_EQ(hands_state.first, g1::kFirstLeftHand);
   EXPECT_EQ(columns(ActionPart::kLocoVelocity).count, 3);
+  EXPECT_EQ(columns(ActionPart::kLocoHeight).source, Source::kLocoHeight);  // height, flag
+  EXPECT_EQ(width(parse_action_selection("upper,loco_velocity,loco_height")), 33);
 }
 
 TEST(Selection, RefusesUnknownAndEmptyParts) {
@@ -42,7 +44,8 @@ TEST(Selection, RefusesUnknownAndEmptyParts) {
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(
         e.what(),
-        "--state: unknown part 'bogus' (use qpos, upper, arms, hands, loco, loco_velocity)");
+        "--state: unknown part 'bogus' (use qpos, upper, arms, hands, loco, loco_velocity, "
+        "loco_height)");
   }
   // qpos is a state part only: the action has no joint positions of its own.
   EXPECT_THROW(parse_action_selection("qpos"), std::invalid_argument);

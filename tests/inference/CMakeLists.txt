@@ -13,12 +13,15 @@ set_tests_properties(inference.train_infer PROPERTIES LABELS realtime)  # run-po
 # PolicyRunner against the simulator, with the tiny policy of the fuzz seed (made by PyTorch).
 include(GoogleTest)
 set(OMNIDP_TINY_POLICY ${CMAKE_CURRENT_BINARY_DIR}/tiny_policy.h5)
+set(OMNIDP_WALKING_POLICY ${CMAKE_CURRENT_BINARY_DIR}/tiny_walking_policy.h5)
 add_test(NAME inference.tiny_policy
-  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/fuzz/make_policy_seed.py ${OMNIDP_TINY_POLICY})
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/fuzz/make_policy_seed.py ${OMNIDP_TINY_POLICY}
+          ${OMNIDP_WALKING_POLICY})
 set_tests_properties(inference.tiny_policy PROPERTIES FIXTURES_SETUP tiny_policy TIMEOUT 120)
 add_executable(test_policy_runner test_policy_runner.cpp)
 target_link_libraries(test_policy_runner PRIVATE omnidp::policy_runner omnidp::sim GTest::gtest_main)
-target_compile_definitions(test_policy_runner PRIVATE OMNIDP_TINY_POLICY="${OMNIDP_TINY_POLICY}")
+target_compile_definitions(test_policy_runner PRIVATE OMNIDP_TINY_POLICY="${OMNIDP_TINY_POLICY}"
+                           OMNIDP_WALKING_POLICY="${OMNIDP_WALKING_POLICY}")
 gtest_discover_tests(test_policy_runner DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED tiny_policy)
 add_executable(test_policy_config test_policy_config.cpp)

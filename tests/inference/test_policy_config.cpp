@@ -94,6 +94,9 @@ TEST(PolicyConfig, RefusesSettingsTheNetworkCannotRunOn) {
       {"prediction_type", "v_prediction", "'prediction_type' must be \"epsilon\" or \"sample\""},
       {"clip_sample", 1, "'clip_sample' must be true or false"},
       {"encoder", "mean", "'encoder' must be \"tap\" or \"maxpool\""},
+      {"action_layout", "upper,loco", "'action_layout' must be \"upper\" or"},
+      {"action_layout", "upper,loco_velocity,loco_height",
+       "'action_dim' 28 is not the 33 columns of 'action_layout'"},
       {"down_dims", nlohmann::json::array(), "'down_dims' must be a list of 1 to 16 widths"},
       {"stage_dims", nlohmann::json::array({4, -1}), "'stage_dims[1]' must be an integer"},
   };

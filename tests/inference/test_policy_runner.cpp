@@ -5,6 +5,8 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <random>
 #include <thread>
 
@@ -82,6 +84,33 @@ TEST(PolicyRunner, ClosesTheLoopOnTheSimulator) {
   EXPECT_GT(r.replay.commands_sent, 100u);
   EXPECT_GE(r.step_ms.size(), 5u);  // a chunk per frame, 10 Hz
   EXPECT_GE(r.frames, r.step_ms.size());
+  EXPECT_FALSE(sim.error());
+}
+
+// A policy with loco columns (pinned outputs: vx 0.2 m/s, dyaw 0.3 rad/s, height 0.76 m,
+// commanded) walks the simulator through its locomotion service and lowers it from its own
+// 0.793 m.
+TEST(PolicyRunner, APolicyWithLocoColumnsWalksAndSetsTheHeight) {
+  const int domain = test::dds_domain();
+  sim::EmbeddedSim sim(sim_options(domain));
+  robot::RobotLinkOptions lo;
+  lo.dds.domain_id = domain;
+  robot::RobotLink link(lo);
+  const auto walking = inference::Policy::load(OMNIDP_WALKING_POLICY);
+  ASSERT_TRUE(walking.config().action_loco);
+  const auto start = sim.runner().base_pose();
+  inference::PolicyRunner runner(walking, link, runner_options(2.0));
+  FrameFeeder feed(runner, walking.config().points, 30);
+  const std::atomic<bool> stop{false};
+  const auto r = runner.run(stop);
+  ASSERT_TRUE(r.replay.completed) << r.replay.abort_reason;
+  const auto end = sim.runner().base_pose();
+  std::printf("pelvis from (%.3f, %.3f, %.3f m, %.3f rad) to (%.3f, %.3f, %.3f m, %.3f rad)\n",
+              start[0], start[1], start[2], start[3], end[0], end[1], end[2], end[3]);
+  EXPECT_NEAR(start[2], 0.793, 1e-3);
+  EXPECT_NEAR(end[2], 0.76, 2e-3);  // the first height sent at once, not taken for the robot's
+  EXPECT_GT(std::hypot(end[0] - start[0], end[1] - start[1]), 0.1);  // 2 s at 0.2 m/s
+  EXPECT_GT(end[3] - start[3], 0.1);                                 // and 0.3 rad/s
   EXPECT_FALSE(sim.error());
 }
 

@@ -33,6 +33,27 @@ hold = float(np.sqrt(np.mean(np.square(errs))))
 assert abs(r['hold_rms_rad'] - hold) < 1e-6 * max(1, hold), (r['hold_rms_rad'], hold)
 print('infer ok: %d steps, RMS %.3f rad, %.1f ms per step' % (r['steps'], r['rms_rad'], r['step_ms_median']))
 " "$tmp/infer.json" "$tmp/ds/episode_000000.h5" || fail "infer report"
+# A policy that walks: the export's upper,loco_velocity,loco_height (33 columns) trained with
+# --action the same; omnidp infer reads it and compares its loco velocities too. The other
+# export (28 columns) is refused for it, naming both.
+$omnidp export --to dp3-zarr "$tmp/ds" "$tmp/loco.zarr" --action upper,loco_velocity,loco_height >/dev/null 2>&1 \
+  || fail "export upper,loco_velocity,loco_height"
+/usr/bin/python3 "$train" "$tmp/loco.zarr" "$tmp/wl.h5" --action upper,loco_velocity,loco_height --steps 2 --batch 4 \
+  --points $points >"$tmp/trainl.txt" 2>&1 || { cat "$tmp/trainl.txt"; fail "train --action upper,loco_velocity,loco_height"; }
+grep -q "loco: a height commanded in" "$tmp/trainl.txt" || { cat "$tmp/trainl.txt"; fail "loco summary"; }
+/usr/bin/python3 "$train" "$tmp/data.zarr" "$tmp/never.h5" --action upper,loco_velocity,loco_height --steps 1 \
+  --points $points >"$tmp/trainbad.txt" 2>&1 && fail "a 28-column export trained as a walking policy"
+grep -q "upper,loco_velocity,loco_height (33), got 43 / 28" "$tmp/trainbad.txt" || { cat "$tmp/trainbad.txt"; fail "layout message"; }
+$omnidp infer "$tmp/ds/episode_000000.h5" --weights "$tmp/wl.h5" --every 10 --json >"$tmp/wl.json" || fail "infer wl"
+/usr/bin/python3 -c "
+import json, math, sys
+r = json.load(open(sys.argv[1]))[0]
+assert r['loco_velocity_rms'] is not None and math.isfinite(r['loco_velocity_rms']), r
+" "$tmp/wl.json" || { cat "$tmp/wl.json"; fail "infer wl report"; }
+/usr/bin/python3 -c "
+import json, math, sys
+assert json.load(open(sys.argv[1]))[0]['loco_velocity_rms'] is None
+" "$tmp/infer.json" || fail "a policy without loco columns reports a loco error"
 # The ablation baseline (max pooling over one frame), checkpoints and resume, and two processes
 # under PyTorch's launcher (gloo on CPU; Debian's launcher needs the explicit --redirects/--tee
 # mapping, docs/inference.md): each writes a weight file the C++ policy reads.

@@ -9,14 +9,16 @@
 //   hands          the 14 Dex3 hand joints                  the 14 hand targets
 //   loco           /loco_command: vx, vy [m/s], dyaw [rad/s], height [m]
 //   loco_velocity  /loco_command's vx, vy, dyaw (no height: NaN where none was commanded)
+//   loco_height    /loco_command's height [m] and whether one is commanded: (height, 1), or
+//                  (0, 0) where none was (the 0 marks it missing; a trainer masks it by the flag)
 
 #include <string>
 #include <vector>
 
 namespace omnidp::converters {
 
-enum class StatePart { kQpos, kUpper, kArms, kHands, kLoco, kLocoVelocity };
-enum class ActionPart { kUpper, kArms, kHands, kLoco, kLocoVelocity };
+enum class StatePart { kQpos, kUpper, kArms, kHands, kLoco, kLocoVelocity, kLocoHeight };
+enum class ActionPart { kUpper, kArms, kHands, kLoco, kLocoVelocity, kLocoHeight };
 
 using StateSelection = std::vector<StatePart>;
 using ActionSelection = std::vector<ActionPart>;
@@ -34,8 +36,9 @@ std::string to_text(const ActionSelection& parts);
 int width(const StateSelection& parts);
 int width(const ActionSelection& parts);
 
-/// Where a part's columns come from: a source row and a column range of it.
-enum class Source { kQpos, kAction, kLoco };
+/// Where a part's columns come from: a source row and a column range of it (kLocoHeight: the
+/// loco row's height and its flag, computed).
+enum class Source { kQpos, kAction, kLoco, kLocoHeight };
 struct Columns {
   Source source;
   int first, count;

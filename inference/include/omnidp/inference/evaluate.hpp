@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,9 @@ struct EvaluateReport {
   double arms_rms_rad = 0, hands_rms_rad = 0;
   double hold_rms_rad = 0;  // baseline over the same steps: hold the current upper-body pose
   std::vector<double> per_joint_rms;  // 28: joints 15..42
+  /// A policy with loco columns: RMS of its vx, vy [m/s], dyaw [rad/s] against /loco_command
+  /// (one number over the three); NaN for a policy without them.
+  double loco_velocity_rms = std::numeric_limits<double>::quiet_NaN();
   double step_ms_median = 0, step_ms_p90 = 0;
 };
 

@@ -33,10 +33,14 @@ struct PolicyConfig {
   bool max_pooling = false;
   // Decoder: a 1-D temporal conv U-Net over a chunk [horizon × action_dim], FiLM-conditioned on
   // [step embedding, global feature, state].
-  int state_dim = 43;       ///< joint state, radians, in /observations/qpos order
-  int action_dim = 28;      ///< joint targets, radians, in /action order (arms 14, hands 14)
-  int horizon = 16;         ///< chunk rows, one per frame (10 Hz: 1.6 s)
-  int step_embed_dim = 64;  ///< sinusoidal diffusion-step embedding width
+  int state_dim = 43;   ///< joint state, radians, in /observations/qpos order
+  int action_dim = 28;  ///< joint targets, radians, in /action order (arms 14, hands 14)
+  /// `"action_layout"` (train.py --action, the export's --action text): "upper" (absent in
+  /// older files), action_dim 28; "upper,loco_velocity,loco_height": action_dim 33, the 28
+  /// targets then vx, vy [m/s], dyaw [rad/s], height [m], height commanded (1) or not (0).
+  bool action_loco = false;
+  int horizon = 16;                     ///< chunk rows, one per frame (10 Hz: 1.6 s)
+  int step_embed_dim = 64;              ///< sinusoidal diffusion-step embedding width
   std::vector<int> down_dims{64, 128};  ///< U-Net level widths (stride-2 down, transposed up)
   int kernel_size = 5;                  ///< Conv1d kernel along time
   int n_groups = 8;                     ///< GroupNorm groups

@@ -10,7 +10,13 @@
 // window of PolicyConfig::frames, oldest first. A gap of more than window_gap_ns between frames
 // starts a new window (old and new frames are not one sequence). Times: host clock [UNIX ns]
 // (omnidp/clock.hpp).
+//
+// Actions: a policy of action_layout "upper" gives the 28 upper-body targets; one of
+// "upper,loco_velocity,loco_height" (PolicyConfig::action_loco) 5 more columns, vx, vy [m/s],
+// dyaw [rad/s], height [m] and whether a height is commanded (> 0.5: the height is sent; else
+// the robot keeps its own), which become the loco command of each step.
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <limits>
@@ -24,6 +30,9 @@
 
 namespace omnidp::inference {
 
+/// The loco columns after the 28 targets of an "upper,loco_velocity,loco_height" policy.
+inline constexpr int kLocoActionColumns = 5;
+
 struct PolicyRunnerOptions {
   double duration_s = 0;         // run this long after the ramp-in [s]; 0: until stopped
   int execute_steps = 8;         // rows of a chunk executed (10 Hz) before the next takes over
@@ -33,9 +42,14 @@ struct PolicyRunnerOptions {
   int64_t frame_period_ns = 100'000'000;  // chunk rows are at the LiDAR rate [ns]
   int64_t window_gap_ns = 300'000'000;    // frames further apart start a new window [ns]
   uint64_t seed = 1;                      // the sampler's noise
-  /// Sent to the lower body at every step: stand still at the height the demonstrations were
-  /// recorded at (teleop::LocoMappingOptions::height_default).
-  robot::LocoCommand loco{0, 0, 0, 0.74};
+  /// Sent to the lower body at every step by a policy without loco columns (and by one with
+  /// them before its first chunk, and as the height while its flag says none is commanded):
+  /// stand still, the robot's own height (NaN), as the demonstrations without a height command
+  /// were recorded.
+  robot::LocoCommand loco{0, 0, 0, std::numeric_limits<double>::quiet_NaN()};
+  /// A policy with loco columns: its |vx|, |vy| [m/s], |dyaw| [rad/s] are capped here (the
+  /// teleop's loco map's caps, teleop::LocoMappingOptions).
+  std::array<double, 3> loco_velocity_max{0.5, 0.3, 0.6};
   replay::ReplayOptions replay;  // rates, filter (ramps, caps), aborts
   /// Throws std::invalid_argument naming the first bad field.
   void validate() const;
