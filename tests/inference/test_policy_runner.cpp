@@ -67,14 +67,24 @@ const inference::Policy& tiny_policy() {
   return p;
 }
 
+// The embedded simulator and a link to it on a domain of their own.
+struct SimAndLink {
+  int domain = test::dds_domain();
+  sim::EmbeddedSim sim{sim_options(domain)};
+  robot::RobotLink link{link_options(domain)};
+  static robot::RobotLinkOptions link_options(int domain) {
+    robot::RobotLinkOptions lo;
+    lo.dds.domain_id = domain;
+    return lo;
+  }
+};
+
 }  // namespace
 
 TEST(PolicyRunner, ClosesTheLoopOnTheSimulator) {
-  const int domain = test::dds_domain();
-  sim::EmbeddedSim sim(sim_options(domain));
-  robot::RobotLinkOptions lo;
-  lo.dds.domain_id = domain;
-  robot::RobotLink link(lo);
+  SimAndLink rig;
+  auto& sim = rig.sim;
+  auto& link = rig.link;
   inference::PolicyRunner runner(tiny_policy(), link, runner_options(1.5));
   FrameFeeder feed(runner, tiny_policy().config().points, 30);
   const std::atomic<bool> stop{false};
@@ -91,11 +101,9 @@ TEST(PolicyRunner, ClosesTheLoopOnTheSimulator) {
 // commanded) walks the simulator through its locomotion service and lowers it from its own
 // 0.793 m.
 TEST(PolicyRunner, APolicyWithLocoColumnsWalksAndSetsTheHeight) {
-  const int domain = test::dds_domain();
-  sim::EmbeddedSim sim(sim_options(domain));
-  robot::RobotLinkOptions lo;
-  lo.dds.domain_id = domain;
-  robot::RobotLink link(lo);
+  SimAndLink rig;
+  auto& sim = rig.sim;
+  auto& link = rig.link;
   const auto walking = inference::Policy::load(OMNIDP_WALKING_POLICY);
   ASSERT_TRUE(walking.config().action_loco);
   const auto start = sim.runner().base_pose();
@@ -115,11 +123,8 @@ TEST(PolicyRunner, APolicyWithLocoColumnsWalksAndSetsTheHeight) {
 }
 
 TEST(PolicyRunner, AbortsWhenTheFramesStop) {
-  const int domain = test::dds_domain();
-  sim::EmbeddedSim sim(sim_options(domain));
-  robot::RobotLinkOptions lo;
-  lo.dds.domain_id = domain;
-  robot::RobotLink link(lo);
+  SimAndLink rig;
+  auto& link = rig.link;
   auto o = runner_options(20);
   o.chunk_timeout_s = 0.5;
   inference::PolicyRunner runner(tiny_policy(), link, o);
@@ -133,11 +138,8 @@ TEST(PolicyRunner, AbortsWhenTheFramesStop) {
 }
 
 TEST(PolicyRunner, AbortsWhenNoFrameEverComes) {
-  const int domain = test::dds_domain();
-  sim::EmbeddedSim sim(sim_options(domain));
-  robot::RobotLinkOptions lo;
-  lo.dds.domain_id = domain;
-  robot::RobotLink link(lo);
+  SimAndLink rig;
+  auto& link = rig.link;
   auto o = runner_options(20);
   o.first_chunk_s = 0.5;
   inference::PolicyRunner runner(tiny_policy(), link, o);

@@ -170,14 +170,21 @@ TEST(LocoClient, AnUnansweredRequestTimesOutWithOneLine) {
   EXPECT_GE(client.stats().timed_out, 2u);
 }
 
+namespace {
+RobotLinkOptions unitree_loco_options(int domain) {
+  RobotLinkOptions o;
+  o.dds = loopback_options(domain);
+  o.loco_output = LocoOutput::kUnitree;
+  return o;
+}
+}  // namespace
+
 // RobotLink's loco output: a keep-alive stream of short SetVelocity requests while moving,
 // zero at once on release, the height only when it changes, refusals as one line.
 TEST(RobotLink, StreamsVelocityToTheLocoServiceAndStopsAtOnce) {
   const int domain = dds_domain();
   FakeService service(domain);
-  RobotLinkOptions o;
-  o.dds = loopback_options(domain);
-  o.loco_output = LocoOutput::kUnitree;
+  const RobotLinkOptions o = unitree_loco_options(domain);
   RobotLink link(o);
   EXPECT_EQ(link.check_loco_service(), std::nullopt);  // waits for discovery, then asks
   // 1 s at 100 Hz of 0.3 m/s: far fewer requests than steps, but at least the keep-alive.
@@ -223,10 +230,7 @@ TEST(RobotLink, StreamsVelocityToTheLocoServiceAndStopsAtOnce) {
 TEST(RobotLink, SendsTheFirstHeightAfterCommandsWithoutOne) {
   const int domain = dds_domain();
   FakeService service(domain);
-  RobotLinkOptions o;
-  o.dds = loopback_options(domain);
-  o.loco_output = LocoOutput::kUnitree;
-  RobotLink link(o);
+  RobotLink link(unitree_loco_options(domain));
   EXPECT_EQ(link.check_loco_service(), std::nullopt);
   ASSERT_TRUE(link.send(LocoCommand{}));  // standing, no height
   ASSERT_TRUE(link.send(LocoCommand{0, 0, 0, 0.72}));
