@@ -3,8 +3,10 @@
 // through the run-policy safety path (replay::run_targets: ramps, limits, aborts), and judges
 // the task's predicate on the simulator's object poses until success or the time limit.
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +16,7 @@
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <optional>
 #include <random>
 #include <thread>
@@ -57,6 +60,7 @@ struct EvalConfig {
   std::string strip = "top";
   int strip_px = 200;
   bool json = false;
+  double speed = 1.0;  // the simulation's real-time factor; 0: as fast as it runs
   replay::ReplayOptions options;
 };
 
@@ -105,17 +109,22 @@ class StripFrames {
   std::vector<int64_t> t_ns_;  // host time of each frame
 };
 
+nlohmann::json measured(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
+}
+
 nlohmann::json to_json(const TrialResult& t) {
-  return {
-      {"trial", t.index},
-      {"layout_seed", t.layout_seed},
-      {"success", t.success},
-      {"outcome", sim::tasks::to_text(t.end)},
-      {"duration_s", t.duration_s},
-      {"verdict", t.verdict},
-      {"policy_end", t.policy_end},
-      {"object_rise_max_m", std::isfinite(t.object_rise_max_m) ? nlohmann::json(t.object_rise_max_m)
-                                                               : nlohmann::json(nullptr)}};
+  return {{"trial", t.index},
+          {"layout_seed", t.layout_seed},
+          {"success", t.success},
+          {"outcome", sim::tasks::to_text(t.end)},
+          {"duration_s", t.duration_s},
+          {"verdict", t.verdict},
+          {"policy_end", t.policy_end},
+          {"object_rise_max_m", measured(t.object_rise_max_m)},
+          {"base_travel_max_m", measured(t.base_travel_max_m)},
+          {"base_turn_max_rad", measured(t.base_turn_max_rad)},
+          {"base_height_min_m", measured(t.base_height_min_m)}};
 }
 
 }  // namespace
@@ -182,6 +191,13 @@ Run add_eval(CLI::App& app) {
   cmd->add_option("--strip", cfg->strip, "The strip's view of each frame: top or ego-depth")
       ->check(CLI::IsMember({"top", "ego-depth"}))
       ->capture_default_str();
+  cmd->add_option("--speed", cfg->speed,
+                  "Real-time factor of the simulation; 0: as fast as the machine runs it. Other "
+                  "than 1 the simulator drives the clock of the safety path and the policy, so a "
+                  "policy's compute time counts in simulated time, scaled by the speed "
+                  "(docs/sim.md \"Closed-loop evaluation\")")
+      ->check(CLI::Range(0.0, 100.0))
+      ->capture_default_str();
   cmd->add_flag("--json", cfg->json, "Print the report as JSON instead of the table");
   return [cfg]() {
     const auto kind = sim::tasks::parse_task(cfg->task);
@@ -219,6 +235,7 @@ Run add_eval(CLI::App& app) {
       t.dds = cfg->dds;
       t.seed = r.layout_seed;
       t.sim_scene_xml = sim::tasks::scene_mjcf(layout);
+      t.sim_speed = cfg->speed;
       EmbeddedRobot robot(t);
       robot::RobotLinkOptions lo;
       lo.dds = robot.dds();
@@ -268,6 +285,7 @@ Run add_eval(CLI::App& app) {
         double success_since = std::numeric_limits<double>::quiet_NaN();
         const std::string carried = sim::tasks::carried_object(layout.kind);
         double start_z = std::numeric_limits<double>::quiet_NaN();  // at the first snapshot
+        std::optional<std::array<double, 4>> start_base;            // the pelvis, likewise
         for (;;) {
           lock.unlock();
           const auto snap = robot.sim_snapshot();
@@ -286,6 +304,17 @@ Run add_eval(CLI::App& app) {
                 const double rise = b.pos[2] - start_z;
                 if (!(rise <= r.object_rise_max_m)) r.object_rise_max_m = rise;  // NaN at first
               }
+            if (std::isfinite(snap->base_pose[0])) {
+              if (!start_base) start_base = snap->base_pose;
+              const auto& b = snap->base_pose;
+              const double travel = std::hypot(b[0] - (*start_base)[0], b[1] - (*start_base)[1]);
+              const double turn =
+                  std::abs(std::remainder(b[3] - (*start_base)[3], 2 * std::numbers::pi));
+              // NaN at first: each comparison is then false and takes the value.
+              if (!(travel <= r.base_travel_max_m)) r.base_travel_max_m = travel;
+              if (!(turn <= r.base_turn_max_rad)) r.base_turn_max_rad = turn;
+              if (!(b[2] >= r.base_height_min_m)) r.base_height_min_m = b[2];
+            }
             r.duration_s = snap->sim_time_s;
             // Success is a state that lasts (a box carried low over the zone is not yet put
             // down): the predicate holding for success_hold_s, or holding when the trial ends.

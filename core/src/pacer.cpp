@@ -3,7 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
-#include <thread>
+
+#include "omnidp/clock.hpp"
 
 namespace omnidp {
 
@@ -12,18 +13,18 @@ FixedRatePacer::FixedRatePacer(double rate_hz) {
     throw std::invalid_argument("loop rate must be finite and > 0 Hz, is " +
                                 std::to_string(rate_hz));
   period_ = std::chrono::nanoseconds(static_cast<int64_t>(1e9 / rate_hz));
-  next_ = std::chrono::steady_clock::now();
+  next_ns_ = monotonic_ns();
 }
 
 bool FixedRatePacer::wait() {
-  next_ += period_;
-  const auto now = std::chrono::steady_clock::now();
-  if (now > next_) {
+  next_ns_ += period_.count();
+  const int64_t now = monotonic_ns();
+  if (now > next_ns_) {
     ++overruns_;
-    next_ = now;
+    next_ns_ = now;
     return false;
   }
-  std::this_thread::sleep_until(next_);
+  sleep_until_monotonic(next_ns_);
   return true;
 }
 

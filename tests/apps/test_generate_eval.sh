@@ -87,7 +87,13 @@ $omnidp eval --task pick-place --policy replay --episode "$ep" --seed $seed --tr
   --json --out "$tmp/eval_replay" >"$tmp/replay.json" 2>"$tmp/replay.err" || { tail "$tmp/replay.err"; fail "eval replay exited non-zero"; }
 $omnidp eval --task pick-place --policy hold --seed $seed --trials 1 --time-limit 6 --domain $domain \
   --json >"$tmp/hold.json" 2>"$tmp/hold.err" || { tail "$tmp/hold.err"; fail "eval hold exited non-zero"; }
-$py - "$tmp/replay.json" "$tmp/hold.json" "$tmp/eval_replay" $judge <<'PY' || fail "eval results"
+# The same replay with the simulator driving the clock (--speed 0): the same outcome.
+s0=$(date +%s.%N)
+$omnidp eval --task pick-place --policy replay --episode "$ep" --seed $seed --trials 1 --domain $domain \
+  --speed 0 --json >"$tmp/replay_fast.json" 2>"$tmp/replay_fast.err" || { tail "$tmp/replay_fast.err"; fail "eval replay --speed 0 exited non-zero"; }
+s1=$(date +%s.%N)
+echo "wall: eval replay at --speed 0: $(awk -v a="$s0" -v b="$s1" 'BEGIN{printf "%.1f", b-a}') s"
+$py - "$tmp/replay.json" "$tmp/hold.json" "$tmp/eval_replay" $judge "$tmp/replay_fast.json" <<'PY' || fail "eval results"
 import sys, json, os
 replay, hold = (json.load(open(p)) for p in sys.argv[1:3])
 print("replay:", replay["results"][0]["outcome"], replay["results"][0]["verdict"])
@@ -96,9 +102,16 @@ out = sys.argv[3]
 assert os.path.exists(os.path.join(out, "report.json"))
 assert any(n.startswith("trial_000") and n.endswith(".png") for n in os.listdir(out)), os.listdir(out)
 assert replay["trials"] == 1 and hold["trials"] == 1
+fast = json.load(open(sys.argv[5]))
+assert fast["trials"] == 1 and fast["results"][0]["layout_seed"] == replay["results"][0]["layout_seed"], fast
+# Holding, the robot stands where it stood, at the simulator's own height (none commanded).
+hb = hold["results"][0]
+assert hb["base_travel_max_m"] < 0.005 and hb["base_turn_max_rad"] < 0.005, hb
+assert abs(hb["base_height_min_m"] - 0.793) < 0.002, hb
 if sys.argv[4] == "0":
     sys.exit(0)
 assert replay["successes"] == 1, replay
+assert fast["successes"] == 1, fast
 assert replay["results"][0]["layout_seed"] == 2
 assert "its bottom -0.0" in replay["results"][0]["verdict"] or "its bottom 0.00" in replay["results"][0]["verdict"], replay
 assert replay["results"][0]["object_rise_max_m"] > 0.015, replay  # carried, not pushed

@@ -198,6 +198,13 @@ TEST(TaskEvaluation, TableCountsFinishedTrialsOnly) {
   r[0].object_rise_max_m = 0.0612;
   const std::string t2 = success_table("pick-place", "hold", r);
   EXPECT_NE(t2.find("rose at most 0.061 m"), std::string::npos) << t2;
+  EXPECT_EQ(t2.find("walked"), std::string::npos) << t2;  // the base: likewise
+  r[0].base_travel_max_m = 0.514;
+  r[0].base_turn_max_rad = 1.25;
+  r[0].base_height_min_m = 0.7204;
+  const std::string t3 = success_table("pour-ov", "w.h5", r);
+  EXPECT_NE(t3.find("walked 0.51 m, turned 1.25 rad, pelvis down to 0.720 m"), std::string::npos)
+      << t3;
   EXPECT_EQ(carried_object(TaskKind::kPickPlace), "box");
   EXPECT_EQ(carried_object(TaskKind::kPourOv), "cup");
 }

@@ -1,6 +1,7 @@
 #pragma once
-// A fixed-rate loop on CLOCK_MONOTONIC (std::chrono::steady_clock), the one pacer of every
-// real-time loop (teleop session, replay, run-policy through replay).
+// A fixed-rate loop on the process's monotonic clock (omnidp/clock.hpp: CLOCK_MONOTONIC, or
+// the simulated time while a simulator drives it — `omnidp eval --speed`), the one pacer of
+// every real-time loop (replay, run-policy and eval through replay).
 
 #include <chrono>
 #include <cstdint>
@@ -22,7 +23,7 @@ class FixedRatePacer {
 
  private:
   std::chrono::nanoseconds period_;
-  std::chrono::steady_clock::time_point next_;
+  int64_t next_ns_ = 0;  // monotonic_ns() of the next tick
   uint64_t overruns_ = 0;
 };
 

@@ -64,6 +64,11 @@ std::string success_table(const std::string& task, const std::string& policy,
       std::snprintf(line, sizeof line, "; rose at most %.3f m", t.object_rise_max_m);
       s << line;
     }
+    if (std::isfinite(t.base_travel_max_m)) {
+      std::snprintf(line, sizeof line, "; walked %.2f m, turned %.2f rad, pelvis down to %.3f m",
+                    t.base_travel_max_m, t.base_turn_max_rad, t.base_height_min_m);
+      s << line;
+    }
     if (!t.policy_end.empty()) s << " [policy: " << t.policy_end << "]";
     s << "\n";
   }

@@ -41,6 +41,12 @@ struct TrialResult {
   // above where it stood at the first snapshot [m]; NaN when never seen. A box pushed or
   // knocked into the zone satisfies the predicate too: this tells a carried one (> 2 cm).
   double object_rise_max_m = std::numeric_limits<double>::quiet_NaN();
+  // The robot's pelvis (the simulator's base) from its first snapshot: the greatest distance
+  // walked from there (horizontal) [m], the greatest turn from its heading [rad], its lowest
+  // height [m]. A policy that never walks to pour-ov's cup shows it here. NaN when never seen.
+  double base_travel_max_m = std::numeric_limits<double>::quiet_NaN();
+  double base_turn_max_rad = std::numeric_limits<double>::quiet_NaN();
+  double base_height_min_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The object `object_rise_max_m` follows: "box" (pick-place), "cup" (pour-ov).
