@@ -25,7 +25,7 @@ EvaluateReport evaluate_episode(const Policy& policy, const std::filesystem::pat
   if (m < c.frames)
     throw std::runtime_error(name + ": " + std::to_string(m) + " frames, the policy needs " +
                              std::to_string(c.frames));
-  const int action_dim = c.action_loco ? 33 : 28;  // the 28 targets (and the loco columns)
+  const int action_dim = action_columns(c.action_loco);
   if (c.state_dim != 43 || c.action_dim != action_dim)
     throw std::runtime_error("the policy's state/action sizes (" + std::to_string(c.state_dim) +
                              "/" + std::to_string(c.action_dim) +

@@ -380,7 +380,7 @@ PolicyConfig parse_config(const std::string& file, const std::string& text) {
       throw fail("'action_layout' must be \"upper\" or \"upper,loco_velocity,loco_height\", not " +
                  layout->dump());
     c.action_loco = *layout != "upper";
-    const int width = c.action_loco ? 33 : 28;
+    const int width = action_columns(c.action_loco);
     if (c.action_dim != width)
       throw fail("'action_dim' " + std::to_string(c.action_dim) + " is not the " +
                  std::to_string(width) + " columns of 'action_layout' " + layout->dump());

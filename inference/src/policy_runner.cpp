@@ -17,6 +17,8 @@
 
 namespace omnidp::inference {
 
+static_assert(kUpperBodyActionColumns == g1::kNumUpperBody);
+
 void PolicyRunnerOptions::validate() const {
   auto bad = [](const std::string& what) { throw std::invalid_argument("policy runner: " + what); };
   if (!(duration_s >= 0) || !std::isfinite(duration_s)) bad("duration_s must be >= 0");
@@ -211,7 +213,7 @@ PolicyRunner::PolicyRunner(const Policy& policy, robot::RobotLink& link,
     : impl_(std::make_unique<Impl>(policy, link, options)) {
   options.validate();
   const PolicyConfig& c = impl_->config;
-  const int action_dim = g1::kNumUpperBody + (c.action_loco ? kLocoActionColumns : 0);
+  const int action_dim = action_columns(c.action_loco);
   if (c.state_dim != g1::kNumJoints || c.action_dim != action_dim)
     throw std::runtime_error("the policy's state/action sizes are " + std::to_string(c.state_dim) +
                              "/" + std::to_string(c.action_dim) + ", not the G1's " +

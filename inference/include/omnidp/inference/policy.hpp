@@ -51,6 +51,14 @@ struct PolicyConfig {
   bool clip_sample = true;      ///< x₀ clipped to [−1, 1] (actions scaled by action_min/max)
 };
 
+/// Action columns of a layout: the 28 upper-body targets, then for "upper,loco_velocity,
+/// loco_height" (PolicyConfig::action_loco) the 5 loco columns.
+inline constexpr int kUpperBodyActionColumns = 28;
+inline constexpr int kLocoActionColumns = 5;
+constexpr int action_columns(bool action_loco) {
+  return kUpperBodyActionColumns + (action_loco ? kLocoActionColumns : 0);
+}
+
 /// Row-major float matrix: one row per point / time step.
 using Matrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 

@@ -30,9 +30,6 @@
 
 namespace omnidp::inference {
 
-/// The loco columns after the 28 targets of an "upper,loco_velocity,loco_height" policy.
-inline constexpr int kLocoActionColumns = 5;
-
 struct PolicyRunnerOptions {
   double duration_s = 0;         // run this long after the ramp-in [s]; 0: until stopped
   int execute_steps = 8;         // rows of a chunk executed (10 Hz) before the next takes over
