@@ -31,3 +31,6 @@ target_link_libraries(bench_view PRIVATE omnidp::view omnidp::sim nlohmann_json:
 
 add_executable(bench_browse bench_browse.cpp)
 target_link_libraries(bench_browse PRIVATE omnidp::browse omnidp::sim omnidp::robot benchmark::benchmark)
+
+add_executable(bench_robot_model bench_robot_model.cpp)
+target_link_libraries(bench_robot_model PRIVATE omnidp::robot benchmark::benchmark)

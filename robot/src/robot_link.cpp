@@ -25,11 +25,12 @@ uint8_t dex3_mode(int motor) { return static_cast<uint8_t>((motor & 0x0F) | (kDe
 }  // namespace
 
 namespace {
-// The body's joint angles for a gravity torque: measured, the arms at the command's targets.
-std::vector<double> pose_for_gravity(const RobotModel& model, const UpperBodyCommand& command,
-                                     const std::array<double, kNumJoints>& measured_q) {
-  std::vector<double> q(model.joints().size(), 0.0);
-  for (size_t j = 0; j < q.size() && j < measured_q.size(); ++j)
+// The body's joint angles for a gravity torque: measured, the arms at the command's targets
+// (a NaN counts as 0).
+std::array<double, kNumJoints> pose_for_gravity(const UpperBodyCommand& command,
+                                                const std::array<double, kNumJoints>& measured_q) {
+  std::array<double, kNumJoints> q{};
+  for (size_t j = 0; j < q.size(); ++j)
     if (std::isfinite(measured_q[j])) q[j] = measured_q[j];
   for (int i = 0; i < kNumArmTargets; ++i)
     if (std::isfinite(command.q[i]))
@@ -370,8 +371,8 @@ bool RobotLink::send(const UpperBodyCommand& c) {
       if (m.options.waist_gravity_feedforward && m.body_heard) {
         // The upper body's weight at the measured pose, the arms at their targets.
         const auto& model = RobotModel::g1();
-        const auto tau =
-            gravity_torques(model, pose_for_gravity(model, c, m.state.q), m.kinematics);
+        std::array<double, kNumJoints> tau;
+        gravity_torques(model, pose_for_gravity(c, m.state.q), m.kinematics, tau);
         for (int j = 0; j < 3; ++j) waist_tau[j] = tau[static_cast<size_t>(kFirstArmSdkSlot + j)];
       }
       for (int j = 0; j < 3; ++j) {
@@ -478,7 +479,8 @@ void RobotLink::on_point_cloud(const std::string& topic,
 void set_gravity_feedforward(UpperBodyCommand& command, const RobotModel& model,
                              const std::array<double, kNumJoints>& measured_q,
                              KinematicsData& data) {
-  const auto tau = gravity_torques(model, pose_for_gravity(model, command, measured_q), data);
+  std::array<double, kNumJoints> tau;
+  gravity_torques(model, pose_for_gravity(command, measured_q), data, tau);
   for (int i = 0; i < kNumArmTargets; ++i)
     command.tau[i] = tau[static_cast<size_t>(kFirstUpperBodyJoint + i)];
 }

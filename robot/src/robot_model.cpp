@@ -2,6 +2,7 @@
 
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <regex>
@@ -152,15 +153,21 @@ void forward_kinematics(const RobotModel& model, std::span<const double> q, Kine
   }
 }
 
-std::vector<double> gravity_torques(const RobotModel& model, std::span<const double> q,
-                                    KinematicsData& data) {
+void gravity_torques(const RobotModel& model, std::span<const double> q, KinematicsData& data,
+                     std::span<double> tau) {
+  if (tau.size() != model.joints().size())
+    throw std::invalid_argument("gravity_torques: tau has " + std::to_string(tau.size()) +
+                                " values, the model has " + std::to_string(model.joints().size()) +
+                                " joints");
   forward_kinematics(model, q, data);
   const auto& links = model.links();
   const Eigen::Vector3d g(0, 0, -9.81);
   // Each link's subtree: its mass and mass-weighted centre (children after parents, so a
   // backwards pass adds every child into its parent).
-  std::vector<double> mass(links.size(), 0.0);
-  std::vector<Eigen::Vector3d> moment(links.size(), Eigen::Vector3d::Zero());
+  auto& mass = data.subtree_mass_kg;
+  auto& moment = data.subtree_moment;
+  mass.assign(links.size(), 0.0);
+  moment.assign(links.size(), Eigen::Vector3d::Zero());
   for (size_t i = links.size(); i-- > 0;) {
     mass[i] += links[i].mass_kg;
     moment[i] += links[i].mass_kg * (data.root_T_link[i] * links[i].com);
@@ -169,7 +176,7 @@ std::vector<double> gravity_torques(const RobotModel& model, std::span<const dou
       moment[static_cast<size_t>(links[i].parent)] += moment[i];
     }
   }
-  std::vector<double> tau(model.joints().size(), 0.0);
+  std::fill(tau.begin(), tau.end(), 0.0);
   for (size_t i = 0; i < links.size(); ++i) {
     if (links[i].joint < 0) continue;
     const Eigen::Vector3d p = data.root_T_link[i].translation();
@@ -178,6 +185,12 @@ std::vector<double> gravity_torques(const RobotModel& model, std::span<const dou
     const Eigen::Vector3d torque = moment[i].cross(g) - mass[i] * p.cross(g);
     tau[static_cast<size_t>(links[i].joint)] = -axis.dot(torque);
   }
+}
+
+std::vector<double> gravity_torques(const RobotModel& model, std::span<const double> q,
+                                    KinematicsData& data) {
+  std::vector<double> tau(model.joints().size());
+  gravity_torques(model, q, data, tau);
   return tau;
 }
 

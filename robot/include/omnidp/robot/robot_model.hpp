@@ -64,6 +64,10 @@ class RobotModel {
 /// Workspace of forward_kinematics: pose of every link in the root (pelvis) frame.
 struct KinematicsData {
   std::vector<Eigen::Isometry3d> root_T_link;
+  // gravity_torques' workspace, per link: the mass of the subtree it carries [kg] and that
+  // subtree's mass-weighted centre [kg·m, root frame]. Sized on first use, reused after.
+  std::vector<double> subtree_mass_kg;
+  std::vector<Eigen::Vector3d> subtree_moment;
 };
 
 /// Poses of all links for joint positions `q` (episode order, joints().size() values).
@@ -73,7 +77,11 @@ void forward_kinematics(const RobotModel& model, std::span<const double> q, Kine
 /// for each joint, minus the moment about its axis of the weight of every link it carries,
 /// the root (pelvis) upright and fixed (gravity −9.81 m/s² along the root's z). What
 /// xr_teleoperate sends as the arms' feed-forward torque (Pinocchio's RNEA at zero velocity and
-/// acceleration). Fills `data` by forward_kinematics.
+/// acceleration). Fills `data` by forward_kinematics; writes `tau` (joints().size() values)
+/// and allocates nothing once `data` has been used with this model.
+void gravity_torques(const RobotModel& model, std::span<const double> q, KinematicsData& data,
+                     std::span<double> tau);
+/// The same, returned.
 std::vector<double> gravity_torques(const RobotModel& model, std::span<const double> q,
                                     KinematicsData& data);
 
