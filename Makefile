@@ -52,6 +52,7 @@ bench: build
 	@$(BUILD_DIR)/bench/bench_dataset --frames-out $(BUILD_DIR)/bench-frames.f32
 	@/usr/bin/python3 bench/bench_h5py_write.py $(BUILD_DIR)/bench-frames.f32 $(BUILD_DIR)/hdf5-plugins
 	@$(BUILD_DIR)/bench/bench_robot
+	@$(BUILD_DIR)/bench/bench_robot_model
 	@/usr/bin/python3 bench/bench_lidar.py $(BUILD_DIR)
 	@$(BUILD_DIR)/bench/bench_teleop
 	@$(BUILD_DIR)/bench/bench_sim
