@@ -222,7 +222,6 @@ Run add_eval(CLI::App& app) {
     image.kind = converters::parse_cloud_image_kind(cfg->strip);
     image.size_px = cfg->strip_px;
     const std::atomic<bool>& stop = stop_on_signals();
-    const bool tty = stderr_is_tty();
     std::vector<TrialResult> results;
 
     for (int i = 0; i < cfg->trials && !stop; ++i) {
@@ -412,8 +411,8 @@ Run add_eval(CLI::App& app) {
         if (auto img = strip.strip(title))
           validation::write_png(*img, fs::path(cfg->out_dir) / name);
       }
-      if (tty || !cfg->json)
-        std::cerr << "omnidp eval: trial " << i + 1 << "/" << cfg->trials << " (seed "
+      // Progress on stderr whatever the report's form (--json goes to stdout).
+      std::cerr << "omnidp eval: trial " << i + 1 << "/" << cfg->trials << " (seed "
                   << r.layout_seed << "): " << sim::tasks::to_text(r.end) << " after "
                   << r.duration_s << " s\n";
       results.push_back(std::move(r));

@@ -87,6 +87,8 @@ $omnidp eval --task pick-place --policy replay --episode "$ep" --seed $seed --tr
   --json --out "$tmp/eval_replay" >"$tmp/replay.json" 2>"$tmp/replay.err" || { tail "$tmp/replay.err"; fail "eval replay exited non-zero"; }
 $omnidp eval --task pick-place --policy hold --seed $seed --trials 1 --time-limit 6 --domain $domain \
   --json >"$tmp/hold.json" 2>"$tmp/hold.err" || { tail "$tmp/hold.err"; fail "eval hold exited non-zero"; }
+# Progress goes to stderr with --json too (a long run in a batch job says where it is).
+grep -q "omnidp eval: trial 1/1 (seed $seed): " "$tmp/hold.err" || { cat "$tmp/hold.err"; fail "eval --json printed no progress line on stderr"; }
 # The same replay with the simulator driving the clock (--speed 0): the same outcome.
 s0=$(date +%s.%N)
 $omnidp eval --task pick-place --policy replay --episode "$ep" --seed $seed --trials 1 --domain $domain \
