@@ -413,8 +413,8 @@ Run add_eval(CLI::App& app) {
       }
       // Progress on stderr whatever the report's form (--json goes to stdout).
       std::cerr << "omnidp eval: trial " << i + 1 << "/" << cfg->trials << " (seed "
-                  << r.layout_seed << "): " << sim::tasks::to_text(r.end) << " after "
-                  << r.duration_s << " s\n";
+                << r.layout_seed << "): " << sim::tasks::to_text(r.end) << " after " << r.duration_s
+                << " s\n";
       results.push_back(std::move(r));
     }
 
