@@ -43,6 +43,19 @@ void BM_GravityTorques(benchmark::State& state) {
 }
 BENCHMARK(BM_GravityTorques);
 
+// The same into a caller's array: no allocation once the workspace is warm.
+void BM_GravityTorquesIntoSpan(benchmark::State& state) {
+  const auto& model = RobotModel::g1();
+  const auto q = some_pose(model);
+  KinematicsData data;
+  std::vector<double> tau(q.size());
+  for (auto _ : state) {
+    gravity_torques(model, q, data, tau);
+    benchmark::DoNotOptimize(tau.data());
+  }
+}
+BENCHMARK(BM_GravityTorquesIntoSpan);
+
 // What the teleop controller does per command: the arms' feed-forward at their targets.
 void BM_SetGravityFeedforward(benchmark::State& state) {
   const auto& model = RobotModel::g1();

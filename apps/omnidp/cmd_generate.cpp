@@ -123,6 +123,9 @@ Run add_generate(CLI::App& app) {
       t.seed = seed;
       t.keyboard = false;
       t.view = false;
+      // The task scenes leave fewer than 4096 points in the crop in many frames: counted in each
+      // episode's "episode saved" line (and per frame in the file), not warned once a second.
+      t.warn_sparse_frames = false;
       t.dds.domain_id = cfg->domain;
       t.session.max_episodes = 1;
       auto snaps = std::make_shared<Snapshots>();

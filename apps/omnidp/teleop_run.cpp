@@ -231,6 +231,7 @@ std::unique_ptr<recorder::WireRecorder> EmbeddedRobot::make_recorder(const Teleo
   ro.writer.notes = cfg.notes;
   if (cfg.precision == "mm") ro.writer.lidar_precision = dataset::LidarPrecision::kMillimetre;
   ro.seed = cfg.seed;
+  ro.warn_sparse_frames = cfg.warn_sparse_frames;
   if (!sim_ && !cfg.lidar_topic.empty()) {
     ro.lidar_input = recorder::LidarInput::kPointCloud2;
     ro.pointcloud2_topic = cfg.lidar_topic;

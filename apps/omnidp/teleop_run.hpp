@@ -38,6 +38,7 @@ struct TeleopRunConfig {
   bool lidar_verify_crc = false;  // --lidar-verify-crc
   std::string lidar_topic;
   std::string precision = "float32";
+  bool warn_sparse_frames = true;  // false: sparse LiDAR frames counted per episode, not warned
   bool keyboard = true;
   uint64_t seed = 1;
   double ramp_s = 1.0;

@@ -219,6 +219,7 @@ struct Recorder::Impl {
       std::lock_guard lock(mutex);
       ++sparse_frames;
     }
+    if (!options.warn_sparse_frames) return;
     char text[160];
     std::snprintf(text, sizeof text,
                   "LiDAR frame with only %d points within %g m (%d raw): refilled by resampling",

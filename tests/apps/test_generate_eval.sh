@@ -19,6 +19,12 @@ grep "omnidp generate: episode_" "$tmp/gen.err"
 ep=$(head -1 "$tmp/gen.out")
 [ -f "$ep" ] || fail "generate printed no episode: $(cat "$tmp/gen.out")"
 $omnidp validate "$ep" >"$tmp/validate.txt" 2>&1 || { cat "$tmp/validate.txt"; fail "the generated episode does not validate"; }
+# The scene's sparse LiDAR frames are counted in the episode's summary line, not warned each second.
+grep -q "LiDAR frame with only" "$tmp/gen.err" && fail "generate warned about sparse frames one by one"
+sparse=$($py -c 'import sys, h5py; f = h5py.File(sys.argv[1], "r"); print(int((f["raw/lidar/num_cropped_points"][...] < f.attrs["points_per_frame"]).sum()))' "$ep") \
+  || fail "cannot read raw/lidar/num_cropped_points"
+grep "episode saved" "$tmp/gen.err" | grep -q ", $sparse sparse frames," \
+  || fail "the saved line does not say the file's $sparse sparse frames: $(grep 'episode saved' "$tmp/gen.err")"
 
 # Under a sanitizer (2-5x slower) the real-time loop lags and the physics with it: there the
 # mechanics are checked (recorded, labelled, evaluated), the outcomes only in the normal build.

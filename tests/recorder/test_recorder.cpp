@@ -214,6 +214,57 @@ TEST(Recorder, WarnsAtOnceAboutSparseFramesAndJointGapsAndStoresTeleopRows) {
   EXPECT_FALSE(rows[7].ik_ok);
 }
 
+TEST(Recorder, CountsSparseFramesWithoutWarningWhenAskedTo) {
+  const int domain = test::dds_domain();
+  test::TempDir dir;
+  recorder::WireRecorderOptions ro = loopback_recorder_options(dir.path(), domain);
+  ro.writer.sync_to_disk = false;
+  ro.min_cropped_points = 1'000'000;  // every real frame is "sparse"
+  ro.warn_sparse_frames = false;      // ... and only counted
+  ro.proprio_gap_ns = 1'000'000;      // every joint-state sample is a "gap": still warned
+  recorder::WireRecorder rec(ro);
+  std::mutex m;
+  std::vector<std::string> warnings;
+  rec.on_warning([&](const std::string& w) {
+    std::lock_guard lock(m);
+    warnings.push_back(w);
+  });
+  sim::SimOptions so;
+  so.dds.domain_id = domain;
+  so.duration_s = 20.0;
+  so.lidar_port = rec.lidar_port();
+  so.imu_port = rec.imu_port();
+  sim::SimRunner runner(so);
+  std::atomic<bool> stop{false};
+  std::thread sim_thread([&] { runner.run(stop); });
+  struct StopSim {  // a failed ASSERT below still stops and joins the simulator
+    std::atomic<bool>& stop;
+    std::thread& thread;
+    ~StopSim() {
+      stop = true;
+      if (thread.joinable()) thread.join();
+    }
+  } stop_sim{stop, sim_thread};
+  ASSERT_TRUE(rec.wait_for_robot(3.0));
+  rec.start_episode();
+  const auto deadline = std::chrono::steady_clock::now() + 15s;
+  while (rec.stats().sparse_frames < 5 && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(20ms);
+  EXPECT_GE(rec.stats().sparse_frames, 5u);  // counted
+  const auto path = rec.stop_episode();
+  ASSERT_TRUE(path);
+  dataset::EpisodeReader r(*path);
+  EXPECT_GE(r.num_frames(), 5);
+  std::lock_guard lock(m);
+  int sparse = 0, gaps = 0;
+  for (const auto& w : warnings) {
+    sparse += w.find("LiDAR frame with only") != std::string::npos;
+    gaps += w.find("joint-state gap") != std::string::npos;
+  }
+  EXPECT_EQ(sparse, 0);
+  EXPECT_GE(gaps, 1);  // the other warnings still come
+}
+
 TEST(Recorder, LeavesOutAFrameThatEndedBeforeTheEpisodeStarted) {
   const int domain = test::dds_domain();
   test::TempDir dir;

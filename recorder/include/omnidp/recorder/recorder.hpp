@@ -30,6 +30,9 @@ struct RecorderOptions {
   int64_t proprio_gap_ns = 20'000'000;   // a longer gap between joint-state samples is a warning
   int32_t min_cropped_points = 0;        // fewer points left after the crop is a warning
                                          // (0: points_per_frame, i.e. any frame that needs refill)
+  // false: such frames are only counted (RecorderStats::sparse_frames, the saved episode's
+  // summary; each frame's count is in /raw/lidar/num_cropped_points), for a known sparse scene
+  bool warn_sparse_frames = true;
   void validate() const;
 };
 

@@ -81,7 +81,8 @@ void set_gains(UpperBodyCommand& command, const UpperBodyGains& gains);
 /// Sets command.tau of the arm slots to what holds the arms against gravity at command.q, the
 /// rest of the body at `measured_q` (episode order; a NaN joint counts as 0): gravity_torques,
 /// as xr_teleoperate sends it (robot_model.hpp). `data` is the workspace. The hand slots are
-/// left alone.
+/// left alone. `model` has the G1's kNumJoints joints in episode order (RobotModel::g1());
+/// gravity_torques refuses another size (std::invalid_argument).
 void set_gravity_feedforward(UpperBodyCommand& command, const RobotModel& model,
                              const std::array<double, kNumJoints>& measured_q,
                              KinematicsData& data);
