@@ -57,6 +57,72 @@ class LivoxSender {
   sockaddr_in to_{};
   std::vector<float> xyz_ = std::vector<float>(96 * 3, 0.5f);
 };
+
+// The embedded simulator on `domain`, its LiDAR and IMU sent to `rec`'s ports, on a thread of its
+// own for `duration_s` of simulated time. join() waits for that; destroyed before (a failed
+// ASSERT), it is stopped and joined.
+class SimFeed {
+ public:
+  SimFeed(int domain, const recorder::WireRecorder& rec, double duration_s)
+      : runner_(options(domain, rec, duration_s)), thread_([this] { runner_.run(stop_); }) {}
+  ~SimFeed() {
+    stop_ = true;
+    join();
+  }
+  SimFeed(const SimFeed&) = delete;
+  SimFeed& operator=(const SimFeed&) = delete;
+  void join() {
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  static sim::SimOptions options(int domain, const recorder::WireRecorder& rec, double duration_s) {
+    sim::SimOptions so;
+    so.dds.domain_id = domain;
+    so.duration_s = duration_s;
+    so.lidar_port = rec.lidar_port();
+    so.imu_port = rec.imu_port();
+    return so;
+  }
+  sim::SimRunner runner_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+// A recorder's warnings, collected from its writer thread until destroyed (then unhooked).
+class WarningLog {
+ public:
+  explicit WarningLog(recorder::Recorder& rec) : rec_(rec) {
+    rec.on_warning([this](const std::string& w) {
+      std::lock_guard lock(mutex_);
+      lines_.push_back(w);
+    });
+  }
+  ~WarningLog() { rec_.on_warning(nullptr); }
+  WarningLog(const WarningLog&) = delete;
+  WarningLog& operator=(const WarningLog&) = delete;
+  int count(const std::string& part) const {
+    std::lock_guard lock(mutex_);
+    int n = 0;
+    for (const auto& w : lines_) n += w.find(part) != std::string::npos;
+    return n;
+  }
+
+ private:
+  recorder::Recorder& rec_;
+  mutable std::mutex mutex_;
+  std::vector<std::string> lines_;
+};
+
+// Options under which every simulated frame is "sparse" and every joint-state sample a "gap"
+// (500 Hz samples are 2 ms apart): each warning comes at once.
+recorder::WireRecorderOptions warn_of_everything(const std::filesystem::path& dir, int domain) {
+  recorder::WireRecorderOptions ro = loopback_recorder_options(dir, domain);
+  ro.writer.sync_to_disk = false;
+  ro.min_cropped_points = 1'000'000;
+  ro.proprio_gap_ns = 1'000'000;
+  return ro;
+}
 }  // namespace
 
 TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
@@ -67,15 +133,7 @@ TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
   ro.writer.task = "pick the red box";
   ro.writer.sync_to_disk = false;
   recorder::WireRecorder rec(ro);
-
-  sim::SimOptions so;
-  so.dds.domain_id = domain;
-  so.duration_s = 4.5;
-  so.lidar_port = rec.lidar_port();
-  so.imu_port = rec.imu_port();
-  sim::SimRunner runner(so);
-  std::atomic<bool> stop{false};
-  std::thread sim_thread([&] { runner.run(stop); });
+  SimFeed sim_feed(domain, rec, 4.5);
 
   robot::RobotLinkOptions lo;
   lo.dds.domain_id = domain;
@@ -100,7 +158,7 @@ TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
   }
   const recorder::RecorderStats st = rec.stats();
   const auto path = rec.stop_episode(1);
-  sim_thread.join();
+  sim_feed.join();
   ASSERT_TRUE(path);
   EXPECT_EQ(st.dropped, 0u);
 
@@ -148,25 +206,9 @@ TEST(Recorder, DiscardRemovesTheEpisode) {
 TEST(Recorder, WarnsAtOnceAboutSparseFramesAndJointGapsAndStoresTeleopRows) {
   const int domain = test::dds_domain();
   test::TempDir dir;
-  recorder::WireRecorderOptions ro = loopback_recorder_options(dir.path(), domain);
-  ro.writer.sync_to_disk = false;
-  ro.min_cropped_points = 1'000'000;  // every real frame is "sparse"
-  ro.proprio_gap_ns = 1'000'000;      // 500 Hz samples are 2 ms apart: every one is a "gap"
-  recorder::WireRecorder rec(ro);
-  std::mutex m;
-  std::vector<std::string> warnings;
-  rec.on_warning([&](const std::string& w) {
-    std::lock_guard lock(m);
-    warnings.push_back(w);
-  });
-  sim::SimOptions so;
-  so.dds.domain_id = domain;
-  so.duration_s = 3.0;
-  so.lidar_port = rec.lidar_port();
-  so.imu_port = rec.imu_port();
-  sim::SimRunner runner(so);
-  std::atomic<bool> stop{false};
-  std::thread sim_thread([&] { runner.run(stop); });
+  recorder::WireRecorder rec(warn_of_everything(dir.path(), domain));
+  const WarningLog warnings(rec);
+  SimFeed sim_feed(domain, rec, 3.0);
   ASSERT_TRUE(rec.wait_for_robot(3.0));
   rec.start_episode();
   for (int k = 0; k < 20; ++k) {
@@ -186,7 +228,7 @@ TEST(Recorder, WarnsAtOnceAboutSparseFramesAndJointGapsAndStoresTeleopRows) {
   rec.start_episode();                               // waits for the save in progress
   rec.discard_episode();
   const auto result = saved.get_future().get();
-  sim_thread.join();
+  sim_feed.join();
   const auto path = result.path;
   const auto& st = result.stats;
   ASSERT_TRUE(path) << result.error;
@@ -194,19 +236,13 @@ TEST(Recorder, WarnsAtOnceAboutSparseFramesAndJointGapsAndStoresTeleopRows) {
   EXPECT_GT(st.sparse_frames, 5u);
   EXPECT_GT(st.proprio_gaps, 200u);
   EXPECT_EQ(st.teleop, 20u);
-  {
-    std::lock_guard lock(m);
-    int sparse = 0, gaps = 0;
-    for (const auto& w : warnings) {
-      sparse += w.find("LiDAR frame with only") != std::string::npos;
-      gaps += w.find("joint-state gap") != std::string::npos;
-    }
-    // One of each kind at once, then at most one per second (about 1 s of recording).
-    EXPECT_GE(sparse, 1);
-    EXPECT_LE(sparse, 3);
-    EXPECT_GE(gaps, 1);
-    EXPECT_LE(gaps, 3);
-  }
+  // One of each kind at once, then at most one per second (about 1 s of recording).
+  const int sparse = warnings.count("LiDAR frame with only"),
+            gaps = warnings.count("joint-state gap");
+  EXPECT_GE(sparse, 1);
+  EXPECT_LE(sparse, 3);
+  EXPECT_GE(gaps, 1);
+  EXPECT_LE(gaps, 3);
   dataset::EpisodeReader r(*path);
   const auto rows = r.read_teleop(0, r.num_rows(dataset::Stream::kTeleop));
   ASSERT_EQ(rows.size(), 20u);
@@ -217,34 +253,11 @@ TEST(Recorder, WarnsAtOnceAboutSparseFramesAndJointGapsAndStoresTeleopRows) {
 TEST(Recorder, CountsSparseFramesWithoutWarningWhenAskedTo) {
   const int domain = test::dds_domain();
   test::TempDir dir;
-  recorder::WireRecorderOptions ro = loopback_recorder_options(dir.path(), domain);
-  ro.writer.sync_to_disk = false;
-  ro.min_cropped_points = 1'000'000;  // every real frame is "sparse"
-  ro.warn_sparse_frames = false;      // ... and only counted
-  ro.proprio_gap_ns = 1'000'000;      // every joint-state sample is a "gap": still warned
+  recorder::WireRecorderOptions ro = warn_of_everything(dir.path(), domain);
+  ro.warn_sparse_frames = false;  // every frame is sparse, and only counted
   recorder::WireRecorder rec(ro);
-  std::mutex m;
-  std::vector<std::string> warnings;
-  rec.on_warning([&](const std::string& w) {
-    std::lock_guard lock(m);
-    warnings.push_back(w);
-  });
-  sim::SimOptions so;
-  so.dds.domain_id = domain;
-  so.duration_s = 20.0;
-  so.lidar_port = rec.lidar_port();
-  so.imu_port = rec.imu_port();
-  sim::SimRunner runner(so);
-  std::atomic<bool> stop{false};
-  std::thread sim_thread([&] { runner.run(stop); });
-  struct StopSim {  // a failed ASSERT below still stops and joins the simulator
-    std::atomic<bool>& stop;
-    std::thread& thread;
-    ~StopSim() {
-      stop = true;
-      if (thread.joinable()) thread.join();
-    }
-  } stop_sim{stop, sim_thread};
+  const WarningLog warnings(rec);
+  SimFeed sim_feed(domain, rec, 20.0);  // stopped when the test ends
   ASSERT_TRUE(rec.wait_for_robot(3.0));
   rec.start_episode();
   const auto deadline = std::chrono::steady_clock::now() + 15s;
@@ -255,14 +268,8 @@ TEST(Recorder, CountsSparseFramesWithoutWarningWhenAskedTo) {
   ASSERT_TRUE(path);
   dataset::EpisodeReader r(*path);
   EXPECT_GE(r.num_frames(), 5);
-  std::lock_guard lock(m);
-  int sparse = 0, gaps = 0;
-  for (const auto& w : warnings) {
-    sparse += w.find("LiDAR frame with only") != std::string::npos;
-    gaps += w.find("joint-state gap") != std::string::npos;
-  }
-  EXPECT_EQ(sparse, 0);
-  EXPECT_GE(gaps, 1);  // the other warnings still come
+  EXPECT_EQ(warnings.count("LiDAR frame with only"), 0);
+  EXPECT_GE(warnings.count("joint-state gap"), 1);  // the other warnings still come
 }
 
 TEST(Recorder, LeavesOutAFrameThatEndedBeforeTheEpisodeStarted) {
