@@ -5,6 +5,7 @@
 #include <filesystem>
 
 #include "omnidp/recorder/wire_input.hpp"
+#include "test_support.hpp"
 
 namespace omnidp::test {
 
@@ -18,5 +19,17 @@ inline recorder::WireRecorderOptions loopback_recorder_options(const std::filesy
   ro.udp.imu_port = 0;
   return ro;
 }
+
+/// A recorder's warnings (on_warning), collected until destroyed, then unhooked.
+class RecorderWarnings : public MessageLog {
+ public:
+  explicit RecorderWarnings(recorder::Recorder& rec) : rec_(rec) { rec.on_warning(sink()); }
+  ~RecorderWarnings() { rec_.on_warning(nullptr); }
+  RecorderWarnings(const RecorderWarnings&) = delete;
+  RecorderWarnings& operator=(const RecorderWarnings&) = delete;
+
+ private:
+  recorder::Recorder& rec_;
+};
 
 }  // namespace omnidp::test

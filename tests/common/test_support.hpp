@@ -19,6 +19,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <vector>
 
 namespace omnidp::test {
 
@@ -77,6 +78,28 @@ class Background {
  private:
   std::atomic<bool> stop_{false};
   std::thread thread_;
+};
+
+/// Lines a component reports through a callback (a session's messages, a recorder's
+/// warnings), from any thread: sink() is the callback, count(part) how many lines contain `part`.
+class MessageLog {
+ public:
+  std::function<void(const std::string&)> sink() {
+    return [this](const std::string& line) {
+      std::lock_guard lock(mutex_);
+      lines_.push_back(line);
+    };
+  }
+  int count(const std::string& part) const {
+    std::lock_guard lock(mutex_);
+    int n = 0;
+    for (const auto& line : lines_) n += line.find(part) != std::string::npos;
+    return n;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::vector<std::string> lines_;
 };
 
 /// A DDS domain id no other test process is using, the one allocator of every C++ test: each

@@ -12,7 +12,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <future>
-#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -58,24 +57,12 @@ class LivoxSender {
   std::vector<float> xyz_ = std::vector<float>(96 * 3, 0.5f);
 };
 
-// The embedded simulator on `domain`, its LiDAR and IMU sent to `rec`'s ports, on a thread of its
-// own for `duration_s` of simulated time. join() waits for that; destroyed before (a failed
-// ASSERT), it is stopped and joined.
-class SimFeed {
- public:
+// The embedded simulator on `domain`, its LiDAR and IMU sent to `rec`'s ports, stepping for
+// `duration_s` of simulated time or until the test ends (stopped and joined, also after a failed
+// ASSERT).
+struct SimFeed {
   SimFeed(int domain, const recorder::WireRecorder& rec, double duration_s)
-      : runner_(options(domain, rec, duration_s)), thread_([this] { runner_.run(stop_); }) {}
-  ~SimFeed() {
-    stop_ = true;
-    join();
-  }
-  SimFeed(const SimFeed&) = delete;
-  SimFeed& operator=(const SimFeed&) = delete;
-  void join() {
-    if (thread_.joinable()) thread_.join();
-  }
-
- private:
+      : runner(options(domain, rec, duration_s)) {}
   static sim::SimOptions options(int domain, const recorder::WireRecorder& rec, double duration_s) {
     sim::SimOptions so;
     so.dds.domain_id = domain;
@@ -84,34 +71,8 @@ class SimFeed {
     so.imu_port = rec.imu_port();
     return so;
   }
-  sim::SimRunner runner_;
-  std::atomic<bool> stop_{false};
-  std::thread thread_;
-};
-
-// A recorder's warnings, collected from its writer thread until destroyed (then unhooked).
-class WarningLog {
- public:
-  explicit WarningLog(recorder::Recorder& rec) : rec_(rec) {
-    rec.on_warning([this](const std::string& w) {
-      std::lock_guard lock(mutex_);
-      lines_.push_back(w);
-    });
-  }
-  ~WarningLog() { rec_.on_warning(nullptr); }
-  WarningLog(const WarningLog&) = delete;
-  WarningLog& operator=(const WarningLog&) = delete;
-  int count(const std::string& part) const {
-    std::lock_guard lock(mutex_);
-    int n = 0;
-    for (const auto& w : lines_) n += w.find(part) != std::string::npos;
-    return n;
-  }
-
- private:
-  recorder::Recorder& rec_;
-  mutable std::mutex mutex_;
-  std::vector<std::string> lines_;
+  sim::SimRunner runner;
+  test::Background thread{[this](const std::atomic<bool>& stop) { runner.run(stop); }};
 };
 
 // Options under which every simulated frame is "sparse" and every joint-state sample a "gap"
@@ -158,7 +119,6 @@ TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
   }
   const recorder::RecorderStats st = rec.stats();
   const auto path = rec.stop_episode(1);
-  sim_feed.join();
   ASSERT_TRUE(path);
   EXPECT_EQ(st.dropped, 0u);
 
@@ -207,7 +167,7 @@ TEST(Recorder, WarnsAtOnceAboutSparseFramesAndJointGapsAndStoresTeleopRows) {
   const int domain = test::dds_domain();
   test::TempDir dir;
   recorder::WireRecorder rec(warn_of_everything(dir.path(), domain));
-  const WarningLog warnings(rec);
+  const test::RecorderWarnings warnings(rec);
   SimFeed sim_feed(domain, rec, 3.0);
   ASSERT_TRUE(rec.wait_for_robot(3.0));
   rec.start_episode();
@@ -228,7 +188,6 @@ TEST(Recorder, WarnsAtOnceAboutSparseFramesAndJointGapsAndStoresTeleopRows) {
   rec.start_episode();                               // waits for the save in progress
   rec.discard_episode();
   const auto result = saved.get_future().get();
-  sim_feed.join();
   const auto path = result.path;
   const auto& st = result.stats;
   ASSERT_TRUE(path) << result.error;
@@ -256,7 +215,7 @@ TEST(Recorder, CountsSparseFramesWithoutWarningWhenAskedTo) {
   recorder::WireRecorderOptions ro = warn_of_everything(dir.path(), domain);
   ro.warn_sparse_frames = false;  // every frame is sparse, and only counted
   recorder::WireRecorder rec(ro);
-  const WarningLog warnings(rec);
+  const test::RecorderWarnings warnings(rec);
   SimFeed sim_feed(domain, rec, 20.0);  // stopped when the test ends
   ASSERT_TRUE(rec.wait_for_robot(3.0));
   rec.start_episode();

@@ -270,25 +270,14 @@ TEST(UnitreeExamples, HandsOffAreRecordedAsNotHeard) {
   recorder::WireRecorderOptions ro = test::loopback_recorder_options(dir.path(), domain);
   ro.writer.sync_to_disk = false;
   recorder::WireRecorder rec(ro);
-  std::mutex mu;
-  std::vector<std::string> warnings;
-  rec.on_warning([&](const std::string& w) {
-    std::lock_guard lock(mu);
-    warnings.push_back(w);
-  });
+  const test::RecorderWarnings warnings(rec);
   test::ChildProcess robot_peer({OMNIDP_CYCLONE_PEER, std::to_string(domain), "3", "--no-hands"},
                                 test::cyclone_environment());
   ASSERT_TRUE(rec.wait_for_robot(5.0));
   rec.start_episode();
   // Within 1 s of the episode: both hands said to be missing.
-  ASSERT_TRUE(test::wait_for(
-      [&] {
-        std::lock_guard lock(mu);
-        int said = 0;
-        for (const auto& w : warnings) said += w.find("Dex3 hand not heard") != std::string::npos;
-        return said == 2;
-      },
-      std::chrono::milliseconds(1000)));
+  ASSERT_TRUE(test::wait_for([&] { return warnings.count("Dex3 hand not heard") == 2; },
+                             std::chrono::milliseconds(1000)));
   ASSERT_TRUE(test::wait_for([&] { return rec.stats().proprio > 200; }));
   const auto st = rec.stats();
   const auto path = rec.stop_episode(-1);

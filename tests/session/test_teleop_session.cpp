@@ -56,24 +56,8 @@ struct Simulator {
 };
 
 // What the session said to the operator.
-class Messages {
- public:
-  explicit Messages(session::TeleopSession& session) {
-    session.on_message([this](const std::string& m) {
-      std::lock_guard lock(mu_);
-      said_.push_back(m);
-    });
-  }
-  int count(const std::string& text) const {
-    std::lock_guard lock(mu_);
-    int n = 0;
-    for (const auto& m : said_) n += m.find(text) != std::string::npos;
-    return n;
-  }
-
- private:
-  mutable std::mutex mu_;
-  std::vector<std::string> said_;
+struct Messages : test::MessageLog {
+  explicit Messages(session::TeleopSession& session) { session.on_message(sink()); }
 };
 }  // namespace
 
