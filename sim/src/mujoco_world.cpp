@@ -377,11 +377,12 @@ Eigen::Vector3d lidar_direction(const LidarModel& lidar, uint64_t index) {
 }
 
 void World::cast_rays(const LidarModel& lidar, uint64_t first, int n, std::mt19937_64& rng,
-                      std::vector<float>& xyz) const {
+                      std::vector<float>& xyz, std::vector<int>* hit_body) const {
   const Impl& s = *impl_;
   const Eigen::Isometry3d pose = lidar_pose(lidar);
   std::normal_distribution<double> noise(0.0, lidar.range_noise_m);
   xyz.assign(static_cast<size_t>(n) * 3, 0.0f);
+  if (hit_body) hit_body->assign(static_cast<size_t>(n), -1);
   const mjtNum origin[3] = {pose.translation().x(), pose.translation().y(), pose.translation().z()};
   for (int k = 0; k < n; ++k) {
     const Eigen::Vector3d dir = lidar_direction(lidar, first + static_cast<uint64_t>(k));
@@ -391,10 +392,17 @@ void World::cast_rays(const LidarModel& lidar, uint64_t first, int n, std::mt199
     // The torso body is excluded: the sensor sits on top of it.
     const mjtNum dist = mj_ray(s.m, s.d, origin, vec, nullptr, 1, s.torso_body, &geom);
     if (dist < 0 || dist > lidar.max_range_m) continue;  // no return: zero point
+    if (hit_body) (*hit_body)[static_cast<size_t>(k)] = s.m->geom_bodyid[geom];
     const double r = std::max(0.0, dist + noise(rng));
     for (int i = 0; i < 3; ++i)
       xyz[3 * static_cast<size_t>(k) + i] = static_cast<float>(r * dir[i]);
   }
+}
+
+int World::body_id(const std::string& body) const {
+  const int b = mj_name2id(impl_->m, mjOBJ_BODY, body.c_str());
+  if (b < 0) throw std::out_of_range("no body " + body + " in the simulated world");
+  return b;
 }
 
 double World::geom_top_z(const std::string& name) const {

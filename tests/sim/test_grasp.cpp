@@ -163,7 +163,7 @@ TEST(Expert, PlanIsSeededAndDrivesTheHandOnTheBoxSide) {
 // A and B presses crouch the robot to the grasp height for the grasp and stand it up after.
 TEST(Expert, PourPlanWalksToWhereTheCupLiesAtTheHandAndBack) {
   using namespace sim::tasks;
-  for (uint64_t seed : {1u, 2u, 5u, 11u}) {
+  for (uint64_t seed : {1u, 2u, 5u, 11u, 17u, 23u, 29u, 31u}) {
     const auto layout = make_layout(TaskKind::kPourOv, seed);
     ExpertOptions o;
     o.seed = seed;
@@ -173,7 +173,7 @@ TEST(Expert, PourPlanWalksToWhereTheCupLiesAtTheHandAndBack) {
     const double side = cup.pos[1] >= 0 ? 1.0 : -1.0;
     EXPECT_EQ(plan.arm, side > 0 ? "left" : "right");
     teleop::LocoMapping loco(o.loco);
-    const double dt = 0.01;
+    const double dt = 1.0 / (4 * o.rate_hz);  // four control steps per XR frame
     double x = 0, y = 0, yaw = 0, best = 1e9;
     double height_at_close = std::nan(""), lowest = 1e9;
     size_t f = 0;
@@ -203,8 +203,9 @@ TEST(Expert, PourPlanWalksToWhereTheCupLiesAtTheHandAndBack) {
     EXPECT_GT(lowest, o.pour_grasp_pelvis_m - 0.003) << "seed " << seed;
     EXPECT_NEAR(loco.command().height, o.loco.height_max, 0.003) << "seed " << seed;
     EXPECT_LT(best, 0.01) << "seed " << seed << ": the cup never lay at the take-over point";
-    // Back at the start, facing the table, then stepped towards the bowl (no turn left over).
-    EXPECT_NEAR(yaw, 0.0, 0.01) << "seed " << seed;
+    // Back at the start, facing the table, then stepped towards the bowl (no turn left over:
+    // the two turns hold the stick for the same whole frames).
+    EXPECT_NEAR(yaw, 0.0, 0.005) << "seed " << seed;
     EXPECT_LT(std::hypot(x, y), 0.3) << "seed " << seed;
     const auto again = plan_expert(layout, o);
     ASSERT_EQ(again.trace.frames.size(), plan.trace.frames.size()) << "not seeded";

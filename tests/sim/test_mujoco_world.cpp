@@ -72,6 +72,42 @@ TEST(MujocoWorld, LidarPointsLandOnTheTableTopWhereGeometrySays) {
   EXPECT_EQ(h.inside, 0) << "points inside the table: the pose or the ray casting is wrong";
 }
 
+TEST(MujocoWorld, EachRayNamesTheBodyItHit) {
+  World w;
+  LidarModel lidar;
+  lidar.range_noise_m = 0;  // points exactly where the rays hit
+  std::mt19937_64 rng(3);
+  std::vector<float> xyz;
+  std::vector<int> hit_body;
+  w.cast_rays(lidar, 0, 20000, rng, xyz, &hit_body);
+  ASSERT_EQ(hit_body.size(), 20000u);
+  const Eigen::Isometry3d pose = w.lidar_pose(lidar);
+  // The default scene (sim/scenes/table.xml): the table's box 0.35..1.05 m ahead, y −0.6..0.6,
+  // top at 0.75 m; a 10 cm box standing on it (box_red).
+  const int table = w.body_id("table"), box = w.body_id("box_red");
+  Eigen::Vector3d box_center = Eigen::Vector3d::Constant(NAN);
+  for (const auto& b : w.free_bodies())
+    if (b.name == "box_red") box_center << b.pos[0], b.pos[1], b.pos[2];
+  int on_table = 0, on_box = 0;
+  for (size_t i = 0; i < hit_body.size(); ++i) {
+    const Eigen::Vector3d p(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+    EXPECT_EQ(p.norm() == 0, hit_body[i] < 0) << "ray " << i;
+    const Eigen::Vector3d wp = pose * p;
+    if (hit_body[i] == table) {
+      ++on_table;
+      EXPECT_TRUE(wp.x() > 0.349 && wp.x() < 1.051 && std::abs(wp.y()) < 0.601 && wp.z() < 0.751)
+          << "ray " << i << " named the table at " << wp.transpose();
+    }
+    if (hit_body[i] == box) {
+      ++on_box;
+      EXPECT_LT((wp - box_center).norm(), 0.05 * std::sqrt(3.0) + 0.001) << "ray " << i;
+    }
+  }
+  EXPECT_GT(on_table, 300);
+  EXPECT_GT(on_box, 5);
+  EXPECT_THROW(w.body_id("no_such_body"), std::out_of_range);
+}
+
 TEST(MujocoWorld, FramesSampleNewDirectionsOfTheSameScene) {
   World w;
   std::vector<float> a, b;

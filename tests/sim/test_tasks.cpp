@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <set>
 
 #include "omnidp/sim/mujoco_world.hpp"
@@ -68,6 +69,31 @@ TEST(TaskLayouts, PourOvCupIsOutsideAForwardCameraView) {
     EXPECT_GT(from_forward, 60 * M_PI / 180) << "seed " << seed;
     EXPECT_EQ(l.balls, 4);
     EXPECT_FALSE(evaluate(l, initial_poses(l)).success);
+  }
+}
+
+// What the task's name asks: a forward camera cannot see the cup (above), the head MID-360 can,
+// from the robot's first frame on: clear of the shoulder's shadow (a cup less than ~9 cm ahead of
+// the pelvis is hidden behind it: 0-3 rays of 20 000), within the 1.3 m crop.
+TEST(TaskScenes, PourOvCupIsInTheLidarsViewFromTheStart) {
+  for (uint64_t seed = 0; seed < 40; ++seed) {
+    const auto l = make_layout(TaskKind::kPourOv, seed);
+    WorldOptions o;
+    o.scene_xml = scene_mjcf(l);
+    World w(o);
+    for (int i = 0; i < 50; ++i) w.step();
+    const LidarModel lidar;
+    std::mt19937_64 rng(seed);
+    std::vector<float> xyz;
+    std::vector<int> hit_body;
+    w.cast_rays(lidar, 0, lidar.points_per_second / 10, rng, xyz, &hit_body);  // one 10 Hz frame
+    const int cup = w.body_id("cup");
+    int on_cup = 0;
+    for (size_t k = 0; k < hit_body.size(); ++k)
+      if (hit_body[k] == cup && std::hypot(xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]) <= 1.3)
+        ++on_cup;
+    EXPECT_GE(on_cup, 10) << "seed " << seed << ": cup at " << l.objects.at(0).pos[0] << ", "
+                          << l.objects.at(0).pos[1];
   }
 }
 

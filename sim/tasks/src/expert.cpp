@@ -143,10 +143,15 @@ struct Timeline {
       const double f = std::clamp(std::abs(v) / cap, 0.0, 1.0);
       return std::copysign(m.dead_zone + f * (1 - m.dead_zone), v);
     };
+    // Whole XR frames, the walk's edges halfway between two: the stick is in exactly
+    // duration × rate frames, so the turn to the cup and the turn back cancel (with the edges
+    // anywhere, each walk gained or lost up to a frame: 7 mrad at 0.5 rad/s).
+    const double period_s = 1.0 / o.rate_hz;
+    duration = std::ceil(duration * o.rate_hz - 1e-9) * period_s;
     const double vx = forward_m / duration, vy = left_m / duration, dyaw = turn_rad / duration;
     Walk w;
-    w.t0_s = t;
-    w.t1_s = t + duration;
+    w.t0_s = (std::ceil(t * o.rate_hz - 1e-9) - 0.5) * period_s;
+    w.t1_s = w.t0_s + duration;
     w.left_y = stick(vx, vx >= 0 ? m.vx_forward_max : m.vx_backward_max);
     w.left_x = -stick(vy, m.vy_max);
     w.right_x = -stick(dyaw, m.dyaw_max);

@@ -91,9 +91,12 @@ class World {
   /// Pose of the LiDAR's own frame in the world (mid360_link, turned π about x when upside down).
   Eigen::Isometry3d lidar_pose(const LidarModel& lidar) const;
   /// Casts `n` rays of the pattern, starting at pattern index `first_ray`; returns points in the
-  /// LiDAR frame (zero for no return within range) and per-ray time offsets.
+  /// LiDAR frame, x, y, z per ray [m] (zero for no return within range). With `hit_body`, also
+  /// the body each ray hit, one per ray (body_id's numbering; −1 for no return).
   void cast_rays(const LidarModel& lidar, uint64_t first_ray, int n, std::mt19937_64& rng,
-                 std::vector<float>& xyz) const;
+                 std::vector<float>& xyz, std::vector<int>* hit_body = nullptr) const;
+  /// The body's number in cast_rays' `hit_body`. Throws std::out_of_range naming an unknown body.
+  int body_id(const std::string& body) const;
 
   /// Every body with a free joint (the scene's movable objects): name, position [m] and
   /// orientation (w, x, y, z) in the world.
