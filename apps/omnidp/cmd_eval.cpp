@@ -124,6 +124,7 @@ nlohmann::json to_json(const TrialResult& t) {
           {"object_rise_max_m", measured(t.object_rise_max_m)},
           {"base_travel_max_m", measured(t.base_travel_max_m)},
           {"base_turn_max_rad", measured(t.base_turn_max_rad)},
+          {"base_turn_toward_object_max_rad", measured(t.base_turn_toward_object_max_rad)},
           {"base_height_min_m", measured(t.base_height_min_m)}};
 }
 
@@ -309,6 +310,9 @@ Run add_eval(CLI::App& app) {
               const double travel = std::hypot(b[0] - (*start_base)[0], b[1] - (*start_base)[1]);
               const double turn =
                   std::abs(std::remainder(b[3] - (*start_base)[3], 2 * std::numbers::pi));
+              const double toward = sim::tasks::turn_toward_object(layout, *start_base, b);
+              if (!(toward <= r.base_turn_toward_object_max_rad))
+                r.base_turn_toward_object_max_rad = toward;
               // NaN at first: each comparison is then false and takes the value.
               if (!(travel <= r.base_travel_max_m)) r.base_travel_max_m = travel;
               if (!(turn <= r.base_turn_max_rad)) r.base_turn_max_rad = turn;

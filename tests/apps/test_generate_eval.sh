@@ -115,6 +115,7 @@ assert fast["trials"] == 1 and fast["results"][0]["layout_seed"] == replay["resu
 # Holding, the robot stands where it stood, at the simulator's own height (none commanded).
 hb = hold["results"][0]
 assert hb["base_travel_max_m"] < 0.005 and hb["base_turn_max_rad"] < 0.005, hb
+assert abs(hb["base_turn_toward_object_max_rad"]) < 0.005, hb  # measured, and no turn
 assert abs(hb["base_height_min_m"] - 0.793) < 0.002, hb
 if sys.argv[4] == "0":
     sys.exit(0)

@@ -231,6 +231,28 @@ TEST(TaskEvaluation, TableCountsFinishedTrialsOnly) {
   const std::string t3 = success_table("pour-ov", "w.h5", r);
   EXPECT_NE(t3.find("walked 0.51 m, turned 1.25 rad, pelvis down to 0.720 m"), std::string::npos)
       << t3;
+  r[0].base_turn_toward_object_max_rad = 0.0;  // turned the other way
+  const std::string t4 = success_table("pour-ov", "w.h5", r);
+  EXPECT_NE(t4.find("turned 1.25 rad (0.00 towards the cup), pelvis down to 0.720 m"),
+            std::string::npos)
+      << t4;
   EXPECT_EQ(carried_object(TaskKind::kPickPlace), "box");
   EXPECT_EQ(carried_object(TaskKind::kPourOv), "cup");
+}
+
+TEST(TaskEvaluation, TurnTowardsTheObjectIsSignedByItsSide) {
+  using namespace omnidp::sim::tasks;
+  for (uint64_t seed = 0; seed < 8; ++seed) {
+    const auto l = make_layout(TaskKind::kPourOv, seed);
+    const double side = l.objects.at(0).pos[1] > 0 ? 1.0 : -1.0;  // the cup: left or right
+    const std::array<double, 4> start{0, 0, 0.793, 0};
+    EXPECT_NEAR(turn_toward_object(l, start, {0.1, 0, 0.72, side * 0.9}), 0.9, 1e-12);
+    EXPECT_NEAR(turn_toward_object(l, start, {0, 0, 0.79, -side * 0.4}), -0.4, 1e-12);
+    // Seen from a start facing away from the table, the cup is on the other side.
+    const std::array<double, 4> back{0, 0, 0.793, 3.14159265358979323846};
+    EXPECT_NEAR(turn_toward_object(l, back, {0, 0, 0.793, back[3] - side * 0.5}), 0.5, 1e-12);
+  }
+  TaskLayout none = make_layout(TaskKind::kPourOv, 1);
+  none.objects.clear();
+  EXPECT_TRUE(std::isnan(turn_toward_object(none, {0, 0, 0, 0}, {0, 0, 0, 1})));
 }

@@ -47,11 +47,29 @@ TrialCounts count_trials(const std::vector<TrialResult>& trials) {
 
 std::string carried_object(TaskKind kind) { return kind == TaskKind::kPickPlace ? "box" : "cup"; }
 
+double turn_toward_object(const TaskLayout& layout, const std::array<double, 4>& start,
+                          const std::array<double, 4>& now) {
+  const std::string carried = carried_object(layout.kind);
+  constexpr double kTwoPi = 2 * 3.14159265358979323846;
+  for (const auto& o : layout.objects)
+    if (o.name == carried) {
+      const double bearing =
+          std::remainder(std::atan2(o.pos[1] - start[1], o.pos[0] - start[0]) - start[3], kTwoPi);
+      return std::copysign(1.0, bearing) * std::remainder(now[3] - start[3], kTwoPi);
+    }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
 std::string success_table(const std::string& task, const std::string& policy,
                           const std::vector<TrialResult>& trials) {
   std::ostringstream s;
   char line[160];
   s << "task " << task << ", policy " << policy << "\n";
+  std::string carried = "object";  // the task's object, by name where the task is known
+  try {
+    carried = carried_object(parse_task(task));
+  } catch (const std::invalid_argument&) {
+  }
   std::snprintf(line, sizeof line, "%5s %12s %-13s %9s  %s\n", "trial", "layout seed", "outcome",
                 "time [s]", "verdict");
   s << line;
@@ -65,8 +83,15 @@ std::string success_table(const std::string& task, const std::string& policy,
       s << line;
     }
     if (std::isfinite(t.base_travel_max_m)) {
-      std::snprintf(line, sizeof line, "; walked %.2f m, turned %.2f rad, pelvis down to %.3f m",
-                    t.base_travel_max_m, t.base_turn_max_rad, t.base_height_min_m);
+      std::snprintf(line, sizeof line, "; walked %.2f m, turned %.2f rad", t.base_travel_max_m,
+                    t.base_turn_max_rad);
+      s << line;
+      if (std::isfinite(t.base_turn_toward_object_max_rad)) {
+        std::snprintf(line, sizeof line, " (%.2f towards the %s)",
+                      t.base_turn_toward_object_max_rad, carried.c_str());
+        s << line;
+      }
+      std::snprintf(line, sizeof line, ", pelvis down to %.3f m", t.base_height_min_m);
       s << line;
     }
     if (!t.policy_end.empty()) s << " [policy: " << t.policy_end << "]";

@@ -2,6 +2,7 @@
 // Closed-loop evaluation's arithmetic (`omnidp eval`): a trial's outcome, the success rate with
 // its 95 % interval, the report table. Pure: no MuJoCo, no I/O.
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -46,11 +47,21 @@ struct TrialResult {
   // height [m]. A policy that never walks to pour-ov's cup shows it here. NaN when never seen.
   double base_travel_max_m = std::numeric_limits<double>::quiet_NaN();
   double base_turn_max_rad = std::numeric_limits<double>::quiet_NaN();
+  // The greatest turn towards the side the carried object stood on at the start (its bearing
+  // from the start heading) [rad]: pour-ov's cup stands beside the robot, so a policy that
+  // turns the wrong way shows 0 here however far it turned. NaN when never seen.
+  double base_turn_toward_object_max_rad = std::numeric_limits<double>::quiet_NaN();
   double base_height_min_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The object `object_rise_max_m` follows: "box" (pick-place), "cup" (pour-ov).
 std::string carried_object(TaskKind kind);
+
+/// The base's turn from `start` to `now` (x, y, z [m], yaw [rad] in the world), in (−π, π],
+/// positive towards the side the carried object stands on in the layout as seen from `start`
+/// (its bearing from that heading); NaN when the layout has no such object.
+double turn_toward_object(const TaskLayout& layout, const std::array<double, 4>& start,
+                          const std::array<double, 4>& now);
 
 /// The report: one line per trial (index, seed, outcome, duration, verdict), then the rate
 /// "k / N = r % (95 % interval lo–hi %)". Stopped trials are listed but not counted.
