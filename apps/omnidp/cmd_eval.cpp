@@ -311,9 +311,9 @@ Run add_eval(CLI::App& app) {
               const double turn =
                   std::abs(std::remainder(b[3] - (*start_base)[3], 2 * std::numbers::pi));
               const double toward = sim::tasks::turn_toward_object(layout, *start_base, b);
+              // NaN at first: each comparison is then false and takes the value.
               if (!(toward <= r.base_turn_toward_object_max_rad))
                 r.base_turn_toward_object_max_rad = toward;
-              // NaN at first: each comparison is then false and takes the value.
               if (!(travel <= r.base_travel_max_m)) r.base_travel_max_m = travel;
               if (!(turn <= r.base_turn_max_rad)) r.base_turn_max_rad = turn;
               if (!(b[2] >= r.base_height_min_m)) r.base_height_min_m = b[2];

@@ -392,8 +392,8 @@ void World::cast_rays(const LidarModel& lidar, uint64_t first, int n, std::mt199
     // The torso body is excluded: the sensor sits on top of it.
     const mjtNum dist = mj_ray(s.m, s.d, origin, vec, nullptr, 1, s.torso_body, &geom);
     if (dist < 0 || dist > lidar.max_range_m) continue;  // no return: zero point
-    if (hit_body) (*hit_body)[static_cast<size_t>(k)] = s.m->geom_bodyid[geom];
     const double r = std::max(0.0, dist + noise(rng));
+    if (hit_body && r > 0) (*hit_body)[static_cast<size_t>(k)] = s.m->geom_bodyid[geom];
     for (int i = 0; i < 3; ++i)
       xyz[3 * static_cast<size_t>(k) + i] = static_cast<float>(r * dir[i]);
   }

@@ -131,4 +131,26 @@ lo, hi = hold["interval_95"]
 z = 1.959963984540054
 assert lo == 0 and abs(hi - z * z / (1 + z * z)) < 1e-9, hold["interval_95"]  # Wilson, 0 of 1
 PY
+
+# pour-ov's expert turns towards the cup and back: replayed, eval's turn towards the cup's side
+# is the whole turn (seed 2: the cup on the right, so the yaw goes negative; the plan's notes).
+$omnidp generate --task pour-ov --episodes 1 --seed 2 --out "$tmp/pour" --domain $domain --speed 0 \
+  >"$tmp/pour.out" 2>"$tmp/pour.err" || { tail -20 "$tmp/pour.err"; fail "generate pour-ov exited non-zero"; }
+pour=$(head -1 "$tmp/pour.out")
+$omnidp eval --task pour-ov --policy replay --episode "$pour" --seed 2 --trials 1 --domain $domain \
+  --speed 0 --json >"$tmp/pour_replay.json" 2>"$tmp/pour_replay.err" || { tail "$tmp/pour_replay.err"; fail "eval replay of pour-ov exited non-zero"; }
+$py - "$pour" "$tmp/pour_replay.json" <<'PY' || fail "pour-ov's turn towards the cup"
+import sys, json, h5py
+f = h5py.File(sys.argv[1], "r")
+notes = f.attrs["notes"]
+notes = notes.decode() if isinstance(notes, bytes) else notes
+turn = float(notes.split("turn ")[1].split(" rad")[0])  # the plan's, signed (left +)
+cup_y = float(notes.split("cup at ")[1].split(";")[0].split(",")[1])
+assert (turn < 0) == (cup_y < 0), notes
+t = json.load(open(sys.argv[2]))["results"][0]
+print(f"plan: turn {turn:.2f} rad, cup at y {cup_y:.3f}; replayed: turned {t['base_turn_max_rad']:.2f}, "
+      f"towards the cup {t['base_turn_toward_object_max_rad']:.2f} rad")
+assert t["base_turn_toward_object_max_rad"] > 0.8 * abs(turn), t
+assert abs(t["base_turn_toward_object_max_rad"] - t["base_turn_max_rad"]) < 0.02, t  # never away
+PY
 echo PASS

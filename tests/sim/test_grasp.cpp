@@ -173,14 +173,16 @@ TEST(Expert, PourPlanWalksToWhereTheCupLiesAtTheHandAndBack) {
     const double side = cup.pos[1] >= 0 ? 1.0 : -1.0;
     EXPECT_EQ(plan.arm, side > 0 ? "left" : "right");
     teleop::LocoMapping loco(o.loco);
-    const double dt = 1.0 / (4 * o.rate_hz);  // four control steps per XR frame
+    // Four control steps on each XR frame, counted (not a summed time, whose rounding against
+    // the frames' whole-ns stamps put every other frame change a step late).
+    constexpr int kStepsPerFrame = 4;
+    const double dt = 1.0 / (kStepsPerFrame * o.rate_hz);
     double x = 0, y = 0, yaw = 0, best = 1e9;
     double height_at_close = std::nan(""), lowest = 1e9;
-    size_t f = 0;
     bool walked = false;
-    for (double t = 0; t < plan.duration_s; t += dt) {
-      while (f + 1 < plan.trace.frames.size() && plan.trace.frames[f + 1].t_ns <= t * 1e9) ++f;
-      const auto& frame = plan.trace.frames[f];
+    const size_t steps = plan.trace.frames.size() * kStepsPerFrame;
+    for (size_t j = 0; j < steps; ++j) {
+      const auto& frame = plan.trace.frames[j / kStepsPerFrame];
       const auto u = loco.update(frame.left, frame.right, dt);
       const auto& hand = side > 0 ? frame.left : frame.right;
       if (std::isnan(height_at_close) && hand.trigger >= 1.0) height_at_close = u.height;
@@ -202,10 +204,11 @@ TEST(Expert, PourPlanWalksToWhereTheCupLiesAtTheHandAndBack) {
     EXPECT_NEAR(height_at_close, o.pour_grasp_pelvis_m, 0.003) << "seed " << seed;
     EXPECT_GT(lowest, o.pour_grasp_pelvis_m - 0.003) << "seed " << seed;
     EXPECT_NEAR(loco.command().height, o.loco.height_max, 0.003) << "seed " << seed;
-    EXPECT_LT(best, 0.01) << "seed " << seed << ": the cup never lay at the take-over point";
-    // Back at the start, facing the table, then stepped towards the bowl (no turn left over:
-    // the two turns hold the stick for the same whole frames).
-    EXPECT_NEAR(yaw, 0.0, 0.005) << "seed " << seed;
+    EXPECT_LT(best, 0.001) << "seed " << seed << ": the cup never lay at the take-over point";
+    // Back at the start, facing the table, then stepped towards the bowl: no turn left over,
+    // the two turns hold the stick for the same whole frames (with the walks' edges anywhere
+    // between frames, one frame more or less: 6.9 mrad at 0.5 rad/s).
+    EXPECT_NEAR(yaw, 0.0, 1e-6) << "seed " << seed;
     EXPECT_LT(std::hypot(x, y), 0.3) << "seed " << seed;
     const auto again = plan_expert(layout, o);
     ASSERT_EQ(again.trace.frames.size(), plan.trace.frames.size()) << "not seeded";

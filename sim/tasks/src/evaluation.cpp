@@ -55,7 +55,8 @@ double turn_toward_object(const TaskLayout& layout, const std::array<double, 4>&
     if (o.name == carried) {
       const double bearing =
           std::remainder(std::atan2(o.pos[1] - start[1], o.pos[0] - start[0]) - start[3], kTwoPi);
-      return std::copysign(1.0, bearing) * std::remainder(now[3] - start[3], kTwoPi);
+      // + 0.0: no turn is +0 on either side (copysign(1, −b) · 0 is −0).
+      return std::copysign(1.0, bearing) * std::remainder(now[3] - start[3], kTwoPi) + 0.0;
     }
   return std::numeric_limits<double>::quiet_NaN();
 }

@@ -91,8 +91,9 @@ class World {
   /// Pose of the LiDAR's own frame in the world (mid360_link, turned π about x when upside down).
   Eigen::Isometry3d lidar_pose(const LidarModel& lidar) const;
   /// Casts `n` rays of the pattern, starting at pattern index `first_ray`; returns points in the
-  /// LiDAR frame, x, y, z per ray [m] (zero for no return within range). With `hit_body`, also
-  /// the body each ray hit, one per ray (body_id's numbering; −1 for no return).
+  /// LiDAR frame, x, y, z per ray [m] (zero for no return within range). With `hit_body`
+  /// (resized to n), also the body each ray hit, in body_id's numbering: −1 exactly where the
+  /// point is zero; 0 ("world") for the scene's geoms outside any body (floor, stands, walls).
   void cast_rays(const LidarModel& lidar, uint64_t first_ray, int n, std::mt19937_64& rng,
                  std::vector<float>& xyz, std::vector<int>* hit_body = nullptr) const;
   /// The body's number in cast_rays' `hit_body`. Throws std::out_of_range naming an unknown body.

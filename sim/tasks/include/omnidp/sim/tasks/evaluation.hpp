@@ -49,7 +49,8 @@ struct TrialResult {
   double base_turn_max_rad = std::numeric_limits<double>::quiet_NaN();
   // The greatest turn towards the side the carried object stood on at the start (its bearing
   // from the start heading) [rad]: pour-ov's cup stands beside the robot, so a policy that
-  // turns the wrong way shows 0 here however far it turned. NaN when never seen.
+  // turns the wrong way shows 0 here however far it turned (the first snapshot's no turn is
+  // the floor). NaN when never seen.
   double base_turn_toward_object_max_rad = std::numeric_limits<double>::quiet_NaN();
   double base_height_min_m = std::numeric_limits<double>::quiet_NaN();
 };
@@ -57,9 +58,10 @@ struct TrialResult {
 /// The object `object_rise_max_m` follows: "box" (pick-place), "cup" (pour-ov).
 std::string carried_object(TaskKind kind);
 
-/// The base's turn from `start` to `now` (x, y, z [m], yaw [rad] in the world), in (−π, π],
-/// positive towards the side the carried object stands on in the layout as seen from `start`
-/// (its bearing from that heading); NaN when the layout has no such object.
+/// The base's turn from `start` to `now` (x, y, z [m], yaw [rad] in the world), wrapped to
+/// [−π, π] (a turn of more than π one way reads as the other), positive towards the side the
+/// carried object stands on in the layout as seen from `start` (its bearing from that heading);
+/// no turn is +0. NaN when the layout has no such object.
 double turn_toward_object(const TaskLayout& layout, const std::array<double, 4>& start,
                           const std::array<double, 4>& now);
 
