@@ -89,7 +89,8 @@ TaskLayout pour_ov(uint64_t seed) {
   const double side = rng.coin() ? 1.0 : -1.0;  // the cup to the left or to the right
   // At least 10 cm ahead: nearer, the shoulder hides the cup from the head MID-360 until the
   // robot turns (0-3 of a frame's 20 000 rays on it; 15-48 from 10 cm on). At most 18 cm: 65.8°
-  // or more from forward, far outside a head camera's view (the D435's 87° across).
+  // or more from forward, far outside a head camera's view (a D435: about 86° across in depth, 69°
+  // in colour).
   const double stand_x = rng.uniform(0.10, 0.18), stand_y = side * rng.uniform(0.40, 0.50);
   l.cup_stand = {stand_x, stand_y, kTableTop};
   TaskObject cup;
