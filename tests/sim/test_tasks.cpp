@@ -73,7 +73,7 @@ TEST(TaskLayouts, PourOvCupIsOutsideAForwardCameraView) {
 }
 
 // What the task's name asks: a forward camera cannot see the cup (above), the head MID-360 can,
-// from the robot's first frame on: clear of the shoulder's shadow (a cup less than ~9 cm ahead of
+// from the robot's first frame on: clear of the shoulder's shadow (a cup less than ~8 cm ahead of
 // the pelvis is hidden behind it: 0-3 rays of 20 000), within the 1.3 m crop.
 TEST(TaskScenes, PourOvCupIsInTheLidarsViewFromTheStart) {
   for (uint64_t seed = 0; seed < 40; ++seed) {
