@@ -38,6 +38,11 @@ Run add_sim(CLI::App& app) {
   cmd->add_option("--speed", cfg->options.speed, "Real-time factor; 0 = as fast as possible")
       ->check(CLI::Range(0.0, 100.0))
       ->capture_default_str();
+  cmd->add_option("--max-lag", cfg->options.max_lag_s,
+                  "Simulated seconds behind real time (x speed) still caught up; a longer lag "
+                  "(a stall, a starved CPU) is given up and counted, never made up in a burst")
+      ->check(CLI::Range(1e-3, 1e3))
+      ->capture_default_str();
   cmd->add_option("--duration", cfg->options.duration_s, "Simulated seconds; 0 = until Ctrl-C")
       ->check(CLI::Range(0.0, 1e7))
       ->capture_default_str();
@@ -79,8 +84,14 @@ Run add_sim(CLI::App& app) {
     if (o.lidar_udp) std::cerr << ", MID-360 packets to " << o.lidar_host << ":" << o.lidar_port;
     std::cerr << "; Ctrl-C stops\n";
     const bool tty = stderr_is_tty();
-    uint64_t refused_told = 0;
-    const sim::SimStats st = runner.run(stop, [tty, &refused_told](const sim::SimStats& s) {
+    uint64_t refused_told = 0, lag_told = 0;
+    const sim::SimStats st = runner.run(stop, [tty, &refused_told, &lag_told,
+                                               max_lag_s = o.max_lag_s](const sim::SimStats& s) {
+      if (s.lag_resyncs > 0 && lag_told == 0)
+        std::cerr << (tty ? "\r\033[K" : "") << "omnidp sim: warning: fell more than " << max_lag_s
+                  << " s behind real time (the host is slow or busy): the lag is given up, not "
+                     "caught up; rt/lowstate keeps its rate\n";
+      lag_told = s.lag_resyncs;
       if (s.lowcmd_refused_mode_pr > refused_told) {
         if (refused_told == 0)
           std::cerr << (tty ? "\r\033[K" : "")
@@ -93,11 +104,12 @@ Run add_sim(CLI::App& app) {
       char line[200];
       std::snprintf(
           line, sizeof line,
-          "\r  t %.0f s  x%.2f real time  lowstate %llu  lidar packets %llu  commands %llu ",
+          "\r  t %.0f s  x%.2f real time  lowstate %llu  lidar packets %llu  commands %llu  "
+          "given up %.2f s ",
           s.sim_time_s, s.wall_time_s > 0 ? s.sim_time_s / s.wall_time_s : 0.0,
           static_cast<unsigned long long>(s.lowstates),
           static_cast<unsigned long long>(s.lidar_packets),
-          static_cast<unsigned long long>(s.commands));
+          static_cast<unsigned long long>(s.commands), s.lag_given_up_s);
       std::cerr << line << std::flush;
     });
     if (tty) std::cerr << "\n";
@@ -110,6 +122,12 @@ Run add_sim(CLI::App& app) {
         static_cast<unsigned long long>(st.lidar_packets),
         static_cast<unsigned long long>(st.lidar_points),
         static_cast<unsigned long long>(st.commands));
+    if (st.lag_resyncs > 0)
+      std::printf(
+          "fell behind real time by more than %g s %llu time%s: gave up %.3f s of simulated "
+          "time (not caught up)\n",
+          o.max_lag_s, static_cast<unsigned long long>(st.lag_resyncs),
+          st.lag_resyncs == 1 ? "" : "s", st.lag_given_up_s);
     if (layout) {
       const auto v = sim::tasks::evaluate(*layout, task_poses(runner.world().free_bodies()));
       std::printf("task %s (seed %llu) after %.2f s: %s\n", cfg->task.c_str(),

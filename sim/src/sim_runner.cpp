@@ -27,6 +27,8 @@ void SimOptions::validate() const {
   world.validate();
   dds.validate();
   if (!(speed >= 0)) throw std::invalid_argument("speed must be >= 0");
+  if (!(max_lag_s > 0) || !std::isfinite(max_lag_s))
+    throw std::invalid_argument("max_lag_s must be finite and > 0");
   if (!(duration_s >= 0)) throw std::invalid_argument("duration_s must be >= 0");
   if (!(command_timeout_s > 0)) throw std::invalid_argument("command_timeout_s must be > 0");
   if (!(controller_kp >= 0 && controller_kd >= 0))
@@ -218,6 +220,10 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
   std::mt19937_64 rng(o.seed);
   const double dt = o.world.timestep_s;
   const auto wall0 = Clock::now();
+  auto schedule0 = wall0;  // step k is due at schedule0 + its simulated time / speed
+  // The LiDAR's clock runs on through lags given up (not where the process's clock is the
+  // simulated time: that one stood still too).
+  double sensor_skipped_s = 0;
   // The process's clocks follow the steps below until run() returns, however it returns.
   struct ClockDrive {
     bool on;
@@ -259,8 +265,8 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
       s.latest_base_pose = s.world->base_pose();
       if (snap) s.latest_snapshot = std::move(*snap);
     }
-    const uint64_t sensor_ns =
-        static_cast<uint64_t>(sensor0) + static_cast<uint64_t>(st.sim_time_s * 1e9);
+    const uint64_t sensor_ns = static_cast<uint64_t>(sensor0) +
+                               static_cast<uint64_t>((st.sim_time_s + sensor_skipped_s) * 1e9);
 
     robot::LowState low;
     low.mode_machine = o.mode_machine;
@@ -375,8 +381,20 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
       st.base_pose = s.world->base_pose();
       progress(st);
     }
-    if (o.speed > 0)
-      std::this_thread::sleep_until(wall0 + std::chrono::duration<double>(st.sim_time_s / o.speed));
+    if (o.speed > 0) {
+      const auto due = schedule0 + std::chrono::duration_cast<Clock::duration>(
+                                       std::chrono::duration<double>(st.sim_time_s / o.speed));
+      const auto now = Clock::now();
+      const double lag_s = std::chrono::duration<double>(now - due).count() * o.speed;
+      if (lag_s > o.max_lag_s) {  // too far behind to catch up: start the schedule again
+        schedule0 += now - due;
+        st.lag_given_up_s += lag_s;
+        ++st.lag_resyncs;
+        if (!clock_drive.on) sensor_skipped_s += lag_s;
+      } else {
+        std::this_thread::sleep_until(due);
+      }
+    }
   }
   std::lock_guard lock(s.mutex);
   st.commands = s.commands;

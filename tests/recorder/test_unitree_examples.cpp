@@ -207,22 +207,22 @@ TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
   std::printf(
       "pelvis after the walk: x %.4f m, y %.4f m (%.4f m from the start), z %.4f m, yaw %.4f rad\n",
       pose[0], pose[1], std::hypot(pose[0], pose[1]), pose[2], pose[3]);
-  // The duration runs on the host's clock: a simulation that lags and catches up steps more or
-  // less simulated time under it. The path is judged against the simulated time it was in
-  // force, and that time against the request.
+  // The duration runs on the host's clock: a simulation that lags steps less simulated time
+  // under it. It catches up a lag of up to max_lag_s and gives a longer one up (counted in
+  // lag_given_up_s), so over the walk's host-clock duration it stepped the duration, less at most
+  // what it gave up in the whole run and the lag it may hold at either end. Under ASan beside
+  // other tests the simulator fell behind by a quarter (1.106 s stepped in the 1.5 s, once in
+  // CI); that is given up time, and the same bounds hold. The path below is judged against the
+  // simulated time the velocity was in force.
   const double walked_s = world.end_stats.loco_velocity_sim_s;
-  std::printf("velocity in force for %.3f s of simulated time (requested %.3f s)\n", walked_s,
-              walk_s);
-#ifdef OMNIDP_SANITIZED
-  // Under ASan beside the other tests on two cores the simulator fell behind the host's clock by
-  // a quarter (1.106 s stepped in the 1.5 s, once in CI): what is judged there is that the
-  // velocity was in force for most of its duration and not past it; the path below is judged
-  // against the time it was in force.
-  EXPECT_GT(walked_s, 0.5 * walk_s);
-  EXPECT_LT(walked_s, walk_s + 0.3);
-#else
-  EXPECT_NEAR(walked_s, walk_s, 0.1);
-#endif
+  const double given_up_s = world.end_stats.lag_given_up_s, max_lag_s = sim::SimOptions{}.max_lag_s;
+  std::printf(
+      "velocity in force for %.3f s of simulated time (requested %.3f s; %.3f s given up in the "
+      "run)\n",
+      walked_s, walk_s, given_up_s);
+  EXPECT_LT(walked_s, walk_s + max_lag_s + 0.02);
+  EXPECT_GT(walked_s + given_up_s, walk_s - max_lag_s - 0.02);
+  EXPECT_GT(walked_s, 0.3 * walk_s);  // it walked at all: the path below means something
   EXPECT_NEAR(std::hypot(pose[0], pose[1]), 0.4 * walked_s, 0.02) << pose[0] << ", " << pose[1];
   EXPECT_NEAR(pose[3], 0.2 * walked_s, 0.005);
   EXPECT_NEAR(pose[2], 0.7, 1e-6);

@@ -2,11 +2,15 @@
 // the MID-360 arrives as real Livox UDP packets and assembles into frames of the scene.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <climits>
+#include <cstdio>
 #include <mutex>
 #include <thread>
 
+#include "omnidp/clock.hpp"
 #include "omnidp/lidar/livox_udp_source.hpp"
 #include "omnidp/lidar/prepare_frame.hpp"
 #include "omnidp/robot/robot_link.hpp"
@@ -129,4 +133,55 @@ TEST(SimRunner, RefusesLowCmdForAnkleMotorsAndCountsIt) {
   stop = true;
   sim_thread.join();
   EXPECT_GT(stats.lowcmd_refused_mode_pr, 20u);
+}
+
+// A stall of the simulator (here its progress callback holds the loop for 0.6 s, the fault) is
+// given up, not caught up: the simulated time falls behind the host's by the stall and stays
+// there, counted, rather than stepping flat out (rt/lowstate at several times 500 Hz) until it
+// has caught up. The LiDAR's clock runs on through it, as a real sensor's does: its frames keep
+// the same offset to the host's clock before and after.
+TEST(SimRunner, AStallIsGivenUpNotCaughtUpInABurst) {
+  std::mutex mu;
+  std::vector<std::pair<int64_t, uint64_t>> frames;  // received (host ns), last point (sensor ns)
+  lidar::LivoxUdpOptions lo;
+  lo.bind_address = "127.0.0.1";
+  lo.point_port = 0;
+  lo.imu_port = 0;
+  lidar::LivoxUdpSource source(lo, [&](lidar::HostFrame&& f) {
+    std::lock_guard lock(mu);
+    frames.emplace_back(omnidp::host_time_ns(), f.frame.last_point_ns);
+  });
+  sim::SimOptions so;
+  so.dds.domain_id = test::dds_domain();
+  so.duration_s = 2.5;
+  so.lidar_port = source.point_port();
+  so.imu_port = source.imu_port();
+  sim::SimRunner runner(so);
+  std::atomic<bool> stop{false};
+  int calls = 0;
+  const auto stall = 600ms;
+  const sim::SimStats st = runner.run(stop, [&](const sim::SimStats&) {
+    if (calls++ == 0) std::this_thread::sleep_for(stall);  // the fault: the loop stands still
+  });
+  source.stop();
+  std::printf("simulated %.3f s in %.3f s; gave up %.3f s in %llu resyncs\n", st.sim_time_s,
+              st.wall_time_s, st.lag_given_up_s, static_cast<unsigned long long>(st.lag_resyncs));
+  ASSERT_GE(calls, 1);
+  EXPECT_GE(st.lag_resyncs, 1u);
+  EXPECT_GE(st.lag_given_up_s, 0.6 - so.max_lag_s);
+  // What was not caught up is what was given up: the run ends at most the lag it may hold
+  // (max_lag_s, and a step's work) behind its schedule.
+  EXPECT_NEAR(st.wall_time_s - st.sim_time_s, st.lag_given_up_s, so.max_lag_s + 0.05);
+  std::lock_guard lock(mu);
+  ASSERT_GE(frames.size(), 15u);
+  int64_t least_ns = INT64_MAX;  // host minus sensor: transit and assembly, at its least
+  for (const auto& [host_ns, sensor_ns] : frames)
+    least_ns = std::min(least_ns, host_ns - static_cast<int64_t>(sensor_ns));
+  // The frame open when the loop stood still completes only with the first packet after it,
+  // late by the stall. Caught up, the frames stepped in the burst (about 0.6 s: six) would each
+  // arrive late too.
+  int late = 0;
+  for (const auto& [host_ns, sensor_ns] : frames)
+    if (host_ns - static_cast<int64_t>(sensor_ns) - least_ns > 300'000'000) ++late;
+  EXPECT_LE(late, 1) << "frames arriving more than 0.3 s later than their sensor time says";
 }

@@ -35,6 +35,14 @@ struct SimOptions {
   bool lidar_pointcloud2 = false;  // also publish 10 Hz PointCloud2 frames
   std::string pointcloud2_topic = "rt/livox/lidar";
   double speed = 1.0;  // real-time factor; 0: as fast as possible
+  // Pacing: the simulation steps on a schedule (simulated time / speed after the start). Behind
+  // it by up to max_lag_s of simulated time (a short stall), it steps flat out to catch up;
+  // further behind (a freeze, a starved CPU), it gives the lag up and starts the schedule again
+  // from now, as unitree_mujoco's simulate loop does (its syncMisalign, 0.1 s), rather than
+  // publishing rt/lowstate at several times the robot's rate until it has caught up. The time
+  // given up is counted (SimStats::lag_given_up_s), and the LiDAR's clock skips it, as a real
+  // sensor's clock runs on through a stall of the host.
+  double max_lag_s = 0.1;
   // Drive the process's clocks (omnidp/clock.hpp's simulated clock) while running: every stamp,
   // deadline and sleep of the process follows the simulated time, at whatever speed. Off: the
   // simulation paces itself on the host's clock and the process keeps that one.
@@ -71,9 +79,13 @@ struct SimStats {
   LocoServiceStats loco;                // rt/api/sport requests
   /// Simulated time [s] stepped while a SetVelocity of the locomotion service was in force. Its
   /// duration runs on the host's clock, as on the robot; when the simulation lags behind real
-  /// time and catches up, this differs from the requested duration.
+  /// time (up to max_lag_s, caught up; beyond, given up: lag_given_up_s), this differs from the
+  /// requested duration.
   double loco_velocity_sim_s = 0;
   std::array<double, 4> base_pose = kUnmeasuredPose;  // x, y, z [m], yaw [rad] at the end
+  /// Simulated time [s] the pacing gave up: lags beyond max_lag_s, not caught up (speed > 0).
+  double lag_given_up_s = 0;
+  uint64_t lag_resyncs = 0;  // how many times it gave a lag up
 };
 
 class SimRunner {
