@@ -22,7 +22,9 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "omnidp/clock.hpp"
 #include "omnidp/converters/cloud_image.hpp"
+#include "omnidp/dataset/sim_state.hpp"
 #include "omnidp/inference/policy.hpp"
 #include "omnidp/inference/policy_runner.hpp"
 #include "omnidp/lidar/livox_udp_source.hpp"
@@ -31,6 +33,7 @@
 #include "omnidp/sim/tasks/evaluation.hpp"
 #include "omnidp/sim/tasks/task.hpp"
 #include "omnidp/validation/image.hpp"
+#include "sim_snapshot_log.hpp"
 #include "task_poses.hpp"
 #include "teleop_run.hpp"
 
@@ -57,6 +60,7 @@ struct EvalConfig {
   int execute_steps = 8;
   double chunk_timeout_s = 0.5;
   std::string out_dir;
+  std::string record_dir;  // empty: trials are not recorded
   std::string strip = "top";
   int strip_px = 200;
   bool json = false;
@@ -128,6 +132,11 @@ nlohmann::json to_json(const TrialResult& t) {
           {"base_height_min_m", measured(t.base_height_min_m)}};
 }
 
+// A trial's recorded episode, or null when it was not recorded.
+nlohmann::json episode_json(const std::optional<fs::path>& episode) {
+  return episode ? nlohmann::json(episode->string()) : nlohmann::json();
+}
+
 }  // namespace
 
 Run add_eval(CLI::App& app) {
@@ -189,6 +198,11 @@ Run add_eval(CLI::App& app) {
   cmd->add_option("--out", cfg->out_dir,
                   "Write report.json and a picture strip per trial (first, middle and last LiDAR "
                   "frame) here");
+  cmd->add_option("--record", cfg->record_dir,
+                  "Record each trial as an episode in this dataset directory, as `omnidp "
+                  "generate` records a demonstration: the robot's joint states and LiDAR frames, "
+                  "the safety path's commands (/action), the objects' and the pelvis' poses "
+                  "(/raw/sim) and the trial's outcome (`success`): `omnidp view` plays it");
   cmd->add_option("--strip", cfg->strip, "The strip's view of each frame: top or ego-depth")
       ->check(CLI::IsMember({"top", "ego-depth"}))
       ->capture_default_str();
@@ -224,6 +238,7 @@ Run add_eval(CLI::App& app) {
     image.size_px = cfg->strip_px;
     const std::atomic<bool>& stop = stop_on_signals();
     std::vector<TrialResult> results;
+    std::vector<std::optional<fs::path>> episodes;  // per trial: its recording, if any
 
     for (int i = 0; i < cfg->trials && !stop; ++i) {
       TrialResult r;
@@ -259,18 +274,40 @@ Run add_eval(CLI::App& app) {
       lidar::PrepareOptions prep;
       std::mt19937_64 rng(r.layout_seed);
       lidar::PreparedFrame scratch;
-      lidar::LivoxUdpOptions uo;
-      uo.bind_address = "127.0.0.1";
-      uo.point_port = uo.imu_port = 0;
-      lidar::LivoxUdpSource lidar_source(uo, [&](lidar::HostFrame&& f) {
-        if (!cfg->out_dir.empty()) strip.add(f.t_ns, f.frame.points.xyz);
+      // Each raw cloud: drawn for the strip, prepared for the policy (on the LiDAR's thread).
+      auto on_cloud = [&](int64_t t_ns, std::span<const float> xyz) {
+        if (!cfg->out_dir.empty()) strip.add(t_ns, xyz);
         if (runner) {
-          lidar::prepare_frame(f.frame.points.xyz, prep, rng, scratch);
-          runner->push_frame(f.t_ns, scratch.xyz);
+          lidar::prepare_frame(xyz, prep, rng, scratch);
+          runner->push_frame(t_ns, scratch.xyz);
         }
-      });
-      robot.set_lidar_ports(lidar_source.point_port(), lidar_source.imu_port());
+      };
+      // Recording, the recorder's LiDAR input takes the packets and hands each cloud on;
+      // otherwise a LiDAR input of the trial's own.
+      std::unique_ptr<recorder::WireRecorder> rec;
+      std::unique_ptr<lidar::LivoxUdpSource> lidar_source;
+      SimSnapshotLog snapshots;
+      if (!cfg->record_dir.empty()) {
+        t.record_dir = cfg->record_dir;
+        t.task = cfg->task;
+        t.operator_name = "omnidp eval (" + policy_name + ")";
+        t.notes = "eval trial " + std::to_string(i) + ", layout seed " +
+                  std::to_string(r.layout_seed) + ", policy " + policy_name;
+        // The task scenes leave fewer than 4096 points in the crop in many frames: counted in
+        // the episode, not warned once a second.
+        t.warn_sparse_frames = false;
+        rec = robot.make_recorder(t, on_cloud);
+      } else {
+        lidar::LivoxUdpOptions uo;
+        uo.bind_address = "127.0.0.1";
+        uo.point_port = uo.imu_port = 0;
+        lidar_source = std::make_unique<lidar::LivoxUdpSource>(
+            uo, [&on_cloud](lidar::HostFrame&& f) { on_cloud(f.t_ns, f.frame.points.xyz); });
+        robot.set_lidar_ports(lidar_source->point_port(), lidar_source->imu_port());
+      }
       robot.start_sim();
+      // The episode begins with the robot's first state (none came: the trial says so below).
+      if (rec && rec->wait_for_robot(ro.replay.robot_wait_s)) rec->start_episode();
 
       // The judge: the predicate on every fresh snapshot until success, the limit or the end.
       std::atomic<bool> trial_stop{false};
@@ -296,6 +333,7 @@ Run add_eval(CLI::App& app) {
           }
           if (snap && std::isfinite(snap->sim_time_s) && snap->sim_time_s > last_t) {
             last_t = snap->sim_time_s;
+            if (rec) snapshots.add(*snap, omnidp::host_time_ns());
             const auto v = sim::tasks::evaluate(layout, task_poses(snap->bodies));
             r.verdict = v.summary;
             for (const auto& b : snap->bodies)
@@ -392,8 +430,13 @@ Run add_eval(CLI::App& app) {
       }
       cv.notify_all();
       judge.join();
-      lidar_source.stop();
+      // The episode ends with the trial, labelled by its outcome; what the simulator did is
+      // added to it once it is saved.
+      std::optional<fs::path> episode;
+      if (rec && rec->recording()) episode = rec->stop_episode(r.success ? 1 : 0);
+      if (lidar_source) lidar_source->stop();
       const auto sim_error = robot.stop_sim();
+      rec.reset();
       if (sim_error) throw std::runtime_error(*sim_error);
       if (!stop && !rep.completed && rep.abort_reason.rfind("stopped before the robot", 0) == 0)
         throw std::runtime_error("trial " + std::to_string(i) + " (seed " +
@@ -404,6 +447,9 @@ Run add_eval(CLI::App& app) {
       if (trial_stop && r.end != TrialEnd::kPolicyEnd && !rep.completed &&
           rep.abort_reason.rfind("stopped", 0) == 0)
         r.policy_end = "ended with the trial";
+      if (episode)
+        dataset::write_sim_state(*episode, snapshots.sim_state(*episode, cfg->task, layout,
+                                                               r.success ? 1 : 0, r.verdict));
       if (!cfg->out_dir.empty()) {
         char name[64];
         std::snprintf(name, sizeof name, "trial_%03d_seed_%llu.png", i,
@@ -418,8 +464,9 @@ Run add_eval(CLI::App& app) {
       // Progress on stderr whatever the report's form (--json goes to stdout).
       std::cerr << "omnidp eval: trial " << i + 1 << "/" << cfg->trials << " (seed "
                 << r.layout_seed << "): " << sim::tasks::to_text(r.end) << " after " << r.duration_s
-                << " s\n";
+                << " s" << (episode ? ", recorded in " + episode->string() : std::string()) << "\n";
       results.push_back(std::move(r));
+      episodes.push_back(std::move(episode));
     }
 
     const auto counts = sim::tasks::count_trials(results);
@@ -433,7 +480,11 @@ Run add_eval(CLI::App& app) {
         {"success_rate", counts.trials ? nlohmann::json(w.rate) : nlohmann::json()},
         {"interval_95", counts.trials ? nlohmann::json({w.low, w.high}) : nlohmann::json()},
         {"results", nlohmann::json::array()}};
-    for (const auto& r : results) j["results"].push_back(to_json(r));
+    for (size_t k = 0; k < results.size(); ++k) {
+      auto row = to_json(results[k]);
+      row["episode"] = episode_json(episodes[k]);
+      j["results"].push_back(std::move(row));
+    }
     if (!cfg->out_dir.empty()) {
       const fs::path report = fs::path(cfg->out_dir) / "report.json";
       std::ofstream f(report);

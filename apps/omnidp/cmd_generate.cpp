@@ -4,20 +4,18 @@
 // episode, and the task's predicate on the simulator's objects labels it (`success`, /raw/sim).
 #include <atomic>
 #include <chrono>
-#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <mutex>
 
 #include "commands.hpp"
-#include "omnidp/dataset/episode_reader.hpp"
 #include "omnidp/dataset/sim_state.hpp"
 #include "omnidp/sim/tasks/evaluation.hpp"
 #include "omnidp/sim/tasks/expert.hpp"
 #include "omnidp/sim/tasks/task.hpp"
+#include "sim_snapshot_log.hpp"
 #include "task_poses.hpp"
 #include "teleop_run.hpp"
 
@@ -34,32 +32,6 @@ struct GenerateConfig {
   bool vary = true;
   int domain = 1;
   std::string precision = "float32";
-};
-
-// The simulator's snapshots of one session, as the episode stores them.
-struct Snapshots {
-  std::mutex mutex;
-  std::vector<std::string> names;
-  std::vector<int64_t> t_ns;
-  std::vector<double> pose;  // S × O × 7
-  std::vector<double> base;  // S × 4
-  std::optional<sim::SimRunner::Snapshot> last;
-  void add(const sim::SimRunner::Snapshot& s, int64_t t) {
-    std::lock_guard lock(mutex);
-    if (s.bodies.empty() || !std::isfinite(s.sim_time_s)) return;
-    if (last && last->sim_time_s == s.sim_time_s) return;  // nothing new
-    if (names.empty())
-      for (const auto& b : s.bodies) names.push_back(b.name);
-    if (s.bodies.size() != names.size()) return;
-    if (!t_ns.empty() && t <= t_ns.back()) return;
-    t_ns.push_back(t);
-    for (const auto& b : s.bodies) {
-      pose.insert(pose.end(), b.pos.begin(), b.pos.end());
-      pose.insert(pose.end(), b.quat.begin(), b.quat.end());
-    }
-    base.insert(base.end(), s.base_pose.begin(), s.base_pose.end());
-    last = s;
-  }
 };
 
 }  // namespace
@@ -128,7 +100,7 @@ Run add_generate(CLI::App& app) {
       t.warn_sparse_frames = false;
       t.dds.domain_id = cfg->domain;
       t.session.max_episodes = 1;
-      auto snaps = std::make_shared<Snapshots>();
+      auto snaps = std::make_shared<SimSnapshotLog>();
       t.on_sim_snapshot = [snaps](const sim::SimRunner::Snapshot& s, int64_t ns) {
         snaps->add(s, ns);
       };
@@ -139,35 +111,11 @@ Run add_generate(CLI::App& app) {
                                  "): the session saved " + std::to_string(saved.size()) +
                                  " episodes (exit " + std::to_string(rc) + ")");
       const auto& path = saved.front();
-      dataset::SimState st;
-      st.task = cfg->task;
-      st.layout_seed = seed;
-      st.geometry = sim::tasks::predicate_geometry(layout);
-      {
-        std::lock_guard lock(snaps->mutex);
-        if (!snaps->last)
-          throw std::runtime_error(path.string() + ": the simulator gave no snapshot");
-        const auto v = sim::tasks::evaluate(layout, task_poses(snaps->last->bodies));
-        st.success = v.success ? 1 : 0;
-        st.verdict = v.summary;
-        st.object_names = snaps->names;
-        // The snapshots within the episode's frames (the session runs a little longer).
-        const dataset::EpisodeReader reader(path);
-        const auto& ft = reader.frame_times();
-        const int64_t from = ft.empty() ? INT64_MIN : ft.front(),
-                      to = ft.empty() ? INT64_MAX : ft.back();
-        const size_t o = snaps->names.size() * 7;
-        for (size_t k = 0; k < snaps->t_ns.size(); ++k) {
-          if (snaps->t_ns[k] < from || snaps->t_ns[k] > to) continue;
-          st.t_ns.push_back(snaps->t_ns[k]);
-          st.object_pose.insert(st.object_pose.end(),
-                                snaps->pose.begin() + static_cast<std::ptrdiff_t>(k * o),
-                                snaps->pose.begin() + static_cast<std::ptrdiff_t>((k + 1) * o));
-          st.base_pose.insert(st.base_pose.end(),
-                              snaps->base.begin() + static_cast<std::ptrdiff_t>(k * 4),
-                              snaps->base.begin() + static_cast<std::ptrdiff_t>((k + 1) * 4));
-        }
-      }
+      const auto last = snaps->last();
+      if (!last) throw std::runtime_error(path.string() + ": the simulator gave no snapshot");
+      const auto v = sim::tasks::evaluate(layout, task_poses(last->bodies));
+      const dataset::SimState st =
+          snaps->sim_state(path, cfg->task, layout, v.success ? 1 : 0, v.summary);
       dataset::write_sim_state(path, st);
       ++recorded;
       if (st.success == 1) ++successes;

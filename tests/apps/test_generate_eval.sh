@@ -2,7 +2,8 @@
 # omnidp generate and omnidp eval, end to end on the embedded simulator: one pick-place episode
 # by the scripted expert (through the teleop path and the recorder) validates, its recorded box
 # ends in the zone — judged here from /raw/sim, independently of the predicate — and is labelled
-# a success; `eval --policy replay` of it on the same layout succeeds, `eval --policy hold` fails.
+# a success; `eval --policy replay` of it on the same layout succeeds, `eval --policy hold` fails;
+# `eval --record` records both trials as episodes.
 set -uo pipefail
 omnidp=$1
 export HDF5_PLUGIN_PATH=$2
@@ -90,9 +91,9 @@ PY
 echo "wall: generate at real time and at --speed 0: $(awk -v a="$s0" -v b="$s1" 'BEGIN{printf "%.1f", b-a}') s for the latter"
 
 $omnidp eval --task pick-place --policy replay --episode "$ep" --seed $seed --trials 1 --domain $domain \
-  --json --out "$tmp/eval_replay" >"$tmp/replay.json" 2>"$tmp/replay.err" || { tail "$tmp/replay.err"; fail "eval replay exited non-zero"; }
+  --json --out "$tmp/eval_replay" --record "$tmp/eval_rec" >"$tmp/replay.json" 2>"$tmp/replay.err" || { tail "$tmp/replay.err"; fail "eval replay exited non-zero"; }
 $omnidp eval --task pick-place --policy hold --seed $seed --trials 1 --time-limit 6 --domain $domain \
-  --json >"$tmp/hold.json" 2>"$tmp/hold.err" || { tail "$tmp/hold.err"; fail "eval hold exited non-zero"; }
+  --json --record "$tmp/eval_rec" >"$tmp/hold.json" 2>"$tmp/hold.err" || { tail "$tmp/hold.err"; fail "eval hold exited non-zero"; }
 # Progress goes to stderr with --json too (a long run in a batch job says where it is).
 grep -q "omnidp eval: trial 1/1 (seed $seed): " "$tmp/hold.err" || { cat "$tmp/hold.err"; fail "eval --json printed no progress line on stderr"; }
 # The same replay with the simulator driving the clock (--speed 0): the same outcome.
@@ -130,6 +131,39 @@ assert abs(hold["results"][0]["object_rise_max_m"]) < 0.005, hold  # the box sta
 lo, hi = hold["interval_95"]
 z = 1.959963984540054
 assert lo == 0 and abs(hi - z * z / (1 + z * z)) < 1e-9, hold["interval_95"]  # Wilson, 0 of 1
+PY
+
+# eval --record: each trial an episode that validates, labelled by its outcome, with the objects'
+# poses in /raw/sim; judged here from those poses, independently of eval's own predicate.
+for name in replay hold; do
+  rec=$($py -c 'import sys, json; print(json.load(open(sys.argv[1]))["results"][0]["episode"])' "$tmp/$name.json") \
+    || fail "eval --record: no episode in the $name report"
+  [ -f "$rec" ] || fail "eval --record: $name's episode '$rec' is not there"
+  $omnidp validate "$rec" >"$tmp/validate_$name.txt" 2>&1
+  [ $? -le 1 ] || { cat "$tmp/validate_$name.txt"; fail "eval --record: $name's episode does not validate"; }
+done
+$py - "$tmp/replay.json" "$tmp/hold.json" $judge <<'PY' || fail "eval --record's episodes"
+import sys, json, h5py, numpy as np
+for report, want in ((sys.argv[1], 1), (sys.argv[2], 0)):
+    t = json.load(open(report))["results"][0]
+    f = h5py.File(t["episode"], "r")
+    sim = f["raw/sim"]
+    assert int(f.attrs["success"]) == int(t["success"]), (f.attrs["success"], t)
+    assert int(sim.attrs["layout_seed"]) == t["layout_seed"]
+    names = [n.decode() if isinstance(n, bytes) else n for n in sim["object_names"][...]]
+    box = sim["object_pose"][:, names.index("box"), :3]
+    ft = f["observations/t_ns"][...]
+    assert len(box) > 50 and ft[0] <= sim["t_ns"][0] and sim["t_ns"][-1] <= ft[-1], (len(box), "snapshots outside the frames")
+    assert f["action"].shape == (len(ft), 28), f["action"].shape
+    rise = box[:, 2].max() - box[0, 2]
+    print(f"{t['episode']}: success {int(f.attrs['success'])}, {len(ft)} frames, {len(box)} snapshots; "
+          f"box rose {rise:.3f} m (eval: {t['object_rise_max_m']:.3f})")
+    assert abs(rise - t["object_rise_max_m"]) < 0.005, (rise, t["object_rise_max_m"])
+    if sys.argv[3] == "0":
+        continue
+    zone = sim.attrs["zone_center"]; half = float(sim.attrs["zone_half_size"][0])
+    in_zone = abs(box[-1, 0] - zone[0]) <= half and abs(box[-1, 1] - zone[1]) <= half
+    assert in_zone == (want == 1) and int(t["success"]) == want, (box[-1], zone, t)
 PY
 
 # pour-ov's expert turns towards the cup and back: replayed, eval's turn towards the cup's side
