@@ -30,6 +30,7 @@
 #include "omnidp/lidar/livox_udp_source.hpp"
 #include "omnidp/lidar/prepare_frame.hpp"
 #include "omnidp/replay/replay.hpp"
+#include "omnidp/robot/robot_model.hpp"
 #include "omnidp/sim/tasks/evaluation.hpp"
 #include "omnidp/sim/tasks/task.hpp"
 #include "omnidp/validation/image.hpp"
@@ -53,9 +54,10 @@ struct EvalConfig {
   std::string weights, episode;
   std::string replay_source = "command";
   robot::DdsOptions dds;
-  double time_limit_s = 0;      // 0: the task's
-  double settle_s = 2.0;        // after the policy ends: the scene's last chance to succeed [s]
-  double success_hold_s = 2.0;  // the predicate holding this long is a success [s]
+  double time_limit_s = 0;       // 0: the task's
+  double settle_s = 2.0;         // after the policy ends: the scene's last chance to succeed [s]
+  double success_hold_s = 2.0;   // the predicate holding this long is a success [s]
+  double collision_limit_n = 0;  // trunk or legs on the fixed scene [N]; 0: the robot's weight
   double ramp_s = 1.0;
   int execute_steps = 8;
   double chunk_timeout_s = 0.5;
@@ -129,7 +131,10 @@ nlohmann::json to_json(const TrialResult& t) {
           {"base_travel_max_m", measured(t.base_travel_max_m)},
           {"base_turn_max_rad", measured(t.base_turn_max_rad)},
           {"base_turn_toward_object_max_rad", measured(t.base_turn_toward_object_max_rad)},
-          {"base_height_min_m", measured(t.base_height_min_m)}};
+          {"base_height_min_m", measured(t.base_height_min_m)},
+          {"body_scene_force_max_n", measured(t.body_scene_force_max_n)},
+          {"arms_scene_force_max_n", measured(t.arms_scene_force_max_n)},
+          {"body_scene_first_touch_s", measured(t.body_scene_first_touch_s)}};
 }
 
 // A trial's recorded episode, or null when it was not recorded.
@@ -184,6 +189,13 @@ Run add_eval(CLI::App& app) {
                   "A trial succeeds once the predicate has held this long, or holds at its end [s]")
       ->check(CLI::Range(0.0, 60.0))
       ->capture_default_str();
+  cmd->add_option("--collision-limit", cfg->collision_limit_n,
+                  "End a trial as a collision (a failure) once the robot's trunk or legs push "
+                  "the fixed scene (the table, the cup's stand) harder than this [N]; 0: the "
+                  "robot's weight (its URDF's mass x 9.81 m/s^2). The simulated base is "
+                  "kinematic: it would walk on through the table")
+      ->check(CLI::Range(0.0, 1e12))
+      ->capture_default_str();
   cmd->add_option("--ramp", cfg->ramp_s, "Ramp in and out [s]")
       ->check(CLI::Range(0.2, 20.0))
       ->capture_default_str();
@@ -236,6 +248,12 @@ Run add_eval(CLI::App& app) {
     converters::CloudImageOptions image;
     image.kind = converters::parse_cloud_image_kind(cfg->strip);
     image.size_px = cfg->strip_px;
+    double collision_limit_n = cfg->collision_limit_n;
+    if (collision_limit_n == 0) {
+      double mass_kg = 0;
+      for (const auto& l : robot::RobotModel::g1().links()) mass_kg += l.mass_kg;
+      collision_limit_n = mass_kg * 9.81;
+    }
     const std::atomic<bool>& stop = stop_on_signals();
     std::vector<TrialResult> results;
     std::vector<std::optional<fs::path>> episodes;  // per trial: its recording, if any
@@ -356,6 +374,20 @@ Run add_eval(CLI::App& app) {
               if (!(turn <= r.base_turn_max_rad)) r.base_turn_max_rad = turn;
               if (!(b[2] >= r.base_height_min_m)) r.base_height_min_m = b[2];
             }
+            if (const auto& c = snap->scene_contact_max; std::isfinite(c.trunk_legs_n)) {
+              // NaN at first: each comparison is then false and takes the value.
+              if (!(c.trunk_legs_n <= r.body_scene_force_max_n))
+                r.body_scene_force_max_n = c.trunk_legs_n;
+              if (!(c.arms_hands_n <= r.arms_scene_force_max_n))
+                r.arms_scene_force_max_n = c.arms_hands_n;
+              if (c.trunk_legs_n > 0 && std::isnan(r.body_scene_first_touch_s))
+                r.body_scene_first_touch_s = snap->sim_time_s;
+              if (c.trunk_legs_n > collision_limit_n) {
+                r.end = TrialEnd::kCollision;
+                r.duration_s = snap->sim_time_s;
+                break;
+              }
+            }
             r.duration_s = snap->sim_time_s;
             // Success is a state that lasts (a box carried low over the zone is not yet put
             // down): the predicate holding for success_hold_s, or holding when the trial ends.
@@ -475,6 +507,7 @@ Run add_eval(CLI::App& app) {
         {"task", cfg->task},
         {"policy", policy_name},
         {"first_seed", cfg->seed},
+        {"collision_limit_n", collision_limit_n},
         {"trials", counts.trials},
         {"successes", counts.successes},
         {"success_rate", counts.trials ? nlohmann::json(w.rate) : nlohmann::json()},

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace omnidp::sim {
 
@@ -143,6 +144,10 @@ struct World::Impl {
   double base_x = 0, base_y = 0, base_yaw = 0, base_z = 0.793;
   double last_base_z = 0.793;          // at the previous step: the vertical velocity
   int base_qadr = -1, base_dadr = -1;  // the base's x, y, z, yaw joints (consecutive)
+  // Each geom's part in scene_contact(): none, the fixed scene, the robot's trunk or legs, its
+  // arms or hands.
+  enum class GeomRole : uint8_t { kNone, kFixedScene, kTrunkLegs, kArmsHands };
+  std::vector<GeomRole> geom_role;
   WorldOptions options;
 
   ~Impl() {
@@ -237,6 +242,21 @@ World::World(const WorldOptions& options) : impl_(std::make_unique<Impl>()) {
   // mid360_link is fused into torso_link by the URDF import: take its offset from our model.
   const int mid = s.model->require_link("mid360_link");
   s.torso_T_lidar = s.model->links()[mid].parent_T_joint;
+  s.geom_role.assign(static_cast<size_t>(s.m->ngeom), Impl::GeomRole::kNone);
+  for (int g = 0; g < s.m->ngeom; ++g) {
+    const int b = s.m->geom_bodyid[g];
+    if (s.m->body_rootid[b] == s.pelvis_body) {
+      const char* name = mj_id2name(s.m, mjOBJ_BODY, b);
+      const std::string n = name ? name : "";
+      const bool arm = n.find("shoulder") != std::string::npos ||
+                       n.find("elbow") != std::string::npos ||
+                       n.find("wrist") != std::string::npos || n.find("hand") != std::string::npos;
+      s.geom_role[static_cast<size_t>(g)] =
+          arm ? Impl::GeomRole::kArmsHands : Impl::GeomRole::kTrunkLegs;
+    } else if (s.m->body_weldid[b] == 0 && s.m->geom_type[g] != mjGEOM_PLANE) {
+      s.geom_role[static_cast<size_t>(g)] = Impl::GeomRole::kFixedScene;
+    }
+  }
   mj_forward(s.m, s.d);
 }
 
@@ -397,6 +417,23 @@ void World::cast_rays(const LidarModel& lidar, uint64_t first, int n, std::mt199
     for (int i = 0; i < 3; ++i)
       xyz[3 * static_cast<size_t>(k) + i] = static_cast<float>(r * dir[i]);
   }
+}
+
+World::SceneContact World::scene_contact() const {
+  const Impl& s = *impl_;
+  using Role = Impl::GeomRole;
+  SceneContact out;
+  for (int i = 0; i < s.d->ncon; ++i) {
+    const mjContact& c = s.d->contact[i];
+    Role a = s.geom_role[static_cast<size_t>(c.geom1)],
+         b = s.geom_role[static_cast<size_t>(c.geom2)];
+    if (a == Role::kFixedScene) std::swap(a, b);
+    if (b != Role::kFixedScene || (a != Role::kTrunkLegs && a != Role::kArmsHands)) continue;
+    mjtNum force[6];
+    mj_contactForce(s.m, s.d, i, force);  // contact frame: force[0] is the normal
+    (a == Role::kTrunkLegs ? out.trunk_legs_n : out.arms_hands_n) += std::abs(force[0]);
+  }
+  return out;
 }
 
 int World::body_id(const std::string& body) const {

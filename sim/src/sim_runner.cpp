@@ -242,7 +242,29 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
   std::vector<float> cloud;    // PointCloud2 frame being collected
   uint16_t udp_cnt = 0;
   double next_imu = 0, next_progress = 1.0, next_cloud = 0.1, next_snapshot = 0;
+  World::SceneContact contact_max;  // over the steps since the last snapshot
   std::vector<float> rays;
+  // Sends the first n pending points as one Livox packet: 96, as the MID-360 does, except where
+  // the clock skips a lag given up (the points before it go out on their own).
+  const auto send_points = [&](size_t n) {
+    if (s.udp >= 0) {
+      lidar::LivoxHeader h;
+      h.data_type = static_cast<uint8_t>(lidar::LivoxDataType::kCartesianHigh);
+      h.udp_cnt = udp_cnt++;
+      h.timestamp_ns = pending.t_ns.front();
+      h.time_interval = static_cast<uint16_t>((pending.t_ns[n - 1] - pending.t_ns[0]) / 100 + 1);
+      const auto bytes = lidar::encode_livox_points(h, std::span(pending.xyz).first(n * 3),
+                                                    std::span(pending.reflectivity).first(n));
+      ::sendto(s.udp, bytes.data(), bytes.size(), 0, reinterpret_cast<sockaddr*>(&s.point_to),
+               sizeof s.point_to);
+      ++st.lidar_packets;
+      st.lidar_points += n;
+    }
+    const auto k = static_cast<std::ptrdiff_t>(n);
+    pending.xyz.erase(pending.xyz.begin(), pending.xyz.begin() + 3 * k);
+    pending.t_ns.erase(pending.t_ns.begin(), pending.t_ns.begin() + k);
+    pending.reflectivity.erase(pending.reflectivity.begin(), pending.reflectivity.begin() + k);
+  };
   while (!stop && (o.duration_s <= 0 || st.sim_time_s < o.duration_s)) {
     const auto base = s.apply_commands();
     {
@@ -256,10 +278,14 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
     ++st.steps;
     st.sim_time_s = s.world->time_s();
     {
+      const World::SceneContact contact = s.world->scene_contact();
+      contact_max.trunk_legs_n = std::max(contact_max.trunk_legs_n, contact.trunk_legs_n);
+      contact_max.arms_hands_n = std::max(contact_max.arms_hands_n, contact.arms_hands_n);
       std::optional<Snapshot> snap;
       if (st.sim_time_s >= next_snapshot) {
         next_snapshot = st.sim_time_s + o.snapshot_period_s;
-        snap = Snapshot{st.sim_time_s, s.world->free_bodies(), s.world->base_pose()};
+        snap = Snapshot{st.sim_time_s, s.world->free_bodies(), s.world->base_pose(), contact_max};
+        contact_max = {};
       }
       std::lock_guard lock(s.pose_mutex);
       s.latest_base_pose = s.world->base_pose();
@@ -323,24 +349,7 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
       if (o.lidar_pointcloud2)
         cloud.insert(cloud.end(), rays.begin() + 3 * k, rays.begin() + 3 * k + 3);
     }
-    while (pending.size() >= 96) {
-      if (s.udp >= 0) {
-        lidar::LivoxHeader h;
-        h.data_type = static_cast<uint8_t>(lidar::LivoxDataType::kCartesianHigh);
-        h.udp_cnt = udp_cnt++;
-        h.timestamp_ns = pending.t_ns.front();
-        h.time_interval = static_cast<uint16_t>((pending.t_ns[95] - pending.t_ns[0]) / 100 + 1);
-        const auto bytes = lidar::encode_livox_points(h, std::span(pending.xyz).first(96 * 3),
-                                                      std::span(pending.reflectivity).first(96));
-        ::sendto(s.udp, bytes.data(), bytes.size(), 0, reinterpret_cast<sockaddr*>(&s.point_to),
-                 sizeof s.point_to);
-        ++st.lidar_packets;
-        st.lidar_points += 96;
-      }
-      pending.xyz.erase(pending.xyz.begin(), pending.xyz.begin() + 96 * 3);
-      pending.t_ns.erase(pending.t_ns.begin(), pending.t_ns.begin() + 96);
-      pending.reflectivity.erase(pending.reflectivity.begin(), pending.reflectivity.begin() + 96);
-    }
+    while (pending.size() >= 96) send_points(96);
     if (s.udp >= 0 && st.sim_time_s >= next_imu) {  // IMU packets at 200 Hz
       next_imu += 0.005;
       lidar::LivoxImuSample imu;
@@ -390,7 +399,10 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
         schedule0 += now - due;
         st.lag_given_up_s += lag_s;
         ++st.lag_resyncs;
-        if (!clock_drive.on) sensor_skipped_s += lag_s;
+        if (!clock_drive.on) {
+          if (pending.size() > 0) send_points(pending.size());
+          sensor_skipped_s += lag_s;
+        }
       } else {
         std::this_thread::sleep_until(due);
       }

@@ -114,6 +114,11 @@ assert replay["trials"] == 1 and hold["trials"] == 1
 fast = json.load(open(sys.argv[5]))
 assert fast["trials"] == 1 and fast["results"][0]["layout_seed"] == replay["results"][0]["layout_seed"], fast
 # Holding, the robot stands where it stood, at the simulator's own height (none commanded).
+# The expert never walks into the table; holding, nothing touches it but maybe the fingers.
+for res in (replay, hold, fast):
+    r0 = res["results"][0]
+    assert r0["body_scene_force_max_n"] == 0 and r0["body_scene_first_touch_s"] is None, r0
+    assert r0["arms_scene_force_max_n"] is not None and r0["arms_scene_force_max_n"] >= 0, r0
 hb = hold["results"][0]
 assert hb["base_travel_max_m"] < 0.005 and hb["base_turn_max_rad"] < 0.005, hb
 assert abs(hb["base_turn_toward_object_max_rad"]) < 0.005, hb  # measured, and no turn
@@ -185,6 +190,7 @@ t = json.load(open(sys.argv[2]))["results"][0]
 print(f"plan: turn {turn:.2f} rad, cup at y {cup_y:.3f}; replayed: turned {t['base_turn_max_rad']:.2f}, "
       f"towards the cup {t['base_turn_toward_object_max_rad']:.2f} rad")
 assert t["base_turn_toward_object_max_rad"] > 0.8 * abs(turn), t
+assert t["body_scene_force_max_n"] == 0 and t["body_scene_first_touch_s"] is None, t  # walks clear
 assert abs(t["base_turn_toward_object_max_rad"] - t["base_turn_max_rad"]) < 0.02, t  # never away
 PY
 echo PASS

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <set>
 
@@ -168,4 +169,49 @@ TEST(MujocoWorld, TheLidarSeesTheRobotsOwnHandWhenTheArmIsRaised) {
     if (p.norm() > 0 && ((pose * p) - hand).norm() < 0.045) ++near;
   }
   EXPECT_GT(near, 5) << "no LiDAR point on the raised hand at " << hand.transpose();
+}
+
+// The robot's contacts with the fixed scene, by part: nothing touches at the start (the feet
+// on the floor are not counted); walked into a bench at knee height the legs push on it, the
+// arms do not; side-stepped towards a post, the hanging arm touches it before any leg.
+TEST(MujocoWorld, SceneContactSaysWhichPartOfTheRobotPushesOnTheFixedScene) {
+  WorldOptions o;
+  o.scene_xml =
+      "<scene>\n"
+      "  <geom name=\"floor\" type=\"plane\" size=\"5 5 0.1\"/>\n"
+      "  <body name=\"bench\" pos=\"0.45 0 0.15\"><geom type=\"box\" size=\"0.05 0.4 "
+      "0.15\"/></body>\n"
+      "</scene>";
+  World w(o);
+  for (int k = 0; k < 100; ++k) w.step();
+  const auto still = w.scene_contact();
+  EXPECT_EQ(still.trunk_legs_n, 0);
+  EXPECT_EQ(still.arms_hands_n, 0);
+  // Forward at 0.4 m/s for 1.5 s: the shins reach the bench's face (0.40 m ahead) on the way.
+  double legs_max = 0, arms_max = 0;
+  for (int k = 0; k < 750; ++k) {
+    w.step({0.4, 0, 0});
+    const auto c = w.scene_contact();
+    legs_max = std::max(legs_max, c.trunk_legs_n);
+    arms_max = std::max(arms_max, c.arms_hands_n);
+  }
+  std::printf("walked into the bench: legs up to %.0f N, arms %.0f N\n", legs_max, arms_max);
+  EXPECT_GT(legs_max, 10) << "the legs were driven into the bench";
+  EXPECT_EQ(arms_max, 0);
+  // A world with the post only: side-step to the right until something touches it.
+  o.scene_xml =
+      "<scene>\n"
+      "  <geom name=\"floor\" type=\"plane\" size=\"5 5 0.1\"/>\n"
+      "  <geom name=\"post\" type=\"box\" pos=\"0 -0.55 0.75\" size=\"0.3 0.05 0.45\"/>\n"
+      "</scene>";
+  World side(o);
+  World::SceneContact first;
+  for (int k = 0; k < 1500 && first.arms_hands_n == 0 && first.trunk_legs_n == 0; ++k) {
+    side.step({0, -0.3, 0});
+    first = side.scene_contact();
+  }
+  std::printf("side-stepped to the post: arms %.1f N, trunk and legs %.1f N at the first touch\n",
+              first.arms_hands_n, first.trunk_legs_n);
+  EXPECT_GT(first.arms_hands_n, 0) << "no arm touched the post";
+  EXPECT_EQ(first.trunk_legs_n, 0) << "a leg or the trunk touched the post before any arm";
 }

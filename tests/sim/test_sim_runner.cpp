@@ -177,11 +177,12 @@ TEST(SimRunner, AStallIsGivenUpNotCaughtUpInABurst) {
   int64_t least_ns = INT64_MAX;  // host minus sensor: transit and assembly, at its least
   for (const auto& [host_ns, sensor_ns] : frames)
     least_ns = std::min(least_ns, host_ns - static_cast<int64_t>(sensor_ns));
-  // The frame open when the loop stood still completes only with the first packet after it,
-  // late by the stall. Caught up, the frames stepped in the burst (about 0.6 s: six) would each
-  // arrive late too.
+  // The frames still open when the loop stood still (the one it was filling, and the one just
+  // ended if the assembler was still waiting for its late points) complete only with the first
+  // packet after it, late by the stall. Caught up, every frame of the burst's first 0.3 s of
+  // simulated time (three or more) would arrive over 0.3 s late as well.
   int late = 0;
   for (const auto& [host_ns, sensor_ns] : frames)
     if (host_ns - static_cast<int64_t>(sensor_ns) - least_ns > 300'000'000) ++late;
-  EXPECT_LE(late, 1) << "frames arriving more than 0.3 s later than their sensor time says";
+  EXPECT_LE(late, 2) << "frames arriving more than 0.3 s later than their sensor time says";
 }

@@ -236,6 +236,19 @@ TEST(TaskEvaluation, TableCountsFinishedTrialsOnly) {
   EXPECT_NE(t4.find("turned 1.25 rad (0.00 towards the cup), pelvis down to 0.720 m"),
             std::string::npos)
       << t4;
+  // Contact with the fixed scene: said where it happened, and only there.
+  EXPECT_EQ(t4.find("fixed scene"), std::string::npos) << t4;
+  r[0].body_scene_force_max_n = 0;
+  r[0].arms_scene_force_max_n = 0;
+  EXPECT_EQ(success_table("pour-ov", "w.h5", r).find("fixed scene"), std::string::npos);
+  r[0].body_scene_force_max_n = 812.4;
+  r[0].body_scene_first_touch_s = 7.46;
+  r[0].arms_scene_force_max_n = 31.2;
+  const std::string t5 = success_table("pour-ov", "w.h5", r);
+  EXPECT_NE(t5.find("; trunk or legs hit the fixed scene at 7.5 s (up to 812 N); arms or hands on "
+                    "the fixed scene up to 31 N"),
+            std::string::npos)
+      << t5;
   EXPECT_EQ(carried_object(TaskKind::kPickPlace), "box");
   EXPECT_EQ(carried_object(TaskKind::kPourOv), "cup");
 }

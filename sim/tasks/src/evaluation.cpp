@@ -31,6 +31,8 @@ std::string to_text(TrialEnd end) {
       return "policy ended";
     case TrialEnd::kStopped:
       return "stopped";
+    case TrialEnd::kCollision:
+      return "collision";
   }
   return "?";
 }
@@ -93,6 +95,17 @@ std::string success_table(const std::string& task, const std::string& policy,
         s << line;
       }
       std::snprintf(line, sizeof line, ", pelvis down to %.3f m", t.base_height_min_m);
+      s << line;
+    }
+    if (std::isfinite(t.body_scene_first_touch_s)) {
+      std::snprintf(line, sizeof line,
+                    "; trunk or legs hit the fixed scene at %.1f s (up to %.0f N)",
+                    t.body_scene_first_touch_s, t.body_scene_force_max_n);
+      s << line;
+    }
+    if (t.arms_scene_force_max_n > 0) {
+      std::snprintf(line, sizeof line, "; arms or hands on the fixed scene up to %.0f N",
+                    t.arms_scene_force_max_n);
       s << line;
     }
     if (!t.policy_end.empty()) s << " [policy: " << t.policy_end << "]";

@@ -111,6 +111,17 @@ class World {
   void place_free_body(const std::string& name, const std::array<double, 3>& pos,
                        const std::array<double, 4>& quat = {1, 0, 0, 0});
 
+  /// The robot's contacts with the fixed scene after the latest step: every geom of a body
+  /// welded to the world (the table, the cup's stand, the bowl, walls), but not a plane (the
+  /// floor the feet stand on) and not the movable objects. Normal forces [N], summed over the
+  /// contacts, by the part of the robot that touches. The base is kinematic: a body driven into
+  /// the table is not stopped by it, and this is how much it pushes.
+  struct SceneContact {
+    double trunk_legs_n = 0;  // pelvis, waist, torso, legs: what walking carries into things
+    double arms_hands_n = 0;  // shoulders to finger tips
+  };
+  SceneContact scene_contact() const;
+
   /// World height of a geom's top face (tests: where the table top is).
   double geom_top_z(const std::string& geom) const;
   const robot::RobotModel& model() const;

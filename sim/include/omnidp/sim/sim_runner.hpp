@@ -109,6 +109,10 @@ class SimRunner {
     std::vector<World::FreeBody> bodies;
     std::array<double, 4> base_pose =
         kUnmeasuredPose;  // the pelvis in the world: x, y, z [m], yaw [rad]
+    /// The robot's greatest push on the fixed scene (World::scene_contact) over the steps since
+    /// the previous snapshot, each part's own greatest [N]; NaN before the first step.
+    World::SceneContact scene_contact_max{std::numeric_limits<double>::quiet_NaN(),
+                                          std::numeric_limits<double>::quiet_NaN()};
   };
   Snapshot snapshot() const;
 

@@ -27,6 +27,10 @@ enum class TrialEnd {
   kTimeLimit,  // the task's time limit passed without it
   kPolicyEnd,  // the policy ended (a replay played out, an abort) and the scene settled without it
   kStopped,    // the user stopped the evaluation
+  // The robot's trunk or legs pushed the fixed scene (the table, the stand) harder than the
+  // evaluation allows: a real G1 would have been knocked over or stopped there; the simulated
+  // base is kinematic and would have walked on through. A failure.
+  kCollision,
 };
 std::string to_text(TrialEnd end);
 
@@ -53,6 +57,14 @@ struct TrialResult {
   // the floor). NaN when never seen.
   double base_turn_toward_object_max_rad = std::numeric_limits<double>::quiet_NaN();
   double base_height_min_m = std::numeric_limits<double>::quiet_NaN();
+  // The robot against the fixed scene (table, stand, bowl; the simulator's scene_contact): the
+  // greatest normal force of its trunk and legs and of its arms and hands [N], and the simulated
+  // time its trunk or legs first touched it [s]. The simulated base is kinematic, so a policy
+  // that walks into the table is not stopped by it: this says it did. NaN when never measured;
+  // the first touch NaN also when it never touched (its force then reads 0).
+  double body_scene_force_max_n = std::numeric_limits<double>::quiet_NaN();
+  double arms_scene_force_max_n = std::numeric_limits<double>::quiet_NaN();
+  double body_scene_first_touch_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The object `object_rise_max_m` follows: "box" (pick-place), "cup" (pour-ov).
