@@ -134,7 +134,8 @@ nlohmann::json to_json(const TrialResult& t) {
           {"base_height_min_m", measured(t.base_height_min_m)},
           {"body_scene_force_max_n", measured(t.body_scene_force_max_n)},
           {"arms_scene_force_max_n", measured(t.arms_scene_force_max_n)},
-          {"body_scene_first_touch_s", measured(t.body_scene_first_touch_s)}};
+          {"body_scene_first_touch_s", measured(t.body_scene_first_touch_s)},
+          {"sim_lag_given_up_s", measured(t.sim_lag_given_up_s)}};
 }
 
 // A trial's recorded episode, or null when it was not recorded.
@@ -388,6 +389,7 @@ Run add_eval(CLI::App& app) {
                 break;
               }
             }
+            r.sim_lag_given_up_s = snap->lag_given_up_s;
             r.duration_s = snap->sim_time_s;
             // Success is a state that lasts (a box carried low over the zone is not yet put
             // down): the predicate holding for success_hold_s, or holding when the trial ends.

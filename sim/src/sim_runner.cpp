@@ -284,7 +284,8 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
       std::optional<Snapshot> snap;
       if (st.sim_time_s >= next_snapshot) {
         next_snapshot = st.sim_time_s + o.snapshot_period_s;
-        snap = Snapshot{st.sim_time_s, s.world->free_bodies(), s.world->base_pose(), contact_max};
+        snap = Snapshot{st.sim_time_s, s.world->free_bodies(), s.world->base_pose(), contact_max,
+                        st.lag_given_up_s};
         contact_max = {};
       }
       std::lock_guard lock(s.pose_mutex);

@@ -119,6 +119,7 @@ for res in (replay, hold, fast):
     r0 = res["results"][0]
     assert r0["body_scene_force_max_n"] == 0 and r0["body_scene_first_touch_s"] is None, r0
     assert r0["arms_scene_force_max_n"] is not None and r0["arms_scene_force_max_n"] >= 0, r0
+    assert r0["sim_lag_given_up_s"] is not None and r0["sim_lag_given_up_s"] >= 0, r0
 hb = hold["results"][0]
 assert hb["base_travel_max_m"] < 0.005 and hb["base_turn_max_rad"] < 0.005, hb
 assert abs(hb["base_turn_toward_object_max_rad"]) < 0.005, hb  # measured, and no turn

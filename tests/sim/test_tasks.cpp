@@ -249,6 +249,10 @@ TEST(TaskEvaluation, TableCountsFinishedTrialsOnly) {
                     "the fixed scene up to 31 N"),
             std::string::npos)
       << t5;
+  EXPECT_EQ(t5.find("behind real time"), std::string::npos) << t5;
+  r[0].sim_lag_given_up_s = 0.734;
+  const std::string t6 = success_table("pour-ov", "w.h5", r);
+  EXPECT_NE(t6.find("; the simulator fell 0.73 s behind real time"), std::string::npos) << t6;
   EXPECT_EQ(carried_object(TaskKind::kPickPlace), "box");
   EXPECT_EQ(carried_object(TaskKind::kPourOv), "cup");
 }

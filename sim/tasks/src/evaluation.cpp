@@ -108,6 +108,11 @@ std::string success_table(const std::string& task, const std::string& policy,
                     t.arms_scene_force_max_n);
       s << line;
     }
+    if (t.sim_lag_given_up_s > 0) {
+      std::snprintf(line, sizeof line, "; the simulator fell %.2f s behind real time",
+                    t.sim_lag_given_up_s);
+      s << line;
+    }
     if (!t.policy_end.empty()) s << " [policy: " << t.policy_end << "]";
     s << "\n";
   }

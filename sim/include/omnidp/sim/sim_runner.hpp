@@ -113,6 +113,9 @@ class SimRunner {
     /// the previous snapshot, each part's own greatest [N]; NaN before the first step.
     World::SceneContact scene_contact_max{std::numeric_limits<double>::quiet_NaN(),
                                           std::numeric_limits<double>::quiet_NaN()};
+    /// SimStats::lag_given_up_s so far [s of simulated time]: how far the simulation has fallen
+    /// behind real time (x speed) beyond what it caught up; NaN before the first step.
+    double lag_given_up_s = std::numeric_limits<double>::quiet_NaN();
   };
   Snapshot snapshot() const;
 

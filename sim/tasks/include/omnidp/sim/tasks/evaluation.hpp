@@ -65,6 +65,9 @@ struct TrialResult {
   double body_scene_force_max_n = std::numeric_limits<double>::quiet_NaN();
   double arms_scene_force_max_n = std::numeric_limits<double>::quiet_NaN();
   double body_scene_first_touch_s = std::numeric_limits<double>::quiet_NaN();
+  // Simulated time the simulator gave up to keep pace with real time (a starved CPU) [s]: the
+  // trial did not run at the requested speed for that long. NaN when never measured.
+  double sim_lag_given_up_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The object `object_rise_max_m` follows: "box" (pick-place), "cup" (pour-ov).
