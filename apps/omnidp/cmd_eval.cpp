@@ -375,21 +375,18 @@ Run add_eval(CLI::App& app) {
               if (!(turn <= r.base_turn_max_rad)) r.base_turn_max_rad = turn;
               if (!(b[2] >= r.base_height_min_m)) r.base_height_min_m = b[2];
             }
+            r.sim_lag_given_up_s = snap->lag_given_up_s;
+            // Cumulative over every step of the trial (the snapshot keeps them).
             if (const auto& c = snap->scene_contact_max; std::isfinite(c.trunk_legs_n)) {
-              // NaN at first: each comparison is then false and takes the value.
-              if (!(c.trunk_legs_n <= r.body_scene_force_max_n))
-                r.body_scene_force_max_n = c.trunk_legs_n;
-              if (!(c.arms_hands_n <= r.arms_scene_force_max_n))
-                r.arms_scene_force_max_n = c.arms_hands_n;
-              if (c.trunk_legs_n > 0 && std::isnan(r.body_scene_first_touch_s))
-                r.body_scene_first_touch_s = snap->sim_time_s;
+              r.body_scene_force_max_n = c.trunk_legs_n;
+              r.arms_scene_force_max_n = c.arms_hands_n;
+              r.body_scene_first_touch_s = snap->body_scene_first_touch_s;
               if (c.trunk_legs_n > collision_limit_n) {
                 r.end = TrialEnd::kCollision;
                 r.duration_s = snap->sim_time_s;
                 break;
               }
             }
-            r.sim_lag_given_up_s = snap->lag_given_up_s;
             r.duration_s = snap->sim_time_s;
             // Success is a state that lasts (a box carried low over the zone is not yet put
             // down): the predicate holding for success_hold_s, or holding when the trial ends.

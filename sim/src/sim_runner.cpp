@@ -242,7 +242,8 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
   std::vector<float> cloud;    // PointCloud2 frame being collected
   uint16_t udp_cnt = 0;
   double next_imu = 0, next_progress = 1.0, next_cloud = 0.1, next_snapshot = 0;
-  World::SceneContact contact_max;  // over the steps since the last snapshot
+  World::SceneContact contact_max;                                  // over every step of this run
+  double first_touch_s = std::numeric_limits<double>::quiet_NaN();  // trunk or legs, first step
   std::vector<float> rays;
   // Sends the first n pending points as one Livox packet: 96, as the MID-360 does, except where
   // the clock skips a lag given up (the points before it go out on their own).
@@ -265,6 +266,21 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
     pending.t_ns.erase(pending.t_ns.begin(), pending.t_ns.begin() + k);
     pending.reflectivity.erase(pending.reflectivity.begin(), pending.reflectivity.begin() + k);
   };
+  // Publishes the PointCloud2 frame collected so far, stamped `stamp_ns` (sensor clock).
+  const auto publish_cloud = [&](uint64_t stamp_ns) {
+    robot::PointCloud2 pc;
+    pc.frame_id = "livox_frame";
+    pc.stamp_sec = static_cast<int32_t>(stamp_ns / 1'000'000'000);
+    pc.stamp_nanosec = static_cast<uint32_t>(stamp_ns % 1'000'000'000);
+    pc.width = static_cast<uint32_t>(cloud.size() / 3);
+    pc.point_step = 12;
+    pc.row_step = pc.width * 12;
+    pc.fields = {{"x", 0, 7, 1}, {"y", 4, 7, 1}, {"z", 8, 7, 1}};
+    pc.data.resize(cloud.size() * 4);
+    std::memcpy(pc.data.data(), cloud.data(), pc.data.size());
+    s.wire->publish(o.pointcloud2_topic, pc);
+    cloud.clear();
+  };
   while (!stop && (o.duration_s <= 0 || st.sim_time_s < o.duration_s)) {
     const auto base = s.apply_commands();
     {
@@ -281,12 +297,12 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
       const World::SceneContact contact = s.world->scene_contact();
       contact_max.trunk_legs_n = std::max(contact_max.trunk_legs_n, contact.trunk_legs_n);
       contact_max.arms_hands_n = std::max(contact_max.arms_hands_n, contact.arms_hands_n);
+      if (contact.trunk_legs_n > 0 && std::isnan(first_touch_s)) first_touch_s = st.sim_time_s;
       std::optional<Snapshot> snap;
       if (st.sim_time_s >= next_snapshot) {
         next_snapshot = st.sim_time_s + o.snapshot_period_s;
-        snap = Snapshot{st.sim_time_s, s.world->free_bodies(), s.world->base_pose(), contact_max,
-                        st.lag_given_up_s};
-        contact_max = {};
+        snap = Snapshot{st.sim_time_s, s.world->free_bodies(), s.world->base_pose(),
+                        contact_max,   first_touch_s,          st.lag_given_up_s};
       }
       std::lock_guard lock(s.pose_mutex);
       s.latest_base_pose = s.world->base_pose();
@@ -365,18 +381,7 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
     }
     if (o.lidar_pointcloud2 && st.sim_time_s >= next_cloud) {  // 10 Hz PointCloud2 frames
       next_cloud += 0.1;
-      robot::PointCloud2 pc;
-      pc.frame_id = "livox_frame";
-      pc.stamp_sec = static_cast<int32_t>(sensor_ns / 1'000'000'000);
-      pc.stamp_nanosec = static_cast<uint32_t>(sensor_ns % 1'000'000'000);
-      pc.width = static_cast<uint32_t>(cloud.size() / 3);
-      pc.point_step = 12;
-      pc.row_step = pc.width * 12;
-      pc.fields = {{"x", 0, 7, 1}, {"y", 4, 7, 1}, {"z", 8, 7, 1}};
-      pc.data.resize(cloud.size() * 4);
-      std::memcpy(pc.data.data(), cloud.data(), pc.data.size());
-      s.wire->publish(o.pointcloud2_topic, pc);
-      cloud.clear();
+      publish_cloud(sensor_ns);
     }
 
     st.wall_time_s = std::chrono::duration<double>(Clock::now() - wall0).count();
@@ -392,20 +397,22 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
       progress(st);
     }
     if (o.speed > 0) {
+      // Sleep first, then judge the lag: a stall in the sleep itself (a starved thread wakes
+      // late) is seen before the next step is stamped.
       const auto due = schedule0 + std::chrono::duration_cast<Clock::duration>(
                                        std::chrono::duration<double>(st.sim_time_s / o.speed));
+      std::this_thread::sleep_until(due);
       const auto now = Clock::now();
       const double lag_s = std::chrono::duration<double>(now - due).count() * o.speed;
       if (lag_s > o.max_lag_s) {  // too far behind to catch up: start the schedule again
         schedule0 += now - due;
         st.lag_given_up_s += lag_s;
         ++st.lag_resyncs;
-        if (!clock_drive.on) {
+        if (!clock_drive.on) {  // what was measured before the skip goes out with its stamps
           if (pending.size() > 0) send_points(pending.size());
+          if (o.lidar_pointcloud2 && !cloud.empty()) publish_cloud(sensor_ns);
           sensor_skipped_s += lag_s;
         }
-      } else {
-        std::this_thread::sleep_until(due);
       }
     }
   }

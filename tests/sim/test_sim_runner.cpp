@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <climits>
+#include <cmath>
 #include <cstdio>
 #include <mutex>
 #include <thread>
@@ -185,4 +186,35 @@ TEST(SimRunner, AStallIsGivenUpNotCaughtUpInABurst) {
   for (const auto& [host_ns, sensor_ns] : frames)
     if (host_ns - static_cast<int64_t>(sensor_ns) - least_ns > 300'000'000) ++late;
   EXPECT_LE(late, 2) << "frames arriving more than 0.3 s later than their sensor time says";
+}
+
+// A snapshot keeps the robot's greatest push on the fixed scene over every step so far, and the
+// first step its trunk or legs touched it: a reader that looks less often misses nothing.
+TEST(SimRunner, SnapshotsKeepTheGreatestSceneContactSinceTheStart) {
+  for (const bool bench : {false, true}) {
+    sim::SimOptions so;
+    so.dds.domain_id = test::dds_domain();
+    so.lidar_udp = false;
+    so.speed = 0;
+    so.duration_s = 0.2;
+    // A bench through the shins from the first step, or nothing.
+    so.world.scene_xml =
+        std::string("<scene><geom name=\"floor\" type=\"plane\" size=\"5 5 0.1\"/>") +
+        (bench ? "<geom type=\"box\" pos=\"0.05 0 0.25\" size=\"0.03 0.4 0.05\"/>" : "") +
+        "</scene>";
+    sim::SimRunner runner(so);
+    std::atomic<bool> stop{false};
+    runner.run(stop);
+    const auto snap = runner.snapshot();
+    SCOPED_TRACE(bench ? "bench" : "no bench");
+    ASSERT_TRUE(std::isfinite(snap.scene_contact_max.trunk_legs_n));
+    if (bench) {
+      EXPECT_GT(snap.scene_contact_max.trunk_legs_n, 0);
+      EXPECT_NEAR(snap.body_scene_first_touch_s, so.world.timestep_s, 1e-9);  // the first step
+    } else {
+      EXPECT_EQ(snap.scene_contact_max.trunk_legs_n, 0);
+      EXPECT_EQ(snap.scene_contact_max.arms_hands_n, 0);
+      EXPECT_TRUE(std::isnan(snap.body_scene_first_touch_s));
+    }
+  }
 }
