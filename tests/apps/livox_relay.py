@@ -22,6 +22,7 @@ for off in (0, 100):
 out = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
 counts = {"forward": 0, "drop": 0, "restart": 0}
 base = None
+mode = "forward"
 
 
 def done(*_):
@@ -33,10 +34,10 @@ signal.signal(signal.SIGTERM, done)
 while True:
     for key, _ in sel.select(timeout=0.1):
         data = key.fileobj.recv(65536)
-        try:
-            mode = open(control).read().strip() or "forward"
+        try:  # an empty or unreadable file keeps the mode in force
+            mode = open(control).read().strip() or mode
         except OSError:
-            mode = "forward"
+            pass
         counts[mode] = counts.get(mode, 0) + 1
         if mode == "drop":
             continue

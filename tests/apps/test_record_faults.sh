@@ -91,7 +91,11 @@ fi
 # The simulator's LiDAR reaches the recorder through a relay (tests/apps/livox_relay.py) that
 # drops every packet for 2 s, then relays them with the sensor clock started again near 0.
 relay_port=$((port + 1000))
-echo forward >"$tmp/relay_mode"
+# The relay reads its mode for every packet: each mode is written whole (a new file moved into
+# place), never seen half-written. (`echo > file` truncates first: a packet read in that moment
+# would go out as `forward`, on the old clock, among the restarted ones.)
+relay_mode() { echo "$1" >"$tmp/relay_mode.new" && mv "$tmp/relay_mode.new" "$tmp/relay_mode"; }
+relay_mode forward
 $py "$(dirname "$0")/livox_relay.py" $port $relay_port "$tmp/relay_mode" 2>"$tmp/relay.err" &
 relay_pid=$!
 trap 'kill -CONT $sim_pid 2>/dev/null; kill $sim_pid $relay_pid 2>/dev/null; rm -rf "$tmp"' EXIT
@@ -100,9 +104,9 @@ port=$relay_port
 start_record lidar 6
 port=$saved_port
 sleep 1.5
-echo drop >"$tmp/relay_mode"
+relay_mode drop
 sleep 2
-echo restart >"$tmp/relay_mode"
+relay_mode restart
 wait $rec || { cat "$tmp/lidar.err"; fail "record exited non-zero when the LiDAR stopped and restarted"; }
 kill $relay_pid 2>/dev/null
 wait $relay_pid 2>/dev/null
