@@ -119,6 +119,13 @@ nlohmann::json measured(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json();
 }
 
+// Where the trunk or legs touched the fixed scene: {"robot_body", "scene_geom"}, or null when
+// they never did.
+nlohmann::json scene_touch_json(const std::string& robot_body, const std::string& scene_geom) {
+  if (robot_body.empty()) return nullptr;
+  return {{"robot_body", robot_body}, {"scene_geom", scene_geom}};
+}
+
 nlohmann::json to_json(const TrialResult& t) {
   return {{"trial", t.index},
           {"layout_seed", t.layout_seed},
@@ -135,6 +142,10 @@ nlohmann::json to_json(const TrialResult& t) {
           {"body_scene_force_max_n", measured(t.body_scene_force_max_n)},
           {"arms_scene_force_max_n", measured(t.arms_scene_force_max_n)},
           {"body_scene_first_touch_s", measured(t.body_scene_first_touch_s)},
+          {"body_scene_first_touch_where", scene_touch_json(t.body_scene_first_touch_robot_body,
+                                                            t.body_scene_first_touch_scene_geom)},
+          {"body_scene_force_max_where",
+           scene_touch_json(t.body_scene_force_max_robot_body, t.body_scene_force_max_scene_geom)},
           {"sim_lag_given_up_s", measured(t.sim_lag_given_up_s)}};
 }
 
@@ -381,6 +392,10 @@ Run add_eval(CLI::App& app) {
               r.body_scene_force_max_n = c.trunk_legs_n;
               r.arms_scene_force_max_n = c.arms_hands_n;
               r.body_scene_first_touch_s = snap->body_scene_first_touch_s;
+              r.body_scene_first_touch_robot_body = snap->body_scene_first_touch.robot_body;
+              r.body_scene_first_touch_scene_geom = snap->body_scene_first_touch.scene_geom;
+              r.body_scene_force_max_robot_body = c.trunk_legs_hardest.robot_body;
+              r.body_scene_force_max_scene_geom = c.trunk_legs_hardest.scene_geom;
               if (c.trunk_legs_n > collision_limit_n) {
                 r.end = TrialEnd::kCollision;
                 r.duration_s = snap->sim_time_s;

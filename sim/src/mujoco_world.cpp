@@ -423,6 +423,8 @@ World::SceneContact World::scene_contact() const {
   const Impl& s = *impl_;
   using Role = Impl::GeomRole;
   SceneContact out;
+  int hardest = -1;  // the trunk's or legs' contact with the greatest normal force
+  double hardest_n = 0;
   for (int i = 0; i < s.d->ncon; ++i) {
     const mjContact& c = s.d->contact[i];
     Role a = s.geom_role[static_cast<size_t>(c.geom1)],
@@ -431,7 +433,33 @@ World::SceneContact World::scene_contact() const {
     if (b != Role::kFixedScene || (a != Role::kTrunkLegs && a != Role::kArmsHands)) continue;
     mjtNum force[6];
     mj_contactForce(s.m, s.d, i, force);  // contact frame: force[0] is the normal
-    (a == Role::kTrunkLegs ? out.trunk_legs_n : out.arms_hands_n) += std::abs(force[0]);
+    const double normal_n = std::abs(force[0]);
+    if (a == Role::kArmsHands) {
+      out.arms_hands_n += normal_n;
+      continue;
+    }
+    out.trunk_legs_n += normal_n;
+    if (normal_n > hardest_n || hardest < 0) {
+      hardest_n = normal_n;
+      hardest = i;
+    }
+  }
+  if (hardest >= 0) {
+    const mjContact& c = s.d->contact[hardest];
+    const bool scene_first = s.geom_role[static_cast<size_t>(c.geom1)] == Role::kFixedScene;
+    const int robot_geom = scene_first ? c.geom2 : c.geom1;
+    const int scene_geom = scene_first ? c.geom1 : c.geom2;
+    const auto body_name = [&](int body) {
+      const char* n = mj_id2name(s.m, mjOBJ_BODY, body);
+      return n && *n ? std::string(n) : "body " + std::to_string(body);
+    };
+    out.trunk_legs_hardest.robot_body = body_name(s.m->geom_bodyid[robot_geom]);
+    const char* g = mj_id2name(s.m, mjOBJ_GEOM, scene_geom);
+    out.trunk_legs_hardest.scene_geom =
+        g && *g ? std::string(g)
+                : "geom " + std::to_string(scene_geom) + " of " +
+                      (s.m->geom_bodyid[scene_geom] == 0 ? std::string("the world")
+                                                         : body_name(s.m->geom_bodyid[scene_geom]));
   }
   return out;
 }

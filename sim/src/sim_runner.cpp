@@ -244,6 +244,7 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
   double next_imu = 0, next_progress = 1.0, next_cloud = 0.1, next_snapshot = 0;
   World::SceneContact contact_max;                                  // over every step of this run
   double first_touch_s = std::numeric_limits<double>::quiet_NaN();  // trunk or legs, first step
+  World::SceneTouch first_touch;                                    // its hardest contact
   std::vector<float> rays;
   // Sends the first n pending points as one Livox packet: 96, as the MID-360 does, except where
   // the clock skips a lag given up (the points before it go out on their own).
@@ -295,14 +296,21 @@ SimStats SimRunner::run(const std::atomic<bool>& stop,
     st.sim_time_s = s.world->time_s();
     {
       const World::SceneContact contact = s.world->scene_contact();
-      contact_max.trunk_legs_n = std::max(contact_max.trunk_legs_n, contact.trunk_legs_n);
+      if (contact.trunk_legs_n > contact_max.trunk_legs_n) {
+        contact_max.trunk_legs_n = contact.trunk_legs_n;
+        contact_max.trunk_legs_hardest = contact.trunk_legs_hardest;
+      }
       contact_max.arms_hands_n = std::max(contact_max.arms_hands_n, contact.arms_hands_n);
-      if (contact.trunk_legs_n > 0 && std::isnan(first_touch_s)) first_touch_s = st.sim_time_s;
+      if (contact.trunk_legs_n > 0 && std::isnan(first_touch_s)) {
+        first_touch_s = st.sim_time_s;
+        first_touch = contact.trunk_legs_hardest;
+      }
       std::optional<Snapshot> snap;
       if (st.sim_time_s >= next_snapshot) {
         next_snapshot = st.sim_time_s + o.snapshot_period_s;
-        snap = Snapshot{st.sim_time_s, s.world->free_bodies(), s.world->base_pose(),
-                        contact_max,   first_touch_s,          st.lag_given_up_s};
+        snap = Snapshot{st.sim_time_s,    s.world->free_bodies(), s.world->base_pose(),
+                        contact_max,      first_touch_s,          first_touch,
+                        st.lag_given_up_s};
       }
       std::lock_guard lock(s.pose_mutex);
       s.latest_base_pose = s.world->base_pose();

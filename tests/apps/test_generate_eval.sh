@@ -118,6 +118,7 @@ assert fast["trials"] == 1 and fast["results"][0]["layout_seed"] == replay["resu
 for res in (replay, hold, fast):
     r0 = res["results"][0]
     assert r0["body_scene_force_max_n"] == 0 and r0["body_scene_first_touch_s"] is None, r0
+    assert r0["body_scene_first_touch_where"] is None and r0["body_scene_force_max_where"] is None, r0
     assert r0["arms_scene_force_max_n"] is not None and r0["arms_scene_force_max_n"] >= 0, r0
     assert r0["sim_lag_given_up_s"] is not None and r0["sim_lag_given_up_s"] >= 0, r0
 hb = hold["results"][0]
@@ -192,6 +193,7 @@ print(f"plan: turn {turn:.2f} rad, cup at y {cup_y:.3f}; replayed: turned {t['ba
       f"towards the cup {t['base_turn_toward_object_max_rad']:.2f} rad")
 assert t["base_turn_toward_object_max_rad"] > 0.8 * abs(turn), t
 assert t["body_scene_force_max_n"] == 0 and t["body_scene_first_touch_s"] is None, t  # walks clear
+assert t["body_scene_first_touch_where"] is None, t
 assert abs(t["base_turn_toward_object_max_rad"] - t["base_turn_max_rad"]) < 0.02, t  # never away
 PY
 echo PASS

@@ -187,17 +187,36 @@ TEST(MujocoWorld, SceneContactSaysWhichPartOfTheRobotPushesOnTheFixedScene) {
   const auto still = w.scene_contact();
   EXPECT_EQ(still.trunk_legs_n, 0);
   EXPECT_EQ(still.arms_hands_n, 0);
+  EXPECT_TRUE(still.trunk_legs_hardest.empty());
   // Forward at 0.4 m/s for 1.5 s: the shins reach the bench's face (0.40 m ahead) on the way.
   double legs_max = 0, arms_max = 0;
+  std::set<std::string> touched_bodies, touched_geoms;
   for (int k = 0; k < 750; ++k) {
     w.step({0.4, 0, 0});
     const auto c = w.scene_contact();
     legs_max = std::max(legs_max, c.trunk_legs_n);
     arms_max = std::max(arms_max, c.arms_hands_n);
+    EXPECT_EQ(c.trunk_legs_hardest.empty(), c.trunk_legs_n == 0) << "at step " << k;
+    if (!c.trunk_legs_hardest.empty()) {
+      touched_bodies.insert(c.trunk_legs_hardest.robot_body);
+      touched_geoms.insert(c.trunk_legs_hardest.scene_geom);
+    }
   }
-  std::printf("walked into the bench: legs up to %.0f N, arms %.0f N\n", legs_max, arms_max);
+  std::string bodies;
+  for (const auto& b : touched_bodies) bodies += " " + b;
+  std::printf("walked into the bench: legs up to %.0f N, arms %.0f N; hardest on it:%s\n", legs_max,
+              arms_max, bodies.c_str());
   EXPECT_GT(legs_max, 10) << "the legs were driven into the bench";
   EXPECT_EQ(arms_max, 0);
+  // The bench's geom has no name: it is named by its body. Only legs (the shins' height).
+  ASSERT_EQ(touched_geoms.size(), 1u);
+  EXPECT_TRUE(touched_geoms.begin()->starts_with("geom ") &&
+              touched_geoms.begin()->ends_with(" of bench"))
+      << *touched_geoms.begin();
+  for (const auto& b : touched_bodies)
+    EXPECT_TRUE(b.find("knee") != std::string::npos || b.find("ankle") != std::string::npos ||
+                b.find("hip") != std::string::npos)
+        << b << " is not a leg link";
   // A world with the post only: side-step to the right until something touches it.
   o.scene_xml =
       "<scene>\n"

@@ -200,7 +200,8 @@ TEST(SimRunner, SnapshotsKeepTheGreatestSceneContactSinceTheStart) {
     // A bench through the shins from the first step, or nothing.
     so.world.scene_xml =
         std::string("<scene><geom name=\"floor\" type=\"plane\" size=\"5 5 0.1\"/>") +
-        (bench ? "<geom type=\"box\" pos=\"0.05 0 0.25\" size=\"0.03 0.4 0.05\"/>" : "") +
+        (bench ? "<geom name=\"bench\" type=\"box\" pos=\"0.05 0 0.25\" size=\"0.03 0.4 0.05\"/>"
+               : "") +
         "</scene>";
     sim::SimRunner runner(so);
     std::atomic<bool> stop{false};
@@ -211,10 +212,22 @@ TEST(SimRunner, SnapshotsKeepTheGreatestSceneContactSinceTheStart) {
     if (bench) {
       EXPECT_GT(snap.scene_contact_max.trunk_legs_n, 0);
       EXPECT_NEAR(snap.body_scene_first_touch_s, so.world.timestep_s, 1e-9);  // the first step
+      // Where: the bench, by a body of the legs (it stands at shin height).
+      EXPECT_EQ(snap.body_scene_first_touch.scene_geom, "bench");
+      EXPECT_EQ(snap.scene_contact_max.trunk_legs_hardest.scene_geom, "bench");
+      for (const auto& body : {snap.body_scene_first_touch.robot_body,
+                               snap.scene_contact_max.trunk_legs_hardest.robot_body})
+        EXPECT_NE(body.find("knee"), std::string::npos) << body;
+      std::printf("the bench through the shins: first %s, hardest %s (%.0f N)\n",
+                  snap.body_scene_first_touch.robot_body.c_str(),
+                  snap.scene_contact_max.trunk_legs_hardest.robot_body.c_str(),
+                  snap.scene_contact_max.trunk_legs_n);
     } else {
       EXPECT_EQ(snap.scene_contact_max.trunk_legs_n, 0);
       EXPECT_EQ(snap.scene_contact_max.arms_hands_n, 0);
       EXPECT_TRUE(std::isnan(snap.body_scene_first_touch_s));
+      EXPECT_TRUE(snap.body_scene_first_touch.empty());
+      EXPECT_TRUE(snap.scene_contact_max.trunk_legs_hardest.empty());
     }
   }
 }

@@ -245,10 +245,19 @@ TEST(TaskEvaluation, TableCountsFinishedTrialsOnly) {
   r[0].body_scene_first_touch_s = 7.46;
   r[0].arms_scene_force_max_n = 31.2;
   const std::string t5 = success_table("pour-ov", "w.h5", r);
-  EXPECT_NE(t5.find("; trunk or legs hit the fixed scene at 7.5 s (up to 812 N); arms or hands on "
+  EXPECT_NE(t5.find("; trunk or legs hit the fixed scene at 7.5 s, up to 812 N; arms or hands on "
                     "the fixed scene up to 31 N"),
             std::string::npos)
       << t5;
+  r[0].body_scene_first_touch_robot_body = "left_knee_link";
+  r[0].body_scene_first_touch_scene_geom = "table_top";
+  r[0].body_scene_force_max_robot_body = "torso_link";
+  r[0].body_scene_force_max_scene_geom = "cup_stand";
+  const std::string t5b = success_table("pour-ov", "w.h5", r);
+  EXPECT_NE(t5b.find("; trunk or legs hit the fixed scene at 7.5 s (left_knee_link on table_top), "
+                     "up to 812 N (torso_link on cup_stand); arms"),
+            std::string::npos)
+      << t5b;
   EXPECT_EQ(t5.find("behind real time"), std::string::npos) << t5;
   r[0].sim_lag_given_up_s = 0.734;
   const std::string t6 = success_table("pour-ov", "w.h5", r);

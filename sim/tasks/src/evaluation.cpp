@@ -98,10 +98,15 @@ std::string success_table(const std::string& task, const std::string& policy,
       s << line;
     }
     if (std::isfinite(t.body_scene_first_touch_s)) {
-      std::snprintf(line, sizeof line,
-                    "; trunk or legs hit the fixed scene at %.1f s (up to %.0f N)",
-                    t.body_scene_first_touch_s, t.body_scene_force_max_n);
+      std::snprintf(line, sizeof line, "; trunk or legs hit the fixed scene at %.1f s",
+                    t.body_scene_first_touch_s);
       s << line;
+      const auto where = [](const std::string& body, const std::string& geom) {
+        return body.empty() ? std::string() : " (" + body + " on " + geom + ")";
+      };
+      s << where(t.body_scene_first_touch_robot_body, t.body_scene_first_touch_scene_geom);
+      std::snprintf(line, sizeof line, ", up to %.0f N", t.body_scene_force_max_n);
+      s << line << where(t.body_scene_force_max_robot_body, t.body_scene_force_max_scene_geom);
     }
     if (t.arms_scene_force_max_n > 0) {
       std::snprintf(line, sizeof line, "; arms or hands on the fixed scene up to %.0f N",

@@ -116,9 +116,18 @@ class World {
   /// floor the feet stand on) and not the movable objects. Normal forces [N], summed over the
   /// contacts, by the part of the robot that touches. The base is kinematic: a body driven into
   /// the table is not stopped by it, and this is how much it pushes.
+  /// Where one contact was: the robot's body (its URDF link) and the fixed scene's geom (its
+  /// name in the scene; unnamed: "geom N of body B"). Both empty: no contact.
+  struct SceneTouch {
+    std::string robot_body;
+    std::string scene_geom;
+    bool empty() const { return robot_body.empty(); }
+  };
   struct SceneContact {
     double trunk_legs_n = 0;  // pelvis, waist, torso, legs: what walking carries into things
     double arms_hands_n = 0;  // shoulders to finger tips
+    /// The trunk's or legs' contact with the greatest normal force in this step (empty: none).
+    SceneTouch trunk_legs_hardest;
   };
   SceneContact scene_contact() const;
 

@@ -110,12 +110,14 @@ class SimRunner {
     std::array<double, 4> base_pose =
         kUnmeasuredPose;  // the pelvis in the world: x, y, z [m], yaw [rad]
     /// The robot's greatest push on the fixed scene (World::scene_contact) over every step since
-    /// run() began, each part's own greatest [N], and the simulated time of the first step whose
-    /// trunk or legs touched it (NaN: none yet): whoever reads snapshots less often than they
-    /// are taken misses no step. NaN before the first step.
-    World::SceneContact scene_contact_max{std::numeric_limits<double>::quiet_NaN(),
-                                          std::numeric_limits<double>::quiet_NaN()};
+    /// run() began, each part's own greatest [N] (trunk_legs_hardest: that step's hardest
+    /// contact), and the simulated time of the first step whose trunk or legs touched it (NaN:
+    /// none yet) with that step's hardest contact: whoever reads snapshots less often than they
+    /// are taken misses no step. NaN (and empty) before the first step.
+    World::SceneContact scene_contact_max{
+        std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN(), {}};
     double body_scene_first_touch_s = std::numeric_limits<double>::quiet_NaN();
+    World::SceneTouch body_scene_first_touch;
     /// SimStats::lag_given_up_s as of the step before this snapshot [s of simulated time]: how
     /// far the simulation has fallen behind real time (x speed) beyond what it caught up; NaN
     /// before the first step.

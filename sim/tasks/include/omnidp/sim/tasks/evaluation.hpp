@@ -65,6 +65,11 @@ struct TrialResult {
   double body_scene_force_max_n = std::numeric_limits<double>::quiet_NaN();
   double arms_scene_force_max_n = std::numeric_limits<double>::quiet_NaN();
   double body_scene_first_touch_s = std::numeric_limits<double>::quiet_NaN();
+  // Where the trunk or legs touched (the hardest contact of that step): at the first touch and
+  // at the greatest force, the robot's body (URDF link) and the scene's geom ("table_top",
+  // "cup_stand", ...). Empty when they never touched or it was never measured.
+  std::string body_scene_first_touch_robot_body, body_scene_first_touch_scene_geom;
+  std::string body_scene_force_max_robot_body, body_scene_force_max_scene_geom;
   // Simulated time the simulator gave up to keep pace with real time (a starved CPU) [s]: the
   // trial did not run at the requested speed for that long. NaN when never measured.
   double sim_lag_given_up_s = std::numeric_limits<double>::quiet_NaN();
