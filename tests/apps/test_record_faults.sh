@@ -70,8 +70,9 @@ s = info["streams"]
 assert s["proprio"]["gaps"] >= 1 and s["proprio"]["max_gap_s"] > 1.8, s["proprio"]
 li = info["lidar_input"]
 assert li is not None and li["packets"] > 0, li
-# The simulator catches up after a freeze: its LiDAR frames keep their sensor times, inside the
-# silence, where no joint state was measured. Validate must name such frames (sync.proprio).
+# The simulator gives a freeze up (docs/sim.md, Pacing) and its LiDAR's clock skips it, as a real
+# sensor's runs on: no frame should lie inside the silence. One that does (a simulator that caught
+# up instead) has no measured joint state there, and validate must name it (sync.proprio).
 inside = ((ft > before + 20e6) & (ft < after - 20e6)).sum()
 assert inside == 0 or "sync.proprio" in open(sys.argv[3]).read(), "frames inside the silence not named by validate"
 print(f"frozen 2 s: joint-state gap {gap:.2f} s, reported; {len(ft)} frames, {inside} of them stamped inside the silence,"
