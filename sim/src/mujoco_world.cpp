@@ -423,7 +423,7 @@ World::SceneContact World::scene_contact() const {
   const Impl& s = *impl_;
   using Role = Impl::GeomRole;
   SceneContact out;
-  int hardest = -1;  // the trunk's or legs' contact with the greatest normal force
+  int hardest = -1;  // the trunk's or legs' contact with the greatest normal force (> 0)
   double hardest_n = 0;
   for (int i = 0; i < s.d->ncon; ++i) {
     const mjContact& c = s.d->contact[i];
@@ -439,7 +439,7 @@ World::SceneContact World::scene_contact() const {
       continue;
     }
     out.trunk_legs_n += normal_n;
-    if (normal_n > hardest_n || hardest < 0) {
+    if (normal_n > hardest_n) {  // a contact without force (inside the margin) names nothing
       hardest_n = normal_n;
       hardest = i;
     }

@@ -111,22 +111,24 @@ class World {
   void place_free_body(const std::string& name, const std::array<double, 3>& pos,
                        const std::array<double, 4>& quat = {1, 0, 0, 0});
 
-  /// The robot's contacts with the fixed scene after the latest step: every geom of a body
-  /// welded to the world (the table, the cup's stand, the bowl, walls), but not a plane (the
-  /// floor the feet stand on) and not the movable objects. Normal forces [N], summed over the
-  /// contacts, by the part of the robot that touches. The base is kinematic: a body driven into
-  /// the table is not stopped by it, and this is how much it pushes.
   /// Where one contact was: the robot's body (its URDF link) and the fixed scene's geom (its
-  /// name in the scene; unnamed: "geom N of body B"). Both empty: no contact.
+  /// name in the scene; unnamed: "geom N of B", B its body or "the world"). Both empty: no
+  /// contact.
   struct SceneTouch {
     std::string robot_body;
     std::string scene_geom;
     bool empty() const { return robot_body.empty(); }
   };
+  /// The robot's contacts with the fixed scene after the latest step: every geom of a body
+  /// welded to the world (the table, the cup's stand, the bowl, walls), but not a plane (the
+  /// floor the feet stand on) and not the movable objects. Normal forces [N], summed over the
+  /// contacts, by the part of the robot that touches. The base is kinematic: a body driven into
+  /// the table is not stopped by it, and this is how much it pushes.
   struct SceneContact {
     double trunk_legs_n = 0;  // pelvis, waist, torso, legs: what walking carries into things
     double arms_hands_n = 0;  // shoulders to finger tips
-    /// The trunk's or legs' contact with the greatest normal force in this step (empty: none).
+    /// The trunk's or legs' contact with the greatest normal force in this step (empty: no
+    /// force on any).
     SceneTouch trunk_legs_hardest;
   };
   SceneContact scene_contact() const;
