@@ -422,44 +422,44 @@ void World::cast_rays(const LidarModel& lidar, uint64_t first, int n, std::mt199
 World::SceneContact World::scene_contact() const {
   const Impl& s = *impl_;
   using Role = Impl::GeomRole;
+  const auto role = [&](int geom) { return s.geom_role[static_cast<size_t>(geom)]; };
   SceneContact out;
-  int hardest = -1;  // the trunk's or legs' contact with the greatest normal force (> 0)
+  // The trunk's or legs' contact with the greatest normal force (> 0): its two geoms.
+  int hardest_robot_geom = -1, hardest_scene_geom = -1;
   double hardest_n = 0;
   for (int i = 0; i < s.d->ncon; ++i) {
-    const mjContact& c = s.d->contact[i];
-    Role a = s.geom_role[static_cast<size_t>(c.geom1)],
-         b = s.geom_role[static_cast<size_t>(c.geom2)];
-    if (a == Role::kFixedScene) std::swap(a, b);
-    if (b != Role::kFixedScene || (a != Role::kTrunkLegs && a != Role::kArmsHands)) continue;
+    int robot_geom = s.d->contact[i].geom1, scene_geom = s.d->contact[i].geom2;
+    if (role(robot_geom) == Role::kFixedScene) std::swap(robot_geom, scene_geom);
+    const Role part = role(robot_geom);
+    if (role(scene_geom) != Role::kFixedScene ||
+        (part != Role::kTrunkLegs && part != Role::kArmsHands))
+      continue;
     mjtNum force[6];
     mj_contactForce(s.m, s.d, i, force);  // contact frame: force[0] is the normal
     const double normal_n = std::abs(force[0]);
-    if (a == Role::kArmsHands) {
+    if (part == Role::kArmsHands) {
       out.arms_hands_n += normal_n;
       continue;
     }
     out.trunk_legs_n += normal_n;
     if (normal_n > hardest_n) {  // a contact without force (inside the margin) names nothing
       hardest_n = normal_n;
-      hardest = i;
+      hardest_robot_geom = robot_geom;
+      hardest_scene_geom = scene_geom;
     }
   }
-  if (hardest >= 0) {
-    const mjContact& c = s.d->contact[hardest];
-    const bool scene_first = s.geom_role[static_cast<size_t>(c.geom1)] == Role::kFixedScene;
-    const int robot_geom = scene_first ? c.geom2 : c.geom1;
-    const int scene_geom = scene_first ? c.geom1 : c.geom2;
+  if (hardest_robot_geom >= 0) {
     const auto body_name = [&](int body) {
       const char* n = mj_id2name(s.m, mjOBJ_BODY, body);
       return n && *n ? std::string(n) : "body " + std::to_string(body);
     };
-    out.trunk_legs_hardest.robot_body = body_name(s.m->geom_bodyid[robot_geom]);
-    const char* g = mj_id2name(s.m, mjOBJ_GEOM, scene_geom);
+    out.trunk_legs_hardest.robot_body = body_name(s.m->geom_bodyid[hardest_robot_geom]);
+    const char* g = mj_id2name(s.m, mjOBJ_GEOM, hardest_scene_geom);
+    const int scene_body = s.m->geom_bodyid[hardest_scene_geom];
     out.trunk_legs_hardest.scene_geom =
         g && *g ? std::string(g)
-                : "geom " + std::to_string(scene_geom) + " of " +
-                      (s.m->geom_bodyid[scene_geom] == 0 ? std::string("the world")
-                                                         : body_name(s.m->geom_bodyid[scene_geom]));
+                : "geom " + std::to_string(hardest_scene_geom) + " of " +
+                      (scene_body == 0 ? std::string("the world") : body_name(scene_body));
   }
   return out;
 }
