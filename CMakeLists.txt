@@ -93,5 +93,10 @@ add_subdirectory(converters)
 add_subdirectory(replay)
 add_subdirectory(inference)
 add_subdirectory(apps/omnidp)
-add_subdirectory(bench)
+# The benchmarks (make bench) build with the rest; the sanitizer builds leave them out (they run
+# no benchmark, and a sanitizer's timings would say nothing).
+option(OMNIDP_BENCH "Build the benchmarks in bench/ (make bench)" ON)
+if(OMNIDP_BENCH)
+  add_subdirectory(bench)
+endif()
 add_subdirectory(tests)

@@ -15,8 +15,9 @@ src=$PWD
 supp=$src/tests/sanitizers
 reports=$dir/sanitizer-reports
 
-configure() {  # sanitizers, fuzz
-  cmake -S . -B "$dir" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
+configure() {  # sanitizers, fuzz (no benchmarks: none runs here)
+  cmake -S . -B "$dir" -DOMNIDP_BENCH=OFF \
+    -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
     -DCMAKE_C_FLAGS_DEBUG="-O1 -gline-tables-only" -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" \
     -DOMNIDP_SANITIZE="$1" -DOMNIDP_FUZZ="$2" >/dev/null
 }

@@ -126,7 +126,7 @@ nlohmann::json scene_touch_json(const std::string& robot_body, const std::string
   return {{"robot_body", robot_body}, {"scene_geom", scene_geom}};
 }
 
-nlohmann::json to_json(const TrialResult& t) {
+nlohmann::json trial_json(const TrialResult& t) {
   return {{"trial", t.index},
           {"layout_seed", t.layout_seed},
           {"success", t.success},
@@ -528,7 +528,7 @@ Run add_eval(CLI::App& app) {
         {"interval_95", counts.trials ? nlohmann::json({w.low, w.high}) : nlohmann::json()},
         {"results", nlohmann::json::array()}};
     for (size_t k = 0; k < results.size(); ++k) {
-      auto row = to_json(results[k]);
+      auto row = trial_json(results[k]);
       row["episode"] = episode_json(episodes[k]);
       j["results"].push_back(std::move(row));
     }

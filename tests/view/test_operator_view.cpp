@@ -56,7 +56,7 @@ class KeepingSink final : public xr::ViewSink {
   std::map<xr::ViewChannel, int> count_;
 };
 
-std::span<const uint8_t> bytes(const std::string& s) {
+std::span<const uint8_t> message_bytes(const std::string& s) {
   return {reinterpret_cast<const uint8_t*>(s.data()), s.size()};
 }
 }  // namespace
@@ -91,7 +91,7 @@ TEST(OperatorView, StreamsTheSimulatorsCloudRobotAndHud) {
   test::Background loop([&](const std::atomic<bool>& stop) { session.run(stop); });
 
   ASSERT_TRUE(test::wait_for([&] { return sink.count(xr::ViewChannel::kCloudFull) >= 3; }, 15s));
-  const auto cloud = view::decode_cloud(bytes(sink.last(xr::ViewChannel::kCloudFull)));
+  const auto cloud = view::decode_cloud(message_bytes(sink.last(xr::ViewChannel::kCloudFull)));
   EXPECT_EQ(cloud.kind, view::CloudKind::kFull);
   EXPECT_GT(cloud.xyz.size() / 3, 5000u);
   EXPECT_LE(cloud.xyz.size() / 3, 30000u);
@@ -114,7 +114,7 @@ TEST(OperatorView, StreamsTheSimulatorsCloudRobotAndHud) {
   const int before = sink.count(xr::ViewChannel::kCloudCropped);
   ASSERT_TRUE(test::wait_for(
       [&] { return sink.count(xr::ViewChannel::kCloudCropped) >= before + 2; }, 10s));
-  const auto cropped = view::decode_cloud(bytes(sink.last(xr::ViewChannel::kCloudCropped)));
+  const auto cropped = view::decode_cloud(message_bytes(sink.last(xr::ViewChannel::kCloudCropped)));
   EXPECT_EQ(cropped.kind, view::CloudKind::kCropped);
   EXPECT_FLOAT_EQ(cropped.crop_radius_m, 1.3f);
   EXPECT_LE(cropped.xyz.size() / 3, 4096u);
@@ -145,7 +145,7 @@ TEST(OperatorView, OnlyTheNewestCloudWaitsForTheThread) {
   ASSERT_TRUE(test::wait_for([&] { return view.stats().clouds_out > 0; }));
   ASSERT_TRUE(test::wait_for([&] {
     return !sink.last(xr::ViewChannel::kCloudFull).empty() &&
-           view::decode_cloud(bytes(sink.last(xr::ViewChannel::kCloudFull))).t_ns == 199;
+           view::decode_cloud(message_bytes(sink.last(xr::ViewChannel::kCloudFull))).t_ns == 199;
   }));
   const auto st = view.stats();
   EXPECT_EQ(st.clouds_in, 200u);
