@@ -4,11 +4,11 @@ include_directories(${CMAKE_CURRENT_SOURCE_DIR}/common)
 # inline functions once per unity file, not once per source (about a third less CPU for the tests'
 # builds with clang and ASan). Helpers at file scope are then visible to the files after them in
 # the same program: give each a name no other file of that program uses.
+set(CMAKE_UNITY_BUILD ON)
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 # GCC's -Wsubobject-linkage is meant for a header that puts an anonymous-namespace type into a
 # class every includer sees; a unity file includes each source once, so the TEST_F class built on
 # a fixture in the source's anonymous namespace is not that case.
-set(CMAKE_UNITY_BUILD ON)
-set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-Wno-subobject-linkage>)
 endif()
