@@ -77,14 +77,19 @@ int main(int argc, char** argv) {
   add(omnidp::app::add_run_policy);
   add(omnidp::app::add_generate);
   add(omnidp::app::add_eval);
+  // Every error line starts with the command it comes from: "omnidp export: error: ...".
+  const auto command_name = [&app] {
+    std::string name = "omnidp";
+    for (const auto* sub : app.get_subcommands({}))
+      if (sub->parsed()) name += " " + sub->get_name();
+    return name;
+  };
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
     // One line naming the command, and where to look.
-    std::string name = "omnidp";
-    for (const auto* sub : app.get_subcommands({}))
-      if (sub->parsed()) name += " " + sub->get_name();
+    const std::string name = command_name();
     const bool unknown_command = name == "omnidp" && argc > 1 && argv[1][0] != '-';
     std::cerr << name << ": error: "
               << (unknown_command ? "'" + std::string(argv[1]) + "' is not a command"
@@ -96,7 +101,7 @@ int main(int argc, char** argv) {
     for (auto& [sub, run] : runs)
       if (sub->parsed()) return run();
   } catch (const std::exception& e) {
-    std::cerr << "omnidp: error: " << e.what() << "\n";
+    std::cerr << command_name() << ": error: " << e.what() << "\n";
     return 1;
   }
   return 0;

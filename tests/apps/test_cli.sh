@@ -60,4 +60,9 @@ grep -qx "omnidp: error: 'bogus' is not a command (see omnidp --help)" "$tmp/err
 $omnidp export "$tmp/ds" --to nope >/dev/null 2>"$tmp/err.txt" && fail "bad --to accepted"
 [ "$(wc -l <"$tmp/err.txt")" -eq 1 ] || { cat "$tmp/err.txt"; fail "bad option: not one line"; }
 grep -q "^omnidp export: error: --to: nope not in" "$tmp/err.txt" || { cat "$tmp/err.txt"; fail "bad option message"; }
+# An error while the command runs: the same one line, naming the command.
+$omnidp infer "$tmp/ds/episode_000000.h5" --weights "$tmp/ds/episode_000000.h5" >/dev/null 2>"$tmp/err.txt" &&
+  fail "an episode accepted as weights"
+[ "$(wc -l <"$tmp/err.txt")" -eq 1 ] || { cat "$tmp/err.txt"; fail "run-time error: not one line"; }
+grep -q "^omnidp infer: error: " "$tmp/err.txt" || { cat "$tmp/err.txt"; fail "run-time error message"; }
 echo "cli: all checks passed"
