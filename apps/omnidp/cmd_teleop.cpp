@@ -14,6 +14,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "commands.hpp"
 #include "omnidp/lidar/pointcloud2.hpp"
@@ -166,6 +167,21 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
     std::cerr << prog
               << ": keys: s start, y save success, n save failure, u save unlabelled, "
                  "d discard, q quit\n";
+  // The recorder's link is a participant of its own: it discovers the simulator's or robot's
+  // writers and the session's by itself. An episode started before it hears them records
+  // those joints as NaN, which the simulator's clock (--speed 0: ~1 s of trace before the
+  // first episode passes in ~0.1 s) made happen in about 5 % of generated episodes. The
+  // simulator always sends the hands; a G1 may have none (the session says so itself).
+  if (rec) {
+    std::vector<std::string> topics{session.link().arm_topic_name(), robot::topic::kLeftHandCmd,
+                                    robot::topic::kRightHandCmd};
+    topics.push_back(so.link.loco_output == robot::LocoOutput::kTopic
+                         ? robot::topic::kLocoCmd
+                         : robot::topic::kSportRequest);
+    for (const auto& what : rec->wait_until_heard(topics, robot.simulated(), 5.0, stop))
+      printer.line("warning: the recorder does not hear " + what +
+                   " yet: recorded as NaN until it does");
+  }
   int rc = 0;
   try {
     session.run(stop);

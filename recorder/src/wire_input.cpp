@@ -1,7 +1,10 @@
 #include "omnidp/recorder/wire_input.hpp"
 
+#include <chrono>
+#include <thread>
 #include <vector>
 
+#include "omnidp/clock.hpp"
 #include "omnidp/lidar/pointcloud2.hpp"
 #include "omnidp/robot/robot_model.hpp"
 
@@ -117,6 +120,33 @@ WireRecorder::WireRecorder(const WireRecorderOptions& options)
     : Recorder(validated(options), robot::RobotModel::g1().joint_names()),
       link_(std::make_unique<robot::RobotLink>(recorder_link_options(options.dds))),
       input_(std::make_unique<WireInput>(*this, *link_, options)) {}
+
+std::vector<std::string> WireRecorder::unheard(const std::vector<std::string>& command_topics,
+                                               bool hands) const {
+  std::vector<std::string> out;
+  const robot::Staleness st = link_->staleness(omnidp::host_time_ns());
+  if (st.body) out.push_back(std::string("the joint state (") + robot::topic::kLowState + ")");
+  if (hands && st.left_hand)
+    out.push_back(std::string("the left hand's state (") + robot::topic::kLeftHandState + ")");
+  if (hands && st.right_hand)
+    out.push_back(std::string("the right hand's state (") + robot::topic::kRightHandState + ")");
+  for (const auto& t : command_topics)
+    if (link_->stats(t).matched_writers < 1) out.push_back("the commands on " + t);
+  return out;
+}
+
+std::vector<std::string> WireRecorder::wait_until_heard(
+    const std::vector<std::string>& command_topics, bool hands, double timeout_s,
+    const std::atomic<bool>& stop) const {
+  const auto end = std::chrono::steady_clock::now() +
+                   std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                       std::chrono::duration<double>(timeout_s));
+  for (;;) {
+    auto missing = unheard(command_topics, hands);
+    if (missing.empty() || stop || std::chrono::steady_clock::now() >= end) return missing;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));  // discovery: no event to wait on
+  }
+}
 
 WireRecorder::~WireRecorder() {
   try {

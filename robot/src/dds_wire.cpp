@@ -495,6 +495,11 @@ void DdsWire::on_api_response(const std::string& t, Handler<ApiResponse> h) {
 
 void DdsWire::advertise_api_request(const std::string& t) { impl_->writer_for<ApiRequest>(t); }
 void DdsWire::advertise_api_response(const std::string& t) { impl_->writer_for<ApiResponse>(t); }
+void DdsWire::advertise_low_command(const std::string& t) { impl_->writer_for<LowCommand>(t); }
+void DdsWire::advertise_hand_command(const std::string& t) { impl_->writer_for<HandCommand>(t); }
+void DdsWire::advertise_loco_command(const std::string& t) {
+  impl_->writer_for<LocoCommandMessage>(t);
+}
 
 bool DdsWire::publish(const std::string& t, const LowCommand& msg) {
   LowCommand m = msg;

@@ -417,6 +417,14 @@ bool RobotLink::send(const UpperBodyCommand& c) {
   return arm && left && right;
 }
 
+void RobotLink::advertise_commands() {
+  Impl& m = *impl_;
+  m.wire->advertise_hand_command(topic::kLeftHandCmd);
+  m.wire->advertise_hand_command(topic::kRightHandCmd);
+  m.wire->advertise_low_command(m.arm_topic());
+  if (!m.loco_client) m.wire->advertise_loco_command(topic::kLocoCmd);
+}
+
 bool RobotLink::send(const LocoCommand& c) {
   if (!std::isfinite(c.vx) || !std::isfinite(c.vy) || !std::isfinite(c.dyaw)) return false;
   if (impl_->loco_client) {

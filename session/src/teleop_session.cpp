@@ -365,6 +365,7 @@ TeleopSession::TeleopSession(const SessionOptions& options, xr::XrSource& source
   options.validate();
   impl_ = std::make_unique<Impl>(options, source, recorder);
   impl_->link = std::make_unique<robot::RobotLink>(options.link);
+  impl_->link->advertise_commands();  // a recorder matches them while the robot is awaited
   impl_->controller =
       std::make_unique<teleop::TeleopController>(robot::RobotModel::g1(), options.teleop);
   if (options.save_xr_trace)

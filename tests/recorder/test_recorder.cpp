@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <future>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -150,6 +151,36 @@ TEST(Recorder, RecordsTheSimulatorAndAnotherProgramsCommands) {
                                       double(last.xyz[3 * i + 2]) * last.xyz[3 * i + 2]));
   EXPECT_LE(max_r, 1.3);
   EXPECT_GT(max_r, 0.5);  // real scene points, not zeros
+}
+
+// Its link is a participant of its own: until it has discovered the simulator's writers and a
+// sender's, an episode would record those joints as NaN. unheard() says which, until it hears.
+TEST(Recorder, SaysWhatItDoesNotHearYetUntilTheSimulatorAndAnAdvertisedSenderAreHeard) {
+  const int domain = test::dds_domain();
+  test::TempDir dir;
+  recorder::WireRecorder rec(loopback_recorder_options(dir.path(), domain));
+  const std::vector<std::string> topics{robot::topic::kArmSdk, robot::topic::kLeftHandCmd,
+                                        robot::topic::kRightHandCmd, robot::topic::kLocoCmd};
+  const auto before = rec.unheard(topics, true);
+  ASSERT_EQ(before.size(), 7u);
+  EXPECT_EQ(before[0], "the joint state (rt/lowstate)");
+  EXPECT_EQ(before[1], "the left hand's state (rt/dex3/left/state)");
+  EXPECT_EQ(before[3], "the commands on rt/arm_sdk");
+  EXPECT_EQ(rec.unheard(topics, false).size(), 5u);  // the hands left out
+
+  SimFeed sim_feed(domain, rec, 0);
+  robot::RobotLinkOptions lo;
+  lo.dds.domain_id = domain;
+  lo.loco_output = robot::LocoOutput::kTopic;
+  robot::RobotLink sender(lo);  // sends nothing: no writer exists yet
+  ASSERT_TRUE(test::wait_for([&] { return rec.unheard({}, true).empty(); }, 20s));
+  EXPECT_EQ(rec.unheard(topics, true).size(), 4u);  // the states heard, no command writer
+
+  sender.advertise_commands();  // the writers, still without a message
+  const std::atomic<bool> stop{false};
+  const auto left = rec.wait_until_heard(topics, true, 20.0, stop);
+  EXPECT_TRUE(left.empty()) << left.front();
+  EXPECT_EQ(sender.stats(robot::topic::kArmSdk).published, 0u);
 }
 
 TEST(Recorder, DiscardRemovesTheEpisode) {

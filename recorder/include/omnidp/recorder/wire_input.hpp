@@ -3,6 +3,7 @@
 // RobotLink (DDS), LiDAR clouds from the Livox UDP input or PointCloud2 on DDS. And
 // WireRecorder, the recorder with its own link and input, as `omnidp record` and teleop use it.
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -72,6 +73,19 @@ class WireRecorder : public Recorder {
   ~WireRecorder();  // an open episode is finalized with the input's counters, then it stops
   uint16_t lidar_port() const { return input_->lidar_port(); }
   uint16_t imu_port() const { return input_->imu_port(); }
+
+  /// What this recorder's link does not hear yet, one phrase each (empty: all of it): the
+  /// robot's joint state (rt/lowstate), each Dex3 hand's state (with `hands`), and a writer on
+  /// each of `command_topics` (those the sender in this process advertised,
+  /// RobotLink::advertise_commands). Until it does, an episode records those joints as NaN.
+  std::vector<std::string> unheard(const std::vector<std::string>& command_topics,
+                                   bool hands) const;
+  /// Waits until unheard() is empty, up to timeout_s of the host's steady clock (not a
+  /// simulated one: discovery runs at the host's pace) or until `stop`; returns what is still
+  /// unheard.
+  std::vector<std::string> wait_until_heard(const std::vector<std::string>& command_topics,
+                                            bool hands, double timeout_s,
+                                            const std::atomic<bool>& stop) const;
 
  private:
   std::unique_ptr<robot::RobotLink> link_;

@@ -101,6 +101,11 @@ class DdsWire {
   /// advertise their topics up front.
   void advertise_api_request(const std::string& topic);
   void advertise_api_response(const std::string& topic);
+  /// The same for commands: a reader that matches a writer only at its first publish misses
+  /// the first messages (discovery takes tens to hundreds of ms).
+  void advertise_low_command(const std::string& topic);
+  void advertise_hand_command(const std::string& topic);
+  void advertise_loco_command(const std::string& topic);
   /// Sends a LowState exactly as given, CRC included (tests of the receiving side).
   bool publish_unchecked(const std::string& topic, const LowState& msg);
 

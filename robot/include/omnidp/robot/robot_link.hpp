@@ -152,6 +152,11 @@ class RobotLink {
   /// and both hands' targets. Returns false, sending nothing, for non-finite values, negative
   /// gains or a blend weight outside [0, 1].
   bool send(const UpperBodyCommand& command);
+  /// Creates the writers send() uses (the arm topic, both hands' rt/dex3/*/cmd, and
+  /// rt/omnidp/loco_cmd with the topic output) without sending: a reader — a recorder's — then
+  /// matches them while the robot is awaited, instead of missing the first commands while it
+  /// discovers a writer made at the first send.
+  void advertise_commands();
   /// Sends the locomotion command (options.loco_output); false for non-finite values or a
   /// failed write. Send it before the upper-body command of the same step (see on_command).
   /// Locomotion service: the velocity goes out when it changes (at most every 20 ms), at once
