@@ -108,8 +108,10 @@ Run add_export(CLI::App& app) {
   cmd->add_flag("--allow-mixed", cfg->options.allow_mixed,
                 "Export episodes without point clouds (imported) beside LiDAR ones, or of "
                 "different frame rates, together");
-  cmd->add_flag("--skip-invalid", cfg->options.skip_invalid,
-                "Leave out episodes that cannot be read (listed at the end)");
+  cmd->add_flag(
+      "--skip-invalid", cfg->options.skip_invalid,
+      "Leave out episodes that cannot be read, or whose chosen state or action parts hold a "
+      "NaN (listed at the end)");
   cmd->add_option("--min-weight", cfg->options.min_weight,
                   "Leave out each episode's leading and trailing frames whose action was sent "
                   "below this rt/arm_sdk "

@@ -81,6 +81,8 @@ Run add_record(CLI::App& app) {
     if (!rec.wait_for_robot(2.0))
       std::cerr << "omnidp record: no rt/lowstate yet on domain " << o.dds.domain_id
                 << "; recording anyway (try omnidp doctor)\n";
+    else  // and briefly for the hands, whose writers it discovers one by one (a G1 may have none)
+      rec.wait_until_heard({}, true, 1.0, stop);
     rec.on_warning([p = printer.get()](const std::string& w) { p->line("warning: " + w); });
     rec.start_episode();
     const auto start = std::chrono::steady_clock::now();

@@ -380,6 +380,9 @@ ExportResult export_episodes(ExportFormat format, const std::vector<std::filesys
                               ": no frame has a measured joint state (qpos NaN throughout)");
         continue;
       }
+      // A state or action value that is not finite fails here, before anything is written (and
+      // --skip-invalid leaves the episode out), not in the middle of the export.
+      (void)low_dim(r, o.state, o.action, runs);
       total_frames += kept;
       std::error_code ec;
       res.bytes_read += std::filesystem::file_size(f, ec);

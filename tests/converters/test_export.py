@@ -65,7 +65,12 @@ out2 = f"{tmp}/dp3_small.zarr"
 # The frames before the first command have no loco height (NaN, never commanded): a trainer must
 # not get them, so the full loco command is refused, naming the file; its velocity part is fine.
 p = run("export", "--to", "dp3-zarr", src, f"{tmp}/nan.zarr", "--state", "upper,loco", ok=False)
-check("episode_000000.h5" in p.stderr and "loco_velocity" in p.stderr, f"NaN loco height refusal: {p.stderr}")
+check("episode_000000.h5" in p.stderr and "loco_velocity" in p.stderr and "--skip-invalid" in p.stderr,
+      f"NaN loco height refusal: {p.stderr}")
+# Found while every episode is checked, before anything is written: --skip-invalid leaves each out.
+p = run("export", "--to", "dp3-zarr", src, f"{tmp}/nan.zarr", "--state", "upper,loco", "--skip-invalid", ok=False)
+check("no episode left to export" in p.stderr and not os.path.exists(f"{tmp}/nan.zarr.partial"),
+      f"NaN loco height with --skip-invalid: {p.stderr}")
 run("export", "--to", "dp3-zarr", src, out2, "--points", "1024", "--state", "upper,loco_velocity", "--action", "arms",
     "--success-only")
 z2 = zarr.open(out2, "r")

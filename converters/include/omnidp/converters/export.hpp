@@ -39,7 +39,7 @@ struct ExportOptions {
   std::vector<int> episode_indices;            // only these episode indices (empty: all)
   int jobs = 0;                                // worker threads; 0: all cores
   bool force = false;                          // replace an existing output
-  bool skip_invalid = false;  // skip episodes that cannot be read instead of failing
+  bool skip_invalid = false;  // skip episodes that cannot be read or hold a NaN to export
   // Leave out each episode's leading and trailing frames whose action was sent below this
   // arm weight (/action_weight: the take-over and hand-back ramps, and frames before the first
   // command). Frames below it in the middle stay (the sequence is not cut) and are counted.
