@@ -178,9 +178,11 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
     topics.push_back(so.link.loco_output == robot::LocoOutput::kTopic
                          ? robot::topic::kLocoCmd
                          : robot::topic::kSportRequest);
-    for (const auto& what : rec->wait_until_heard(topics, robot.simulated(), 5.0, stop))
-      printer.line("warning: the recorder does not hear " + what +
-                   " yet: recorded as NaN until it does");
+    const auto unheard = rec->wait_until_heard(topics, robot.simulated(), 5.0, stop);
+    if (!stop)  // else the session ends at once
+      for (const auto& what : unheard)
+        printer.line("warning: the recorder does not hear " + what +
+                     " yet: recorded as NaN until it does");
   }
   int rc = 0;
   try {
