@@ -173,12 +173,8 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
   // first episode passes in ~0.1 s) made happen in about 5 % of generated episodes. The
   // simulator always sends the hands; a G1 may have none (the session says so itself).
   if (rec) {
-    std::vector<std::string> topics{session.link().arm_topic_name(), robot::topic::kLeftHandCmd,
-                                    robot::topic::kRightHandCmd};
-    topics.push_back(so.link.loco_output == robot::LocoOutput::kTopic
-                         ? robot::topic::kLocoCmd
-                         : robot::topic::kSportRequest);
-    const auto unheard = rec->wait_until_heard(topics, robot.simulated(), 5.0, stop);
+    const auto unheard =
+        rec->wait_until_heard(session.link().command_topics(), robot.simulated(), 5.0, stop);
     if (!stop)  // else the session ends at once
       for (const auto& what : unheard)
         printer.line("warning: the recorder does not hear " + what +

@@ -425,6 +425,12 @@ void RobotLink::advertise_commands() {
   if (!m.loco_client) m.wire->advertise_loco_command(topic::kLocoCmd);
 }
 
+std::vector<std::string> RobotLink::command_topics() const {
+  const Impl& m = *impl_;
+  return {m.arm_topic(), topic::kLeftHandCmd, topic::kRightHandCmd,
+          m.loco_client ? loco::request_topic(m.loco_client->options().service) : topic::kLocoCmd};
+}
+
 bool RobotLink::send(const LocoCommand& c) {
   if (!std::isfinite(c.vx) || !std::isfinite(c.vy) || !std::isfinite(c.dyaw)) return false;
   if (impl_->loco_client) {

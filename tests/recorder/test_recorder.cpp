@@ -173,6 +173,7 @@ TEST(Recorder, SaysWhatItDoesNotHearYetUntilTheSimulatorAndAnAdvertisedSenderAre
   lo.dds.domain_id = domain;
   lo.loco_output = robot::LocoOutput::kTopic;
   robot::RobotLink sender(lo);  // sends nothing: no writer exists yet
+  EXPECT_EQ(sender.command_topics(), topics);
   ASSERT_TRUE(test::wait_for([&] { return rec.unheard({}, true).empty(); }, 20s));
   EXPECT_EQ(rec.unheard(topics, true).size(), 4u);  // the states heard, no command writer
 

@@ -157,6 +157,9 @@ class RobotLink {
   /// matches them while the robot is awaited, instead of missing the first commands while it
   /// discovers a writer made at the first send.
   void advertise_commands();
+  /// The topics send() writes on: the arm topic, both hands' rt/dex3/*/cmd, and
+  /// rt/omnidp/loco_cmd or the locomotion service's request topic (what a recorder must hear).
+  std::vector<std::string> command_topics() const;
   /// Sends the locomotion command (options.loco_output); false for non-finite values or a
   /// failed write. Send it before the upper-body command of the same step (see on_command).
   /// Locomotion service: the velocity goes out when it changes (at most every 20 ms), at once
