@@ -285,6 +285,9 @@ Run add_eval(CLI::App& app) {
       robot::RobotLinkOptions lo;
       lo.dds = robot.dds();
       robot::RobotLink link(lo);
+      // Recording: the recorder discovers this link's writers before the trial's first command
+      // (see the wait below).
+      if (!cfg->record_dir.empty()) link.advertise_commands();
       std::unique_ptr<inference::PolicyRunner> runner;
       inference::PolicyRunnerOptions ro;
       ro.replay = cfg->options;
@@ -336,8 +339,16 @@ Run add_eval(CLI::App& app) {
         robot.set_lidar_ports(lidar_source->point_port(), lidar_source->imu_port());
       }
       robot.start_sim();
-      // The episode begins with the robot's first state (none came: the trial says so below).
-      if (rec && rec->wait_for_robot(ro.replay.robot_wait_s)) rec->start_episode();
+      // The episode begins with the robot's first state (none came: the trial says so below),
+      // once the recorder's own link also hears both hands and this link's command topics:
+      // before that, the first rows of /raw/proprio held the hands as NaN.
+      if (rec && rec->wait_for_robot(ro.replay.robot_wait_s)) {
+        for (const auto& what : rec->wait_until_heard(link.command_topics(), true, 5.0, stop))
+          if (!stop)  // else the trial ends at once
+            std::cerr << "omnidp eval: warning: trial " << i + 1 << ": the recorder does not hear "
+                      << what << " yet: recorded as NaN until it does\n";
+        rec->start_episode();
+      }
 
       // The judge: the predicate on every fresh snapshot until success, the limit or the end.
       std::atomic<bool> trial_stop{false};

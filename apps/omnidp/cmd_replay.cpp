@@ -136,6 +136,8 @@ Run add_replay(CLI::App& app) {
     lo.dds = robot.dds();
     lo.arm_topic = cfg->arm_topic == "lowcmd" ? robot::ArmTopic::kLowCmd : robot::ArmTopic::kArmSdk;
     robot::RobotLink link(lo);
+    // Recording: the recorder discovers this link's writers before the first command.
+    if (rec) link.advertise_commands();
     std::cerr << "omnidp replay: " << episode.filename().string() << " ("
               << timeline.duration_ns() * 1e-9 << " s, " << timeline.t_ns.size()
               << " targets from /"
@@ -144,7 +146,15 @@ Run add_replay(CLI::App& app) {
               << (rec ? ", recording into " + t.record_dir.string() : std::string()) << "\n";
     if (rec && !rec->wait_for_robot(5.0))
       throw std::runtime_error("no robot state: is the robot or `omnidp sim` running?");
-    if (rec) rec->start_episode();
+    if (rec) {
+      // Its own link also hears the hands (the simulator always sends them) and this link's
+      // command topics; before that, an episode records them as NaN.
+      for (const auto& what :
+           rec->wait_until_heard(link.command_topics(), robot.simulated(), 5.0, stop))
+        std::cerr << "omnidp replay: warning: the recorder does not hear " << what
+                  << " yet: recorded as NaN until it does\n";
+      rec->start_episode();
+    }
     const auto r = replay::run_replay(link, timeline, o, stop);
     std::optional<std::filesystem::path> recorded;
     if (rec) recorded = rec->stop_episode(-1);

@@ -162,6 +162,10 @@ for report, want in ((sys.argv[1], 1), (sys.argv[2], 0)):
     ft = f["observations/t_ns"][...]
     assert len(box) > 50 and ft[0] <= sim["t_ns"][0] and sim["t_ns"][-1] <= ft[-1], (len(box), "snapshots outside the frames")
     assert f["action"].shape == (len(ft), 28), f["action"].shape
+    # Recorded once its recorder hears the hands and the trial's command topics: no NaN rows.
+    for k in ("raw/proprio/q", "observations/qpos", "action"):
+        bad = np.where(~np.isfinite(f[k][...]).all(axis=1))[0]
+        assert len(bad) == 0, f"{t['episode']}: {k}: {len(bad)} rows with NaN, the first {bad[:5]}"
     rise = box[:, 2].max() - box[0, 2]
     print(f"{t['episode']}: success {int(f.attrs['success'])}, {len(ft)} frames, {len(box)} snapshots; "
           f"box rose {rise:.3f} m (eval: {t['object_rise_max_m']:.3f})")

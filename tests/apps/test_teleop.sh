@@ -77,6 +77,16 @@ $omnidp replay "$tmp/demo/episode_000000.h5" --to 2 --ramp 0.5 --domain 137 >"$t
 grep -q "^completed: played" "$tmp/replay.txt" || { cat "$tmp/replay.txt"; fail "replay report"; }
 grep -q "right_elbow_joint" "$tmp/replay.txt" || fail "per-joint report"
 [ -f "$tmp/demo/replays/episode_000000.h5" ] || fail "replay not recorded"
+# The replay starts recording once its recorder hears the hands and the replay's command
+# topics: no NaN in the first rows (1 to 4 of them, before that wait).
+grep -q "recorder does not hear" "$tmp/replay.err" && { cat "$tmp/replay.err"; fail "replay's recorder did not hear"; }
+$py - "$tmp/demo/replays/episode_000000.h5" <<'PY' || fail "the replay's recording has NaN"
+import sys, h5py, numpy as np
+f = h5py.File(sys.argv[1], "r")
+for k in ("raw/proprio/q", "observations/qpos", "action"):
+    bad = np.where(~np.isfinite(f[k][...]).all(axis=1))[0]
+    assert len(bad) == 0, f"{k}: {len(bad)} rows with NaN, the first {bad[:5]}"
+PY
 cp "$tmp/demo/episode_000000.h5" "$tmp/broken.h5"
 $py -c "
 import h5py, sys
