@@ -151,8 +151,9 @@ Run add_replay(CLI::App& app) {
       // command topics; before that, an episode records them as NaN.
       for (const auto& what :
            rec->wait_until_heard(link.command_topics(), robot.simulated(), 5.0, stop))
-        std::cerr << "omnidp replay: warning: the recorder does not hear " << what
-                  << " yet: recorded as NaN until it does\n";
+        if (!stop)  // else the replay ends at once
+          std::cerr << "omnidp replay: warning: the recorder does not hear " << what
+                    << " yet: recorded as NaN until it does\n";
       rec->start_episode();
     }
     const auto r = replay::run_replay(link, timeline, o, stop);
