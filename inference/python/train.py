@@ -2,11 +2,14 @@
 noise-prediction loss, AdamW with warm-up and cosine decay, an EMA of the weights, checkpoints;
 writes an omnidp weight file (the EMA weights) that omnidp infer / run-policy / eval read.
 
-usage: /usr/bin/python3 train.py DATA.zarr OUT_WEIGHTS.h5 [--encoder tap|maxpool]
+usage: /usr/bin/python3 train.py DATA.zarr|DATA.npz OUT_WEIGHTS.h5 [--encoder tap|maxpool]
        [--action upper|upper,loco_velocity,loco_height]
        [--prediction sample|epsilon] [--steps N]
        [--batch B] [--frames T] [--points P] [--lr LR] [--seed S] [--device cpu|cuda]
        [--checkpoint-dir DIR --checkpoint-every N] [--resume CKPT] [--config JSON]
+       [--max-minutes M]
+
+DATA.npz: the same export packed by pack.py, for a machine without zarr.
 
 Several processes (GPUs, or CPU processes with gloo) under PyTorch's launcher, same arguments:
        /usr/bin/python3 -m torch.distributed.run --nproc_per_node N train.py DATA OUT ...
@@ -17,7 +20,6 @@ import argparse, json, math, os, sys, time
 
 import numpy as np
 import torch
-import zarr
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import omnidp_policy as op  # noqa: E402
@@ -30,7 +32,8 @@ HEIGHT, HEIGHT_SET = 31, 32  # columns of loco_height in the wider layout
 
 def parse():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("data", help="dp3-zarr export (--state qpos, and --action as below)")
+    ap.add_argument("data", help="dp3-zarr export (--state qpos, and --action as below), or that "
+                                 "export packed by pack.py (.npz: no zarr needed)")
     ap.add_argument("out", help="weight file to write (HDF5, docs/inference.md)")
     ap.add_argument("--action", choices=list(ACTION_LAYOUTS), default="upper",
                     help="the export's --action: upper (28 joint targets), or "
@@ -57,6 +60,10 @@ def parse():
     ap.add_argument("--checkpoint-every", type=int, default=0, help="steps between checkpoints (0: none)")
     ap.add_argument("--resume", default=None, help="checkpoint to continue from")
     ap.add_argument("--log-every", type=int, default=1, help="steps between loss lines")
+    ap.add_argument("--max-minutes", type=float, default=0,
+                    help="a time budget (0: none): after the first 60 steps the learning-rate "
+                         "schedule is shortened to the steps that fit in it (said when it is), and "
+                         "training stops when it is spent, writing the weights then")
     ap.add_argument("--config", default="{}",
                     help='network overrides as JSON, e.g. \'{"down_dims": [64, 128, 256]}\' (keys: '
                          "omnidp_policy.DEFAULT_CONFIG)")
@@ -65,6 +72,32 @@ def parse():
 
 def fail(msg):
     sys.exit(f"train.py: {msg}")
+
+
+def load_data(path):
+    """(point_cloud [N, P, 3], state [N, 43], action [N, A], episode_ends [E]) of a dp3-zarr
+    export or of pack.py's .npz of one (its points int16 mm when packed so)."""
+    if path.endswith(".npz"):
+        try:
+            with np.load(path) as f:
+                if "point_cloud_mm_bytes" in f.files:  # int16 mm as two byte planes, low first
+                    planes = f["point_cloud_mm_bytes"]
+                    pc = np.ascontiguousarray(np.moveaxis(planes, 0, -1)).view("<i2")[..., 0]
+                else:
+                    pc = f["point_cloud"]
+                return pc, f["state"], f["action"], f["episode_ends"]
+        except (KeyError, ValueError, OSError) as e:
+            fail(f"{path}: not a file pack.py wrote ({e})")
+    try:
+        import zarr
+    except ImportError:
+        fail(f"{path}: reading a dp3-zarr export needs zarr (python3-zarr), which this Python "
+             "lacks; pack.py packs the export into an .npz that needs only numpy")
+    try:
+        z = zarr.open(path, "r")
+        return z["data/point_cloud"], z["data/state"][:], z["data/action"][:], z["meta/episode_ends"][:]
+    except (KeyError, ValueError, OSError) as e:
+        fail(f"{path}: not a dp3-zarr export ({e})")
 
 
 class Denoiser(torch.nn.Module):
@@ -102,12 +135,8 @@ def main():
     if unknown:
         fail(f"--config: unknown keys {sorted(unknown)}")
 
-    try:
-        z = zarr.open(a.data, "r")
-        pc, state, action = z["data/point_cloud"], z["data/state"][:], z["data/action"][:]
-        ends = z["meta/episode_ends"][:]
-    except (KeyError, ValueError, OSError) as e:
-        fail(f"{a.data}: not a dp3-zarr export ({e})")
+    t0 = time.monotonic()
+    pc, state, action, ends = load_data(a.data)
     if state.shape[1] != 43 or action.shape[1] != ACTION_LAYOUTS[a.action]:
         fail(f"{a.data}: expects an export with --state qpos (43) and --action {a.action} "
              f"({ACTION_LAYOUTS[a.action]}), got {state.shape[1]} / {action.shape[1]} columns")
@@ -124,8 +153,9 @@ def main():
             print(f"loco: a height commanded in {flag.mean() * 100:.0f} % of the frames", flush=True)
     if pc.shape[1] < a.points:
         fail(f"{a.data}: the export has {pc.shape[1]} points per frame, fewer than --points {a.points}")
-    t0 = time.monotonic()
     pc = pc[:, : a.points]  # in memory: one chunk decode per frame, once
+    if pc.dtype == np.int16:  # pack.py's whole millimetres: the export's float32 values again
+        pc = pc.astype(np.float32) * np.float32(1e-3)
     if rank == 0:
         print(f"data: {len(ends)} episodes, {len(state)} frames, {a.points} points per frame "
               f"({pc.nbytes / 2**20:.0f} MiB, read in {time.monotonic() - t0:.1f} s); "
@@ -158,9 +188,13 @@ def main():
             model, device_ids=[local_rank] if a.device == "cuda" else None)
     ac = torch.tensor(op.ddim_alphas_cumprod(c["train_timesteps"]), dtype=torch.float32, device=device)
     opt = torch.optim.AdamW(policy.parameters(), lr=a.lr, weight_decay=1e-6)
-    warmup = a.warmup if a.warmup is not None else max(1, a.steps // 20)
-    sched = torch.optim.lr_scheduler.LambdaLR(
-        opt, lambda s: min(1.0, (s + 1) / warmup) * 0.5 * (1 + math.cos(math.pi * min(1.0, s / max(1, a.steps)))))
+    total = [a.steps]  # the schedule's length in steps: --max-minutes may shorten it, once
+
+    def lr_factor(s):
+        warmup = a.warmup if a.warmup is not None else max(1, total[0] // 20)
+        return min(1.0, (s + 1) / warmup) * 0.5 * (1 + math.cos(math.pi * min(1.0, s / max(1, total[0]))))
+
+    sched = torch.optim.lr_scheduler.LambdaLR(opt, lr_factor)
     first = 0
     if a.resume:
         ck = torch.load(a.resume, map_location=device)
@@ -171,25 +205,75 @@ def main():
         opt.load_state_dict(ck["optimizer"])
         sched.load_state_dict(ck["scheduler"])
         first = ck["step"]
+        if ck.get("shortened_to"):  # the schedule --max-minutes fitted, not --steps'
+            total[0] = ck["shortened_to"]
         if rank == 0:
-            print(f"resumed from {a.resume} at step {first}", flush=True)
+            print(f"resumed from {a.resume} at step {first}"
+                  + (f" of the {total[0]} steps --max-minutes fitted" if ck.get("shortened_to") else ""),
+                  flush=True)
     if a.checkpoint_every > 0 and not a.checkpoint_dir:
         fail("--checkpoint-every needs --checkpoint-dir")
     if a.checkpoint_dir and rank == 0:
         os.makedirs(a.checkpoint_dir, exist_ok=True)
 
+    def save_checkpoint(done):
+        path = os.path.join(a.checkpoint_dir, f"step_{done:07d}.pt")
+        torch.save({"step": done, "config": c, "model": policy.state_dict(), "ema": ema.state_dict(),
+                    "optimizer": opt.state_dict(), "scheduler": sched.state_dict(),
+                    "shortened_to": total[0] if total[0] != a.steps else None}, path + ".tmp")
+        os.replace(path + ".tmp", path)  # a crash never leaves half a checkpoint
+        print(f"checkpoint {path}", flush=True)
+
     n = len(episode_of)
     H, T = c["horizon"], c["frames"]
+    # The whole data set on the training device (a GPU: no copy per step), in the dtypes the
+    # network takes; each batch is indexed out of it.
+    ema_params = list(ema.parameters())
+    model_params = [p.detach() for p in policy.parameters()]
+    pc_d = torch.from_numpy(np.ascontiguousarray(pc, dtype=np.float32)).to(device)
+    state_d = torch.from_numpy(state.astype(np.float32)).to(device)
+    action_d = torch.from_numpy(((action - lo) / (hi - lo) * 2 - 1).astype(np.float32)).to(device)
     t_start = time.monotonic()
-    for step in range(first, a.steps):
+    # --max-minutes: the rate is measured over `probe` steps after `settle` (the first steps on a
+    # GPU also tune its kernels), then the schedule is shortened to the steps that fit, with a
+    # 5 % margin; a hard stop stays behind it.
+    settle, probe, t_settled = 10, 50, None
+    nonfinite_at = torch.tensor(0, device=device)  # the first step with a non-finite loss; 0: none
+    step = first
+    stopped = False
+    while step < total[0]:
+        if a.max_minutes > 0:
+            now = time.monotonic()
+            if step == first + settle:
+                t_settled = now
+            if step == first + settle + probe:
+                left = a.max_minutes * 60 - (now - t_start)
+                fit = torch.tensor(float(step + int(probe / (now - t_settled) * left * 0.95)), device=device)
+                if world > 1:  # every rank takes rank 0's
+                    torch.distributed.broadcast(fit, src=0)
+                fit = max(step + 1, int(fit.item()))
+                if fit < total[0]:
+                    total[0] = fit
+                    if rank == 0:
+                        print(f"--max-minutes {a.max_minutes:g}: {fit} steps fit "
+                              f"({probe / (now - t_settled):.2f} steps/s), not {a.steps}: "
+                              f"the learning-rate schedule is fitted to {fit} steps", flush=True)
+            over = now - t_start > a.max_minutes * 60
+            if world > 1:  # every rank stops at the same step, or the next all-reduce waits forever
+                flag = torch.tensor([1.0 if over else 0.0], device=device)
+                torch.distributed.all_reduce(flag, op=torch.distributed.ReduceOp.MAX)
+                over = flag.item() > 0
+            if over:
+                stopped = True
+                break
         idx = rng.integers(0, n, a.batch)
         e = episode_of[idx]
         s, end = starts[e], ends[e]
         window = np.maximum(s[:, None], idx[:, None] - (T - 1) + np.arange(T)[None, :])  # oldest first, padded
         rows = np.minimum(end[:, None] - 1, idx[:, None] + np.arange(H)[None, :])
-        pts = torch.from_numpy(pc[window].astype(np.float32)).to(device)
-        st = torch.from_numpy(state[idx].astype(np.float32)).to(device)
-        x0 = torch.from_numpy(((action[rows] - lo) / (hi - lo) * 2 - 1).astype(np.float32)).to(device)
+        pts = pc_d[torch.from_numpy(window).to(device)]
+        st = state_d[torch.from_numpy(idx).to(device)]
+        x0 = action_d[torch.from_numpy(rows).to(device)]
         t = torch.randint(0, c["train_timesteps"], (a.batch,), device=device)
         eps = torch.randn_like(x0)
         abar = ac[t].view(-1, 1, 1)
@@ -197,29 +281,40 @@ def main():
         pred = model(xt, t, pts, st)
         target = eps if c["prediction_type"] == "epsilon" else x0
         loss = torch.nn.functional.mse_loss(pred, target)
-        if not torch.isfinite(loss):
-            fail(f"loss is not finite at step {step + 1}")
+        # Noted on the device, read at each loss line (a check every step would make the host
+        # wait for a GPU every step).
+        nonfinite_at = torch.where((nonfinite_at == 0) & ~torch.isfinite(loss), step + 1, nonfinite_at)
+        last_line = (step + 1) % a.log_every == 0 or step + 1 == total[0]
+        if last_line and nonfinite_at.item() != 0:
+            fail(f"loss is not finite at step {nonfinite_at.item()}")
         opt.zero_grad()
         loss.backward()
         opt.step()
         sched.step()
         with torch.no_grad():
             d = min(a.ema, (1 + step) / (10 + step))  # the usual warm-up of the decay
-            for pe, pm in zip(ema.parameters(), policy.parameters()):
-                pe.mul_(d).add_(pm.detach(), alpha=1 - d)
+            # One kernel per operation for all tensors (on a GPU, a launch per tensor costs more
+            # than this small network's arithmetic).
+            torch._foreach_mul_(ema_params, d)
+            torch._foreach_add_(ema_params, model_params, alpha=1 - d)
             for be, bm in zip(ema.buffers(), policy.buffers()):
                 be.copy_(bm)
-        if rank == 0 and ((step + 1) % a.log_every == 0 or step + 1 == a.steps):
+        if rank == 0 and last_line:
             el = time.monotonic() - t_start
             rate = (step + 1 - first) / max(el, 1e-9)
-            print(f"step {step + 1}/{a.steps}  loss {loss.item():.4f}  lr {sched.get_last_lr()[0]:.2e}  "
-                  f"{rate:.2f} steps/s  eta {(a.steps - step - 1) / max(rate, 1e-9) / 60:.1f} min", flush=True)
+            print(f"step {step + 1}/{total[0]}  loss {loss.item():.4f}  lr {sched.get_last_lr()[0]:.2e}  "
+                  f"{rate:.2f} steps/s  eta {(total[0] - step - 1) / max(rate, 1e-9) / 60:.1f} min", flush=True)
         if rank == 0 and a.checkpoint_every > 0 and (step + 1) % a.checkpoint_every == 0:
-            path = os.path.join(a.checkpoint_dir, f"step_{step + 1:07d}.pt")
-            torch.save({"step": step + 1, "config": c, "model": policy.state_dict(), "ema": ema.state_dict(),
-                        "optimizer": opt.state_dict(), "scheduler": sched.state_dict()}, path + ".tmp")
-            os.replace(path + ".tmp", path)  # a crash never leaves half a checkpoint
-            print(f"checkpoint {path}", flush=True)
+            save_checkpoint(step + 1)
+        step += 1
+    if nonfinite_at.item() != 0:
+        fail(f"loss is not finite at step {nonfinite_at.item()}")
+    last = step  # steps taken
+    if stopped and rank == 0:
+        print(f"stopped by --max-minutes {a.max_minutes:g} after step {last} of {total[0]} "
+              f"(the learning rate at {sched.get_last_lr()[0]:.2e}, not yet decayed to 0)", flush=True)
+        if a.checkpoint_dir and last > first:  # --resume continues the same schedule from here
+            save_checkpoint(last)
     if world > 1:  # DistributedDataParallel keeps the replicas equal: check it before writing one
         sums = torch.stack([p.detach().double().sum() for p in policy.parameters()])
         spread = sums.clone()
@@ -234,7 +329,8 @@ def main():
         written = ema if a.ema > 0 else policy
         op.save_weights(written.cpu(), a.out)
         print(f"wrote {a.out} ({a.encoder}, {c['frames']} frames x {a.points} points, "
-              f"{c['prediction_type']} prediction, {'EMA' if a.ema > 0 else 'raw'} weights)")
+              f"{c['prediction_type']} prediction, {'EMA' if a.ema > 0 else 'raw'} weights, "
+              f"{last} steps)")
     if world > 1:
         torch.distributed.destroy_process_group()
 

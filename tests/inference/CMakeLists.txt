@@ -30,3 +30,8 @@ target_link_libraries(test_policy_config PRIVATE omnidp::inference omnidp::h5 ${
 target_compile_definitions(test_policy_config PRIVATE OMNIDP_TINY_POLICY="${OMNIDP_TINY_POLICY}")
 gtest_discover_tests(test_policy_config DISCOVERY_TIMEOUT 60
   PROPERTIES TIMEOUT 60 FIXTURES_REQUIRED tiny_policy)
+# pack.py's .npz (for a GPU machine without zarr) and train.py reading it, --max-minutes.
+add_test(NAME inference.pack
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_pack.py $<TARGET_FILE:omnidp>
+          ${PROJECT_SOURCE_DIR}/inference/python ${PROJECT_BINARY_DIR}/hdf5-plugins)
+set_tests_properties(inference.pack PROPERTIES TIMEOUT 300)
