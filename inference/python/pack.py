@@ -1,6 +1,7 @@
-"""Packs a dp3-zarr export into one numpy file (.npz) that train.py reads where zarr is not
-installed (a GPU machine with pip's PyTorch and nothing else, say): the state, the action, the
-episode ends, and the first P points of each frame.
+"""Packs a dp3-zarr export into one numpy file (.npz) for train.py on a machine without zarr.
+
+The file holds the state, the action, the episode ends and the first P points of each frame;
+train.py reads it with numpy alone (a GPU machine with pip's PyTorch and nothing else, say).
 
 usage: /usr/bin/python3 pack.py DATA.zarr OUT.npz [--points P]
 
@@ -32,6 +33,8 @@ def main():
     a = ap.parse_args()
     if not a.out.endswith(".npz"):
         fail(f"{a.out}: the output must end in .npz")
+    if not os.path.exists(a.data):
+        fail(f"{a.data}: no such file or directory")
     import zarr  # here, not where the file is read
     try:
         z = zarr.open(a.data, "r")

@@ -77,6 +77,8 @@ def fail(msg):
 def load_data(path):
     """(point_cloud [N, P, 3], state [N, 43], action [N, A], episode_ends [E]) of a dp3-zarr
     export or of pack.py's .npz of one (its points int16 mm when packed so)."""
+    if not os.path.exists(path):
+        fail(f"{path}: no such file or directory")
     if path.endswith(".npz"):
         try:
             with np.load(path) as f:

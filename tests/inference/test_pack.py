@@ -5,7 +5,7 @@ export; --max-minutes stops and still writes the weights; bad inputs fail with o
 
 usage: /usr/bin/python3 test_pack.py OMNIDP INFERENCE_PYTHON_DIR HDF5_PLUGIN_DIR
 """
-import os, random, subprocess, sys, tempfile
+import os, random, shutil, subprocess, sys, tempfile
 
 import h5py
 import numpy as np
@@ -69,8 +69,13 @@ with tempfile.TemporaryDirectory() as tmp:
     assert "wrote " in p.stdout and os.path.exists(f"{tmp}/w_budget.h5"), p.stdout
     run(omnidp, "infer", f"{tmp}/sim/episode_000000.h5", "--weights", f"{tmp}/w_budget.h5", "--every", "20")
     # Bad inputs: one line naming the file.
-    p = run(py, trainer, f"{tmp}/syn/episode_000000.h5.npz", f"{tmp}/x.h5", ok=False)
-    assert "episode_000000.h5.npz: not a file pack.py wrote" in p.stderr, p.stderr
+    shutil.copy(f"{tmp}/syn/episode_000000.h5", f"{tmp}/episode.npz")  # an HDF5 file, not a zip
+    np.savez(f"{tmp}/other.npz", x=np.zeros(3))  # a zip without the arrays
+    for bad in ("episode.npz", "other.npz"):
+        p = run(py, trainer, f"{tmp}/{bad}", f"{tmp}/x.h5", ok=False)
+        assert f"{bad}: not a file pack.py wrote" in p.stderr and len(p.stderr.splitlines()) == 1, p.stderr
+    p = run(py, trainer, f"{tmp}/missing.npz", f"{tmp}/x.h5", ok=False)
+    assert p.stderr.strip().endswith("missing.npz: no such file or directory"), p.stderr
     p = run(py, pack, f"{tmp}/sim.zarr", f"{tmp}/out.zip", ok=False)
     assert "out.zip: the output must end in .npz" in p.stderr, p.stderr
     p = run(py, pack, f"{tmp}/sim.zarr", f"{tmp}/out.npz", "--points", "5000", ok=False)
