@@ -75,6 +75,10 @@ struct RobotLink::Impl {
     // A command without a height came before any with one: the heights that follow are
     // commands (a replay's or a policy's), the first of them sent too.
     bool height_unset_seen = false;
+    // The last SetStandHeight's request id until its answer; a height sent only once (unlike
+    // the velocity, kept alive) is sent again when its request got no answer or was not written.
+    int64_t height_request_id = 0;
+    bool height_resend = false;
     std::vector<LocoReply> awaiting_fsm;  // refused walking commands, told once GetFsmId answers
     int64_t fsm_query_id = 0;
     std::map<std::pair<int64_t, int32_t>, std::pair<int64_t, uint64_t>>
@@ -98,6 +102,11 @@ struct RobotLink::Impl {
 
   void poll_loco(int64_t now) {
     for (const LocoReply& r : loco_client->poll(now)) {
+      if (r.id != 0 && r.id == loco.height_request_id) {
+        loco.height_request_id = 0;
+        if (r.code == loco::kErrClientTimeout || r.code == loco::kErrClientSend)
+          loco.height_resend = true;  // lost on the way (a refusal is said below, not resent)
+      }
       if (r.id == loco.fsm_query_id) {
         loco.fsm_query_id = 0;
         std::optional<int> fsm;
@@ -154,9 +163,13 @@ struct RobotLink::Impl {
       // The first height of a stream that began with one (the teleop's loco map starts at
       // its default) is the robot's own: not sent.
       loco.last_height = c.height;
-    } else if (std::isnan(loco.last_height) || (std::abs(c.height - loco.last_height) > 0.005 &&
-                                                now - loco.last_height_ns >= 200'000'000)) {
-      ok = loco_client->send(loco::kSetStandHeight, loco::data_parameter(c.height)) != 0 && ok;
+    } else if (std::isnan(loco.last_height) || loco.height_resend ||
+               (std::abs(c.height - loco.last_height) > 0.005 &&
+                now - loco.last_height_ns >= 200'000'000)) {
+      const int64_t id = loco_client->send(loco::kSetStandHeight, loco::data_parameter(c.height));
+      ok = id != 0 && ok;
+      loco.height_request_id = id;
+      loco.height_resend = id == 0;  // not written: again with the next command
       loco.last_height = c.height;
       loco.last_height_ns = now;
     }

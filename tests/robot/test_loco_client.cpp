@@ -2,6 +2,7 @@
 // against a DDS service played by a second participant on loopback.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <mutex>
@@ -253,4 +254,49 @@ TEST(RobotLink, SendsTheFirstHeightAfterCommandsWithoutOne) {
     return service.count(loco::kSetVelocity) > velocities;
   }));
   EXPECT_EQ(service.count(loco::kSetStandHeight), 1u);
+}
+
+// A height is sent once (the velocity is kept alive): a SetStandHeight that gets no answer (a
+// request lost, or sent before the service discovered the link) goes out again after the
+// client's time-out, and an answered one does not.
+TEST(RobotLink, SendsAHeightAgainWhenItsRequestGetsNoAnswer) {
+  const int domain = dds_domain();
+  FakeService service(domain);
+  RobotLinkOptions o = unitree_loco_options(domain);
+  o.loco_timeout_s = 0.3;
+  RobotLink link(o);
+  EXPECT_EQ(link.check_loco_service(), std::nullopt);
+  service.answer = false;
+  ASSERT_TRUE(link.send(LocoCommand{}));  // standing, no height: the next one is a command
+  ASSERT_TRUE(link.send(LocoCommand{0, 0, 0, 0.72}));
+  ASSERT_TRUE(wait_for([&] { return service.count(loco::kSetStandHeight) == 1; }));
+  service.answer = true;
+  // The same height on every command: sent again once the first request has timed out.
+  ASSERT_TRUE(wait_for([&] {
+    link.send(LocoCommand{0, 0, 0, 0.72});
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // a 100 Hz control loop
+    return service.count(loco::kSetStandHeight) == 2;
+  }));
+  {
+    std::lock_guard lock(service.mutex);
+    EXPECT_EQ(loco::parse_data_number(service.requests.back().parameter), 0.72);
+  }
+  // The lost one is said (with the velocity requests of that time, unanswered too).
+  const std::vector<std::string> problems = link.take_loco_problems();
+  EXPECT_TRUE(std::any_of(problems.begin(), problems.end(), [](const std::string& p) {
+    return p.find("SetStandHeight (7104): no answer") != std::string::npos;
+  })) << ::testing::PrintToString(problems);
+  // Answered: past two more time-outs, still two requests (checked once a later velocity
+  // request, on the same writer, has arrived).
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(700);
+  while (std::chrono::steady_clock::now() < until) {
+    ASSERT_TRUE(link.send(LocoCommand{0, 0, 0, 0.72}));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const size_t velocities = service.count(loco::kSetVelocity);
+  ASSERT_TRUE(wait_for([&] {
+    link.send(LocoCommand{0.1, 0, 0, 0.72});
+    return service.count(loco::kSetVelocity) > velocities;
+  }));
+  EXPECT_EQ(service.count(loco::kSetStandHeight), 2u);
 }

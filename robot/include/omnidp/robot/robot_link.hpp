@@ -167,7 +167,9 @@ class RobotLink {
   /// commanded) leaves the robot's own. The height goes out when it changes (by > 5 mm, at
   /// most every 0.2 s) from the first one given, which is taken for the robot's own (the
   /// teleop's loco map starts at its default) — unless commands without a height came first
-  /// (a replay's or a policy's): then the first height is a command and goes out at once.
+  /// (a replay's or a policy's): then the first height is a command and goes out at once. A
+  /// height whose request the service does not answer within loco_timeout_s (lost on the way,
+  /// or sent before the service discovered us) goes out again with the next command.
   /// The topic output sends the height as given (NaN: the lower body keeps its own).
   bool send(const LocoCommand& command);
   /// Refused or unanswered loco requests since the last call, one line each (the same failure
