@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <future>
 #include <iostream>
 #include <map>
@@ -167,10 +168,19 @@ TEST(UnitreeExamples, LocoClientExampleWalksTheSimulatorAndIsRecorded) {
   ASSERT_TRUE(rec.wait_for_robot(5.0));
   rec.start_episode();
   const double walk_s = 1.5;
-  // Two readers of its requests: the simulator's service and the recorder.
+  // Two readers of its requests: the simulator's service and the recorder. The recorder, a
+  // best-effort reader, drops what a writer sends before it has matched that writer (discovery
+  // on its side can lag the writer's, under load): the peer starts its calls once the recorder
+  // says it has (a file the peer waits for). Once, in CI, 2 of the 3 rows came without this.
+  const auto go_file = world.dir.path() / "go";
   test::ChildProcess peer(
-      {OMNIDP_CYCLONE_PEER, std::to_string(domain), "1.5", "--loco-client", "2"},
+      {OMNIDP_CYCLONE_PEER, std::to_string(domain), "1.5", "--loco-client", "2", go_file.string()},
       test::cyclone_environment());
+  const std::atomic<bool> never{false};
+  const auto unheard =
+      world.rec.wait_until_heard({robot::topic::kSportRequest}, false, 10.0, never);
+  ASSERT_TRUE(unheard.empty()) << unheard.front();
+  std::ofstream(go_file).put('\n');
   const std::string report = peer.wait_output();
   // The height target is reached at 0.2 m/s: wait for it rather than for a time.
   ASSERT_TRUE(test::wait_for([&] { return std::abs(runner.base_pose()[2] - 0.7) < 1e-6; }));

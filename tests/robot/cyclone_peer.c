@@ -19,12 +19,14 @@
  * 1 -> 0), then weight 0. One difference: the lifted pose turns the waist (yaw 0.3 rad) so the
  * waist slots show. Prints the measured joints 12..28 at the end of the hold and at the end.
  *
- * cyclone_peer DOMAIN WALK_S --loco-client [READERS]: plays Unitree's g1_loco_client_example (the SDK's
+ * cyclone_peer DOMAIN WALK_S --loco-client [READERS [GO_FILE]]: plays Unitree's g1_loco_client_example (the SDK's
  * g1::LocoClient over unitree_api Request_/Response_ on rt/api/sport/request and /response) through: get_fsm_id,
  * set_velocity "0.4 0 0.2 WALK_S" (then waits WALK_S), get_stand_height, set_stand_height 0.7,
  * set_fsm_id 1234 (not an FSM id), damp (set_fsm_id 1), set_velocity in damp, start (500).
  * It waits for READERS (default 1) readers of its requests (a recorder listening besides the
- * service), then asks GetFsmId until the service answers (DDS discovery). Then each call waits (10 s,
+ * service), then asks GetFsmId until the service answers (DDS discovery); with GO_FILE it then
+ * waits (at most 10 s) until that file exists: the test makes it once the recorder has matched
+ * this writer, whose first requests a best-effort reader that has not would drop. Then each call waits (10 s,
  * the example's SetTimeout) for the answer carrying its request id;
  * answers with other ids are counted and skipped. Prints one JSON line with every call. */
 #include <math.h>
@@ -101,13 +103,14 @@ static dds_entity_t must(dds_entity_t e, const char* what) {
 }
 
 static int arm_example(dds_domainid_t domain, double phase_s);
-static int loco_client(dds_domainid_t domain, double walk_s, int readers);
+static int loco_client(dds_domainid_t domain, double walk_s, int readers, const char* go_file);
 
 int main(int argc, char** argv) {
   if (argc > 3 && strcmp(argv[3], "--arm-example") == 0)
     return arm_example((dds_domainid_t)atoi(argv[1]), atof(argv[2]));
   if (argc > 3 && strcmp(argv[3], "--loco-client") == 0)
-    return loco_client((dds_domainid_t)atoi(argv[1]), atof(argv[2]), argc > 4 ? atoi(argv[4]) : 1);
+    return loco_client((dds_domainid_t)atoi(argv[1]), atof(argv[2]), argc > 4 ? atoi(argv[4]) : 1,
+                       argc > 5 ? argv[5] : NULL);
   if (argc < 3) {
     fprintf(stderr, "usage: cyclone_peer DOMAIN DURATION_S [--stamp]\n");
     return 2;
@@ -396,7 +399,7 @@ static int call(dds_entity_t w, dds_entity_t r, int64_t api_id, const char* para
   return 3104;
 }
 
-static int loco_client(dds_domainid_t domain, double walk_s, int readers) {
+static int loco_client(dds_domainid_t domain, double walk_s, int readers, const char* go_file) {
   dds_entity_t pp = must(dds_create_participant(domain, NULL, NULL), "participant");
   dds_qos_t* rq = dds_create_qos();
   dds_qset_reliability(rq, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
@@ -429,6 +432,18 @@ static int loco_client(dds_domainid_t domain, double walk_s, int readers) {
       fprintf(stderr, "cyclone_peer: the loco service does not answer\n");
       return 3;
     }
+  }
+  if (go_file) {
+    const double t_go = now_s();
+    FILE* f;
+    while (!(f = fopen(go_file, "r"))) {
+      if (now_s() - t_go > 10) {
+        fprintf(stderr, "cyclone_peer: %s did not appear within 10 s\n", go_file);
+        return 3;
+      }
+      dds_sleepfor(DDS_MSECS(5));
+    }
+    fclose(f);
   }
   char velocity[128];
   snprintf(velocity, sizeof velocity, "{\"velocity\":[0.4,0.0,0.2],\"duration\":%.1f}", walk_s);
