@@ -343,10 +343,9 @@ Run add_eval(CLI::App& app) {
       // once the recorder's own link also hears both hands and this link's command topics:
       // before that, the first rows of /raw/proprio held the hands as NaN.
       if (rec && rec->wait_for_robot(ro.replay.robot_wait_s)) {
-        for (const auto& what : rec->wait_until_heard(link.command_topics(), true, 5.0, stop))
-          if (!stop)  // else the trial ends at once
-            std::cerr << "omnidp eval: warning: trial " << i + 1 << ": the recorder does not hear "
-                      << what << " yet: recorded as NaN until it does\n";
+        wait_until_recorder_hears(*rec, link, true, stop, [i](const std::string& w) {
+          std::cerr << "omnidp eval: warning: trial " << i + 1 << ": " << w << "\n";
+        });
         rec->start_episode();
       }
 

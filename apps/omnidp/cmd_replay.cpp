@@ -149,11 +149,9 @@ Run add_replay(CLI::App& app) {
     if (rec) {
       // Its own link also hears the hands (the simulator always sends them) and this link's
       // command topics; before that, an episode records them as NaN.
-      for (const auto& what :
-           rec->wait_until_heard(link.command_topics(), robot.simulated(), 5.0, stop))
-        if (!stop)  // else the replay ends at once
-          std::cerr << "omnidp replay: warning: the recorder does not hear " << what
-                    << " yet: recorded as NaN until it does\n";
+      wait_until_recorder_hears(*rec, link, robot.simulated(), stop, [](const std::string& w) {
+        std::cerr << "omnidp replay: warning: " << w << "\n";
+      });
       rec->start_episode();
     }
     const auto r = replay::run_replay(link, timeline, o, stop);

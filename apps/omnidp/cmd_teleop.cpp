@@ -172,14 +172,9 @@ int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
   // those joints as NaN, which the simulator's clock (--speed 0: ~1 s of trace before the
   // first episode passes in ~0.1 s) made happen in about 5 % of generated episodes. The
   // simulator always sends the hands; a G1 may have none (the session says so itself).
-  if (rec) {
-    const auto unheard =
-        rec->wait_until_heard(session.link().command_topics(), robot.simulated(), 5.0, stop);
-    if (!stop)  // else the session ends at once
-      for (const auto& what : unheard)
-        printer.line("warning: the recorder does not hear " + what +
-                     " yet: recorded as NaN until it does");
-  }
+  if (rec)
+    wait_until_recorder_hears(*rec, session.link(), robot.simulated(), stop,
+                              [&printer](const std::string& w) { printer.line("warning: " + w); });
   int rc = 0;
   try {
     session.run(stop);

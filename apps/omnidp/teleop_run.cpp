@@ -275,4 +275,13 @@ std::optional<std::string> EmbeddedRobot::stop_sim() {
   return error;
 }
 
+void wait_until_recorder_hears(const recorder::WireRecorder& rec, const robot::RobotLink& sender,
+                               bool hands, const std::atomic<bool>& stop,
+                               const std::function<void(const std::string&)>& warn) {
+  const auto unheard = rec.wait_until_heard(sender.command_topics(), hands, 5.0, stop);
+  if (stop) return;
+  for (const auto& what : unheard)
+    warn("the recorder does not hear " + what + " yet: recorded as NaN until it does");
+}
+
 }  // namespace omnidp::app

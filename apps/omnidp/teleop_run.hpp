@@ -101,6 +101,16 @@ class EmbeddedRobot {
   std::unique_ptr<sim::EmbeddedSim> sim_thread_;
 };
 
+/// Waits, up to 5 s of the host's clock or until `stop`, until the recorder's own link (a
+/// participant of its own, discovering each writer by itself) hears the joint state, what
+/// `sender` writes on (RobotLink::command_topics: advertise them first) and, with `hands`, both
+/// hands' states. An episode started before records those joints as NaN. Each thing still
+/// unheard then goes to `warn` as one phrase ("the recorder does not hear ... yet: recorded as
+/// NaN until it does"); nothing when stopped (the run then ends at once).
+void wait_until_recorder_hears(const recorder::WireRecorder& rec, const robot::RobotLink& sender,
+                               bool hands, const std::atomic<bool>& stop,
+                               const std::function<void(const std::string&)>& warn);
+
 /// Runs one session; the saved episodes go to stdout (and *saved). Returns the exit code.
 int run_teleop(const TeleopRunConfig& cfg, const std::atomic<bool>& stop,
                std::vector<std::filesystem::path>* saved, const char* prog);
