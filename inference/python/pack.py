@@ -16,8 +16,8 @@ import argparse, os, sys, time
 
 import numpy as np
 
-
-MM = np.float32(1e-3)  # the Livox decoder's scale: float(int32 mm) * 1e-3f
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import export_data  # noqa: E402
 
 
 def fail(msg):
@@ -35,28 +35,21 @@ def main():
         fail(f"{a.out}: the output must end in .npz")
     if not os.path.exists(a.data):
         fail(f"{a.data}: no such file or directory")
-    import zarr  # here, not where the file is read
     try:
-        z = zarr.open(a.data, "r")
-        pc, state, action = z["data/point_cloud"], z["data/state"][:], z["data/action"][:]
-        ends = z["meta/episode_ends"][:]
-    except (KeyError, ValueError, OSError) as e:
-        fail(f"{a.data}: not a dp3-zarr export ({e})")
+        pc, state, action, ends = export_data.read_zarr(a.data)
+    except export_data.ExportError as e:
+        fail(e)
     points = pc.shape[1] if a.points is None else a.points
     if points < 1 or points > pc.shape[1]:
         fail(f"--points {points}: the export has {pc.shape[1]} points per frame")
     t0 = time.monotonic()
     xyz = pc[:, :points].astype(np.float32)
-    mm = np.rint(xyz / MM)
-    exact = bool(np.all(np.abs(mm) <= np.iinfo(np.int16).max) and
-                 np.array_equal(mm.astype(np.int16).astype(np.float32) * MM, xyz))
+    mm = export_data.to_mm(xyz)
+    exact = mm is not None
     arrays = {"state": state, "action": action, "episode_ends": ends,
               "source": np.array(os.path.abspath(a.data))}
     if exact:
-        # Little-endian int16 as two byte planes, the low bytes then the high bytes: deflate
-        # packs these about 30 % smaller than the int16 values side by side.
-        arrays["point_cloud_mm_bytes"] = np.moveaxis(
-            mm.astype("<i2").view(np.uint8).reshape(mm.shape + (2,)), -1, 0).copy()
+        arrays[export_data.MM_PLANES] = export_data.to_mm_planes(mm)
     else:
         arrays["point_cloud"] = xyz
     tmp = a.out + ".tmp.npz"

@@ -22,6 +22,7 @@ import numpy as np
 import torch
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import export_data  # noqa: E402
 import omnidp_policy as op  # noqa: E402
 
 
@@ -75,31 +76,11 @@ def fail(msg):
 
 
 def load_data(path):
-    """(point_cloud [N, P, 3], state [N, 43], action [N, A], episode_ends [E]) of a dp3-zarr
-    export or of pack.py's .npz of one (its points int16 mm when packed so)."""
-    if not os.path.exists(path):
-        fail(f"{path}: no such file or directory")
-    if path.endswith(".npz"):
-        try:
-            with np.load(path) as f:
-                if "point_cloud_mm_bytes" in f.files:  # int16 mm as two byte planes, low first
-                    planes = f["point_cloud_mm_bytes"]
-                    pc = np.ascontiguousarray(np.moveaxis(planes, 0, -1)).view("<i2")[..., 0]
-                else:
-                    pc = f["point_cloud"]
-                return pc, f["state"], f["action"], f["episode_ends"]
-        except (KeyError, ValueError, OSError) as e:
-            fail(f"{path}: not a file pack.py wrote ({e})")
+    """export_data.read, its errors one line: (point_cloud, state, action, episode_ends)."""
     try:
-        import zarr
-    except ImportError:
-        fail(f"{path}: reading a dp3-zarr export needs zarr (python3-zarr), which this Python "
-             "lacks; pack.py packs the export into an .npz that needs only numpy")
-    try:
-        z = zarr.open(path, "r")
-        return z["data/point_cloud"], z["data/state"][:], z["data/action"][:], z["meta/episode_ends"][:]
-    except (KeyError, ValueError, OSError) as e:
-        fail(f"{path}: not a dp3-zarr export ({e})")
+        return export_data.read(path)
+    except export_data.ExportError as e:
+        fail(e)
 
 
 class Denoiser(torch.nn.Module):
@@ -156,8 +137,7 @@ def main():
     if pc.shape[1] < a.points:
         fail(f"{a.data}: the export has {pc.shape[1]} points per frame, fewer than --points {a.points}")
     pc = pc[:, : a.points]  # in memory: one chunk decode per frame, once
-    if pc.dtype == np.int16:  # pack.py's whole millimetres: the export's float32 values again
-        pc = pc.astype(np.float32) * np.float32(1e-3)
+    pc = export_data.metres(pc)  # pack.py's whole millimetres: the export's float32 values again
     if rank == 0:
         print(f"data: {len(ends)} episodes, {len(state)} frames, {a.points} points per frame "
               f"({pc.nbytes / 2**20:.0f} MiB, read in {time.monotonic() - t0:.1f} s); "

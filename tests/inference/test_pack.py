@@ -74,6 +74,15 @@ with tempfile.TemporaryDirectory() as tmp:
     for bad in ("episode.npz", "other.npz"):
         p = run(py, trainer, f"{tmp}/{bad}", f"{tmp}/x.h5", ok=False)
         assert f"{bad}: not a file pack.py wrote" in p.stderr and len(p.stderr.splitlines()) == 1, p.stderr
+    # A Python without zarr (the GPU machine's): a .zarr is refused with one line naming pack.py.
+    no_zarr = ("import runpy, sys; sys.modules['zarr'] = None; sys.argv = sys.argv[1:]; "
+               "runpy.run_path(sys.argv[0], run_name='__main__')")
+    p = run(py, "-c", no_zarr, trainer, f"{tmp}/sim.zarr", f"{tmp}/x.h5", ok=False)
+    assert "sim.zarr: reading a dp3-zarr export needs zarr (python3-zarr)" in p.stderr, p.stderr
+    assert "pack.py" in p.stderr and len(p.stderr.splitlines()) == 1, p.stderr
+    p = run(py, "-c", no_zarr, pack, f"{tmp}/sim.zarr", f"{tmp}/out.npz", ok=False)
+    assert p.stderr.startswith("pack.py: ") and "needs zarr" in p.stderr, p.stderr
+    assert len(p.stderr.splitlines()) == 1, p.stderr
     p = run(py, trainer, f"{tmp}/missing.npz", f"{tmp}/x.h5", ok=False)
     assert p.stderr.strip().endswith("missing.npz: no such file or directory"), p.stderr
     p = run(py, pack, f"{tmp}/sim.zarr", f"{tmp}/out.zip", ok=False)
