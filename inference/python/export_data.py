@@ -7,7 +7,7 @@ it), or int16 whole millimetres from an .npz that pack.py packed so: metres(poin
 export's float32 values back, with the Livox packet decoder's arithmetic.
 Every failure is an ExportError whose text names the file.
 """
-import os
+import os, zipfile, zlib
 
 import numpy as np
 
@@ -45,8 +45,9 @@ def read_npz(path):
         with np.load(path) as f:
             pc = from_mm_planes(f[MM_PLANES]) if MM_PLANES in f.files else f["point_cloud"]
             return pc, f["state"], f["action"], f["episode_ends"]
-    except (KeyError, ValueError, OSError) as e:
-        raise ExportError(f"{path}: not a file pack.py wrote ({e})") from None
+    except (KeyError, ValueError, OSError, EOFError, zipfile.BadZipFile, zlib.error) as e:
+        # (a cut or damaged zip: BadZipFile, EOFError or zlib.error, as far as it got)
+        raise ExportError(f"{path}: not a file pack.py wrote, or not all of one ({e})") from None
 
 
 def to_mm(xyz):

@@ -71,7 +71,9 @@ with tempfile.TemporaryDirectory() as tmp:
     # Bad inputs: one line naming the file.
     shutil.copy(f"{tmp}/syn/episode_000000.h5", f"{tmp}/episode.npz")  # an HDF5 file, not a zip
     np.savez(f"{tmp}/other.npz", x=np.zeros(3))  # a zip without the arrays
-    for bad in ("episode.npz", "other.npz"):
+    with open(f"{tmp}/sim.npz", "rb") as f, open(f"{tmp}/cut.npz", "wb") as g:
+        g.write(f.read()[: os.path.getsize(f"{tmp}/sim.npz") // 2])  # half a copy
+    for bad in ("episode.npz", "other.npz", "cut.npz"):
         p = run(py, trainer, f"{tmp}/{bad}", f"{tmp}/x.h5", ok=False)
         assert f"{bad}: not a file pack.py wrote" in p.stderr and len(p.stderr.splitlines()) == 1, p.stderr
     # A Python without zarr (the GPU machine's): a .zarr is refused with one line naming pack.py.
