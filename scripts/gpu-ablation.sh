@@ -12,9 +12,12 @@
 #                                             steps of batch 64, each in at most MIN minutes (7)
 #                                             (train.py --max-minutes fits the schedule to it);
 #                                             OUT gets tap.h5, maxpool.h5, their logs, env.txt
-#   gpu-ablation.sh eval OUT [TRIALS]         here: omnidp eval of both on pick-place seeds
+#   gpu-ablation.sh eval OUT [TRIALS] [RES]   here: omnidp eval of both on pick-place seeds
 #                                             5000-..., TRIALS each (50), one after the other at
-#                                             real time; OUT/tap.json, OUT/maxpool.json
+#                                             real time; RES/tap.json, RES/maxpool.json and each
+#                                             one's report and picture strips in RES/tap/, ...
+#                                             (RES: .ablation/eval; OUT may be read-only, as the
+#                                             device tool's files are)
 #
 # Environment: PYTHON (the interpreter with PyTorch: /usr/bin/python3; `python3` on the GPU
 # machine), OMNIDP (build/apps/omnidp/omnidp), DEVICE (cuda; cpu to try the train step here).
@@ -66,18 +69,23 @@ case ${1:-} in
     exit $rc
     ;;
   eval)
-    out=${2:?"usage: gpu-ablation.sh eval OUT [TRIALS]"}
+    out=${2:?"usage: gpu-ablation.sh eval OUT [TRIALS] [RESULTS]"}
     trials=${3:-50}
+    results=${4:-.ablation/eval}
+    [ -x "$omnidp" ] || die "$omnidp: not built (cmake --build build)"
     for enc in tap maxpool; do
       [ -f "$out/$enc.h5" ] || die "$out/$enc.h5: no such file (gpu-ablation.sh train writes it)"
+    done
+    mkdir -p "$results" && [ -w "$results" ] || die "$results: not a directory this user can write"
+    for enc in tap maxpool; do
       "$omnidp" eval --task pick-place --trials "$trials" --seed 5000 --weights "$out/$enc.h5" \
-        --json >"$out/$enc.json"
+        --out "$results/$enc" --json >"$results/$enc.json"
       "$py" -c 'import json, sys; r = json.load(open(sys.argv[1]))
-print(sys.argv[2], r["successes"], "/", r["trials"], "95 % interval", r["interval_95"])' "$out/$enc.json" "$enc"
+print(sys.argv[2], r["successes"], "/", r["trials"], "95 % interval", r["interval_95"])' "$results/$enc.json" "$enc"
     done
     ;;
   *)
-    sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'
+    awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"
     [ "${1:-}" = --help ] || [ "${1:-}" = -h ] || exit 2
     ;;
 esac
