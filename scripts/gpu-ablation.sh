@@ -14,8 +14,8 @@
 #                                             OUT gets tap.h5, maxpool.h5, their logs, env.txt
 #   gpu-ablation.sh eval OUT [TRIALS] [RES]   here: omnidp eval of both on pick-place seeds
 #                                             5000-..., TRIALS each (50), one after the other at
-#                                             real time; RES/tap.json, RES/maxpool.json and each
-#                                             one's report and picture strips in RES/tap/, ...
+#                                             real time; each one's report.json and picture
+#                                             strips in RES/tap/ and RES/maxpool/
 #                                             (RES: .ablation/eval; OUT may be read-only, as the
 #                                             device tool's files are)
 #
@@ -79,9 +79,9 @@ case ${1:-} in
     mkdir -p "$results" && [ -w "$results" ] || die "$results: not a directory this user can write"
     for enc in tap maxpool; do
       "$omnidp" eval --task pick-place --trials "$trials" --seed 5000 --weights "$out/$enc.h5" \
-        --out "$results/$enc" --json >"$results/$enc.json"
+        --out "$results/$enc"
       "$py" -c 'import json, sys; r = json.load(open(sys.argv[1]))
-print(sys.argv[2], r["successes"], "/", r["trials"], "95 % interval", r["interval_95"])' "$results/$enc.json" "$enc"
+print(sys.argv[2], r["successes"], "/", r["trials"], "95 % interval", r["interval_95"])' "$results/$enc/report.json" "$enc"
     done
     ;;
   *)
